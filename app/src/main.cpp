@@ -1,0 +1,145 @@
+// avteleop: the host application's command line.
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <exception>
+#include <string>
+#include <vector>
+
+#include "avt/app/assets.h"
+#include "avt/app/reach_study.h"
+#include "avt/base/error.h"
+#include "avt/base/version.h"
+#include "avt/config/cell_config.h"
+#include "avt/kinematics/chain.h"
+#include "avt/kinematics/rpy.h"
+
+namespace {
+
+constexpr const char* kUsage = R"(usage: avteleop [COMMAND] [OPTIONS]
+
+commands:
+  run [--headless] [--cell FILE] [--out DIR]
+                         the main job on a cell (default: the embedded simulated cell).
+                         Without a GUI in this build, or with --headless, it runs the reach
+                         study of the cell and prints where its outputs went. (default command)
+  fk [--cell FILE] Q1 .. QN
+                         the tool pose p = [x y z roll pitch yaw] (m, rad) at joint values (rad)
+  generate-assets [--out DIR]
+                         regenerate the meshes stored under assets/ (default: the source tree's)
+  version                print the version
+  help                   print this text
+)";
+
+struct Args {
+  std::vector<std::string> items;
+  size_t next = 0;
+  bool empty() const { return next >= items.size(); }
+  std::string take() { return items[next++]; }
+};
+
+[[noreturn]] void UsageError(const std::string& message) {
+  std::fprintf(stderr, "[avteleop] %s\n%s", message.c_str(), kUsage);
+  std::exit(2);
+}
+
+std::string TakeValue(Args& args, const std::string& option) {
+  if (args.empty()) UsageError(option + " needs a value");
+  return args.take();
+}
+
+int Run(Args& args) {
+  std::string cell_file = avt::config::DefaultCellConfigPath().string();
+  std::string out_dir = "avteleop-out/headless-demo";
+  bool headless = false;
+  while (!args.empty()) {
+    const std::string a = args.take();
+    if (a == "--headless") headless = true;
+    else if (a == "--cell") cell_file = TakeValue(args, a);
+    else if (a == "--out") out_dir = TakeValue(args, a);
+    else UsageError("run: unknown option '" + a + "'");
+  }
+  const char* display = std::getenv("DISPLAY");
+  if (!headless && display && *display) {
+    std::printf("[avteleop] this build has no desktop GUI yet: running the headless demo\n");
+  }
+  const auto cell = avt::config::LoadCellConfig(cell_file);
+  std::printf("[avteleop] cell '%s' (%s)\n", cell.name.c_str(), cell_file.c_str());
+  const auto summary = avt::app::RunReachStudy(cell, {}, out_dir);
+  std::printf("[avteleop] reach study: tool perpendicular on %d of %d surface samples of %s\n",
+              summary.reachable, summary.samples, cell.workpiece.mesh.filename().c_str());
+  std::printf("[avteleop] outputs: %s\n[avteleop]          %s\n", summary.csv.c_str(),
+              summary.json.c_str());
+  return 0;
+}
+
+int ForwardKinematics(Args& args) {
+  std::string cell_file = avt::config::DefaultCellConfigPath().string();
+  std::vector<double> values;
+  while (!args.empty()) {
+    const std::string a = args.take();
+    if (a == "--cell") {
+      cell_file = TakeValue(args, a);
+      continue;
+    }
+    char* end = nullptr;
+    const double v = std::strtod(a.c_str(), &end);
+    if (end == a.c_str() || *end != '\0') UsageError("fk: '" + a + "' is not a number");
+    values.push_back(v);
+  }
+  const auto cell = avt::config::LoadCellConfig(cell_file);
+  const auto chain = avt::kinematics::Chain::FromUrdfFile(cell.robot.urdf, cell.robot.base_link,
+                                                          cell.robot.tip_link, cell.robot.joints);
+  if (static_cast<int>(values.size()) != chain.num_joints()) {
+    UsageError("fk: the chain has " + std::to_string(chain.num_joints()) + " joints, " +
+               std::to_string(values.size()) + " values given");
+  }
+  avt::kinematics::JointVector q(chain.num_joints());
+  for (int i = 0; i < chain.num_joints(); ++i) q[i] = values[static_cast<size_t>(i)];
+  const auto p = avt::kinematics::PoseVector(chain.ForwardKinematics(q));
+  std::printf("x %.6f y %.6f z %.6f roll %.6f pitch %.6f yaw %.6f\n", p[0], p[1], p[2], p[3], p[4],
+              p[5]);
+  if (!chain.WithinPositionLimits(q)) std::printf("[avteleop] warning: q is outside the joint limits\n");
+  return 0;
+}
+
+int GenerateAssets(Args& args) {
+  std::string out_dir = avt::config::DefaultCellConfigPath().parent_path().parent_path().string();
+  while (!args.empty()) {
+    const std::string a = args.take();
+    if (a == "--out") out_dir = TakeValue(args, a);
+    else UsageError("generate-assets: unknown option '" + a + "'");
+  }
+  for (const auto& file : avt::app::GenerateAssets(out_dir)) {
+    std::printf("%s\n", (std::filesystem::path(out_dir) / file).c_str());
+  }
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Args args;
+  for (int i = 1; i < argc; ++i) args.items.emplace_back(argv[i]);
+  const std::string command = args.empty() || args.items[0].rfind("--", 0) == 0 ? "run" : args.take();
+  try {
+    if (command == "run") return Run(args);
+    if (command == "fk") return ForwardKinematics(args);
+    if (command == "generate-assets") return GenerateAssets(args);
+    if (command == "version" || command == "--version") {
+      std::printf("avteleop %s\n", AVT_VERSION_STRING);
+      return 0;
+    }
+    if (command == "help" || command == "--help" || command == "-h") {
+      std::printf("%s", kUsage);
+      return 0;
+    }
+    UsageError("unknown command '" + command + "'");
+  } catch (const avt::ConfigError& e) {
+    std::fprintf(stderr, "%s\n", e.what());
+    return 1;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "[avteleop] error: %s\n", e.what());
+    return 1;
+  }
+}

@@ -1,0 +1,51 @@
+// The cell config: what is in the remote workspace and where (paper Fig. 1, remote side).
+//
+// A cell is one robot (a URDF, the base link and the tool link of its serial chain), the
+// workpiece and optionally a table, each placed in the robot base frame B. Every key is
+// documented in docs/CONFIG.md. Paths are relative to the config file's folder.
+#pragma once
+
+#include <array>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace avt::config {
+
+// A rigid placement X_BO of an object frame O in the robot base frame B: position in m and
+// roll/pitch/yaw in rad with R = Rz(yaw) Ry(pitch) Rx(roll), the convention of Eq. (1).
+struct Placement {
+  std::array<double, 3> xyz{};  // m
+  std::array<double, 3> rpy{};  // rad
+};
+
+struct RobotConfig {
+  std::filesystem::path urdf;
+  std::string base_link;  // the chain starts here; the frame B of everything else
+  std::string tip_link;   // the tool frame whose pose is p of Eq. (1)
+  int joints = 0;         // expected number of moving joints; 0 accepts any chain
+  std::vector<double> home;  // rad (m for prismatic joints); empty: mid-range of every joint
+};
+
+struct MeshObjectConfig {
+  std::filesystem::path mesh;
+  Placement X_BO;
+};
+
+struct CellConfig {
+  std::filesystem::path source;  // the file this was read from
+  std::string name;
+  RobotConfig robot;
+  MeshObjectConfig workpiece;
+  std::optional<MeshObjectConfig> table;
+};
+
+// Reads and validates a cell config; throws avt::ConfigError naming the file, line and key.
+CellConfig LoadCellConfig(const std::filesystem::path& file);
+
+// The embedded default: the simulated KR6 R900 sixx polishing a car door, as in the paper.
+// Found under $AVT_ASSETS_DIR when that is set, else in the source tree the binary was built from.
+std::filesystem::path DefaultCellConfigPath();
+
+}  // namespace avt::config

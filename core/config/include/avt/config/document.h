@@ -1,0 +1,97 @@
+// Strict reading of TOML configuration files.
+//
+// A Document remembers which keys were read. After a schema has read what it knows, calling
+// Document::RejectUnknownKeys() reports the first key nobody read — a misspelt key, a section of a
+// newer version — as a ConfigError naming the file, the line and the dotted key. Every accessor
+// that fails (missing key, wrong type, non-finite number, wrong array length) throws a ConfigError
+// of the same shape.
+#pragma once
+
+#include <array>
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <set>
+#include <string>
+#include <vector>
+
+#include <toml++/toml.h>
+
+#include "avt/base/error.h"
+
+namespace avt::config {
+
+class Document;
+
+// One table of a Document. Cheap to copy; valid while its Document lives.
+class Table {
+ public:
+  // The dotted path of this table ("" for the root), e.g. "robot" or "workpiece.pose".
+  const std::string& path() const { return path_; }
+  const std::string& file() const;
+
+  bool Has(std::string_view key) const;
+
+  std::string RequireString(std::string_view key) const;
+  double RequireDouble(std::string_view key) const;  // integers are accepted as numbers
+  int64_t RequireInt(std::string_view key) const;
+  bool RequireBool(std::string_view key) const;
+  std::array<double, 3> RequireVec3(std::string_view key) const;
+  std::vector<double> RequireNumbers(std::string_view key) const;  // an array of finite numbers
+
+  std::string GetString(std::string_view key, std::string fallback) const;
+  double GetDouble(std::string_view key, double fallback) const;
+  int64_t GetInt(std::string_view key, int64_t fallback) const;
+  bool GetBool(std::string_view key, bool fallback) const;
+  std::array<double, 3> GetVec3(std::string_view key, std::array<double, 3> fallback) const;
+
+  // A path value, resolved relative to the folder of the file it was written in; it must exist.
+  std::filesystem::path RequireExistingPath(std::string_view key) const;
+
+  Table RequireTable(std::string_view key) const;
+  std::optional<Table> OptionalTable(std::string_view key) const;
+
+  // Throws a ConfigError for `key` of this table, with the key's line where it exists.
+  [[noreturn]] void Fail(std::string_view key, const std::string& reason) const;
+
+ private:
+  friend class Document;
+  Table(const Document* doc, const toml::table* table, std::string path)
+      : doc_(doc), table_(table), path_(std::move(path)) {}
+  const toml::node* Find(std::string_view key) const;  // marks the key read
+  const toml::node& Require(std::string_view key) const;
+  std::string KeyPath(std::string_view key) const;
+  int LineOf(std::string_view key) const;
+
+  const Document* doc_;
+  const toml::table* table_;
+  std::string path_;
+};
+
+class Document {
+ public:
+  // Parses `file`; a missing file or a TOML syntax error throws a ConfigError with the line.
+  static std::unique_ptr<Document> ParseFile(const std::filesystem::path& file);
+  // Parses text that came from somewhere other than a file; `source_name` names it in errors.
+  static std::unique_ptr<Document> ParseString(std::string_view text, std::string source_name,
+                                               std::filesystem::path base_dir = {});
+
+  Table root() const { return Table(this, &table_, ""); }
+  const std::string& file() const { return file_; }
+  const std::filesystem::path& base_dir() const { return base_dir_; }
+
+  // Throws a ConfigError for the first key (in file order) that no accessor read.
+  void RejectUnknownKeys() const;
+
+ private:
+  friend class Table;
+  Document() = default;
+  void CheckTable(const toml::table& table, const std::string& prefix) const;
+
+  toml::table table_;
+  std::string file_;
+  std::filesystem::path base_dir_;
+  mutable std::set<std::string, std::less<>> read_keys_;
+};
+
+}  // namespace avt::config

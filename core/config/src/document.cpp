@@ -1,0 +1,184 @@
+#include "avt/config/document.h"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+namespace avt::config {
+
+namespace {
+
+std::string TypeName(const toml::node& node) {
+  switch (node.type()) {
+    case toml::node_type::string: return "a string";
+    case toml::node_type::integer: return "an integer";
+    case toml::node_type::floating_point: return "a number";
+    case toml::node_type::boolean: return "a boolean";
+    case toml::node_type::array: return "an array";
+    case toml::node_type::table: return "a table";
+    default: return "a date/time";
+  }
+}
+
+}  // namespace
+
+std::unique_ptr<Document> Document::ParseFile(const std::filesystem::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw ConfigError(file.string(), "", "cannot open the file");
+  std::stringstream buffer;
+  buffer << in.rdbuf();
+  auto base = file.parent_path();
+  return ParseString(buffer.str(), file.string(), base.empty() ? "." : base);
+}
+
+std::unique_ptr<Document> Document::ParseString(std::string_view text, std::string source_name,
+                                                std::filesystem::path base_dir) {
+  std::unique_ptr<Document> doc(new Document());
+  doc->file_ = std::move(source_name);
+  doc->base_dir_ = base_dir.empty() ? std::filesystem::path(".") : std::move(base_dir);
+  try {
+    doc->table_ = toml::parse(text, doc->file_);
+  } catch (const toml::parse_error& e) {
+    throw ConfigError(doc->file_, "", std::string(e.description()),
+                      static_cast<int>(e.source().begin.line));
+  }
+  return doc;
+}
+
+void Document::CheckTable(const toml::table& table, const std::string& prefix) const {
+  // toml++ iterates keys in sorted order; report the first unknown key by line instead.
+  const toml::key* first_key = nullptr;
+  std::string first_path;
+  for (const auto& [key, node] : table) {
+    std::string path = prefix.empty() ? std::string(key.str()) : prefix + "." + std::string(key.str());
+    if (!read_keys_.count(path)) {
+      if (!first_key || key.source().begin.line < first_key->source().begin.line) {
+        first_key = &key;
+        first_path = path;
+      }
+      continue;
+    }
+    if (const auto* child = node.as_table()) CheckTable(*child, path);
+  }
+  if (first_key) {
+    throw ConfigError(file_, first_path, "unknown key (misspelt, or not valid here)",
+                      static_cast<int>(first_key->source().begin.line));
+  }
+}
+
+void Document::RejectUnknownKeys() const { CheckTable(table_, ""); }
+
+const std::string& Table::file() const { return doc_->file_; }
+
+std::string Table::KeyPath(std::string_view key) const {
+  return path_.empty() ? std::string(key) : path_ + "." + std::string(key);
+}
+
+int Table::LineOf(std::string_view key) const {
+  if (const toml::node* node = table_->get(key)) return static_cast<int>(node->source().begin.line);
+  return static_cast<int>(table_->source().begin.line);
+}
+
+void Table::Fail(std::string_view key, const std::string& reason) const {
+  throw ConfigError(doc_->file_, KeyPath(key), reason, LineOf(key));
+}
+
+bool Table::Has(std::string_view key) const { return table_->contains(key); }
+
+const toml::node* Table::Find(std::string_view key) const {
+  const toml::node* node = table_->get(key);
+  if (node) doc_->read_keys_.insert(KeyPath(key));
+  return node;
+}
+
+const toml::node& Table::Require(std::string_view key) const {
+  const toml::node* node = Find(key);
+  if (!node) Fail(key, "required key is missing");
+  return *node;
+}
+
+std::string Table::RequireString(std::string_view key) const {
+  const toml::node& node = Require(key);
+  if (!node.is_string()) Fail(key, "expected a string, found " + TypeName(node));
+  return std::string(*node.value<std::string_view>());
+}
+
+double Table::RequireDouble(std::string_view key) const {
+  const toml::node& node = Require(key);
+  if (!node.is_number()) Fail(key, "expected a number, found " + TypeName(node));
+  const double value = *node.value<double>();
+  if (!std::isfinite(value)) Fail(key, "must be a finite number");
+  return value;
+}
+
+int64_t Table::RequireInt(std::string_view key) const {
+  const toml::node& node = Require(key);
+  if (!node.is_integer()) Fail(key, "expected an integer, found " + TypeName(node));
+  return *node.value<int64_t>();
+}
+
+bool Table::RequireBool(std::string_view key) const {
+  const toml::node& node = Require(key);
+  if (!node.is_boolean()) Fail(key, "expected true or false, found " + TypeName(node));
+  return *node.value<bool>();
+}
+
+std::vector<double> Table::RequireNumbers(std::string_view key) const {
+  const toml::node& node = Require(key);
+  const toml::array* array = node.as_array();
+  if (!array) Fail(key, "expected an array of numbers, found " + TypeName(node));
+  std::vector<double> out;
+  for (size_t i = 0; i < array->size(); ++i) {
+    const toml::node& element = *array->get(i);
+    if (!element.is_number()) Fail(key, "element " + std::to_string(i) + " is not a number");
+    out.push_back(*element.value<double>());
+    if (!std::isfinite(out.back())) Fail(key, "element " + std::to_string(i) + " is not finite");
+  }
+  return out;
+}
+
+std::array<double, 3> Table::RequireVec3(std::string_view key) const {
+  const std::vector<double> values = RequireNumbers(key);
+  if (values.size() != 3) Fail(key, "expected an array of 3 numbers");
+  return {values[0], values[1], values[2]};
+}
+
+std::string Table::GetString(std::string_view key, std::string fallback) const {
+  return Has(key) ? RequireString(key) : fallback;
+}
+double Table::GetDouble(std::string_view key, double fallback) const {
+  return Has(key) ? RequireDouble(key) : fallback;
+}
+int64_t Table::GetInt(std::string_view key, int64_t fallback) const {
+  return Has(key) ? RequireInt(key) : fallback;
+}
+bool Table::GetBool(std::string_view key, bool fallback) const {
+  return Has(key) ? RequireBool(key) : fallback;
+}
+std::array<double, 3> Table::GetVec3(std::string_view key, std::array<double, 3> fallback) const {
+  return Has(key) ? RequireVec3(key) : fallback;
+}
+
+std::filesystem::path Table::RequireExistingPath(std::string_view key) const {
+  std::filesystem::path path = RequireString(key);
+  if (path.is_relative()) path = doc_->base_dir_ / path;
+  path = path.lexically_normal();
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) Fail(key, "no such file: " + path.string());
+  return path;
+}
+
+Table Table::RequireTable(std::string_view key) const {
+  const toml::node& node = Require(key);
+  const toml::table* table = node.as_table();
+  if (!table) Fail(key, "expected a table, found " + TypeName(node));
+  return Table(doc_, table, KeyPath(key));
+}
+
+std::optional<Table> Table::OptionalTable(std::string_view key) const {
+  if (!Has(key)) return std::nullopt;
+  return RequireTable(key);
+}
+
+}  // namespace avt::config

@@ -1,0 +1,122 @@
+// A serial kinematic chain read from a URDF: forward kinematics and Jacobians (paper Section 2.2).
+//
+// Frames: B is the chain's base link, T its tip (tool) link. Poses are named X_AB (pose of B in
+// A); Jacobians map joint velocities to the spatial velocity [v; w] of T's origin, both expressed
+// in B. Units are SI: m, rad, m/s, rad/s.
+//
+// Every evaluation function works on fixed-capacity Eigen types (at most kMaxJoints columns, no
+// heap) and neither allocates nor throws, so it may run on the control loop. Loading throws
+// avt::ConfigError naming the URDF file and what is wrong with it.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <string_view>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+namespace avt::kinematics {
+
+inline constexpr int kMaxJoints = 7;
+
+using JointVector = Eigen::Matrix<double, Eigen::Dynamic, 1, Eigen::ColMajor, kMaxJoints, 1>;
+using Jacobian = Eigen::Matrix<double, 6, Eigen::Dynamic, Eigen::ColMajor, 6, kMaxJoints>;
+using Vector6 = Eigen::Matrix<double, 6, 1>;
+
+// Return codes of the real-time functions; negative values are errors.
+enum class Status : int {
+  kOk = 0,
+  kWrongSize = -1,               // a joint vector does not have num_joints() entries
+  kNotFinite = -2,               // an input holds NaN or Inf
+  kRepresentationSingular = -3,  // |cos(pitch)| below threshold: Eq. (2) has no analytic Jacobian
+};
+
+const char* StatusName(Status status);
+
+enum class JointType : uint8_t { kRevolute, kContinuous, kPrismatic };
+
+struct Joint {
+  std::string name;
+  JointType type = JointType::kRevolute;
+  // Pose of this joint's frame J (before it moves) in the frame of the previous moving joint's
+  // child link (or B for the first joint); fixed joints in between are folded in.
+  Eigen::Isometry3d X_PJ = Eigen::Isometry3d::Identity();
+  Eigen::Vector3d axis_J = Eigen::Vector3d::UnitZ();  // unit axis in J
+  double lower = 0.0;     // rad or m; -inf for a continuous joint
+  double upper = 0.0;     // rad or m; +inf for a continuous joint
+  double velocity = 0.0;  // rad/s or m/s, > 0
+  double effort = 0.0;    // N*m or N, as written in the URDF (not used by the kinematics)
+};
+
+// Everything the controller needs from the kinematics in one pass (Eqs. (1)-(3)).
+struct KinematicState {
+  Eigen::Isometry3d X_BT = Eigen::Isometry3d::Identity();
+  Vector6 p = Vector6::Zero();          // Eq. (1): [x y z roll pitch yaw]
+  Jacobian J_geometric;                 // [v; w] of T in B
+  Jacobian J;                           // Eq. (2): d p / d q (analytic)
+  Vector6 p_dot = Vector6::Zero();      // Eq. (2): J q_dot
+  Vector6 J_dot_q_dot = Vector6::Zero();  // Eq. (3): the bias so that p_ddot = J q_ddot + this
+};
+
+class Chain {
+ public:
+  // Loads the chain from `base_link` to `tip_link`. `expected_joints` > 0 requires exactly that
+  // many moving joints. Throws avt::ConfigError naming the file and the problem.
+  static Chain FromUrdfFile(const std::filesystem::path& urdf, const std::string& base_link,
+                            const std::string& tip_link, int expected_joints = 0);
+  // The same from URDF text; `source_name` stands for the file in messages.
+  static Chain FromUrdfString(std::string_view xml, const std::string& source_name,
+                              const std::string& base_link, const std::string& tip_link,
+                              int expected_joints = 0);
+
+  int num_joints() const { return num_joints_; }
+  const Joint& joint(int i) const { return joints_[static_cast<size_t>(i)]; }
+  const std::string& base_link() const { return base_link_; }
+  const std::string& tip_link() const { return tip_link_; }
+  const std::string& source() const { return source_; }
+  // Pose of T in the last moving joint's child link.
+  const Eigen::Isometry3d& X_LT() const { return X_LT_; }
+
+  JointVector lower_limits() const;
+  JointVector upper_limits() const;
+  JointVector velocity_limits() const;
+  // True when every q_i lies within [lower - tolerance, upper + tolerance].
+  bool WithinPositionLimits(const JointVector& q, double tolerance = 0.0) const;
+
+  // X_BT. `q` must have num_joints() entries (checked by assertion only).
+  Eigen::Isometry3d ForwardKinematics(const JointVector& q) const;
+
+  // X_BT and the geometric Jacobian [v; w] of T's origin, in B.
+  Status GeometricJacobian(const JointVector& q, Eigen::Isometry3d* X_BT, Jacobian* J) const;
+
+  // J_dot * q_dot of the geometric Jacobian: the spatial acceleration of T at q_ddot = 0.
+  Status GeometricBias(const JointVector& q, const JointVector& q_dot, Vector6* bias) const;
+
+  // Eqs. (1)-(3) in one pass. Returns kRepresentationSingular (and fills the geometric parts)
+  // when |cos(pitch)| < min_cos_pitch.
+  Status Evaluate(const JointVector& q, const JointVector& q_dot, KinematicState* state,
+                  double min_cos_pitch = 1e-6) const;
+
+  // The poses X_BL of the child link of every moving joint (index i for joint i), for drawing.
+  void LinkPoses(const JointVector& q, std::array<Eigen::Isometry3d, kMaxJoints>* X_BL) const;
+
+ private:
+  friend class UrdfChainBuilder;
+  Chain() = default;
+
+  // Computes the joint origins o_i and axes z_i in B, and X_BT.
+  void JointFrames(const JointVector& q, std::array<Eigen::Vector3d, kMaxJoints>* origins,
+                   std::array<Eigen::Vector3d, kMaxJoints>* axes, Eigen::Isometry3d* X_BT) const;
+
+  std::array<Joint, kMaxJoints> joints_{};
+  int num_joints_ = 0;
+  Eigen::Isometry3d X_LT_ = Eigen::Isometry3d::Identity();
+  std::string base_link_;
+  std::string tip_link_;
+  std::string source_;
+};
+
+}  // namespace avt::kinematics

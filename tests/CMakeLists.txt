@@ -1,0 +1,24 @@
+# The test suite mirrors the source tree: tests/<module>/ for core/<module>/, tests/app for app/.
+# One doctest binary per module, registered with CTest as a whole.
+
+add_library(avt_test_support STATIC support/main.cpp support/alloc_counter.cpp)
+target_include_directories(avt_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
+target_link_libraries(avt_test_support PUBLIC doctest::doctest)
+target_compile_definitions(avt_test_support PUBLIC
+  AVT_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  AVT_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
+  AVT_BINARY_DIR="${PROJECT_BINARY_DIR}")
+avt_set_warnings(avt_test_support)
+
+function(avt_add_test name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE avt_test_support ${ARG_DEPS})
+  avt_set_warnings(${name})
+  add_test(NAME ${name} COMMAND ${name})
+endfunction()
+
+add_subdirectory(config)
+add_subdirectory(kinematics)
+add_subdirectory(geometry)
+add_subdirectory(app)
