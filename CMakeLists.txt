@@ -29,6 +29,7 @@ add_subdirectory(third_party)
 add_subdirectory(core)
 add_subdirectory(plugins)
 add_subdirectory(app)
+add_subdirectory(bench)
 
 if(AVT_BUILD_TESTS)
   enable_testing()

@@ -1,9 +1,9 @@
 # The test suite mirrors the source tree: tests/<module>/ for core/<module>/, tests/app for app/.
 # One doctest binary per module, registered with CTest as a whole.
 
-add_library(avt_test_support STATIC support/main.cpp support/alloc_counter.cpp)
+add_library(avt_test_support STATIC support/main.cpp)
 target_include_directories(avt_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
-target_link_libraries(avt_test_support PUBLIC doctest::doctest)
+target_link_libraries(avt_test_support PUBLIC doctest::doctest avt::alloc_counter)
 target_compile_definitions(avt_test_support PUBLIC
   AVT_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   AVT_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}"

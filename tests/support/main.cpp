@@ -4,6 +4,7 @@
 #include <doctest/doctest.h>
 
 #include <cstdlib>
+#include <filesystem>
 
 #include "test_support.h"
 
@@ -12,6 +13,14 @@ unsigned Seed() {
   const char* env = std::getenv("AVT_TEST_SEED");
   return env ? static_cast<unsigned>(std::strtoul(env, nullptr, 10)) : 1u;
 }
+
+std::filesystem::path ScratchDir(const std::string& name) {
+  const auto dir = BinaryDir() / "test-scratch" / name;
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  return dir;
+}
+
 }  // namespace avt::test
 
 int main(int argc, char** argv) {

@@ -11,17 +11,28 @@ namespace {
 
 bool AllFinite(const JointVector& v) { return v.allFinite(); }
 
-Eigen::Isometry3d JointMotion(const Joint& joint, double q) {
-  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
-  if (joint.type == JointType::kPrismatic) {
-    X.translation() = joint.axis_J * q;
+// R * Rot(axis, q): a rotation about a coordinate axis of R's own frame only mixes two columns.
+void RotateAboutJointAxis(const Joint& joint, double q, Eigen::Matrix3d* R) {
+  if (joint.axis_index >= 0) {
+    const double angle = joint.axis_sign * q;
+    const double c = std::cos(angle), s = std::sin(angle);
+    const int a = (joint.axis_index + 1) % 3, b = (joint.axis_index + 2) % 3;
+    const Eigen::Vector3d col_a = R->col(a);
+    R->col(a) = c * col_a + s * R->col(b);
+    R->col(b) = c * R->col(b) - s * col_a;
   } else {
-    X.linear() = Eigen::AngleAxisd(q, joint.axis_J).toRotationMatrix();
+    *R = *R * Eigen::AngleAxisd(q, joint.axis_J).toRotationMatrix();
   }
-  return X;
 }
 
 }  // namespace
+
+struct Chain::Frames {
+  std::array<Eigen::Vector3d, kMaxJoints> origin;  // o_i in B
+  std::array<Eigen::Vector3d, kMaxJoints> axis;    // z_i in B
+  Eigen::Matrix3d R_BT;
+  Eigen::Vector3d p_BT;
+};
 
 const char* StatusName(Status status) {
   switch (status) {
@@ -59,60 +70,89 @@ bool Chain::WithinPositionLimits(const JointVector& q, double tolerance) const {
   return true;
 }
 
-void Chain::JointFrames(const JointVector& q, std::array<Eigen::Vector3d, kMaxJoints>* origins,
-                        std::array<Eigen::Vector3d, kMaxJoints>* axes,
-                        Eigen::Isometry3d* X_BT) const {
-  Eigen::Isometry3d X_BL = Eigen::Isometry3d::Identity();
+void Chain::ComputeFrames(const JointVector& q, Frames* f) const {
+  Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d p = Eigen::Vector3d::Zero();
   for (int i = 0; i < num_joints_; ++i) {
     const Joint& j = joint(i);
-    const Eigen::Isometry3d X_BJ = X_BL * j.X_PJ;
-    (*origins)[static_cast<size_t>(i)] = X_BJ.translation();
-    (*axes)[static_cast<size_t>(i)] = X_BJ.linear() * j.axis_J;
-    X_BL = X_BJ * JointMotion(j, q[i]);
+    const auto k = static_cast<size_t>(i);
+    p += R * j.X_PJ.translation();
+    R = R * j.X_PJ.linear();
+    f->origin[k] = p;
+    f->axis[k] = R * j.axis_J;
+    if (j.type == JointType::kPrismatic) {
+      p += f->axis[k] * q[i];
+    } else {
+      RotateAboutJointAxis(j, q[i], &R);
+    }
   }
-  *X_BT = X_BL * X_LT_;
+  f->p_BT = p + R * X_LT_.translation();
+  f->R_BT = R * X_LT_.linear();
 }
 
 Eigen::Isometry3d Chain::ForwardKinematics(const JointVector& q) const {
   assert(q.size() == num_joints_);
-  Eigen::Isometry3d X_BL = Eigen::Isometry3d::Identity();
-  for (int i = 0; i < num_joints_; ++i) X_BL = X_BL * joint(i).X_PJ * JointMotion(joint(i), q[i]);
-  return X_BL * X_LT_;
+  Frames f;
+  ComputeFrames(q, &f);
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  X.linear() = f.R_BT;
+  X.translation() = f.p_BT;
+  return X;
 }
 
 void Chain::LinkPoses(const JointVector& q, std::array<Eigen::Isometry3d, kMaxJoints>* X_BL) const {
   Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
   for (int i = 0; i < num_joints_; ++i) {
-    X = X * joint(i).X_PJ * JointMotion(joint(i), q[i]);
+    const Joint& j = joint(i);
+    X = X * j.X_PJ;
+    if (j.type == JointType::kPrismatic) {
+      X.translation() += X.linear() * j.axis_J * q[i];
+    } else {
+      Eigen::Matrix3d R = X.linear();
+      RotateAboutJointAxis(j, q[i], &R);
+      X.linear() = R;
+    }
     (*X_BL)[static_cast<size_t>(i)] = X;
+  }
+}
+
+void Chain::FillJacobian(const Frames& f, Jacobian* J) const {
+  J->resize(6, num_joints_);
+  for (int i = 0; i < num_joints_; ++i) {
+    const auto k = static_cast<size_t>(i);
+    if (joint(i).type == JointType::kPrismatic) {
+      J->col(i) << f.axis[k], Eigen::Vector3d::Zero();
+    } else {
+      J->col(i) << f.axis[k].cross(f.p_BT - f.origin[k]), f.axis[k];
+    }
   }
 }
 
 Status Chain::GeometricJacobian(const JointVector& q, Eigen::Isometry3d* X_BT, Jacobian* J) const {
   if (q.size() != num_joints_) return Status::kWrongSize;
   if (!AllFinite(q)) return Status::kNotFinite;
-  std::array<Eigen::Vector3d, kMaxJoints> o, z;
-  JointFrames(q, &o, &z, X_BT);
-  const Eigen::Vector3d p_T = X_BT->translation();
-  J->resize(6, num_joints_);
-  for (int i = 0; i < num_joints_; ++i) {
-    const auto k = static_cast<size_t>(i);
-    if (joint(i).type == JointType::kPrismatic) {
-      J->col(i) << z[k], Eigen::Vector3d::Zero();
-    } else {
-      J->col(i) << z[k].cross(p_T - o[k]), z[k];
-    }
-  }
+  Frames f;
+  ComputeFrames(q, &f);
+  FillJacobian(f, J);
+  X_BT->setIdentity();
+  X_BT->linear() = f.R_BT;
+  X_BT->translation() = f.p_BT;
   return Status::kOk;
 }
 
 Status Chain::GeometricBias(const JointVector& q, const JointVector& q_dot, Vector6* bias) const {
   if (q.size() != num_joints_ || q_dot.size() != num_joints_) return Status::kWrongSize;
   if (!AllFinite(q) || !AllFinite(q_dot)) return Status::kNotFinite;
-  std::array<Eigen::Vector3d, kMaxJoints> o, z;
-  Eigen::Isometry3d X_BT;
-  JointFrames(q, &o, &z, &X_BT);
-  const Eigen::Vector3d p_T = X_BT.translation();
+  Frames f;
+  ComputeFrames(q, &f);
+  FillBias(f, q_dot, bias);
+  return Status::kOk;
+}
+
+void Chain::FillBias(const Frames& f, const JointVector& q_dot, Vector6* bias) const {
+  const auto& o = f.origin;
+  const auto& z = f.axis;
+  const Eigen::Vector3d& p_T = f.p_BT;
 
   // Tip velocity first: every column derivative needs it.
   Eigen::Vector3d v_T = Eigen::Vector3d::Zero();
@@ -145,34 +185,40 @@ Status Chain::GeometricBias(const JointVector& q, const JointVector& q_dot, Vect
     }
   }
   *bias << a_lin, a_ang;
-  return Status::kOk;
 }
 
 Status Chain::Evaluate(const JointVector& q, const JointVector& q_dot, KinematicState* s,
                        double min_cos_pitch) const {
-  Status status = GeometricJacobian(q, &s->X_BT, &s->J_geometric);
-  if (status != Status::kOk) return status;
-  if (q_dot.size() != num_joints_) return Status::kWrongSize;
-  if (!AllFinite(q_dot)) return Status::kNotFinite;
+  if (q.size() != num_joints_ || q_dot.size() != num_joints_) return Status::kWrongSize;
+  if (!AllFinite(q) || !AllFinite(q_dot)) return Status::kNotFinite;
+  Frames f;
+  ComputeFrames(q, &f);
+  FillJacobian(f, &s->J_geometric);
   Vector6 bias_geometric;
-  status = GeometricBias(q, q_dot, &bias_geometric);
-  if (status != Status::kOk) return status;
+  FillBias(f, q_dot, &bias_geometric);
+  s->X_BT.setIdentity();
+  s->X_BT.linear() = f.R_BT;
+  s->X_BT.translation() = f.p_BT;
 
-  s->p = PoseVector(s->X_BT);
-  const Eigen::Vector3d rpy = s->p.tail<3>();
-  if (std::abs(std::cos(rpy.y())) < min_cos_pitch) return Status::kRepresentationSingular;
+  s->p.head<3>() = f.p_BT;
+  s->p.tail<3>() = RpyFromRotation(f.R_BT);
+  const double cb = std::cos(s->p[4]);
+  if (std::abs(cb) < min_cos_pitch) return Status::kRepresentationSingular;
 
-  // Eq. (2): the angular rows map through E^-1, since w = E(rpy) * rpy_dot.
-  const Eigen::Matrix3d E = RpyRateMatrix(rpy);
-  const Eigen::Matrix3d E_inv = E.inverse();
+  // Eq. (2): the angular rows map through E^-1, since w = E(rpy) rpy_dot. E^-1 in closed form.
+  const double sb = std::sin(s->p[4]), cg = std::cos(s->p[5]), sg = std::sin(s->p[5]);
+  Eigen::Matrix3d E_inv;
+  E_inv << cg / cb, sg / cb, 0.0,
+           -sg,     cg,      0.0,
+           cg * sb / cb, sg * sb / cb, 1.0;
   s->J.resize(6, num_joints_);
   s->J.topRows<3>() = s->J_geometric.topRows<3>();
-  s->J.bottomRows<3>() = E_inv * s->J_geometric.bottomRows<3>();
-  s->p_dot = s->J * q_dot;
+  s->J.bottomRows<3>().noalias() = E_inv * s->J_geometric.bottomRows<3>();
+  s->p_dot.noalias() = s->J * q_dot;
 
   // Eq. (3): rpy_ddot = E^-1 (w_dot - E_dot rpy_dot), so the bias is E^-1 (a_ang - E_dot rpy_dot).
   const Eigen::Vector3d rpy_dot = s->p_dot.tail<3>();
-  const Eigen::Matrix3d E_dot = RpyRateMatrixDerivative(rpy, rpy_dot);
+  const Eigen::Matrix3d E_dot = RpyRateMatrixDerivative(s->p.tail<3>(), rpy_dot);
   s->J_dot_q_dot.head<3>() = bias_geometric.head<3>();
   s->J_dot_q_dot.tail<3>() = E_inv * (bias_geometric.tail<3>() - E_dot * rpy_dot);
   return Status::kOk;

@@ -142,6 +142,13 @@ class UrdfChainBuilder {
       Eigen::Vector3d axis(uj.axis.x, uj.axis.y, uj.axis.z);
       if (!axis.allFinite() || axis.norm() < 1e-9) throw fail(field, "axis is zero or not finite");
       j.axis_J = axis.normalized();
+      for (int k = 0; k < 3; ++k) {
+        if (std::abs(std::abs(j.axis_J[k]) - 1.0) < 1e-12) {
+          j.axis_index = static_cast<int8_t>(k);
+          j.axis_sign = j.axis_J[k] > 0 ? 1.0 : -1.0;
+          j.axis_J = Eigen::Vector3d::Unit(k) * j.axis_sign;
+        }
+      }
       if (uj.type == urdf::Joint::CONTINUOUS) {
         j.type = JointType::kContinuous;
         j.lower = -std::numeric_limits<double>::infinity();

@@ -49,6 +49,9 @@ struct Joint {
   double upper = 0.0;     // rad or m; +inf for a continuous joint
   double velocity = 0.0;  // rad/s or m/s, > 0
   double effort = 0.0;    // N*m or N, as written in the URDF (not used by the kinematics)
+  // 0, 1, 2 when axis_J is +-x, +-y, +-z (the common case, which has a cheaper rotation); -1 else
+  int8_t axis_index = -1;
+  double axis_sign = 1.0;
 };
 
 // Everything the controller needs from the kinematics in one pass (Eqs. (1)-(3)).
@@ -107,9 +110,11 @@ class Chain {
   friend class UrdfChainBuilder;
   Chain() = default;
 
-  // Computes the joint origins o_i and axes z_i in B, and X_BT.
-  void JointFrames(const JointVector& q, std::array<Eigen::Vector3d, kMaxJoints>* origins,
-                   std::array<Eigen::Vector3d, kMaxJoints>* axes, Eigen::Isometry3d* X_BT) const;
+  struct Frames;
+  // Computes the joint origins o_i and axes z_i in B, and X_BT: the one pass every function shares.
+  void ComputeFrames(const JointVector& q, Frames* frames) const;
+  void FillJacobian(const Frames& frames, Jacobian* J) const;
+  void FillBias(const Frames& frames, const JointVector& q_dot, Vector6* bias) const;
 
   std::array<Joint, kMaxJoints> joints_{};
   int num_joints_ = 0;

@@ -1,10 +1,6 @@
-// Interposes the C allocator for the test binaries (glibc lets the executable's definitions win
-// and exposes the real ones as __libc_*). operator new ends in malloc, so both are counted.
 #include <cstddef>
 #include <cstdlib>
-#include <filesystem>
-
-#include "test_support.h"
+#include "avt/alloc_counter.h"
 
 extern "C" {
 void* __libc_malloc(size_t size);
@@ -56,12 +52,5 @@ namespace avt::test {
 AllocationCounter::AllocationCounter() : start_(t_allocations) { ++t_active; }
 AllocationCounter::~AllocationCounter() { --t_active; }
 size_t AllocationCounter::count() const { return t_allocations - start_; }
-
-std::filesystem::path ScratchDir(const std::string& name) {
-  const auto dir = BinaryDir() / "test-scratch" / name;
-  std::filesystem::remove_all(dir);
-  std::filesystem::create_directories(dir);
-  return dir;
-}
 
 }  // namespace avt::test

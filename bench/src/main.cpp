@@ -1,0 +1,11 @@
+// avteleop-bench: prints the performance figures of docs/BENCHMARKS.md.
+#include <cstdio>
+#include <cstring>
+
+#include "bench.h"
+
+int main(int argc, char** argv) {
+  if (argc == 2 && std::strcmp(argv[1], "kinematics") == 0) return avt::bench::BenchKinematics();
+  std::fprintf(stderr, "usage: avteleop-bench kinematics\n");
+  return 2;
+}

@@ -1,0 +1,71 @@
+// The cell config schema, on the shipped default and on broken copies of it.
+#include <doctest/doctest.h>
+
+#include <fstream>
+#include <sstream>
+
+#include "avt/base/error.h"
+#include "avt/config/cell_config.h"
+#include "test_support.h"
+
+namespace {
+
+std::string DefaultText() {
+  std::ifstream in(avt::config::DefaultCellConfigPath());
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// Writes `text` next to the default cell (so its relative paths resolve) and loads it.
+avt::ConfigError LoadError(const std::string& text) {
+  const auto file = avt::config::DefaultCellConfigPath().parent_path() / "test_scratch_cell.toml";
+  std::ofstream(file) << text;
+  try {
+    avt::config::LoadCellConfig(file);
+  } catch (const avt::ConfigError& e) {
+    std::filesystem::remove(file);
+    CHECK(e.file() == file.string());
+    return e;
+  }
+  std::filesystem::remove(file);
+  FAIL("no error");
+  return avt::ConfigError("", "", "");
+}
+
+std::string Replace(std::string text, const std::string& from, const std::string& to) {
+  const auto at = text.find(from);
+  REQUIRE(at != std::string::npos);
+  return text.replace(at, from.size(), to);
+}
+
+}  // namespace
+
+TEST_CASE("the default cell loads and its paths resolve") {
+  const auto cell = avt::config::LoadCellConfig(avt::config::DefaultCellConfigPath());
+  CHECK(cell.name == "kr6-door-polishing");
+  CHECK(cell.robot.tip_link == "polisher_tcp");
+  CHECK(cell.robot.joints == 6);
+  CHECK(cell.robot.home.size() == 6);
+  CHECK(std::filesystem::exists(cell.robot.urdf));
+  CHECK(std::filesystem::exists(cell.workpiece.mesh));
+  REQUIRE(cell.table.has_value());
+  CHECK(cell.workpiece.X_BO.xyz[0] == doctest::Approx(0.5));
+}
+
+TEST_CASE("broken cell configs name the key") {
+  const std::string text = DefaultText();
+  auto e = LoadError(Replace(text, "tip_link", "tip_lnk"));
+  CHECK(e.field() == "robot.tip_link");  // the required key is missing first
+  e = LoadError(Replace(text, "joints = 6", "joints = 6\nspeed = 2"));
+  CHECK(e.field() == "robot.speed");
+  CHECK(e.line() > 0);
+  e = LoadError(Replace(text, "door_panel.obj", "no_such_door.obj"));
+  CHECK(e.field() == "workpiece.mesh");
+  CHECK(e.reason().find("no such file") != std::string::npos);
+  e = LoadError(Replace(text, "joints = 6", "joints = 9"));
+  CHECK(e.field() == "robot.joints");
+  e = LoadError(Replace(text, "home = [0.0, -1.5707963,", "home = [-1.5707963,"));
+  CHECK(e.field() == "robot.home");
+  CHECK(e.reason() == "has 5 values for 6 joints");
+}
