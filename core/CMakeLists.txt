@@ -2,7 +2,10 @@
 #   base  <-  config
 #   base  <-  kinematics
 #   base  <-  geometry
+#   base, config, abi  <-  plugin_host
 add_subdirectory(base)
+add_subdirectory(abi)
+add_subdirectory(plugin_host)
 add_subdirectory(config)
 add_subdirectory(kinematics)
 add_subdirectory(geometry)

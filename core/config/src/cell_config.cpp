@@ -54,6 +54,22 @@ CellConfig LoadCellConfig(const std::filesystem::path& file) {
   cell.workpiece = ReadMeshObject(root.RequireTable("workpiece"));
   if (auto table = root.OptionalTable("table")) cell.table = ReadMeshObject(*table);
 
+  if (auto plugins = root.OptionalTable("plugins")) {
+    for (const std::string& name : plugins->TableKeys()) {
+      const Table table = plugins->RequireTable(name);
+      PluginConfig plugin;
+      plugin.name = name;
+      plugin.line = plugins->LineOf(name);
+      plugin.plugin_id = table.RequireString("plugin");
+      plugin.period_s = table.GetDouble("period", 0.01);
+      if (!(plugin.period_s >= 1e-4 && plugin.period_s <= 10.0)) {
+        table.Fail("period", "must be between 0.0001 and 10 s");
+      }
+      plugin.params = table.TakeOpaqueTable("params");
+      cell.plugins.push_back(std::move(plugin));
+    }
+  }
+
   doc->RejectUnknownKeys();
   return cell;
 }

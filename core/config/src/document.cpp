@@ -59,6 +59,7 @@ void Document::CheckTable(const toml::table& table, const std::string& prefix) c
       }
       continue;
     }
+    if (opaque_keys_.count(path)) continue;
     if (const auto* child = node.as_table()) CheckTable(*child, path);
   }
   if (first_key) {
@@ -174,6 +175,28 @@ Table Table::RequireTable(std::string_view key) const {
   const toml::table* table = node.as_table();
   if (!table) Fail(key, "expected a table, found " + TypeName(node));
   return Table(doc_, table, KeyPath(key));
+}
+
+std::vector<std::string> Table::TableKeys() const {
+  std::vector<std::pair<uint32_t, std::string>> keys;
+  for (const auto& [key, node] : *table_) {
+    if (node.is_table()) keys.emplace_back(key.source().begin.line, std::string(key.str()));
+  }
+  std::sort(keys.begin(), keys.end());
+  std::vector<std::string> out;
+  for (auto& entry : keys) out.push_back(std::move(entry.second));
+  return out;
+}
+
+OpaqueTable Table::TakeOpaqueTable(std::string_view key) const {
+  OpaqueTable out{doc_->file_, KeyPath(key), std::make_shared<const toml::table>()};
+  const toml::node* node = Find(key);
+  if (!node) return out;
+  const toml::table* table = node->as_table();
+  if (!table) Fail(key, "expected a table, found " + TypeName(*node));
+  out.table = std::make_shared<const toml::table>(*table);
+  doc_->opaque_keys_.insert(KeyPath(key));
+  return out;
 }
 
 std::optional<Table> Table::OptionalTable(std::string_view key) const {

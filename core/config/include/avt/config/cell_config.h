@@ -11,6 +11,8 @@
 #include <string>
 #include <vector>
 
+#include "avt/config/document.h"
+
 namespace avt::config {
 
 // A rigid placement X_BO of an object frame O in the robot base frame B: position in m and
@@ -33,12 +35,22 @@ struct MeshObjectConfig {
   Placement X_BO;
 };
 
+// One plugin instance of the cell: `[plugins.<name>]`.
+struct PluginConfig {
+  std::string name;       // the table's key: how logs and routes name the instance
+  std::string plugin_id;  // descriptor id, e.g. "org.avteleop.sim.robot"
+  double period_s = 0.01; // s, how often update() runs
+  OpaqueTable params;     // handed to the plugin through avt.params/1
+  int line = 0;
+};
+
 struct CellConfig {
   std::filesystem::path source;  // the file this was read from
   std::string name;
   RobotConfig robot;
   MeshObjectConfig workpiece;
   std::optional<MeshObjectConfig> table;
+  std::vector<PluginConfig> plugins;  // in file order
 };
 
 // Reads and validates a cell config; throws avt::ConfigError naming the file, line and key.

@@ -23,6 +23,14 @@ namespace avt::config {
 
 class Document;
 
+// A table handed, unread, to someone else who checks its keys (a plugin's parameters). It keeps
+// the file name and the source lines of its keys for error messages.
+struct OpaqueTable {
+  std::string file;
+  std::string path;  // dotted key path of the table in its file
+  std::shared_ptr<const toml::table> table;
+};
+
 // One table of a Document. Cheap to copy; valid while its Document lives.
 class Table {
  public:
@@ -50,6 +58,12 @@ class Table {
 
   Table RequireTable(std::string_view key) const;
   std::optional<Table> OptionalTable(std::string_view key) const;
+  // The keys of this table that are tables, in file order.
+  std::vector<std::string> TableKeys() const;
+  // A copy of the table at `key` (empty when absent), whose keys this document no longer checks.
+  OpaqueTable TakeOpaqueTable(std::string_view key) const;
+  // Line of `key` (of this table itself when absent).
+  int LineOf(std::string_view key) const;
 
   // Throws a ConfigError for `key` of this table, with the key's line where it exists.
   [[noreturn]] void Fail(std::string_view key, const std::string& reason) const;
@@ -61,7 +75,6 @@ class Table {
   const toml::node* Find(std::string_view key) const;  // marks the key read
   const toml::node& Require(std::string_view key) const;
   std::string KeyPath(std::string_view key) const;
-  int LineOf(std::string_view key) const;
 
   const Document* doc_;
   const toml::table* table_;
@@ -92,6 +105,7 @@ class Document {
   std::string file_;
   std::filesystem::path base_dir_;
   mutable std::set<std::string, std::less<>> read_keys_;
+  mutable std::set<std::string, std::less<>> opaque_keys_;
 };
 
 }  // namespace avt::config

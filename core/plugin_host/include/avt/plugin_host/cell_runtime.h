@@ -1,0 +1,86 @@
+// The plugins of one cell, run together: each instance's update at its period, the robot state
+// routed to the controller, the controller's command routed to the robot.
+//
+// Order within a period: devices (robot, F/T, stylus, cameras) update first, then the robot state
+// is read, then the controller steps, then its command is written to the robot. When the
+// controller is missing, stopped, or returns a command that is not finite, the robot is commanded
+// to hold its last valid position (zero velocity) and the reason is logged once.
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "avt/config/cell_config.h"
+#include "avt/plugin_host/discovery.h"
+#include "avt/plugin_host/plugin_instance.h"
+
+namespace avt::plugin_host {
+
+class CellRuntime {
+ public:
+  // Creates and initialises every [plugins.*] instance of `cell`. Throws avt::ConfigError naming
+  // the config file, the instance and the reason (unknown id, two robots, a period that is not a
+  // multiple of the shortest one, init failed, ...).
+  CellRuntime(const config::CellConfig& cell, const PluginRegistry& registry, LogSink sink = StderrLogSink);
+  ~CellRuntime();
+
+  // Activates every instance at its period. [main-thread]
+  void Activate();
+  // Deactivates every running instance. [main-thread]
+  void Deactivate();
+
+  // Advances one base period (the shortest instance period) in simulated time.
+  void Step();
+  // Steps until the clock reaches `duration_s` more.
+  void RunFor(double duration_s);
+
+  double time_s() const { return clock_.now_s(); }
+  double base_period_s() const { return base_period_s_; }
+  uint64_t tick() const { return tick_; }
+
+  // Inputs of the controller from the operator's side and from vision (until those are plugins
+  // of their own). p_ref in m in B; n unit in B; d in m.
+  void SetReference(const double p_ref[3], bool engaged);
+  void SetVision(double d, const double n[3]);
+
+  const avt_joint_state_t& robot_state() const { return robot_state_; }
+  bool robot_state_valid() const { return robot_state_valid_; }
+  const avt_controller_output_t& controller_output() const { return controller_output_; }
+  const avt_joint_command_t& last_command() const { return command_; }
+  // True when the last command written was a hold (no usable controller output).
+  bool holding() const { return holding_; }
+  const std::string& hold_reason() const { return hold_reason_; }
+
+  const std::vector<std::unique_ptr<PluginInstance>>& instances() const { return instances_; }
+  PluginInstance* Find(const std::string& name) const;
+
+ private:
+  void UpdateInstance(PluginInstance& instance, uint64_t ratio);
+  void ReadRobot();
+  void StepController();
+  void Hold(const char* reason);
+
+  HostClock clock_;
+  LogSink sink_;
+  std::vector<std::unique_ptr<PluginInstance>> instances_;  // devices first, the controller last
+  std::vector<uint64_t> ratios_;                            // period / base period, per instance
+  PluginInstance* robot_ = nullptr;
+  PluginInstance* controller_ = nullptr;
+  double base_period_s_ = 0.01;
+  uint64_t tick_ = 0;
+  uint64_t controller_ratio_ = 1;
+
+  avt_joint_state_t robot_state_{};
+  bool robot_state_valid_ = false;
+  avt_joint_state_t last_valid_state_{};
+  bool have_valid_state_ = false;
+  avt_controller_input_t controller_input_{};
+  avt_controller_output_t controller_output_{};
+  avt_joint_command_t command_{};
+  bool holding_ = false;
+  std::string hold_reason_;
+  const char* logged_hold_reason_ = nullptr;
+};
+
+}  // namespace avt::plugin_host

@@ -1,0 +1,105 @@
+// The host services one plugin instance sees: its avt_host_t and the extensions behind it.
+#pragma once
+
+#include <array>
+#include <atomic>
+#include <functional>
+#include <set>
+#include <string>
+#include <thread>
+
+#include "avt/abi.h"
+#include "avt/config/document.h"
+
+namespace avt::plugin_host {
+
+// Where the host's log goes. Called on the main thread only (real-time messages are queued and
+// handed over by DrainLog).
+using LogSink = std::function<void(avt_log_severity_t severity, const std::string& source,
+                                   const std::string& message)>;
+
+// Prints "[avteleop] <source>: <message>" to stderr (warnings and errors) or stdout.
+void StderrLogSink(avt_log_severity_t severity, const std::string& source, const std::string& message);
+
+// The time base shared by all instances of a cell.
+class HostClock {
+ public:
+  HostClock();
+  // Simulated: now() is what the runtime last set. Otherwise wall time since construction.
+  void SetSimulated(bool simulated) { simulated_ = simulated; }
+  bool simulated() const { return simulated_; }
+  void Set(double time_s) { simulated_time_s_.store(time_s, std::memory_order_relaxed); }
+  double now_s() const;
+
+ private:
+  bool simulated_ = true;
+  std::atomic<double> simulated_time_s_{0.0};
+  double wall_start_s_ = 0.0;
+};
+
+// Marks the calling thread as the real-time thread while alive.
+class RealTimeScope {
+ public:
+  RealTimeScope();
+  ~RealTimeScope();
+  static bool active();
+};
+
+class InstanceHost {
+ public:
+  // `params` may be empty. `source` names the instance in logs ("robot (org.x.robot)").
+  InstanceHost(std::string source, config::OpaqueTable params, const HostClock* clock, LogSink sink);
+  InstanceHost(const InstanceHost&) = delete;
+  InstanceHost& operator=(const InstanceHost&) = delete;
+
+  const avt_host_t* host() const { return &host_; }
+  const std::string& source() const { return source_; }
+
+  // After the plugin's init: throws avt::ConfigError (file, line, key) for a parameter the plugin
+  // rejected or never read.
+  void CheckParams(const std::string& plugin_id) const;
+
+  // Hands real-time log messages to the sink. [main-thread]
+  void DrainLog();
+  // Logs on behalf of the host itself, as this instance's source.
+  void Log(avt_log_severity_t severity, const std::string& message) const;
+
+ private:
+  static const void* GetExtension(const avt_host_t* host, const char* id);
+  static InstanceHost* Self(const avt_host_t* host);
+  const toml::node* Param(const char* key);
+
+  // the C callbacks
+  static void LogCallback(const avt_host_t* host, avt_log_severity_t severity, const char* message);
+  static double NowCallback(const avt_host_t* host);
+  static bool IsSimulatedCallback(const avt_host_t* host);
+  static bool GetNumber(const avt_host_t* host, const char* key, double* value);
+  static bool GetInteger(const avt_host_t* host, const char* key, int64_t* value);
+  static bool GetBool(const avt_host_t* host, const char* key, bool* value);
+  static int64_t GetString(const avt_host_t* host, const char* key, char* buffer, size_t capacity);
+  static int64_t GetNumbers(const avt_host_t* host, const char* key, double* values, size_t capacity);
+  static void Reject(const avt_host_t* host, const char* key, const char* reason);
+  static bool IsMainThread(const avt_host_t* host);
+  static bool IsRtThread(const avt_host_t* host);
+
+  struct RtMessage {
+    avt_log_severity_t severity;
+    std::array<char, 256> text;
+  };
+  static constexpr size_t kRtQueue = 64;
+
+  avt_host_t host_{};
+  std::string source_;
+  config::OpaqueTable params_;
+  std::set<std::string> read_params_;
+  std::string rejected_key_, rejected_reason_;
+  const HostClock* clock_;
+  LogSink sink_;
+  std::thread::id main_thread_;
+  // single producer (the instance's real-time thread), single consumer (the main thread)
+  std::array<RtMessage, kRtQueue> rt_queue_{};
+  std::atomic<size_t> rt_head_{0}, rt_tail_{0};
+  std::atomic<size_t> rt_dropped_{0};
+};
+
+}  // namespace avt::plugin_host

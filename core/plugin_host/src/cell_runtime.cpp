@@ -1,0 +1,201 @@
+#include "avt/plugin_host/cell_runtime.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+
+namespace avt::plugin_host {
+
+namespace {
+
+bool Finite(const double* v, uint32_t n) {
+  for (uint32_t i = 0; i < n; ++i) {
+    if (!std::isfinite(v[i])) return false;
+  }
+  return true;
+}
+
+int Rank(const std::string& kind) { return kind == AVT_PLUGIN_KIND_CONTROLLER ? 1 : 0; }
+
+}  // namespace
+
+CellRuntime::CellRuntime(const config::CellConfig& cell, const PluginRegistry& registry, LogSink sink)
+    : sink_(std::move(sink)) {
+  clock_.SetSimulated(true);
+  const std::string file = cell.source.string();
+  for (const auto& pc : cell.plugins) {
+    std::shared_ptr<PluginLibrary> library;
+    try {
+      library = registry.LibraryFor(pc.plugin_id);
+    } catch (const ConfigError& e) {
+      throw ConfigError(file, "plugins." + pc.name + ".plugin", e.reason(), pc.line);
+    }
+    auto instance = PluginInstance::Create(library, pc.plugin_id, pc.name, pc.params, &clock_, sink_);
+    if (instance->kind() == AVT_PLUGIN_KIND_ROBOT) {
+      if (robot_) throw ConfigError(file, "plugins." + pc.name, "a cell has one robot; '" + robot_->name() + "' is one already", pc.line);
+      robot_ = instance.get();
+    }
+    if (instance->kind() == AVT_PLUGIN_KIND_CONTROLLER) {
+      if (controller_) throw ConfigError(file, "plugins." + pc.name, "a cell has one controller; '" + controller_->name() + "' is one already", pc.line);
+      controller_ = instance.get();
+    }
+    instances_.push_back(std::move(instance));
+  }
+  if (controller_ && !robot_) {
+    throw ConfigError(file, "plugins." + controller_->name(), "a controller needs a robot plugin in the cell");
+  }
+  std::stable_sort(instances_.begin(), instances_.end(),
+                   [](const auto& a, const auto& b) { return Rank(a->kind()) < Rank(b->kind()); });
+
+  // every period must be a whole number of base periods
+  double shortest = 1e9;
+  for (const auto& pc : cell.plugins) shortest = std::min(shortest, pc.period_s);
+  if (!cell.plugins.empty()) base_period_s_ = shortest;
+  for (const auto& instance : instances_) {
+    const auto it = std::find_if(cell.plugins.begin(), cell.plugins.end(),
+                                 [&](const auto& pc) { return pc.name == instance->name(); });
+    const double ratio = it->period_s / base_period_s_;
+    const double rounded = std::round(ratio);
+    if (std::abs(ratio - rounded) > 1e-6 * rounded) {
+      throw ConfigError(file, "plugins." + instance->name() + ".period",
+                        "must be a whole multiple of the shortest period in the cell (" +
+                            std::to_string(base_period_s_) + " s)", it->line);
+    }
+    ratios_.push_back(static_cast<uint64_t>(rounded));
+    if (instance.get() == controller_) controller_ratio_ = static_cast<uint64_t>(rounded);
+  }
+  robot_state_.struct_size = sizeof robot_state_;
+  controller_input_.struct_size = sizeof controller_input_;
+  controller_input_.robot.struct_size = sizeof controller_input_.robot;
+  controller_output_.struct_size = sizeof controller_output_;
+  command_.struct_size = sizeof command_;
+}
+
+CellRuntime::~CellRuntime() { Deactivate(); }
+
+PluginInstance* CellRuntime::Find(const std::string& name) const {
+  for (const auto& instance : instances_) {
+    if (instance->name() == name) return instance.get();
+  }
+  return nullptr;
+}
+
+void CellRuntime::Activate() {
+  for (size_t i = 0; i < instances_.size(); ++i) {
+    instances_[i]->Activate(static_cast<double>(ratios_[i]) * base_period_s_);
+  }
+}
+
+void CellRuntime::Deactivate() {
+  for (auto it = instances_.rbegin(); it != instances_.rend(); ++it) (*it)->Deactivate();
+}
+
+void CellRuntime::SetReference(const double p_ref[3], bool engaged) {
+  std::memcpy(controller_input_.p_ref, p_ref, sizeof controller_input_.p_ref);
+  controller_input_.flags |= AVT_CONTROLLER_INPUT_REFERENCE_VALID;
+  if (engaged) {
+    controller_input_.flags |= AVT_CONTROLLER_INPUT_ENGAGED;
+  } else {
+    controller_input_.flags &= ~AVT_CONTROLLER_INPUT_ENGAGED;
+  }
+}
+
+void CellRuntime::SetVision(double d, const double n[3]) {
+  controller_input_.d = d;
+  std::memcpy(controller_input_.n, n, sizeof controller_input_.n);
+  controller_input_.flags |= AVT_CONTROLLER_INPUT_VISION_VALID;
+}
+
+void CellRuntime::UpdateInstance(PluginInstance& instance, uint64_t ratio) {
+  if (!instance.running() || tick_ % ratio != 0) return;
+  avt_update_context_t context{};
+  context.struct_size = sizeof context;
+  context.tick = tick_ / ratio;
+  context.time_s = clock_.now_s();
+  context.period_s = static_cast<double>(ratio) * base_period_s_;
+  if (!instance.Update(context)) instance.FinishStop();
+  instance.host().DrainLog();
+}
+
+void CellRuntime::ReadRobot() {
+  robot_state_valid_ = false;
+  if (!robot_ || !robot_->running()) return;
+  const avt_status_t status = robot_->robot()->read_state(robot_->plugin(), &robot_state_);
+  if (status != AVT_OK) return;
+  const uint32_t n = robot_state_.joint_count;
+  if (n == 0 || n > AVT_MAX_JOINTS || !Finite(robot_state_.q, n) || !Finite(robot_state_.q_dot, n) ||
+      !(robot_state_.flags & AVT_ROBOT_STATE_VALID)) {
+    return;
+  }
+  robot_state_valid_ = true;
+  last_valid_state_ = robot_state_;
+  have_valid_state_ = true;
+}
+
+void CellRuntime::Hold(const char* reason) {
+  holding_ = true;
+  if (logged_hold_reason_ != reason) {
+    hold_reason_ = reason;
+    logged_hold_reason_ = reason;
+    if (sink_) sink_(AVT_LOG_WARNING, "cell", std::string("robot held: ") + reason);
+  }
+  if (!robot_ || !robot_->running() || !have_valid_state_) return;
+  command_.joint_count = last_valid_state_.joint_count;
+  command_.stamp_s = clock_.now_s();
+  for (uint32_t i = 0; i < AVT_MAX_JOINTS; ++i) {
+    command_.q_c[i] = last_valid_state_.q[i];
+    command_.q_dot_c[i] = 0.0;
+  }
+  robot_->robot()->write_command(robot_->plugin(), &command_);
+}
+
+void CellRuntime::StepController() {
+  if (tick_ % controller_ratio_ != 0) return;
+  if (!controller_) return;  // no controller: nobody commands the robot
+  if (!controller_->running()) return Hold("the controller is stopped");
+  if (!robot_state_valid_) return Hold("no valid robot state (missing, stale or not finite)");
+  controller_input_.time_s = clock_.now_s();
+  controller_input_.robot = robot_state_;
+  controller_output_.flags = 0;
+  controller_output_.reason[0] = '\0';
+  const avt_status_t status =
+      controller_->controller()->step(controller_->plugin(), &controller_input_, &controller_output_);
+  if (status < 0) {
+    controller_->Stop("step returned error " + std::to_string(status));
+    return Hold("the controller is stopped");
+  }
+  const avt_joint_command_t& c = controller_output_.command;
+  if (c.joint_count != robot_state_.joint_count || !Finite(c.q_c, c.joint_count) ||
+      !Finite(c.q_dot_c, c.joint_count)) {
+    return Hold("the controller's command is not finite or has the wrong joint count");
+  }
+  holding_ = false;
+  logged_hold_reason_ = nullptr;
+  command_ = c;
+  command_.struct_size = sizeof command_;
+  const avt_status_t written = robot_->robot()->write_command(robot_->plugin(), &command_);
+  if (written < 0) Hold("the robot refused the command");
+}
+
+void CellRuntime::Step() {
+  clock_.Set(static_cast<double>(tick_) * base_period_s_);
+  for (size_t i = 0; i < instances_.size(); ++i) {
+    if (instances_[i].get() != controller_) UpdateInstance(*instances_[i], ratios_[i]);
+  }
+  ReadRobot();
+  if (controller_) {
+    const auto index = static_cast<size_t>(
+        std::find_if(instances_.begin(), instances_.end(), [&](const auto& p) { return p.get() == controller_; }) -
+        instances_.begin());
+    UpdateInstance(*controller_, ratios_[index]);
+  }
+  StepController();
+  ++tick_;
+}
+
+void CellRuntime::RunFor(double duration_s) {
+  const auto ticks = static_cast<uint64_t>(std::llround(duration_s / base_period_s_));
+  for (uint64_t k = 0; k < ticks; ++k) Step();
+}
+
+}  // namespace avt::plugin_host

@@ -1,0 +1,90 @@
+#include "avt/plugin_host/conformance.h"
+
+#include <algorithm>
+#include <cstdio>
+
+#include "avt/plugin_host/plugin_instance.h"
+
+namespace avt::plugin_host {
+
+namespace {
+
+std::string Ms(double seconds) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.3f ms", seconds * 1e3);
+  return text;
+}
+
+}  // namespace
+
+ConformanceReport CheckPluginFile(const std::filesystem::path& file, const ConformanceOptions& options) {
+  ConformanceReport report;
+  auto ok = [&](const std::string& line) { report.lines.push_back("ok: " + line); };
+  auto bad = [&](const std::string& line) { report.lines.push_back("FAIL: " + line); };
+  std::vector<std::string> messages;
+  LogSink sink = [&](avt_log_severity_t severity, const std::string& source, const std::string& message) {
+    if (severity >= AVT_LOG_WARNING) messages.push_back(source + ": " + message);
+  };
+
+  std::shared_ptr<PluginLibrary> library;
+  try {
+    library = PluginLibrary::Open(file);
+  } catch (const ConfigError& e) {
+    bad(e.reason());
+    return report;
+  }
+  ok("loads; plugin ABI " + VersionString(library->abi_version()) + " (host " +
+     std::to_string(AVT_ABI_VERSION_MAJOR) + "." + std::to_string(AVT_ABI_VERSION_MINOR) + ")");
+  ok("entry, factory and " + std::to_string(library->descriptors().size()) + " descriptor(s) complete");
+
+  bool all_passed = true;
+  HostClock clock;
+  for (const auto* desc : library->descriptors()) {
+    const std::string id = desc->id;
+    bool passed = true;
+    std::vector<double> times;
+    for (int cycle = 0; cycle < options.cycles && passed; ++cycle) {
+      try {
+        auto instance = PluginInstance::Create(library, id, "check", {}, &clock, sink);
+        instance->Activate(options.period_s);
+        for (int k = 0; k < options.updates; ++k) {
+          avt_update_context_t context{sizeof(avt_update_context_t), 0, static_cast<uint64_t>(k),
+                                       k * options.period_s, options.period_s};
+          clock.Set(context.time_s);
+          if (!instance->Update(context)) {
+            instance->FinishStop();
+            bad(id + ": " + instance->stop_reason());
+            passed = false;
+            break;
+          }
+          times.push_back(instance->last_update_s());
+        }
+        instance->Deactivate();
+      } catch (const ConfigError& e) {
+        bad(id + ": " + e.reason());
+        passed = false;
+      }
+    }
+    if (passed) {
+      std::sort(times.begin(), times.end());
+      ok(id + " (" + desc->kind + "): " + std::to_string(options.cycles) + " life cycles, update median " +
+         Ms(times[times.size() / 2]) + ", max " + Ms(times.back()) + " against a period of " +
+         Ms(options.period_s));
+    }
+    all_passed = all_passed && passed;
+  }
+  for (const auto& m : messages) report.lines.push_back("note: " + m);
+
+  library.reset();
+  try {
+    PluginLibrary::Open(file);
+    ok("unloads and loads again");
+  } catch (const ConfigError& e) {
+    bad("loading a second time: " + e.reason());
+    all_passed = false;
+  }
+  report.passed = all_passed;
+  return report;
+}
+
+}  // namespace avt::plugin_host

@@ -1,0 +1,205 @@
+#include "avt/plugin_host/instance_host.h"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+
+#include "avt/base/error.h"
+#include "avt/base/version.h"
+
+namespace avt::plugin_host {
+
+namespace {
+
+thread_local int t_rt_depth = 0;
+
+double WallSeconds() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+
+}  // namespace
+
+void StderrLogSink(avt_log_severity_t severity, const std::string& source, const std::string& message) {
+  static const char* kNames[] = {"debug", "info", "warning", "error"};
+  FILE* out = severity >= AVT_LOG_WARNING ? stderr : stdout;
+  std::fprintf(out, "[avteleop] %s: %s%s%s\n", source.c_str(),
+               severity >= AVT_LOG_WARNING ? kNames[severity] : "", severity >= AVT_LOG_WARNING ? ": " : "",
+               message.c_str());
+}
+
+HostClock::HostClock() : wall_start_s_(WallSeconds()) {}
+
+double HostClock::now_s() const {
+  return simulated_ ? simulated_time_s_.load(std::memory_order_relaxed) : WallSeconds() - wall_start_s_;
+}
+
+RealTimeScope::RealTimeScope() { ++t_rt_depth; }
+RealTimeScope::~RealTimeScope() { --t_rt_depth; }
+bool RealTimeScope::active() { return t_rt_depth > 0; }
+
+InstanceHost::InstanceHost(std::string source, config::OpaqueTable params, const HostClock* clock,
+                           LogSink sink)
+    : source_(std::move(source)),
+      params_(std::move(params)),
+      clock_(clock),
+      sink_(std::move(sink)),
+      main_thread_(std::this_thread::get_id()) {
+  if (!params_.table) params_.table = std::make_shared<const toml::table>();
+  host_.abi_version = AVT_ABI_VERSION_INIT;
+  host_.host_data = this;
+  host_.name = "avteleop";
+  host_.vendor = "avteleop";
+  host_.version = AVT_VERSION_STRING;
+  host_.get_extension = &InstanceHost::GetExtension;
+}
+
+InstanceHost* InstanceHost::Self(const avt_host_t* host) {
+  return static_cast<InstanceHost*>(host->host_data);
+}
+
+const void* InstanceHost::GetExtension(const avt_host_t* host, const char* id) {
+  static const avt_host_log_t log = {&InstanceHost::LogCallback};
+  static const avt_host_clock_t clock = {&InstanceHost::NowCallback, &InstanceHost::IsSimulatedCallback};
+  static const avt_host_params_t params = {&InstanceHost::GetNumber, &InstanceHost::GetInteger,
+                                           &InstanceHost::GetBool,   &InstanceHost::GetString,
+                                           &InstanceHost::GetNumbers, &InstanceHost::Reject};
+  static const avt_host_thread_check_t thread_check = {&InstanceHost::IsMainThread,
+                                                       &InstanceHost::IsRtThread};
+  if (!host || !id) return nullptr;
+  if (std::strcmp(id, AVT_EXT_LOG) == 0) return &log;
+  if (std::strcmp(id, AVT_EXT_CLOCK) == 0) return &clock;
+  if (std::strcmp(id, AVT_EXT_PARAMS) == 0) return &params;
+  if (std::strcmp(id, AVT_EXT_THREAD_CHECK) == 0) return &thread_check;
+  return nullptr;
+}
+
+void InstanceHost::Log(avt_log_severity_t severity, const std::string& message) const {
+  if (sink_) sink_(severity, source_, message);
+}
+
+void InstanceHost::LogCallback(const avt_host_t* host, avt_log_severity_t severity, const char* message) {
+  InstanceHost* self = Self(host);
+  if (severity < AVT_LOG_DEBUG || severity > AVT_LOG_ERROR) severity = AVT_LOG_ERROR;
+  if (!message) message = "(null message)";
+  if (!RealTimeScope::active() && std::this_thread::get_id() == self->main_thread_) {
+    self->Log(severity, message);
+    return;
+  }
+  // real-time: copy into the ring without allocating; drop when full
+  const size_t head = self->rt_head_.load(std::memory_order_relaxed);
+  const size_t tail = self->rt_tail_.load(std::memory_order_acquire);
+  if (head - tail >= kRtQueue) {
+    self->rt_dropped_.fetch_add(1, std::memory_order_relaxed);
+    return;
+  }
+  RtMessage& slot = self->rt_queue_[head % kRtQueue];
+  slot.severity = severity;
+  std::strncpy(slot.text.data(), message, slot.text.size() - 1);
+  slot.text.back() = '\0';
+  self->rt_head_.store(head + 1, std::memory_order_release);
+}
+
+void InstanceHost::DrainLog() {
+  size_t tail = rt_tail_.load(std::memory_order_relaxed);
+  const size_t head = rt_head_.load(std::memory_order_acquire);
+  for (; tail != head; ++tail) {
+    const RtMessage& m = rt_queue_[tail % kRtQueue];
+    Log(m.severity, m.text.data());
+  }
+  rt_tail_.store(tail, std::memory_order_release);
+  if (const size_t dropped = rt_dropped_.exchange(0)) {
+    Log(AVT_LOG_WARNING, std::to_string(dropped) + " real-time log messages dropped (queue full)");
+  }
+}
+
+double InstanceHost::NowCallback(const avt_host_t* host) { return Self(host)->clock_->now_s(); }
+bool InstanceHost::IsSimulatedCallback(const avt_host_t* host) { return Self(host)->clock_->simulated(); }
+
+const toml::node* InstanceHost::Param(const char* key) {
+  if (!key) return nullptr;
+  const toml::node* node = params_.table->get(key);
+  if (node) read_params_.insert(key);
+  return node;
+}
+
+bool InstanceHost::GetNumber(const avt_host_t* host, const char* key, double* value) {
+  const toml::node* node = Self(host)->Param(key);
+  if (!node || !node->is_number() || !value) return false;
+  const double v = *node->value<double>();
+  if (!std::isfinite(v)) return false;
+  *value = v;
+  return true;
+}
+
+bool InstanceHost::GetInteger(const avt_host_t* host, const char* key, int64_t* value) {
+  const toml::node* node = Self(host)->Param(key);
+  if (!node || !node->is_integer() || !value) return false;
+  *value = *node->value<int64_t>();
+  return true;
+}
+
+bool InstanceHost::GetBool(const avt_host_t* host, const char* key, bool* value) {
+  const toml::node* node = Self(host)->Param(key);
+  if (!node || !node->is_boolean() || !value) return false;
+  *value = *node->value<bool>();
+  return true;
+}
+
+int64_t InstanceHost::GetString(const avt_host_t* host, const char* key, char* buffer, size_t capacity) {
+  const toml::node* node = Self(host)->Param(key);
+  if (!node || !node->is_string()) return -1;
+  const std::string_view text = *node->value<std::string_view>();
+  if (buffer && capacity > 0) {
+    const size_t n = std::min(capacity - 1, text.size());
+    std::memcpy(buffer, text.data(), n);
+    buffer[n] = '\0';
+  }
+  return static_cast<int64_t>(text.size());
+}
+
+int64_t InstanceHost::GetNumbers(const avt_host_t* host, const char* key, double* values, size_t capacity) {
+  const toml::node* node = Self(host)->Param(key);
+  const toml::array* array = node ? node->as_array() : nullptr;
+  if (!array) return -1;
+  for (size_t i = 0; i < array->size(); ++i) {
+    const toml::node& element = *array->get(i);
+    if (!element.is_number() || !std::isfinite(*element.value<double>())) return -1;
+    if (values && i < capacity) values[i] = *element.value<double>();
+  }
+  return static_cast<int64_t>(array->size());
+}
+
+void InstanceHost::Reject(const avt_host_t* host, const char* key, const char* reason) {
+  InstanceHost* self = Self(host);
+  if (!self->rejected_key_.empty()) return;  // the first one is reported
+  self->rejected_key_ = key ? key : "";
+  self->rejected_reason_ = reason ? reason : "rejected by the plugin";
+  if (key) self->read_params_.insert(key);
+}
+
+void InstanceHost::CheckParams(const std::string& plugin_id) const {
+  auto line_of = [&](const std::string& key) {
+    const toml::node* node = params_.table->get(key);
+    return node ? static_cast<int>(node->source().begin.line) : 0;
+  };
+  const std::string prefix = params_.path.empty() ? "" : params_.path + ".";
+  if (!rejected_key_.empty()) {
+    throw ConfigError(params_.file, prefix + rejected_key_, rejected_reason_, line_of(rejected_key_));
+  }
+  for (const auto& [key, node] : *params_.table) {
+    const std::string name(key.str());
+    if (!read_params_.count(name)) {
+      throw ConfigError(params_.file, prefix + name,
+                        "unknown parameter (plugin '" + plugin_id + "' did not read it)", line_of(name));
+    }
+  }
+}
+
+bool InstanceHost::IsMainThread(const avt_host_t* host) {
+  return !RealTimeScope::active() && std::this_thread::get_id() == Self(host)->main_thread_;
+}
+bool InstanceHost::IsRtThread(const avt_host_t*) { return RealTimeScope::active(); }
+
+}  // namespace avt::plugin_host

@@ -1,0 +1,132 @@
+#include "avt/plugin_host/plugin_instance.h"
+
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+
+namespace avt::plugin_host {
+
+std::string PluginInstance::Describe() const {
+  return "instance '" + name_ + "' (" + desc_->id + ")";
+}
+
+std::unique_ptr<PluginInstance> PluginInstance::Create(std::shared_ptr<PluginLibrary> library,
+                                                       const std::string& plugin_id, const std::string& name,
+                                                       config::OpaqueTable params, const HostClock* clock,
+                                                       LogSink sink) {
+  const std::string file = library->file().string();
+  const avt_plugin_descriptor_t* desc = library->Find(plugin_id);
+  if (!desc) throw ConfigError(file, name, "the file has no plugin '" + plugin_id + "'");
+
+  std::unique_ptr<PluginInstance> self(new PluginInstance());
+  self->library_ = std::move(library);
+  self->desc_ = desc;
+  self->name_ = name;
+  self->kind_ = desc->kind;
+  self->host_ = std::make_unique<InstanceHost>(name + " (" + plugin_id + ")", std::move(params), clock,
+                                               std::move(sink));
+  auto fail = [&](const std::string& reason) { return ConfigError(file, name, plugin_id + ": " + reason); };
+
+  const auto* factory = self->library_->factory();
+  self->plugin_ = factory->create_plugin(factory, self->host_->host(), plugin_id.c_str());
+  if (!self->plugin_) throw fail("create_plugin returned null");
+  const avt_plugin_t* p = self->plugin_;
+  if (!p->init || !p->destroy || !p->activate || !p->deactivate || !p->update || !p->get_extension) {
+    const char* missing = !p->init ? "init" : !p->destroy ? "destroy" : !p->activate ? "activate"
+                          : !p->deactivate ? "deactivate" : !p->update ? "update" : "get_extension";
+    // without destroy there is no safe way to free it: leak it rather than call null
+    if (!p->destroy) self->plugin_ = nullptr;
+    throw fail(std::string("the plugin table has a null function: ") + missing);
+  }
+  if (p->desc != desc) throw fail("the instance's descriptor is not the one the factory listed");
+  if (!p->init(p)) {
+    self->host_->DrainLog();
+    throw fail("init failed (see the plugin's messages above)");
+  }
+  self->host_->DrainLog();
+  self->host_->CheckParams(plugin_id);
+
+  const char* required = RequiredExtension(self->kind_);
+  const void* table = p->get_extension(p, required);
+  if (!table) throw fail(std::string("a ") + self->kind_ + " plugin must provide the extension '" + required + "'");
+  const std::string null_member = NullMemberOfExtension(required, table);
+  if (!null_member.empty()) throw fail(std::string("extension '") + required + "' has a null function: " + null_member);
+  if (self->kind_ == AVT_PLUGIN_KIND_ROBOT) {
+    self->robot_ = static_cast<const avt_plugin_robot_t*>(table);
+    const uint32_t joints = self->robot_->joint_count(p);
+    if (joints == 0 || joints > AVT_MAX_JOINTS) {
+      throw fail("reports " + std::to_string(joints) + " joints (1 to " + std::to_string(AVT_MAX_JOINTS) + " allowed)");
+    }
+  }
+  if (self->kind_ == AVT_PLUGIN_KIND_CONTROLLER) self->controller_ = static_cast<const avt_plugin_controller_t*>(table);
+  if (self->kind_ == AVT_PLUGIN_KIND_WRENCH) self->wrench_ = static_cast<const avt_plugin_wrench_t*>(table);
+  if (self->kind_ == AVT_PLUGIN_KIND_HAPTIC) self->haptic_ = static_cast<const avt_plugin_haptic_t*>(table);
+  if (self->kind_ == AVT_PLUGIN_KIND_DEPTH) self->depth_ = static_cast<const avt_plugin_depth_t*>(table);
+  return self;
+}
+
+PluginInstance::~PluginInstance() {
+  if (!plugin_) return;
+  if (state_ == InstanceState::kActive) plugin_->deactivate(plugin_);
+  plugin_->destroy(plugin_);
+  if (host_) host_->DrainLog();
+}
+
+void PluginInstance::Activate(double period_s) {
+  if (state_ == InstanceState::kActive) return;
+  if (!plugin_->activate(plugin_, period_s)) {
+    host_->DrainLog();
+    throw ConfigError(library_->file().string(), name_, std::string(desc_->id) + ": activate failed");
+  }
+  host_->DrainLog();
+  period_s_ = period_s;
+  state_ = InstanceState::kActive;
+  stop_pending_ = false;
+}
+
+void PluginInstance::Deactivate() {
+  if (state_ != InstanceState::kActive) return;
+  plugin_->deactivate(plugin_);
+  host_->DrainLog();
+  state_ = InstanceState::kInitialized;
+}
+
+bool PluginInstance::Update(const avt_update_context_t& context) {
+  if (!running()) return false;
+  const auto t0 = std::chrono::steady_clock::now();
+  avt_status_t status;
+  {
+    RealTimeScope rt;
+    status = plugin_->update(plugin_, &context);
+  }
+  const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  last_update_s_ = elapsed;
+  if (elapsed > max_update_s_) max_update_s_ = elapsed;
+  if (status < 0) {
+    std::snprintf(pending_reason_.data(), pending_reason_.size(), "update returned error %d at t = %.3f s",
+                  static_cast<int>(status), context.time_s);
+    stop_pending_ = true;
+  } else if (elapsed > context.period_s) {
+    std::snprintf(pending_reason_.data(), pending_reason_.size(),
+                  "update took %.3f ms, over its period of %.3f ms (t = %.3f s)", elapsed * 1e3,
+                  context.period_s * 1e3, context.time_s);
+    stop_pending_ = true;
+  }
+  return !stop_pending_;
+}
+
+void PluginInstance::FinishStop() {
+  if (!stop_pending_) return;
+  Stop(pending_reason_.data());
+}
+
+void PluginInstance::Stop(const std::string& reason) {
+  stop_pending_ = false;
+  if (state_ == InstanceState::kActive) plugin_->deactivate(plugin_);
+  host_->DrainLog();
+  state_ = InstanceState::kStopped;
+  stop_reason_ = reason;
+  host_->Log(AVT_LOG_ERROR, "stopped: " + reason + " [" + library_->file().string() + "]");
+}
+
+}  // namespace avt::plugin_host
