@@ -1,3 +1,5 @@
 # Device and controller plugins, one folder each: plugins/<kind>/<name>/. They are built into
 # ${AVT_PLUGIN_OUTPUT_DIR} (build/lib/avteleop/plugins/).
 file(MAKE_DIRECTORY ${AVT_PLUGIN_OUTPUT_DIR})
+
+add_subdirectory(sdk)

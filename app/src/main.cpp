@@ -13,6 +13,8 @@
 #include "avt/config/cell_config.h"
 #include "avt/kinematics/chain.h"
 #include "avt/kinematics/rpy.h"
+#include "avt/plugin_host/conformance.h"
+#include "avt/plugin_host/discovery.h"
 
 namespace {
 
@@ -25,6 +27,8 @@ commands:
                          study of the cell and prints where its outputs went. (default command)
   fk [--cell FILE] Q1 .. QN
                          the tool pose p = [x y z roll pitch yaw] (m, rad) at joint values (rad)
+  plugins                list the plugin files found (file, id, kind, ABI version)
+  plugins check FILE     load one plugin file and run the conformance check; exit 0 on PASS
   generate-assets [--out DIR]
                          regenerate the meshes stored under assets/ (default: the source tree's)
   version                print the version
@@ -103,6 +107,38 @@ int ForwardKinematics(Args& args) {
   return 0;
 }
 
+int Plugins(Args& args) {
+  if (!args.empty()) {
+    const std::string sub = args.take();
+    if (sub != "check") UsageError("plugins: unknown subcommand '" + sub + "'");
+    if (args.empty()) UsageError("plugins check needs a plugin file");
+    const std::string file = args.take();
+    if (!args.empty()) UsageError("plugins check takes one file");
+    const auto report = avt::plugin_host::CheckPluginFile(file);
+    std::printf("%s\n", file.c_str());
+    for (const auto& line : report.lines) std::printf("  %s\n", line.c_str());
+    std::printf("verdict: %s\n", report.passed ? "PASS" : "FAIL");
+    return report.passed ? 0 : 1;
+  }
+  std::printf("search path:\n");
+  for (const auto& dir : avt::plugin_host::PluginSearchPath()) std::printf("  %s\n", dir.c_str());
+  const auto listings = avt::plugin_host::ListPlugins();
+  std::printf("%zu plugin file(s)\n", listings.size());
+  for (const auto& listing : listings) {
+    if (!listing.error.empty()) {
+      std::printf("%s\n  not loadable: %s\n", listing.file.c_str(), listing.error.c_str());
+      continue;
+    }
+    std::printf("%s  (plugin ABI %s)\n", listing.file.c_str(),
+                avt::plugin_host::VersionString(listing.abi_version).c_str());
+    for (const auto& p : listing.plugins) {
+      std::printf("  %-36s %-10s %s %s (%s)\n", p.id.c_str(), p.kind.c_str(), p.name.c_str(),
+                  p.version.c_str(), p.vendor.c_str());
+    }
+  }
+  return 0;
+}
+
 int GenerateAssets(Args& args) {
   std::string out_dir = avt::config::DefaultCellConfigPath().parent_path().parent_path().string();
   while (!args.empty()) {
@@ -126,6 +162,7 @@ int main(int argc, char** argv) {
     if (command == "run") return Run(args);
     if (command == "fk") return ForwardKinematics(args);
     if (command == "generate-assets") return GenerateAssets(args);
+    if (command == "plugins") return Plugins(args);
     if (command == "version" || command == "--version") {
       std::printf("avteleop %s\n", AVT_VERSION_STRING);
       return 0;

@@ -189,12 +189,13 @@ std::vector<std::string> Table::TableKeys() const {
 }
 
 OpaqueTable Table::TakeOpaqueTable(std::string_view key) const {
-  OpaqueTable out{doc_->file_, KeyPath(key), std::make_shared<const toml::table>()};
+  OpaqueTable out{doc_->file_, KeyPath(key), std::make_shared<const toml::table>(), {}};
   const toml::node* node = Find(key);
   if (!node) return out;
   const toml::table* table = node->as_table();
   if (!table) Fail(key, "expected a table, found " + TypeName(*node));
   out.table = std::make_shared<const toml::table>(*table);
+  for (const auto& [k, v] : *table) out.lines[std::string(k.str())] = static_cast<int>(k.source().begin.line);
   doc_->opaque_keys_.insert(KeyPath(key));
   return out;
 }

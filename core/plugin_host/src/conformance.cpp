@@ -11,7 +11,11 @@ namespace {
 
 std::string Ms(double seconds) {
   char text[32];
-  std::snprintf(text, sizeof text, "%.3f ms", seconds * 1e3);
+  if (seconds < 1e-3) {
+    std::snprintf(text, sizeof text, "%.1f us", seconds * 1e6);
+  } else {
+    std::snprintf(text, sizeof text, "%.3f ms", seconds * 1e3);
+  }
   return text;
 }
 

@@ -24,7 +24,11 @@ std::vector<std::filesystem::path> PluginSearchPath() {
   const auto exe = std::filesystem::read_symlink("/proc/self/exe", ec);
   if (!ec) dirs.push_back((exe.parent_path() / ".." / "lib" / "avteleop" / "plugins").lexically_normal());
   dirs.emplace_back(AVT_BUILD_PLUGIN_DIR);
-  return dirs;
+  std::vector<std::filesystem::path> unique;
+  for (const auto& dir : dirs) {
+    if (std::find(unique.begin(), unique.end(), dir) == unique.end()) unique.push_back(dir);
+  }
+  return unique;
 }
 
 std::vector<std::filesystem::path> FindPluginFiles() {

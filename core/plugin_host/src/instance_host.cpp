@@ -179,15 +179,16 @@ void InstanceHost::Reject(const avt_host_t* host, const char* key, const char* r
   if (key) self->read_params_.insert(key);
 }
 
-void InstanceHost::CheckParams(const std::string& plugin_id) const {
+void InstanceHost::CheckParams(const std::string& plugin_id, bool rejections_only) const {
   auto line_of = [&](const std::string& key) {
-    const toml::node* node = params_.table->get(key);
-    return node ? static_cast<int>(node->source().begin.line) : 0;
+    const auto it = params_.lines.find(key);
+    return it == params_.lines.end() ? 0 : it->second;
   };
   const std::string prefix = params_.path.empty() ? "" : params_.path + ".";
   if (!rejected_key_.empty()) {
     throw ConfigError(params_.file, prefix + rejected_key_, rejected_reason_, line_of(rejected_key_));
   }
+  if (rejections_only) return;
   for (const auto& [key, node] : *params_.table) {
     const std::string name(key.str());
     if (!read_params_.count(name)) {

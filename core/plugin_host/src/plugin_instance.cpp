@@ -41,6 +41,7 @@ std::unique_ptr<PluginInstance> PluginInstance::Create(std::shared_ptr<PluginLib
   if (p->desc != desc) throw fail("the instance's descriptor is not the one the factory listed");
   if (!p->init(p)) {
     self->host_->DrainLog();
+    self->host_->CheckParams(plugin_id, /*rejections_only=*/true);
     throw fail("init failed (see the plugin's messages above)");
   }
   self->host_->DrainLog();

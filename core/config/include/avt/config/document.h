@@ -9,6 +9,7 @@
 
 #include <array>
 #include <filesystem>
+#include <map>
 #include <memory>
 #include <optional>
 #include <set>
@@ -29,6 +30,7 @@ struct OpaqueTable {
   std::string file;
   std::string path;  // dotted key path of the table in its file
   std::shared_ptr<const toml::table> table;
+  std::map<std::string, int> lines;  // line of each key (a copied toml table forgets them)
 };
 
 // One table of a Document. Cheap to copy; valid while its Document lives.

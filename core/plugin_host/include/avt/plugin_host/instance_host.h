@@ -56,8 +56,8 @@ class InstanceHost {
   const std::string& source() const { return source_; }
 
   // After the plugin's init: throws avt::ConfigError (file, line, key) for a parameter the plugin
-  // rejected or never read.
-  void CheckParams(const std::string& plugin_id) const;
+  // rejected or (unless rejections_only) never read.
+  void CheckParams(const std::string& plugin_id, bool rejections_only = false) const;
 
   // Hands real-time log messages to the sink. [main-thread]
   void DrainLog();

@@ -1,0 +1,13 @@
+# Compile-only checks of the public headers: a failure here fails the build, and so the suite.
+set(strict -Wall -Wextra -pedantic -Werror)
+add_library(avt_abi_check_c11 OBJECT abi_c11.c)
+set_target_properties(avt_abi_check_c11 PROPERTIES C_STANDARD 11 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF)
+target_compile_options(avt_abi_check_c11 PRIVATE ${strict})
+target_link_libraries(avt_abi_check_c11 PRIVATE avt::abi)
+foreach(std 17 20)
+  add_library(avt_abi_check_cxx${std} OBJECT abi_cxx.cpp)
+  set_target_properties(avt_abi_check_cxx${std} PROPERTIES CXX_STANDARD ${std} CXX_STANDARD_REQUIRED ON CXX_EXTENSIONS OFF)
+  target_compile_options(avt_abi_check_cxx${std} PRIVATE ${strict})
+  target_compile_definitions(avt_abi_check_cxx${std} PRIVATE AVT_TEST_ABI_CXX_FUNCTION=avt_test_abi_cxx${std})
+  target_link_libraries(avt_abi_check_cxx${std} PRIVATE avt::sdk)
+endforeach()

@@ -1,0 +1,234 @@
+#define _POSIX_C_SOURCE 199309L /* clock_gettime */
+/* Test plugins, written in C11 against the ABI alone. Compiled several times, each with one
+ * AVT_TEST_FAULT_* defined, into files that each break the contract in one way. Without a fault
+ * the file holds a robot (its joints jump to the command, one period late) and a controller that
+ * walks the joints towards a `target` at `speed`. */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "avt/abi.h"
+
+typedef struct test_state {
+  const avt_host_t* host;
+  const avt_host_log_t* log;
+  const avt_host_params_t* params;
+  avt_plugin_t plugin;
+  uint32_t joints;
+  double q[AVT_MAX_JOINTS], q_c[AVT_MAX_JOINTS], target[AVT_MAX_JOINTS];
+  double speed, period_s;
+  uint64_t updates;
+  bool have_state;
+} test_state_t;
+
+static test_state_t* self_of(const avt_plugin_t* p) { return (test_state_t*)p->plugin_data; }
+
+static void say(test_state_t* s, avt_log_severity_t severity, const char* text) {
+  if (s->log) s->log->log(s->host, severity, text);
+}
+
+static bool plugin_init(const avt_plugin_t* p) {
+  test_state_t* s = self_of(p);
+  s->log = (const avt_host_log_t*)s->host->get_extension(s->host, AVT_EXT_LOG);
+  s->params = (const avt_host_params_t*)s->host->get_extension(s->host, AVT_EXT_PARAMS);
+#ifdef AVT_TEST_FAULT_MINOR_NEWER
+  /* a newer plugin asks for something this host does not have, and copes */
+  if (s->host->get_extension(s->host, "avt.future-service/1") == NULL) {
+    say(s, AVT_LOG_INFO, "host has no avt.future-service/1: using the 1.0 behaviour");
+  }
+#endif
+#ifdef AVT_TEST_FAULT_PLUGIN_INIT
+  say(s, AVT_LOG_ERROR, "init refused on purpose (test)");
+  return false;
+#endif
+  int64_t joints = 6;
+  if (s->params) s->params->get_integer(s->host, "joints", &joints);
+  if (joints < 1 || joints > AVT_MAX_JOINTS) {
+    say(s, AVT_LOG_ERROR, "joints out of range");
+    if (s->params) s->params->reject(s->host, "joints", "must be between 1 and 8");
+    return false;
+  }
+  s->joints = (uint32_t)joints;
+  s->speed = 1.0;
+  if (s->params) {
+    s->params->get_number(s->host, "speed", &s->speed);
+    double target[AVT_MAX_JOINTS] = {0};
+    const int64_t n = s->params->get_numbers(s->host, "target", target, AVT_MAX_JOINTS);
+    if (n >= 0 && n != (int64_t)s->joints) {
+      s->params->reject(s->host, "target", "needs one value per joint");
+      return false;
+    }
+    memcpy(s->target, target, sizeof target);
+  }
+  return true;
+}
+
+static void plugin_destroy(const avt_plugin_t* p) { free(self_of(p)); }
+
+static bool plugin_activate(const avt_plugin_t* p, double period_s) {
+  test_state_t* s = self_of(p);
+  s->period_s = period_s;
+  s->updates = 0;
+  s->have_state = false;
+  return true;
+}
+
+static void plugin_deactivate(const avt_plugin_t* p) { (void)p; }
+
+static avt_status_t plugin_update(const avt_plugin_t* p, const avt_update_context_t* context) {
+  test_state_t* s = self_of(p);
+  ++s->updates;
+  memcpy(s->q, s->q_c, sizeof s->q);
+  s->have_state = true;
+  /* the faults are the robot's; the controller of a faulty file behaves */
+  if (strcmp(p->desc->kind, AVT_PLUGIN_KIND_ROBOT) != 0) return AVT_OK;
+#ifdef AVT_TEST_FAULT_OVERRUN
+  if (context->tick == 5) { /* busy for three periods */
+    struct timespec start, now;
+    clock_gettime(CLOCK_MONOTONIC, &start);
+    do {
+      clock_gettime(CLOCK_MONOTONIC, &now);
+    } while ((double)(now.tv_sec - start.tv_sec) + 1e-9 * (double)(now.tv_nsec - start.tv_nsec) <
+             3.0 * context->period_s);
+  }
+#endif
+#ifdef AVT_TEST_FAULT_UPDATE_ERROR
+  if (context->tick == 10) return AVT_ERROR_DEVICE;
+#endif
+#ifdef AVT_TEST_FAULT_NAN_STATE
+  if (context->tick >= 20) s->q[0] = NAN;
+#endif
+  (void)context;
+  return AVT_OK;
+}
+
+/* robot */
+static uint32_t robot_joint_count(const avt_plugin_t* p) { return self_of(p)->joints; }
+static avt_status_t robot_read_state(const avt_plugin_t* p, avt_joint_state_t* state) {
+  test_state_t* s = self_of(p);
+  if (!s->have_state) return AVT_ERROR_NOT_READY;
+  memset(state, 0, sizeof *state);
+  state->struct_size = sizeof *state;
+  state->joint_count = s->joints;
+  memcpy(state->q, s->q, sizeof s->q);
+  state->flags = AVT_ROBOT_STATE_VALID;
+  return AVT_OK;
+}
+#ifndef AVT_TEST_FAULT_NULL_EXTENSION
+static avt_status_t robot_write_command(const avt_plugin_t* p, const avt_joint_command_t* command) {
+  test_state_t* s = self_of(p);
+  if (command->joint_count != s->joints) return AVT_ERROR_BAD_ARGUMENT;
+  for (uint32_t i = 0; i < s->joints; ++i) {
+    if (!isfinite(command->q_c[i])) return AVT_ERROR_NOT_FINITE;
+  }
+  memcpy(s->q_c, command->q_c, sizeof s->q_c);
+  return AVT_OK;
+}
+#endif
+static const avt_plugin_robot_t robot_ext = {robot_joint_count, robot_read_state,
+#ifdef AVT_TEST_FAULT_NULL_EXTENSION
+                                             NULL
+#else
+                                             robot_write_command
+#endif
+};
+
+
+/* controller: walk each joint towards target at `speed` rad/s */
+static avt_status_t controller_step(const avt_plugin_t* p, const avt_controller_input_t* in,
+                                    avt_controller_output_t* out) {
+  test_state_t* s = self_of(p);
+  const double max_step = s->speed * s->period_s;
+  out->command.struct_size = sizeof out->command;
+  out->command.joint_count = in->robot.joint_count;
+  out->command.stamp_s = in->time_s;
+  for (uint32_t i = 0; i < in->robot.joint_count && i < AVT_MAX_JOINTS; ++i) {
+    double step = s->target[i] - in->robot.q[i];
+    if (step > max_step) step = max_step;
+    if (step < -max_step) step = -max_step;
+    out->command.q_c[i] = in->robot.q[i] + step;
+    out->command.q_dot_c[i] = step / s->period_s;
+  }
+  out->phi_d = 0.0;
+  return AVT_OK;
+}
+static const avt_plugin_controller_t controller_ext = {controller_step};
+
+static const void* robot_get_extension(const avt_plugin_t* p, const char* id) {
+  (void)p;
+  return strcmp(id, AVT_EXT_ROBOT) == 0 ? &robot_ext : NULL;
+}
+static const void* controller_get_extension(const avt_plugin_t* p, const char* id) {
+  (void)p;
+  return strcmp(id, AVT_EXT_CONTROLLER) == 0 ? &controller_ext : NULL;
+}
+
+#if defined(AVT_TEST_FAULT_WRONG_MAJOR)
+#define TEST_ABI {AVT_ABI_VERSION_MAJOR + 1, 0, 0}
+#elif defined(AVT_TEST_FAULT_MINOR_NEWER)
+#define TEST_ABI {AVT_ABI_VERSION_MAJOR, AVT_ABI_VERSION_MINOR + 3, 0}
+#else
+#define TEST_ABI AVT_ABI_VERSION_INIT
+#endif
+
+static const avt_plugin_descriptor_t descriptors[] = {
+    {TEST_ABI, "org.avteleop.test.robot", "Test robot", "avteleop tests", "1.0.0",
+     "joints follow the command one period late", AVT_PLUGIN_KIND_ROBOT},
+    {TEST_ABI, "org.avteleop.test.controller", "Test controller", "avteleop tests", "1.0.0",
+     "walks the joints towards a target", AVT_PLUGIN_KIND_CONTROLLER},
+};
+
+static uint32_t factory_count(const avt_plugin_factory_t* f) {
+  (void)f;
+  return 2;
+}
+static const avt_plugin_descriptor_t* factory_descriptor(const avt_plugin_factory_t* f, uint32_t i) {
+  (void)f;
+  return i < 2 ? &descriptors[i] : NULL;
+}
+static const avt_plugin_t* factory_create(const avt_plugin_factory_t* f, const avt_host_t* host,
+                                          const char* id) {
+  (void)f;
+  const avt_plugin_descriptor_t* desc = NULL;
+  for (int i = 0; i < 2; ++i) {
+    if (strcmp(id, descriptors[i].id) == 0) desc = &descriptors[i];
+  }
+  if (!desc) return NULL;
+  test_state_t* s = (test_state_t*)calloc(1, sizeof *s);
+  if (!s) return NULL;
+  s->host = host;
+  s->plugin.desc = desc;
+  s->plugin.plugin_data = s;
+  s->plugin.init = plugin_init;
+  s->plugin.destroy = plugin_destroy;
+  s->plugin.activate = plugin_activate;
+  s->plugin.deactivate = plugin_deactivate;
+  s->plugin.update = plugin_update;
+#ifdef AVT_TEST_FAULT_NULL_UPDATE
+  s->plugin.update = NULL;
+#endif
+  s->plugin.get_extension = desc == &descriptors[0] ? robot_get_extension : controller_get_extension;
+  return &s->plugin;
+}
+static const avt_plugin_factory_t factory = {factory_count, factory_descriptor, factory_create};
+
+static bool entry_init(const char* path) {
+  (void)path;
+#ifdef AVT_TEST_FAULT_ENTRY_INIT
+  return false;
+#else
+  return true;
+#endif
+}
+static void entry_deinit(void) {}
+static const void* entry_get_factory(const char* id) {
+  return strcmp(id, AVT_PLUGIN_FACTORY_ID) == 0 ? &factory : NULL;
+}
+
+#ifdef AVT_TEST_FAULT_NO_ENTRY
+/* exports something, but not the entry */
+AVT_EXPORT const avt_plugin_entry_t some_other_symbol = {TEST_ABI, entry_init, entry_deinit, entry_get_factory};
+#else
+const avt_plugin_entry_t avt_plugin_entry = {TEST_ABI, entry_init, entry_deinit, entry_get_factory};
+#endif

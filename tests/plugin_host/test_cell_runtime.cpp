@@ -1,0 +1,136 @@
+// Running the plugins of a cell: rates, routing, and what happens when a plugin misbehaves.
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <fstream>
+
+#include "avt/config/cell_config.h"
+#include "avt/plugin_host/cell_runtime.h"
+#include "plugin_fixtures.h"
+
+using avt::plugin_host::CellRuntime;
+using avt::plugin_host::PluginRegistry;
+
+namespace {
+
+// A cell file with the default robot and door and the given [plugins.*] text.
+avt::config::CellConfig Cell(const std::string& name, const std::string& plugins) {
+  const auto dir = avt::test::ScratchDir("cell_" + name);
+  const auto assets = avt::test::SourceDir() / "assets";
+  std::ofstream(dir / "cell.toml")
+      << "[robot]\nurdf = \"" << (assets / "robots/kr6r900sixx/kr6r900sixx.urdf").string()
+      << "\"\nbase_link = \"base_link\"\ntip_link = \"polisher_tcp\"\n"
+      << "[workpiece]\nmesh = \"" << (assets / "workpieces/door_panel.obj").string() << "\"\n"
+      << plugins;
+  return avt::config::LoadCellConfig(dir / "cell.toml");
+}
+
+std::string Plugins(const std::string& robot_variant, const std::string& controller_extra = "") {
+  return "[plugins.arm]\nplugin = \"org.avteleop.test.robot\"\nperiod = 0.002\n"
+         "[plugins.arm.params]\njoints = 3\n"
+         "[plugins.brain]\nplugin = \"org.avteleop.test.controller\"\nperiod = 0.01\n"
+         "[plugins.brain.params]\njoints = 3\ntarget = [0.5, -0.25, 1.0]\nspeed = 1.0\n" +
+         controller_extra;
+  (void)robot_variant;
+}
+
+PluginRegistry Registry(const std::string& robot_variant) {
+  // the robot comes from the variant under test; the controller from the good file
+  return PluginRegistry({avt::test::TestPlugin(robot_variant), avt::test::TestPlugin("good")});
+}
+
+}  // namespace
+
+TEST_CASE("each instance runs at its own period; state goes to the controller, its command to the robot") {
+  avt::test::CapturedLog log;
+  const auto registry = Registry("good");
+  CellRuntime cell(Cell("routing", Plugins("good")), registry, log.sink());
+  CHECK(cell.base_period_s() == doctest::Approx(0.002));
+  cell.Activate();
+  double previous[3] = {0, 0, 0};
+  for (int k = 0; k < 5 * 200; ++k) {  // 2 s
+    cell.Step();
+    if (!cell.robot_state_valid()) continue;
+    for (int i = 0; i < 3; ++i) {
+      // the controller walks at 1 rad/s: never more than 0.01 rad per 10 ms control period
+      CHECK(std::abs(cell.robot_state().q[i] - previous[i]) <= 0.01 + 1e-12);
+      previous[i] = cell.robot_state().q[i];
+    }
+  }
+  INFO(log.All());
+  CHECK(cell.robot_state().q[0] == doctest::Approx(0.5));
+  CHECK(cell.robot_state().q[1] == doctest::Approx(-0.25));
+  CHECK(cell.robot_state().q[2] == doctest::Approx(1.0));
+  CHECK_FALSE(cell.holding());
+  CHECK(cell.time_s() == doctest::Approx(2.0 - 0.002));
+  CHECK(log.lines.empty());
+}
+
+TEST_CASE("a robot whose update overruns its period is stopped, named, and the host keeps running") {
+  avt::test::CapturedLog log;
+  const auto registry = Registry("overrun");
+  CellRuntime cell(Cell("overrun", Plugins("overrun")), registry, log.sink());
+  cell.Activate();
+  cell.RunFor(0.5);
+  const auto* arm = cell.Find("arm");
+  REQUIRE(arm);
+  CHECK(arm->state() == avt::plugin_host::InstanceState::kStopped);
+  INFO(log.All());
+  CHECK(arm->stop_reason().find("over its period of 2.000 ms") != std::string::npos);
+  CHECK(log.Contains("test_plugin_overrun.so"));
+  CHECK(cell.holding());
+  CHECK(cell.Find("brain")->running());  // the rest of the cell still runs
+  CHECK(cell.tick() == 250);
+}
+
+TEST_CASE("an update that returns an error stops that instance") {
+  avt::test::CapturedLog log;
+  const auto registry = Registry("update_error");
+  CellRuntime cell(Cell("update_error", Plugins("update_error")), registry, log.sink());
+  cell.Activate();
+  cell.RunFor(0.1);
+  CHECK(cell.Find("arm")->state() == avt::plugin_host::InstanceState::kStopped);
+  CHECK(cell.Find("arm")->stop_reason().find("update returned error -6") != std::string::npos);
+}
+
+TEST_CASE("NaN in the robot state never reaches the controller: the robot is held") {
+  avt::test::CapturedLog log;
+  const auto registry = Registry("nan_state");
+  CellRuntime cell(Cell("nan", Plugins("nan_state")), registry, log.sink());
+  cell.Activate();
+  cell.RunFor(0.03);  // 15 robot periods, all valid
+  CHECK_FALSE(cell.holding());
+  const double q_before = cell.robot_state().q[1];
+  cell.RunFor(0.1);
+  CHECK(cell.holding());
+  CHECK(cell.hold_reason().find("not finite") != std::string::npos);
+  // the hold command is the last valid position, at zero velocity
+  CHECK(std::isfinite(cell.last_command().q_c[0]));
+  CHECK(cell.last_command().q_dot_c[1] == 0.0);
+  CHECK(std::abs(cell.last_command().q_c[1] - q_before) < 0.05);
+  CHECK(log.Contains("robot held"));
+}
+
+TEST_CASE("a bad plugin section of a cell config names the file, the key and the line") {
+  const auto registry = Registry("good");
+  auto error_of = [&](const std::string& name, const std::string& plugins) {
+    try {
+      CellRuntime cell(Cell(name, plugins), registry, avt::test::CapturedLog().sink());
+    } catch (const avt::ConfigError& e) {
+      return std::string(e.what());
+    }
+    FAIL("no error for " << name);
+    return std::string();
+  };
+  std::string message = error_of("unknown_id", "[plugins.arm]\nplugin = \"org.example.robot\"\n");
+  CHECK(message.find("plugins.arm.plugin: no plugin with id 'org.example.robot'") != std::string::npos);
+  message = error_of("two_robots",
+                     "[plugins.a]\nplugin = \"org.avteleop.test.robot\"\n[plugins.b]\nplugin = \"org.avteleop.test.robot\"\n");
+  CHECK(message.find("a cell has one robot") != std::string::npos);
+  message = error_of("odd_period", Plugins("good").replace(Plugins("good").find("period = 0.01"), 13, "period = 0.003"));
+  CHECK(message.find("plugins.brain.period: must be a whole multiple") != std::string::npos);
+  message = error_of("bad_param", Plugins("good") + "gain = 3\n");
+  CHECK(message.find("plugins.brain.params.gain: unknown parameter") != std::string::npos);
+  INFO(message);
+  CHECK(message.find("cell.toml:19: plugins.brain.params.gain") != std::string::npos);
+}
