@@ -64,7 +64,13 @@ static bool plugin_init(const avt_plugin_t* p) {
   return true;
 }
 
-static void plugin_destroy(const avt_plugin_t* p) { free(self_of(p)); }
+static void plugin_destroy(const avt_plugin_t* p) {
+#ifdef AVT_TEST_FAULT_LEAKY
+  (void)p; /* forgets to free its state */
+#else
+  free(self_of(p));
+#endif
+}
 
 static bool plugin_activate(const avt_plugin_t* p, double period_s) {
   test_state_t* s = self_of(p);
