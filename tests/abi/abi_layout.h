@@ -66,7 +66,7 @@ AVT_PIN_SIZE(avt_plugin_depth_t, 32);
 AVT_PIN_SIZE(avt_plugin_controller_t, 8);
 AVT_PIN_SIZE(avt_host_log_t, 8);
 AVT_PIN_SIZE(avt_host_clock_t, 16);
-AVT_PIN_SIZE(avt_host_params_t, 48);
+AVT_PIN_SIZE(avt_host_params_t, 56);
 AVT_PIN_SIZE(avt_host_thread_check_t, 16);
 
 #endif

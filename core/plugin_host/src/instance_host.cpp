@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 
 #include "avt/base/error.h"
 #include "avt/base/version.h"
@@ -64,7 +65,8 @@ const void* InstanceHost::GetExtension(const avt_host_t* host, const char* id) {
   static const avt_host_clock_t clock = {&InstanceHost::NowCallback, &InstanceHost::IsSimulatedCallback};
   static const avt_host_params_t params = {&InstanceHost::GetNumber, &InstanceHost::GetInteger,
                                            &InstanceHost::GetBool,   &InstanceHost::GetString,
-                                           &InstanceHost::GetNumbers, &InstanceHost::Reject};
+                                           &InstanceHost::GetNumbers, &InstanceHost::GetPath,
+                                           &InstanceHost::Reject};
   static const avt_host_thread_check_t thread_check = {&InstanceHost::IsMainThread,
                                                        &InstanceHost::IsRtThread};
   if (!host || !id) return nullptr;
@@ -151,6 +153,23 @@ int64_t InstanceHost::GetString(const avt_host_t* host, const char* key, char* b
   const toml::node* node = Self(host)->Param(key);
   if (!node || !node->is_string()) return -1;
   const std::string_view text = *node->value<std::string_view>();
+  if (buffer && capacity > 0) {
+    const size_t n = std::min(capacity - 1, text.size());
+    std::memcpy(buffer, text.data(), n);
+    buffer[n] = '\0';
+  }
+  return static_cast<int64_t>(text.size());
+}
+
+int64_t InstanceHost::GetPath(const avt_host_t* host, const char* key, char* buffer, size_t capacity) {
+  InstanceHost* self = Self(host);
+  const toml::node* node = self->Param(key);
+  if (!node || !node->is_string()) return -1;
+  std::filesystem::path path(std::string(*node->value<std::string_view>()));
+  if (path.is_relative() && !self->params_.file.empty()) {
+    path = std::filesystem::path(self->params_.file).parent_path() / path;
+  }
+  const std::string text = path.lexically_normal().string();
   if (buffer && capacity > 0) {
     const size_t n = std::min(capacity - 1, text.size());
     std::memcpy(buffer, text.data(), n);

@@ -77,6 +77,7 @@ class InstanceHost {
   static bool GetInteger(const avt_host_t* host, const char* key, int64_t* value);
   static bool GetBool(const avt_host_t* host, const char* key, bool* value);
   static int64_t GetString(const avt_host_t* host, const char* key, char* buffer, size_t capacity);
+  static int64_t GetPath(const avt_host_t* host, const char* key, char* buffer, size_t capacity);
   static int64_t GetNumbers(const avt_host_t* host, const char* key, double* values, size_t capacity);
   static void Reject(const avt_host_t* host, const char* key, const char* reason);
   static bool IsMainThread(const avt_host_t* host);

@@ -63,6 +63,16 @@ class Host {
     value.resize(static_cast<size_t>(n));
     return value;
   }
+  // A file path; relative paths are resolved against the folder of the cell config.
+  std::string Path(const char* key, const std::string& fallback) const {
+    if (!params_) return fallback;
+    const int64_t n = params_->get_path(host_, key, nullptr, 0);
+    if (n < 0) return fallback;
+    std::string value(static_cast<size_t>(n) + 1, '\0');
+    params_->get_path(host_, key, value.data(), value.size());
+    value.resize(static_cast<size_t>(n));
+    return value;
+  }
   std::vector<double> Numbers(const char* key, const std::vector<double>& fallback) const {
     if (!params_) return fallback;
     const int64_t n = params_->get_numbers(host_, key, nullptr, 0);

@@ -28,6 +28,9 @@ typedef struct avt_host_params {
   /* Copies up to capacity numbers of an array value; returns the array's length, or -1 when `key`
    * does not exist or is not an array of finite numbers. [main-thread] */
   int64_t (*get_numbers)(const avt_host_t* host, const char* key, double* values, size_t capacity);
+  /* Like get_string, for a file path: a relative path is resolved against the folder of the config
+   * file it was written in. [main-thread] */
+  int64_t (*get_path)(const avt_host_t* host, const char* key, char* buffer, size_t capacity);
   /* Reports a parameter the plugin cannot accept (out of range, inconsistent): the host turns it
    * into a configuration error naming the file, line and key. [main-thread] */
   void (*reject)(const avt_host_t* host, const char* key, const char* reason);
