@@ -3,9 +3,11 @@
 #   base  <-  kinematics
 #   base  <-  geometry
 #   base, config, abi  <-  plugin_host
+#   kinematics  <-  control
 add_subdirectory(base)
 add_subdirectory(abi)
 add_subdirectory(plugin_host)
 add_subdirectory(config)
 add_subdirectory(kinematics)
 add_subdirectory(geometry)
+add_subdirectory(control)

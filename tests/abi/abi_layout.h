@@ -51,11 +51,13 @@ AVT_PIN_SIZE(avt_haptic_limits_t, 88);
 AVT_PIN_SIZE(avt_depth_intrinsics_t, 64);
 AVT_PIN_SIZE(avt_depth_frame_t, 40);
 AVT_PIN_OFFSET(avt_depth_frame_t, depth_m, 32);
-AVT_PIN_SIZE(avt_controller_input_t, 224);
+AVT_PIN_SIZE(avt_controller_input_t, 240);
+AVT_PIN_OFFSET(avt_controller_input_t, reference_stamp_s, 232);
 AVT_PIN_OFFSET(avt_controller_input_t, robot, 16);
 AVT_PIN_OFFSET(avt_controller_input_t, p_ref, 168);
 AVT_PIN_OFFSET(avt_controller_input_t, n, 200);
-AVT_PIN_SIZE(avt_controller_output_t, 224);
+AVT_PIN_SIZE(avt_controller_output_t, 480);
+AVT_PIN_OFFSET(avt_controller_output_t, q_ddot_level, 288);
 AVT_PIN_OFFSET(avt_controller_output_t, command, 8);
 AVT_PIN_OFFSET(avt_controller_output_t, reason, 160);
 

@@ -24,6 +24,8 @@ typedef struct avt_controller_input {
   double p_ref[3];              /* m, B: the tool-position reference from the operator */
   double d;                     /* m, tool to the nearest workpiece point */
   double n[3];                  /* unit, B: from the tool towards that point */
+  double vision_stamp_s;        /* s, host clock, when d and n were measured */
+  double reference_stamp_s;     /* s, host clock, when p_ref was produced */
 } avt_controller_input_t;
 
 #define AVT_CONTROLLER_OUTPUT_HOLDING 1u      /* the controller holds the robot (see reason) */
@@ -35,6 +37,8 @@ typedef struct avt_controller_output {
   avt_joint_command_t command;  /* q_c, q_dot_c */
   double phi_d;                 /* m, the Level 2 constraint function */
   char reason[64];              /* why it holds, NUL-terminated, when HOLDING */
+  double q_ddot_c[AVT_MAX_JOINTS];           /* rad/s^2, the commanded acceleration, after limits */
+  double q_ddot_level[3][AVT_MAX_JOINTS];    /* rad/s^2, the solution after levels 1, 2 and 3 */
 } avt_controller_output_t;
 
 typedef struct avt_plugin_controller {

@@ -1,0 +1,3 @@
+avt_add_module(control
+  SOURCES src/task_priority_controller.cpp
+  PUBLIC_DEPS avt::base avt::kinematics)

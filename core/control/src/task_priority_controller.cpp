@@ -1,0 +1,352 @@
+#include "avt/control/task_priority_controller.h"
+
+#include <Eigen/Eigenvalues>
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <type_traits>
+
+#include "avt/base/error.h"
+
+namespace avt::control {
+
+namespace {
+
+using JointMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxJoints, kMaxJoints>;
+using TaskMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 3, kMaxJoints>;
+using TaskPinv = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxJoints, 3>;
+using TaskVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 3, 1>;
+
+double Wrap(double angle) { return std::remainder(angle, 2.0 * std::numbers::pi); }
+Eigen::Vector2d Wrap(const Eigen::Vector2d& v) { return {Wrap(v.x()), Wrap(v.y())}; }
+
+double Sign(double v) { return v > 0.0 ? 1.0 : (v < 0.0 ? -1.0 : 0.0); }
+template <typename V>
+V SignOf(const V& v) {
+  return v.unaryExpr([](double x) { return Sign(x); });
+}
+
+// A^+ by the eigen decomposition of A A^T = U S^2 U^T (A has at most 3 rows): A^+ = A^T U
+// diag(1 / (s^2 + lambda^2)) U^T. Singular values below eps are dropped when lambda_max = 0 (the
+// paper's threshold) or damped with lambda^2 = lambda_max^2 (1 - (s/eps)^2) (fix (e)).
+void PseudoInverse(const TaskMatrix& A, double eps, double lambda_max, TaskPinv* A_pinv) {
+  const Eigen::Index m = A.rows();
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 3, 3> G = A * A.transpose();
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 3, 3>> eigen(G);
+  Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 3, 1> weights(m);
+  for (Eigen::Index i = 0; i < m; ++i) {
+    const double s2 = std::max(0.0, eigen.eigenvalues()[i]);
+    const double s = std::sqrt(s2);
+    double lambda2 = 0.0;
+    if (s < eps) {
+      if (lambda_max <= 0.0) {
+        weights[i] = 0.0;
+        continue;
+      }
+      lambda2 = lambda_max * lambda_max * (1.0 - (s / eps) * (s / eps));
+    }
+    weights[i] = s2 + lambda2 > 1e-300 ? 1.0 / (s2 + lambda2) : 0.0;
+  }
+  *A_pinv = A.transpose() * eigen.eigenvectors() * weights.asDiagonal() * eigen.eigenvectors().transpose();
+}
+
+// One level of Eqs. (5)-(6): x += (A N)^+ (b - A x); N = N (I - (A N)^+ (A N)).
+void SolveLevel(const TaskMatrix& A, const TaskVector& b, double eps, double lambda, JointVector* x,
+                JointMatrix* N) {
+  const TaskMatrix AN = A * (*N);
+  TaskPinv AN_pinv;
+  PseudoInverse(AN, eps, lambda, &AN_pinv);
+  const TaskVector residual = b - A * (*x);
+  *x += AN_pinv * residual;
+  const JointMatrix P = AN_pinv * AN;
+  *N -= (*N) * P;
+}
+
+// The highest speed from which a joint can still stop within `distance` at deceleration `a`,
+// when it first moves one period at that speed.
+double BrakingSpeed(double distance, double a, double Ts) {
+  if (!(distance > 0.0)) return 0.0;
+  return -a * Ts + std::sqrt(a * a * Ts * Ts + 2.0 * a * distance);
+}
+
+}  // namespace
+
+const char* HoldReasonText(HoldReason reason) {
+  switch (reason) {
+    case HoldReason::kNone: return "";
+    case HoldReason::kRobotStateNotFinite: return "robot state not finite";
+    case HoldReason::kRobotStateStale: return "robot state stale";
+    case HoldReason::kVisionInvalid: return "no vision data (d, n)";
+    case HoldReason::kVisionNotFinite: return "vision data not finite";
+    case HoldReason::kVisionStale: return "vision data stale";
+    case HoldReason::kReferenceInvalid: return "no operator reference";
+    case HoldReason::kReferenceNotFinite: return "operator reference not finite";
+    case HoldReason::kReferenceStale: return "operator reference stale";
+    case HoldReason::kKinematics: return "kinematics singular or failed";
+  }
+  return "unknown";
+}
+
+TaskPriorityController::TaskPriorityController(const kinematics::Chain& chain, const ControllerParams& params)
+    : chain_(chain), params_(params), n_(chain.num_joints()) {
+  auto require = [&](bool ok, const char* field, const char* reason) {
+    if (!ok) throw ConfigError("", std::string("controller.") + field, reason);
+  };
+  const auto& p = params_;
+  require(p.Ts > 0.0 && p.Ts <= 1.0, "Ts", "must be in (0, 1] s");
+  require(p.Kp1 > 0 && p.Kd1 > 0 && p.Kp3 > 0 && p.Kd3 > 0, "Kp/Kd", "gains must be positive");
+  require(p.u1 >= 0 && p.u2 > 0 && p.u3 >= 0, "u", "switching gains must be >= 0 (u2 > 0)");
+  require(p.eps_d >= 0 && p.K2 > 0, "eps_d/K2", "eps_d must be >= 0 and K2 > 0");
+  require(p.pinv_epsilon > 0 && p.pinv_damping >= 0, "pinv_epsilon", "must be positive");
+  require(p.orientation_filter_hz > 0 && p.orientation_rate_limit > 0 && p.orientation_accel_limit > 0,
+          "orientation_filter", "filter frequency and limits must be positive");
+  require(p.max_input_age > 0, "max_input_age", "must be positive");
+
+  lower_ = chain.lower_limits();
+  upper_ = chain.upper_limits();
+  velocity_limits_ = chain.velocity_limits();
+  accel_limits_.resize(n_);
+  mid_.resize(n_);
+  for (int i = 0; i < n_; ++i) {
+    const double a = p.acceleration_limits[static_cast<size_t>(i)];
+    require(a >= 0, "acceleration_limits", "must be >= 0");
+    accel_limits_[i] = a > 0 ? a : 2.0 * velocity_limits_[i];
+    mid_[i] = std::isfinite(lower_[i]) ? 0.5 * (lower_[i] + upper_[i]) : 0.0;
+  }
+  q_c_ = JointVector::Zero(n_);
+  q_dot_c_ = JointVector::Zero(n_);
+}
+
+Eigen::Vector2d TaskPriorityController::OrientationOfVector(const Eigen::Vector3d& n, double yaw) {
+  // tool z in B is Rz(yaw) (sin(b) cos(a), -sin(a), cos(b) cos(a)) for R = Rz Ry(b) Rx(a)
+  const double c = std::cos(yaw), s = std::sin(yaw);
+  const Eigen::Vector3d m(c * n.x() + s * n.y(), -s * n.x() + c * n.y(), n.z());  // Rz(-yaw) n
+  const double side = m.z() >= 0.0 ? 1.0 : -1.0;  // picks cos(pitch) >= 0
+  const double roll = std::atan2(-m.y(), side * std::hypot(m.x(), m.z()));
+  const double pitch = std::atan2(side * m.x(), side * m.z());
+  return {roll, pitch};
+}
+
+void TaskPriorityController::Reset(const JointVector& q, const JointVector& q_dot) {
+  q_c_ = q;
+  q_dot_c_ = q_dot;
+  started_ = true;
+  history_ = 0;
+  filter_started_ = false;
+  chain_.Evaluate(q, q_dot, &kin_);
+  yaw_hold_ = kin_.p[5];
+}
+
+void TaskPriorityController::FilterOrientation(const Eigen::Vector2d& o_ref_raw, LevelTerms* t) {
+  const double Ts = params_.Ts;
+  if (!filter_started_) {
+    o_filter_ = o_ref_raw;
+    o_filter_dot_.setZero();
+    filter_started_ = true;
+  }
+  const double w = 2.0 * std::numbers::pi * params_.orientation_filter_hz;
+  const Eigen::Vector2d error = Wrap(o_ref_raw - o_filter_);
+  Eigen::Vector2d accel = w * w * error - 2.0 * w * o_filter_dot_;
+  accel = accel.cwiseMax(-params_.orientation_accel_limit).cwiseMin(params_.orientation_accel_limit);
+  Eigen::Vector2d rate = (o_filter_dot_ + accel * Ts)
+                             .cwiseMax(-params_.orientation_rate_limit)
+                             .cwiseMin(params_.orientation_rate_limit);
+  t->o_ref_ddot = (rate - o_filter_dot_) / Ts;
+  o_filter_dot_ = rate;
+  o_filter_ = Wrap(Eigen::Vector2d(o_filter_ + rate * Ts));
+  t->o_ref = o_filter_;
+  t->o_ref_dot = o_filter_dot_;
+}
+
+bool TaskPriorityController::Hold(HoldReason reason, ControllerOutput* out) {
+  out->holding = true;
+  out->hold_reason = reason;
+  JointVector x(n_);
+  for (int i = 0; i < n_; ++i) {
+    x[i] = std::clamp(-q_dot_c_[i] / params_.Ts, -accel_limits_[i], accel_limits_[i]);
+  }
+  for (auto& level : out->x_level) level = x;
+  ApplyLimitsAndIntegrate(x, out);
+  history_ = 0;  // the reference differences restart when the controller resumes
+  filter_started_ = false;
+  return false;
+}
+
+void TaskPriorityController::ApplyLimitsAndIntegrate(JointVector x, ControllerOutput* out) {
+  const double Ts = params_.Ts;
+  out->limited = false;
+  for (int i = 0; i < n_; ++i) {
+    if (!std::isfinite(x[i])) x[i] = -q_dot_c_[i] / Ts;  // never integrate a NaN
+    if (params_.enforce_limits) {
+      const double a = accel_limits_[i];
+      const double v_hi = std::min(velocity_limits_[i], BrakingSpeed(upper_[i] - q_c_[i], a, Ts));
+      const double v_lo = std::max(-velocity_limits_[i], -BrakingSpeed(q_c_[i] - lower_[i], a, Ts));
+      double x_hi = std::min(a, (v_hi - q_dot_c_[i]) / Ts);
+      double x_lo = std::max(-a, (v_lo - q_dot_c_[i]) / Ts);
+      if (x_lo > x_hi) {  // cannot reach the allowed band in one period: brake as hard as allowed
+        x_lo = x_hi = q_dot_c_[i] > v_hi ? -a : a;
+      }
+      const double clamped = std::clamp(x[i], x_lo, x_hi);
+      if (std::abs(clamped - x[i]) > 1e-12) out->limited = true;
+      x[i] = clamped;
+    }
+    q_dot_c_[i] += x[i] * Ts;             // LC25
+    q_c_[i] += q_dot_c_[i] * Ts;          // LC26
+    if (params_.enforce_limits && (q_c_[i] > upper_[i] || q_c_[i] < lower_[i])) {
+      q_c_[i] = std::clamp(q_c_[i], lower_[i], upper_[i]);  // last resort; BrakingSpeed prevents it
+      q_dot_c_[i] = 0.0;
+      out->limited = true;
+    }
+  }
+  out->q_ddot_c = x;
+  out->q_c = q_c_;
+  out->q_dot_c = q_dot_c_;
+}
+
+bool TaskPriorityController::Step(const ControllerInput& in, ControllerOutput* out) {
+  const ControllerParams& P = params_;
+  const bool robust = P.mode == Mode::kRobust;
+  const double Ts = P.Ts;
+  LevelTerms& t = out->terms;
+  out->holding = false;
+  out->hold_reason = HoldReason::kNone;
+
+  // inputs: never let a non-finite or stale value reach a command
+  if (in.q.size() != n_ || in.q_dot.size() != n_ || !in.q.allFinite() || !in.q_dot.allFinite()) {
+    if (!started_) {
+      out->q_c = q_c_;
+      out->q_dot_c = q_dot_c_;
+      out->q_ddot_c = JointVector::Zero(n_);
+      out->holding = true;
+      out->hold_reason = HoldReason::kRobotStateNotFinite;
+      return false;
+    }
+    return Hold(HoldReason::kRobotStateNotFinite, out);
+  }
+  if (!started_) Reset(in.q, in.q_dot);
+  const double now = in.time_s;
+  if (now - in.robot_stamp_s > P.max_input_age) return Hold(HoldReason::kRobotStateStale, out);
+  if (!in.vision_valid) return Hold(HoldReason::kVisionInvalid, out);
+  if (!std::isfinite(in.d) || !in.n.allFinite() || std::abs(in.n.norm() - 1.0) > 1e-3) {
+    return Hold(HoldReason::kVisionNotFinite, out);
+  }
+  if (now - in.vision_stamp_s > P.max_input_age) return Hold(HoldReason::kVisionStale, out);
+  if (!in.reference_valid) return Hold(HoldReason::kReferenceInvalid, out);
+  if (!in.p_ref.allFinite()) return Hold(HoldReason::kReferenceNotFinite, out);
+  if (now - in.reference_stamp_s > P.max_input_age) return Hold(HoldReason::kReferenceStale, out);
+
+  // LC1-LC4: kinematics, Eqs. (1)-(3)
+  if (chain_.Evaluate(in.q, in.q_dot, &kin_) != kinematics::Status::kOk) return Hold(HoldReason::kKinematics, out);
+  out->p = kin_.p;
+  const auto J_v = kin_.J.topRows<3>();
+  const auto M1J = kin_.J.middleRows<2>(3);
+  const Eigen::Vector2d o = kin_.p.segment<2>(3);
+  const Eigen::Vector2d o_dot = kin_.p_dot.segment<2>(3);
+  const Eigen::Vector3d p_bar = kin_.p.head<3>();
+  const Eigen::Vector3d p_bar_dot = kin_.p_dot.head<3>();
+  const bool jdot = robust && P.include_jdot_qdot;
+  const kinematics::Vector6 bias = jdot ? kin_.J_dot_q_dot : kinematics::Vector6::Zero();
+
+  // LC2: the roll/pitch reference from n, at the current yaw
+  const Eigen::Vector2d o_ref_raw = OrientationOfVector(in.n, kin_.p[5]);
+
+  // LC6-LC9: reference derivatives
+  if (robust && P.filter_orientation_reference) {
+    FilterOrientation(o_ref_raw, &t);  // fix (a)
+  } else {
+    t.o_ref = o_ref_raw;
+    t.o_ref_dot = history_ >= 1 ? Eigen::Vector2d(Wrap(Eigen::Vector2d(o_ref_raw - o_ref_prev_)) / Ts)
+                                : Eigen::Vector2d::Zero();
+    t.o_ref_ddot = history_ >= 2 ? Eigen::Vector2d((t.o_ref_dot - o_ref_dot_prev_) / Ts) : Eigen::Vector2d::Zero();
+  }
+  const Eigen::Vector3d p_ref_dot = history_ >= 1 ? Eigen::Vector3d((in.p_ref - p_ref_prev_) / Ts) : Eigen::Vector3d::Zero();
+  const Eigen::Vector3d p_ref_ddot =
+      history_ >= 2 ? Eigen::Vector3d((p_ref_dot - p_ref_dot_prev_) / Ts) : Eigen::Vector3d::Zero();
+
+  // LC5: the approach constraint, Eqs. (12)-(13)
+  const double n_Jv_qdot = in.n.dot(J_v * in.q_dot);
+  t.phi_d = P.eps_d - in.d + P.K2 * n_Jv_qdot;
+  t.approach_active = t.phi_d > 0.0;
+
+  // LC10-LC13: errors
+  t.e_o = Wrap(Eigen::Vector2d(t.o_ref - o));
+  const Eigen::Vector2d e_o_dot = t.o_ref_dot - o_dot;
+  t.e_p = in.p_ref - p_bar;
+  const Eigen::Vector3d e_p_dot = p_ref_dot - p_bar_dot;
+
+  // the switching terms: sign() per axis (Table 1) or along the sliding vector (fix (f))
+  const bool vector_switching = robust && P.vector_switching;
+  auto switching = [&](const auto& s_vec, double band) {
+    using V = std::decay_t<decltype(s_vec)>;
+    if (!vector_switching) return V(SignOf(s_vec));
+    return V(s_vec / std::max(s_vec.norm(), band));
+  };
+
+  // LC14-LC15: Level 1, Eq. (11)
+  const Eigen::Vector2d s1 = e_o_dot + (P.Kp1 / P.Kd1) * t.e_o;
+  t.A1 = M1J;
+  t.b1 = t.o_ref_ddot + P.Kd1 * e_o_dot + P.Kp1 * t.e_o + switching(s1, P.switching_band_1) * P.u1 -
+         bias.segment<2>(3);
+  // LC16-LC17: Level 2, Eq. (15)
+  const double lambda = robust ? P.pinv_damping : 0.0;
+  const bool reaching_law = robust && P.approach_reaching_law;
+  if (reaching_law && !t.approach_active) {
+    // fix (g), one period ahead: would the levels below push phi_d above zero by the next period?
+    JointVector x_free = JointVector::Zero(n_);
+    JointMatrix N_free = JointMatrix::Identity(n_, n_);
+    SolveLevel(t.A1, t.b1, P.pinv_epsilon, lambda, &x_free, &N_free);
+    SolveLevel(t.A3, t.b3, P.pinv_epsilon, lambda, &x_free, &N_free);
+    const double phi_dot = n_Jv_qdot + P.K2 * in.n.dot(J_v * x_free + bias.head<3>());
+    t.approach_active = t.phi_d + Ts * phi_dot > 0.0;
+  }
+  const double pos_phi = t.approach_active ? 1.0 : 0.0;
+  t.A2 = P.K2 * pos_phi * in.n.transpose() * J_v;
+  if (reaching_law) {
+    // phi_d_dot = -min(u2, phi_d / Ts): never more than u2, and no overshoot past phi_d = 0
+    t.b2 = -pos_phi * (std::min(P.u2, t.phi_d / Ts) + n_Jv_qdot) - P.K2 * pos_phi * in.n.dot(bias.head<3>());
+  } else {
+    t.b2 = -pos_phi * P.u2 - P.K2 * pos_phi * in.n.dot(bias.head<3>());
+  }
+  // LC18-LC19: Level 3, Eq. (17)
+  const Eigen::Vector3d s3 = e_p_dot + (P.Kp3 / P.Kd3) * t.e_p;
+  t.A3 = J_v;
+  t.b3 = p_ref_ddot + P.Kd3 * e_p_dot + P.Kp3 * t.e_p + switching(s3, P.switching_band_3) * P.u3 - bias.head<3>();
+
+  // LC20-LC24: Eqs. (5)-(6)
+  JointVector x = JointVector::Zero(n_);
+  JointMatrix N = JointMatrix::Identity(n_, n_);
+  SolveLevel(t.A1, t.b1, P.pinv_epsilon, lambda, &x, &N);
+  out->x_level[0] = x;
+  SolveLevel(t.A2, TaskVector::Constant(1, t.b2), P.pinv_epsilon, lambda, &x, &N);
+  out->x_level[1] = x;
+  SolveLevel(t.A3, t.b3, P.pinv_epsilon, lambda, &x, &N);
+  out->x_level[2] = x;
+  if (robust && P.hold_yaw) {  // fix (c)
+    t.A4 = kin_.J.row(5);
+    t.b4 = P.Kp_yaw * Wrap(yaw_hold_ - kin_.p[5]) - P.Kd_yaw * kin_.p_dot[5] - bias[5];
+    SolveLevel(t.A4, TaskVector::Constant(1, t.b4), P.pinv_epsilon, lambda, &x, &N);
+  } else {
+    t.A4.resize(1, n_);
+    t.A4.setZero();
+    t.b4 = 0.0;
+  }
+  if (robust && P.damp_null_space) {  // fix (d): N is a projector, its own pseudoinverse
+    JointVector b = -P.null_space_damping * in.q_dot;
+    if (n_ > 6) b += P.null_space_centering * (mid_ - in.q);
+    x += N * (b - x);
+  }
+
+  // LC28-LC31
+  o_ref_dot_prev_ = t.o_ref_dot;
+  o_ref_prev_ = o_ref_raw;
+  p_ref_dot_prev_ = p_ref_dot;
+  p_ref_prev_ = in.p_ref;
+  history_ = std::min(history_ + 1, 2);
+
+  // LC25-LC26, within the limits
+  ApplyLimitsAndIntegrate(x, out);
+  return true;
+}
+
+}  // namespace avt::control

@@ -1,0 +1,3 @@
+avt_add_test(test_control
+  SOURCES test_levels.cpp test_approach.cpp test_weak_points.cpp
+  DEPS avt::control avt::geometry)
