@@ -1,21 +1,140 @@
+// The weak points of Table 1 taken literally, and the fixes of Mode::kRobust. Each fix has a
+// test that passes with it and fails without it (the "without" run is asserted too, so a fix that
+// stops mattering shows up here).
 #include <doctest/doctest.h>
-#include <cstdio>
+
+#include <algorithm>
+#include <cmath>
+
 #include "door_sim.h"
-TEST_CASE("trace") {
-  for (auto mode : {avt::control::Mode::kPaperExact, avt::control::Mode::kRobust}) {
-  avt::control::ControllerParams params;
-  params.mode = mode;
-  auto chain = avt::kinematics::Chain::FromUrdfFile(avt::test::SourceDir() / "assets/robots/kr6r900sixx/kr6r900sixx.urdf","base_link", "polisher_tcp", 6);
-  avt::test::DoorSim sim(chain, params);
-  sim.StartAbove(0.1, -0.1, 0.03);
+
+using avt::control::ControllerParams;
+using avt::control::Mode;
+using avt::test::DoorSim;
+
+namespace {
+
+avt::kinematics::Chain Kr6() {
+  return avt::kinematics::Chain::FromUrdfFile(avt::test::SourceDir() / "assets/robots/kr6r900sixx/kr6r900sixx.urdf",
+                                              "base_link", "polisher_tcp", 6);
+}
+
+struct CrossingMetrics {
+  double max_level_accel = 0;  // rad/s^2, what the levels ask for (before the limits)
+  double max_joint_speed = 0;  // rad/s, of the command
+  double max_lateral = 0;      // m, across the path (along the door's length)
+  bool joint_limits_kept = true;
+};
+
+// The tool crosses the concave style line 40 mm above the door at 0.05 m/s: at that height the
+// nearest point jumps from one side of the crease to the other and n turns ~14 deg in one period.
+CrossingMetrics CrossStyleLine(const ControllerParams& params) {
+  const auto chain = Kr6();
+  DoorSim sim(chain, params);
+  const double v0 = sim.vision.door.params().crease_v - 0.06;
+  sim.StartAbove(0.0, v0, 0.04);
   const Eigen::Vector3d start = sim.tool();
-  const Eigen::Vector3d n = sim.vision.Normal(0.1, -0.1);
-  sim.Run(20, [&](double t) { return Eigen::Vector3d(start - n * 0.1 * std::min(t, 0.5)); });
-  const auto& s = sim.samples.back();
-  Eigen::Vector3d e = s.p_ref - s.tool;
-  Eigen::Vector3d nn; double d; sim.vision.Measure(s.tool, &d, &nn);
-  std::printf("e_p along n %.3f mm, lateral %.3f mm; n_meas vs n_start angle %.3f deg; e_o %.4f %.4f deg\n", e.dot(n)*1e3, (e - e.dot(n)*n).norm()*1e3, std::acos(std::min(1.0, -nn.dot(n)))*57.3, s.e_o.x()*57.3, s.e_o.y()*57.3);
-  Eigen::Vector3d z = chain.ForwardKinematics(s.q).linear().col(2);
-  std::printf("tool z vs n_meas angle %.4f deg\n", std::acos(std::min(1.0, z.dot(nn)))*57.3);
+  const Eigen::Vector3d across = sim.vision.X_BD.linear().col(1);  // the door's v direction in B
+  CrossingMetrics m;
+  for (int k = 0; k < 400; ++k) {
+    sim.Run(0.01, [&](double t) { return Eigen::Vector3d(start + across * 0.05 * std::clamp(t - 0.5, 0.0, 2.4)); });
+    m.max_level_accel = std::max(m.max_level_accel, sim.last.x_level[2].cwiseAbs().maxCoeff());
+    m.max_joint_speed = std::max(m.max_joint_speed, sim.last.q_dot_c.cwiseAbs().maxCoeff());
+    const Eigen::Vector3d e = sim.samples.back().p_ref - sim.samples.back().tool;
+    m.max_lateral = std::max(m.max_lateral, std::abs(e.dot(sim.vision.X_BD.linear().col(0))));
+    if (!chain.WithinPositionLimits(sim.last.q_c, 1e-9)) m.joint_limits_kept = false;
+    for (int i = 0; i < 6; ++i) {
+      if (std::abs(sim.last.q_dot_c[i]) > chain.joint(i).velocity + 1e-9) m.joint_limits_kept = false;
+    }
   }
+  return m;
+}
+
+struct CircleMetrics {
+  double max_error = 0;      // m, position tracking after the ramp
+  double max_yaw_drift = 0;  // rad
+};
+
+// Free space (the surface far away): the reference runs a circle of 8 cm radius at 0.5 Hz.
+CircleMetrics Circle(const ControllerParams& params) {
+  DoorSim sim(Kr6(), params);
+  sim.StartAbove(0.0, 0.0, 0.25);
+  const Eigen::Vector3d c = sim.tool();
+  const Eigen::Vector3d n = -sim.vision.Normal(0.0, 0.0);
+  sim.corrupt = [&](double, avt::control::ControllerInput* in) {
+    in->d = 0.25;
+    in->n = n;
+  };
+  const double r = 0.08, w = 2 * M_PI * 0.5;
+  sim.Run(6.0, [&](double t) {
+    const double ramp = std::min(1.0, t / 2.0);
+    return Eigen::Vector3d(c + ramp * r * Eigen::Vector3d(std::cos(w * t) - 1, std::sin(w * t), 0));
+  });
+  CircleMetrics m;
+  const double yaw0 = sim.samples.front().p[5];
+  for (const auto& s : sim.samples) {
+    m.max_yaw_drift = std::max(m.max_yaw_drift, std::abs(std::remainder(s.p[5] - yaw0, 2 * M_PI)));
+    if (s.t > 4.0) m.max_error = std::max(m.max_error, (s.p_ref - s.tool).norm());
+  }
+  return m;
+}
+
+}  // namespace
+
+TEST_CASE("Table 1 literally, crossing the style line: the robot is thrown") {
+  ControllerParams paper;
+  paper.mode = Mode::kPaperExact;
+  paper.enforce_limits = false;  // Table 1 has no limits
+  const auto literal = CrossStyleLine(paper);
+  MESSAGE("paper_exact without limits: level acceleration " << literal.max_level_accel << " rad/s^2, lateral "
+                                                            << literal.max_lateral * 1e3 << " mm");
+  CHECK(literal.max_level_accel > 1000.0);
+  CHECK(literal.max_lateral > 0.1);
+  CHECK_FALSE(literal.joint_limits_kept);
+  // the limits layer keeps every limit even for the literal controller
+  paper.enforce_limits = true;
+  CHECK(CrossStyleLine(paper).joint_limits_kept);
+}
+
+TEST_CASE("fix (a): the filtered orientation reference crosses the style line smoothly") {
+  const auto fixed = CrossStyleLine(ControllerParams{});
+  MESSAGE("robust: level acceleration " << fixed.max_level_accel << " rad/s^2, joint speed "
+                                        << fixed.max_joint_speed << " rad/s, lateral " << fixed.max_lateral * 1e3 << " mm");
+  CHECK(fixed.max_level_accel < 20.0);
+  CHECK(fixed.max_lateral < 0.0005);
+  CHECK(fixed.joint_limits_kept);
+  ControllerParams without;
+  without.filter_orientation_reference = false;
+  CHECK(CrossStyleLine(without).max_level_accel > 100.0);
+}
+
+TEST_CASE("fix (b): J_dot q_dot keeps a fast circle on track") {
+  const auto fixed = Circle(ControllerParams{});
+  MESSAGE("circle with J_dot q_dot: max error " << fixed.max_error * 1e3 << " mm");
+  CHECK(fixed.max_error < 0.005);
+  ControllerParams without;
+  without.include_jdot_qdot = false;
+  const auto literal = Circle(without);
+  MESSAGE("circle without J_dot q_dot: max error " << literal.max_error * 1e3 << " mm");
+  CHECK(literal.max_error > 0.02);
+}
+
+TEST_CASE("fix (c): yaw is held, where Table 1 lets it drift") {
+  const auto fixed = Circle(ControllerParams{});
+  CHECK(fixed.max_yaw_drift < 0.002);
+  ControllerParams without;
+  without.hold_yaw = false;
+  const auto drifting = Circle(without);
+  MESSAGE("yaw drift over 6 s without hold_yaw: " << drifting.max_yaw_drift * 180 / M_PI << " deg");
+  CHECK(drifting.max_yaw_drift > 0.05);
+}
+
+TEST_CASE("fix (f): the switching term along the sliding vector does not push the tool sideways") {
+  const auto fixed = CrossStyleLine(ControllerParams{});
+  CHECK(fixed.max_lateral < 0.0005);
+  ControllerParams without;
+  without.vector_switching = false;
+  const auto per_axis = CrossStyleLine(without);
+  MESSAGE("sign() per axis: lateral " << per_axis.max_lateral * 1e3 << " mm");
+  CHECK(per_axis.max_lateral > 0.005);
 }
