@@ -3,6 +3,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <exception>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -28,7 +29,9 @@ commands:
   fk [--cell FILE] Q1 .. QN
                          the tool pose p = [x y z roll pitch yaw] (m, rad) at joint values (rad)
   plugins                list the plugin files found (file, id, kind, ABI version)
-  plugins check FILE     load one plugin file and run the conformance check; exit 0 on PASS
+  plugins check FILE [--params PARAMS.toml]
+                         load one plugin file and run the conformance check (with the plugin
+                         parameters of PARAMS.toml, whose keys are the parameters); exit 0 on PASS
   generate-assets [--out DIR]
                          regenerate the meshes stored under assets/ (default: the source tree's)
   version                print the version
@@ -113,8 +116,15 @@ int Plugins(Args& args) {
     if (sub != "check") UsageError("plugins: unknown subcommand '" + sub + "'");
     if (args.empty()) UsageError("plugins check needs a plugin file");
     const std::string file = args.take();
-    if (!args.empty()) UsageError("plugins check takes one file");
-    const auto report = avt::plugin_host::CheckPluginFile(file);
+    avt::plugin_host::ConformanceOptions options;
+    std::unique_ptr<avt::config::Document> params;
+    while (!args.empty()) {
+      const std::string a = args.take();
+      if (a != "--params") UsageError("plugins check: unknown option '" + a + "'");
+      params = avt::config::Document::ParseFile(TakeValue(args, a));
+      options.params = params->AsOpaqueTable();
+    }
+    const auto report = avt::plugin_host::CheckPluginFile(file, options);
     std::printf("%s\n", file.c_str());
     for (const auto& line : report.lines) std::printf("  %s\n", line.c_str());
     std::printf("verdict: %s\n", report.passed ? "PASS" : "FAIL");

@@ -16,6 +16,12 @@ inline std::filesystem::path SourceDir() { return AVT_SOURCE_DIR; }
 inline std::filesystem::path TestDataDir() { return AVT_TEST_DATA_DIR; }
 inline std::filesystem::path BinaryDir() { return AVT_BINARY_DIR; }
 
+// The product's plugin files, as the build makes them.
+inline std::filesystem::path TemplatePluginFile() { return BinaryDir() / "lib/avteleop/plugins/avt_template_robot.so"; }
+inline std::filesystem::path ControllerPluginFile() {
+  return BinaryDir() / "lib/avteleop/plugins/avt_controller_task_priority.so";
+}
+
 // A fresh empty folder under the build tree for one test.
 std::filesystem::path ScratchDir(const std::string& name);
 

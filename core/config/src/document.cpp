@@ -70,6 +70,12 @@ void Document::CheckTable(const toml::table& table, const std::string& prefix) c
 
 void Document::RejectUnknownKeys() const { CheckTable(table_, ""); }
 
+OpaqueTable Document::AsOpaqueTable() const {
+  OpaqueTable out{file_, "", std::make_shared<const toml::table>(table_), {}};
+  for (const auto& [k, v] : table_) out.lines[std::string(k.str())] = static_cast<int>(k.source().begin.line);
+  return out;
+}
+
 const std::string& Table::file() const { return doc_->file_; }
 
 std::string Table::KeyPath(std::string_view key) const {

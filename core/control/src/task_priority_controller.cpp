@@ -81,6 +81,7 @@ const char* HoldReasonText(HoldReason reason) {
     case HoldReason::kVisionNotFinite: return "vision data not finite";
     case HoldReason::kVisionStale: return "vision data stale";
     case HoldReason::kReferenceInvalid: return "no operator reference";
+    case HoldReason::kNotEngaged: return "operator not engaged (deadman released)";
     case HoldReason::kReferenceNotFinite: return "operator reference not finite";
     case HoldReason::kReferenceStale: return "operator reference stale";
     case HoldReason::kKinematics: return "kinematics singular or failed";
@@ -170,6 +171,7 @@ bool TaskPriorityController::Hold(HoldReason reason, ControllerOutput* out) {
   ApplyLimitsAndIntegrate(x, out);
   history_ = 0;  // the reference differences restart when the controller resumes
   filter_started_ = false;
+  resume_pending_ = true;
   return false;
 }
 
@@ -233,12 +235,17 @@ bool TaskPriorityController::Step(const ControllerInput& in, ControllerOutput* o
   }
   if (now - in.vision_stamp_s > P.max_input_age) return Hold(HoldReason::kVisionStale, out);
   if (!in.reference_valid) return Hold(HoldReason::kReferenceInvalid, out);
+  if (!in.engaged) return Hold(HoldReason::kNotEngaged, out);
   if (!in.p_ref.allFinite()) return Hold(HoldReason::kReferenceNotFinite, out);
   if (now - in.reference_stamp_s > P.max_input_age) return Hold(HoldReason::kReferenceStale, out);
 
   // LC1-LC4: kinematics, Eqs. (1)-(3)
   if (chain_.Evaluate(in.q, in.q_dot, &kin_) != kinematics::Status::kOk) return Hold(HoldReason::kKinematics, out);
   out->p = kin_.p;
+  if (resume_pending_) {
+    yaw_hold_ = kin_.p[5];
+    resume_pending_ = false;
+  }
   const auto J_v = kin_.J.topRows<3>();
   const auto M1J = kin_.J.middleRows<2>(3);
   const Eigen::Vector2d o = kin_.p.segment<2>(3);

@@ -93,6 +93,7 @@ void CellRuntime::Deactivate() {
 void CellRuntime::SetReference(const double p_ref[3], bool engaged) {
   std::memcpy(controller_input_.p_ref, p_ref, sizeof controller_input_.p_ref);
   controller_input_.flags |= AVT_CONTROLLER_INPUT_REFERENCE_VALID;
+  controller_input_.reference_stamp_s = clock_.now_s();
   if (engaged) {
     controller_input_.flags |= AVT_CONTROLLER_INPUT_ENGAGED;
   } else {
@@ -104,6 +105,7 @@ void CellRuntime::SetVision(double d, const double n[3]) {
   controller_input_.d = d;
   std::memcpy(controller_input_.n, n, sizeof controller_input_.n);
   controller_input_.flags |= AVT_CONTROLLER_INPUT_VISION_VALID;
+  controller_input_.vision_stamp_s = clock_.now_s();
 }
 
 void CellRuntime::UpdateInstance(PluginInstance& instance, uint64_t ratio) {

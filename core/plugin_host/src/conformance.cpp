@@ -49,7 +49,7 @@ ConformanceReport CheckPluginFile(const std::filesystem::path& file, const Confo
     std::vector<double> times;
     for (int cycle = 0; cycle < options.cycles && passed; ++cycle) {
       try {
-        auto instance = PluginInstance::Create(library, id, "check", {}, &clock, sink);
+        auto instance = PluginInstance::Create(library, id, "check", options.params, &clock, sink);
         instance->Activate(options.period_s);
         for (int k = 0; k < options.updates; ++k) {
           avt_update_context_t context{sizeof(avt_update_context_t), 0, static_cast<uint64_t>(k),

@@ -95,6 +95,9 @@ class Document {
   const std::string& file() const { return file_; }
   const std::filesystem::path& base_dir() const { return base_dir_; }
 
+  // The whole document as an opaque table (a file that is nothing but a plugin's parameters).
+  OpaqueTable AsOpaqueTable() const;
+
   // Throws a ConfigError for the first key (in file order) that no accessor read.
   void RejectUnknownKeys() const;
 

@@ -107,6 +107,7 @@ enum class HoldReason : uint8_t {
   kVisionNotFinite,
   kVisionStale,
   kReferenceInvalid,
+  kNotEngaged,  // the operator released the deadman
   kReferenceNotFinite,
   kReferenceStale,
   kKinematics,  // a representation singularity (pitch = +-90 deg) or a kinematics error
@@ -119,6 +120,7 @@ struct ControllerInput {
   double robot_stamp_s = 0.0;
   Eigen::Vector3d p_ref = Eigen::Vector3d::Zero();  // m, B
   bool reference_valid = false;
+  bool engaged = true;          // the deadman is held (false: stop smoothly)
   double reference_stamp_s = 0.0;
   double d = 0.0;               // m
   Eigen::Vector3d n = Eigen::Vector3d::UnitZ();  // unit, B, from the tool towards the surface
@@ -197,6 +199,7 @@ class TaskPriorityController {
   Eigen::Vector2d o_filter_ = Eigen::Vector2d::Zero(), o_filter_dot_ = Eigen::Vector2d::Zero();
   bool filter_started_ = false;
   double yaw_hold_ = 0.0;
+  bool resume_pending_ = false;  // after a hold: take the yaw to hold anew
 };
 
 }  // namespace avt::control

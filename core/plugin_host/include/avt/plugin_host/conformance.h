@@ -5,12 +5,15 @@
 #include <string>
 #include <vector>
 
+#include "avt/config/document.h"
+
 namespace avt::plugin_host {
 
 struct ConformanceOptions {
   int cycles = 3;          // create/init/activate/update/deactivate/destroy cycles per plugin
   int updates = 200;       // updates per cycle
   double period_s = 0.01;  // the period activate() is given and update() is timed against
+  config::OpaqueTable params;  // the instance parameters (empty: every plugin must init on defaults)
 };
 
 struct ConformanceReport {

@@ -1,0 +1,164 @@
+// The paper's high-level controller (core/control) as an avt.controller/1 plugin.
+#include <cstdio>
+#include <cstring>
+#include <memory>
+#include <optional>
+
+#include "avt/control/task_priority_controller.h"
+#include "avt/sdk/sdk.h"
+
+namespace {
+
+using avt::control::ControllerParams;
+
+class TaskPriorityPlugin final : public avt::sdk::ControllerPlugin {
+ public:
+  using ControllerPlugin::ControllerPlugin;
+
+  // Parameters: see plugins/controller/task_priority/README.md.
+  bool Init() override {
+    const std::string urdf = host().Path("urdf", "");
+    const std::string base = host().String("base_link", "");
+    const std::string tip = host().String("tip_link", "");
+    if (urdf.empty() || base.empty() || tip.empty()) {
+      host().Reject(urdf.empty() ? "urdf" : base.empty() ? "base_link" : "tip_link", "is required");
+      return false;
+    }
+    try {
+      chain_.emplace(avt::kinematics::Chain::FromUrdfFile(urdf, base, tip));
+    } catch (const std::exception& e) {
+      host().Reject("urdf", e.what());
+      return false;
+    }
+    ControllerParams& p = params_;
+    const std::string mode = host().String("mode", "robust");
+    if (mode == "paper_exact") {
+      p.mode = avt::control::Mode::kPaperExact;
+    } else if (mode != "robust") {
+      host().Reject("mode", "must be \"robust\" or \"paper_exact\"");
+      return false;
+    }
+    p.Kp1 = host().Number("Kp1", p.Kp1);
+    p.Kd1 = host().Number("Kd1", p.Kd1);
+    p.u1 = host().Number("u1", p.u1);
+    p.eps_d = host().Number("eps_d", p.eps_d);
+    p.K2 = host().Number("K2", p.K2);
+    p.u2 = host().Number("u2", p.u2);
+    p.Kp3 = host().Number("Kp3", p.Kp3);
+    p.Kd3 = host().Number("Kd3", p.Kd3);
+    p.u3 = host().Number("u3", p.u3);
+    p.filter_orientation_reference = host().Bool("filter_orientation_reference", p.filter_orientation_reference);
+    p.orientation_filter_hz = host().Number("orientation_filter_hz", p.orientation_filter_hz);
+    p.orientation_rate_limit = host().Number("orientation_rate_limit", p.orientation_rate_limit);
+    p.orientation_accel_limit = host().Number("orientation_accel_limit", p.orientation_accel_limit);
+    p.include_jdot_qdot = host().Bool("include_jdot_qdot", p.include_jdot_qdot);
+    p.hold_yaw = host().Bool("hold_yaw", p.hold_yaw);
+    p.Kp_yaw = host().Number("Kp_yaw", p.Kp_yaw);
+    p.Kd_yaw = host().Number("Kd_yaw", p.Kd_yaw);
+    p.damp_null_space = host().Bool("damp_null_space", p.damp_null_space);
+    p.null_space_damping = host().Number("null_space_damping", p.null_space_damping);
+    p.null_space_centering = host().Number("null_space_centering", p.null_space_centering);
+    p.pinv_damping = host().Number("pinv_damping", p.pinv_damping);
+    p.pinv_epsilon = host().Number("pinv_epsilon", p.pinv_epsilon);
+    p.vector_switching = host().Bool("vector_switching", p.vector_switching);
+    p.switching_band_1 = host().Number("switching_band_1", p.switching_band_1);
+    p.switching_band_3 = host().Number("switching_band_3", p.switching_band_3);
+    p.approach_reaching_law = host().Bool("approach_reaching_law", p.approach_reaching_law);
+    p.enforce_limits = host().Bool("enforce_limits", p.enforce_limits);
+    p.max_input_age = host().Number("max_input_age", p.max_input_age);
+    const auto accel = host().Numbers("acceleration_limits", {});
+    if (!accel.empty()) {
+      if (static_cast<int>(accel.size()) != chain_->num_joints()) {
+        host().Reject("acceleration_limits", "needs one value per joint");
+        return false;
+      }
+      for (size_t i = 0; i < accel.size(); ++i) p.acceleration_limits[i] = accel[i];
+    }
+    // validate now, with the period the host will most likely use; Activate builds the real one
+    try {
+      avt::control::TaskPriorityController check(*chain_, p);
+    } catch (const std::exception& e) {
+      host().Reject("controller", e.what());
+      return false;
+    }
+    return true;
+  }
+
+  bool Activate(double period_s) override {
+    params_.Ts = period_s;
+    controller_ = std::make_unique<avt::control::TaskPriorityController>(*chain_, params_);
+    input_.q.resize(chain_->num_joints());
+    input_.q_dot.resize(chain_->num_joints());
+    started_ = false;
+    return true;
+  }
+
+  void Deactivate() override { controller_.reset(); }
+
+  avt_status_t Step(const avt_controller_input_t& in, avt_controller_output_t* out) override {
+    const int n = chain_->num_joints();
+    if (!controller_ || static_cast<int>(in.robot.joint_count) != n) return AVT_ERROR_BAD_ARGUMENT;
+    for (int i = 0; i < n; ++i) {
+      input_.q[i] = in.robot.q[i];
+      input_.q_dot[i] = in.robot.q_dot[i];
+    }
+    if (!started_ && input_.q.allFinite() && input_.q_dot.allFinite()) {
+      controller_->Reset(input_.q, input_.q_dot);
+      started_ = true;
+    }
+    input_.time_s = in.time_s;
+    input_.robot_stamp_s = in.robot.stamp_s;
+    input_.p_ref = Eigen::Vector3d(in.p_ref[0], in.p_ref[1], in.p_ref[2]);
+    input_.reference_valid = (in.flags & AVT_CONTROLLER_INPUT_REFERENCE_VALID) != 0;
+    input_.reference_stamp_s = in.reference_stamp_s;
+    input_.engaged = (in.flags & AVT_CONTROLLER_INPUT_ENGAGED) != 0;
+    input_.d = in.d;
+    input_.n = Eigen::Vector3d(in.n[0], in.n[1], in.n[2]);
+    input_.vision_valid = (in.flags & AVT_CONTROLLER_INPUT_VISION_VALID) != 0;
+    input_.vision_stamp_s = in.vision_stamp_s;
+
+    controller_->Step(input_, &output_);
+
+    out->struct_size = sizeof(avt_controller_output_t);
+    out->flags = (output_.holding ? AVT_CONTROLLER_OUTPUT_HOLDING : 0u) |
+                 (output_.terms.approach_active ? AVT_CONTROLLER_OUTPUT_APPROACH_ACTIVE : 0u);
+    out->command.struct_size = sizeof(avt_joint_command_t);
+    out->command.joint_count = static_cast<uint32_t>(n);
+    out->command.stamp_s = in.time_s;
+    for (int i = 0; i < AVT_MAX_JOINTS; ++i) {
+      const bool used = i < n;
+      out->command.q_c[i] = used ? output_.q_c[i] : 0.0;
+      out->command.q_dot_c[i] = used ? output_.q_dot_c[i] : 0.0;
+      out->q_ddot_c[i] = used ? output_.q_ddot_c[i] : 0.0;
+      for (int level = 0; level < 3; ++level) {
+        out->q_ddot_level[level][i] = used ? output_.x_level[static_cast<size_t>(level)][i] : 0.0;
+      }
+    }
+    out->phi_d = output_.terms.phi_d;
+    std::snprintf(out->reason, sizeof out->reason, "%s", avt::control::HoldReasonText(output_.hold_reason));
+    return AVT_OK;
+  }
+
+ private:
+  std::optional<avt::kinematics::Chain> chain_;
+  ControllerParams params_;
+  std::unique_ptr<avt::control::TaskPriorityController> controller_;
+  avt::control::ControllerInput input_;
+  avt::control::ControllerOutput output_;
+  bool started_ = false;
+};
+
+const avt_plugin_descriptor_t kTaskPriority = {
+    AVT_ABI_VERSION_INIT,
+    "org.avteleop.controller.task_priority",
+    "Task-priority controller (Gonzalez, Solanes et al., Table 1)",
+    "avteleop",
+    "1.0.0",
+    "Orientation, approach (sliding mode) and teleoperation levels solved by task priority; "
+    "paper_exact or robust mode, joint limits kept, holds on bad inputs.",
+    AVT_PLUGIN_KIND_CONTROLLER,
+};
+
+}  // namespace
+
+AVT_SDK_DEFINE_ENTRY({&kTaskPriority, &avt::sdk::Create<TaskPriorityPlugin>});

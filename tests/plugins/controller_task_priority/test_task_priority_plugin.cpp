@@ -1,0 +1,92 @@
+// The controller plugin in a cell: the template robot, the controller, the door as vision sees it.
+#include <doctest/doctest.h>
+
+#include <fstream>
+
+#include "avt/config/cell_config.h"
+#include "avt/plugin_host/cell_runtime.h"
+#include "door_sim.h"
+
+namespace {
+
+avt::config::CellConfig Cell(const std::string& extra_params) {
+  const auto dir = avt::test::ScratchDir("task_priority_cell");
+  const auto assets = avt::test::SourceDir() / "assets";
+  std::ofstream(dir / "cell.toml")
+      << "[robot]\nurdf = \"" << (assets / "robots/kr6r900sixx/kr6r900sixx.urdf").string()
+      << "\"\nbase_link = \"base_link\"\ntip_link = \"polisher_tcp\"\n"
+      << "[workpiece]\nmesh = \"" << (assets / "workpieces/door_panel.obj").string() << "\"\n"
+      << "[plugins.arm]\nplugin = \"org.avteleop.template.robot\"\nperiod = 0.002\n"
+      << "[plugins.arm.params]\njoints = 6\ntime_constant = 0.004\nmax_speed = 6.0\n"
+      << "initial = [0.0, -1.5707963, 1.5707963, 0.0, 1.5707963, 0.0]\n"
+      << "lower = [-2.96706, -3.316126, -2.094395, -3.228859, -2.094395, -6.108652]\n"
+      << "upper = [2.96706, 0.785398, 2.722714, 3.228859, 2.094395, 6.108652]\n"
+      << "[plugins.controller]\nplugin = \"org.avteleop.controller.task_priority\"\nperiod = 0.01\n"
+      << "[plugins.controller.params]\nurdf = \"" << (assets / "robots/kr6r900sixx/kr6r900sixx.urdf").string()
+      << "\"\nbase_link = \"base_link\"\ntip_link = \"polisher_tcp\"\n" << extra_params;
+  return avt::config::LoadCellConfig(dir / "cell.toml");
+}
+
+}  // namespace
+
+TEST_CASE("the controller plugin drives the template robot down to eps_d above the door") {
+  const avt::plugin_host::PluginRegistry registry({avt::test::TemplatePluginFile(), avt::test::ControllerPluginFile()});
+  avt::plugin_host::CellRuntime cell(Cell(""), registry);
+  cell.Activate();
+  const auto chain = avt::kinematics::Chain::FromUrdfFile(
+      avt::test::SourceDir() / "assets/robots/kr6r900sixx/kr6r900sixx.urdf", "base_link", "polisher_tcp", 6);
+  const avt::test::DoorVision vision;
+
+  // the home pose puts the tool 0.66 m above the base, above the door; the operator pushes the
+  // reference straight down through the door
+  cell.Step();
+  REQUIRE(cell.robot_state_valid());
+  avt::kinematics::JointVector q(6);
+  auto read_q = [&] {
+    for (int i = 0; i < 6; ++i) q[i] = cell.robot_state().q[i];
+  };
+  read_q();
+  const Eigen::Vector3d start = chain.ForwardKinematics(q).translation();
+  double min_d = 1e9, d = 0;
+  for (int k = 0; k < 30 * 500; ++k) {  // 30 s at the robot's 2 ms
+    read_q();
+    const Eigen::Vector3d tool = chain.ForwardKinematics(q).translation();
+    Eigen::Vector3d n;
+    vision.Measure(tool, &d, &n);
+    min_d = std::min(min_d, d);
+    const double t = cell.time_s();
+    const Eigen::Vector3d p_ref = start - Eigen::Vector3d(0, 0, std::min(0.1 * t, 0.8));
+    cell.SetReference(p_ref.data(), true);
+    cell.SetVision(d, n.data());
+    cell.Step();
+    REQUIRE_FALSE(cell.holding());
+  }
+  MESSAGE("through the plugins: min d " << min_d * 1e3 << " mm, final d " << d * 1e3 << " mm");
+  // the robot's joint lag (4 ms) is the inner-loop error d_c the paper leaves to the sliding mode
+  CHECK(min_d > 0.002 - 0.0005);
+  CHECK(d < 0.003);
+  CHECK((cell.controller_output().flags & AVT_CONTROLLER_OUTPUT_HOLDING) == 0);
+
+  // the deadman released: the controller holds, the robot stops
+  cell.SetReference(Eigen::Vector3d(start).data(), false);
+  cell.RunFor(0.05);
+  CHECK((cell.controller_output().flags & AVT_CONTROLLER_OUTPUT_HOLDING) != 0);
+  INFO(cell.controller_output().reason);
+  CHECK(std::string(cell.controller_output().reason).find("deadman") != std::string::npos);
+  // and with no more vision data at all it still holds, for that reason
+  cell.RunFor(1.0);
+  CHECK(std::string(cell.controller_output().reason).find("vision data stale") != std::string::npos);
+  for (int i = 0; i < 6; ++i) CHECK(std::abs(cell.robot_state().q_dot[i]) < 1e-6);
+}
+
+TEST_CASE("a bad controller parameter names the file, line and key") {
+  const avt::plugin_host::PluginRegistry registry({avt::test::TemplatePluginFile(), avt::test::ControllerPluginFile()});
+  try {
+    avt::plugin_host::CellRuntime cell(Cell("mode = \"fast\"\n"), registry);
+    FAIL("no error");
+  } catch (const avt::ConfigError& e) {
+    CHECK(std::string(e.what()).find("plugins.controller.params.mode: must be \"robust\" or \"paper_exact\"") !=
+          std::string::npos);
+    CHECK(e.line() == 24);
+  }
+}
