@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <thread>
 #include <vector>
 
 namespace avt::bench {
@@ -31,5 +32,6 @@ std::pair<double, double> TimeBatches(Call&& call, int batches, int batch) {
 }
 
 int BenchKinematics();
+int BenchController();
 
 }  // namespace avt::bench

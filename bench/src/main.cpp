@@ -6,6 +6,7 @@
 
 int main(int argc, char** argv) {
   if (argc == 2 && std::strcmp(argv[1], "kinematics") == 0) return avt::bench::BenchKinematics();
-  std::fprintf(stderr, "usage: avteleop-bench kinematics\n");
+  if (argc == 2 && std::strcmp(argv[1], "controller") == 0) return avt::bench::BenchController();
+  std::fprintf(stderr, "usage: avteleop-bench kinematics|controller\n");
   return 2;
 }

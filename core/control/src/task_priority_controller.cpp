@@ -27,28 +27,45 @@ V SignOf(const V& v) {
   return v.unaryExpr([](double x) { return Sign(x); });
 }
 
-// A^+ by the eigen decomposition of A A^T = U S^2 U^T (A has at most 3 rows): A^+ = A^T U
-// diag(1 / (s^2 + lambda^2)) U^T. Singular values below eps are dropped when lambda_max = 0 (the
-// paper's threshold) or damped with lambda^2 = lambda_max^2 (1 - (s/eps)^2) (fix (e)).
+// Weight 1 / (s^2 + lambda^2) for a squared singular value s2: singular values below eps are
+// dropped when lambda_max = 0 (the paper's threshold) or damped with lambda^2 = lambda_max^2
+// (1 - (s/eps)^2) (fix (e)).
+double InverseWeight(double s2, double eps, double lambda_max) {
+  s2 = std::max(0.0, s2);
+  double lambda2 = 0.0;
+  if (s2 < eps * eps) {
+    if (lambda_max <= 0.0) return 0.0;
+    lambda2 = lambda_max * lambda_max * (1.0 - s2 / (eps * eps));
+  }
+  return s2 + lambda2 > 1e-300 ? 1.0 / (s2 + lambda2) : 0.0;
+}
+
+// A^+ = A^T U diag(w) U^T from the eigen decomposition A A^T = U S^2 U^T, A with m = 1..3 rows;
+// closed forms for the small symmetric eigenproblems (computeDirect).
 void PseudoInverse(const TaskMatrix& A, double eps, double lambda_max, TaskPinv* A_pinv) {
   const Eigen::Index m = A.rows();
-  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 3, 3> G = A * A.transpose();
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 3, 3>> eigen(G);
-  Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 3, 1> weights(m);
-  for (Eigen::Index i = 0; i < m; ++i) {
-    const double s2 = std::max(0.0, eigen.eigenvalues()[i]);
-    const double s = std::sqrt(s2);
-    double lambda2 = 0.0;
-    if (s < eps) {
-      if (lambda_max <= 0.0) {
-        weights[i] = 0.0;
-        continue;
-      }
-      lambda2 = lambda_max * lambda_max * (1.0 - (s / eps) * (s / eps));
-    }
-    weights[i] = s2 + lambda2 > 1e-300 ? 1.0 / (s2 + lambda2) : 0.0;
+  if (m == 1) {
+    *A_pinv = A.transpose() * InverseWeight(A.squaredNorm(), eps, lambda_max);
+    return;
   }
-  *A_pinv = A.transpose() * eigen.eigenvectors() * weights.asDiagonal() * eigen.eigenvectors().transpose();
+  if (m == 2) {
+    const Eigen::Matrix2d G = A * A.transpose();
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eigen;
+    eigen.computeDirect(G);
+    const Eigen::Vector2d w(InverseWeight(eigen.eigenvalues()[0], eps, lambda_max),
+                            InverseWeight(eigen.eigenvalues()[1], eps, lambda_max));
+    const Eigen::Matrix2d inner = eigen.eigenvectors() * w.asDiagonal() * eigen.eigenvectors().transpose();
+    *A_pinv = A.transpose() * inner;
+    return;
+  }
+  const Eigen::Matrix3d G = A * A.transpose();
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eigen;
+  eigen.computeDirect(G);
+  const Eigen::Vector3d w(InverseWeight(eigen.eigenvalues()[0], eps, lambda_max),
+                          InverseWeight(eigen.eigenvalues()[1], eps, lambda_max),
+                          InverseWeight(eigen.eigenvalues()[2], eps, lambda_max));
+  const Eigen::Matrix3d inner = eigen.eigenvectors() * w.asDiagonal() * eigen.eigenvectors().transpose();
+  *A_pinv = A.transpose() * inner;
 }
 
 // One level of Eqs. (5)-(6): x += (A N)^+ (b - A x); N = N (I - (A N)^+ (A N)).
@@ -58,9 +75,10 @@ void SolveLevel(const TaskMatrix& A, const TaskVector& b, double eps, double lam
   TaskPinv AN_pinv;
   PseudoInverse(AN, eps, lambda, &AN_pinv);
   const TaskVector residual = b - A * (*x);
-  *x += AN_pinv * residual;
-  const JointMatrix P = AN_pinv * AN;
-  *N -= (*N) * P;
+  x->noalias() += AN_pinv * residual;
+  // N (I - P) = N - (N AN^+) AN: a thin product instead of an n x n one
+  const TaskPinv N_AN_pinv = (*N) * AN_pinv;
+  N->noalias() -= N_AN_pinv * AN;
 }
 
 // The highest speed from which a joint can still stop within `distance` at deceleration `a`,
