@@ -1,3 +1,3 @@
 avt_add_module(control
-  SOURCES src/task_priority_controller.cpp
+  SOURCES src/task_priority_controller.cpp src/automatic_mode.cpp
   PUBLIC_DEPS avt::base avt::kinematics)

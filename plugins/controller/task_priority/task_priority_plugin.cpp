@@ -4,6 +4,7 @@
 #include <memory>
 #include <optional>
 
+#include "avt/control/automatic_mode.h"
 #include "avt/control/task_priority_controller.h"
 #include "avt/sdk/sdk.h"
 
@@ -74,6 +75,29 @@ class TaskPriorityPlugin final : public avt::sdk::ControllerPlugin {
       }
       for (size_t i = 0; i < accel.size(); ++i) p.acceleration_limits[i] = accel[i];
     }
+    // the automatic mode of Section 6: a path treated whenever the operator is not engaged
+    const auto path = host().Numbers("automatic_path", {});
+    if (path.size() % 3 != 0) {
+      host().Reject("automatic_path", "needs x, y, z triples (m, base frame)");
+      return false;
+    }
+    for (size_t i = 0; i + 2 < path.size(); i += 3) automatic_path_.emplace_back(path[i], path[i + 1], path[i + 2]);
+    limits_.speed = host().Number("automatic_speed", limits_.speed);
+    limits_.transfer_speed = host().Number("automatic_transfer_speed", limits_.transfer_speed);
+    limits_.acceleration = host().Number("automatic_acceleration", limits_.acceleration);
+    limits_.dwell = host().Number("automatic_dwell", limits_.dwell);
+    limits_.clearance = host().Number("automatic_clearance", limits_.clearance);
+    const auto axis = host().Numbers("automatic_approach_axis", {0.0, 0.0, 1.0});
+    if (axis.size() != 3 || Eigen::Vector3d(axis[0], axis[1], axis[2]).norm() < 1e-9) {
+      host().Reject("automatic_approach_axis", "needs a non-zero x, y, z");
+      return false;
+    }
+    approach_axis_ = Eigen::Vector3d(axis[0], axis[1], axis[2]);
+    if (!(limits_.speed > 0 && limits_.transfer_speed > 0 && limits_.acceleration > 0 && limits_.dwell >= 0 &&
+          limits_.clearance >= 0)) {
+      host().Reject("automatic_speed", "automatic speeds and acceleration must be positive, dwell and clearance >= 0");
+      return false;
+    }
     // validate now, with the period the host will most likely use; Activate builds the real one
     try {
       avt::control::TaskPriorityController check(*chain_, p);
@@ -87,6 +111,11 @@ class TaskPriorityPlugin final : public avt::sdk::ControllerPlugin {
   bool Activate(double period_s) override {
     params_.Ts = period_s;
     controller_ = std::make_unique<avt::control::TaskPriorityController>(*chain_, params_);
+    automatic_.reset();
+    if (!automatic_path_.empty()) {
+      automatic_ = std::make_unique<avt::control::AutomaticMode>(limits_, approach_axis_);
+      automatic_->AddArea(automatic_path_);
+    }
     input_.q.resize(chain_->num_joints());
     input_.q_dot.resize(chain_->num_joints());
     started_ = false;
@@ -117,6 +146,19 @@ class TaskPriorityPlugin final : public avt::sdk::ControllerPlugin {
     input_.vision_valid = (in.flags & AVT_CONTROLLER_INPUT_VISION_VALID) != 0;
     input_.vision_stamp_s = in.vision_stamp_s;
 
+    if (automatic_ && input_.q.allFinite()) {
+      // replanning after a release allocates; it happens once per release, not per period
+      const Eigen::Vector3d tool = chain_->ForwardKinematics(input_.q).translation();
+      avt::control::ReferenceSample r;
+      const bool engaged = input_.engaged && input_.reference_valid;
+      if (automatic_->Reference(in.time_s, engaged, input_.p_ref, tool, &r)) {
+        input_.p_ref = r.p;
+        input_.reference_valid = true;
+        input_.reference_stamp_s = in.time_s;
+        input_.engaged = true;
+      }
+    }
+
     controller_->Step(input_, &output_);
 
     out->struct_size = sizeof(avt_controller_output_t);
@@ -146,6 +188,10 @@ class TaskPriorityPlugin final : public avt::sdk::ControllerPlugin {
   avt::control::ControllerInput input_;
   avt::control::ControllerOutput output_;
   bool started_ = false;
+  std::vector<Eigen::Vector3d> automatic_path_;
+  avt::control::TrajectoryLimits limits_;
+  Eigen::Vector3d approach_axis_ = Eigen::Vector3d::UnitZ();
+  std::unique_ptr<avt::control::AutomaticMode> automatic_;
 };
 
 const avt_plugin_descriptor_t kTaskPriority = {

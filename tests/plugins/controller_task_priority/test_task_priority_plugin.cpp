@@ -90,3 +90,40 @@ TEST_CASE("a bad controller parameter names the file, line and key") {
     CHECK(e.line() == 24);
   }
 }
+
+TEST_CASE("the automatic mode of the plugin treats a path with no operator") {
+  const avt::test::DoorVision vision;
+  std::string path = "automatic_path = [";
+  std::vector<Eigen::Vector3d> points;
+  for (int i = 0; i <= 4; ++i) {
+    points.push_back(vision.SurfacePoint(-0.04 + 0.02 * i, -0.05) - 0.001 * vision.Normal(0.0, -0.05));
+    for (int k = 0; k < 3; ++k) path += std::to_string(points.back()[k]) + (i == 4 && k == 2 ? "]\n" : ", ");
+  }
+  path += "automatic_dwell = 0.0\n";
+  const avt::plugin_host::PluginRegistry registry({avt::test::TemplatePluginFile(), avt::test::ControllerPluginFile()});
+  avt::plugin_host::CellRuntime cell(Cell(path), registry);
+  cell.Activate();
+  const auto chain = avt::kinematics::Chain::FromUrdfFile(
+      avt::test::SourceDir() / "assets/robots/kr6r900sixx/kr6r900sixx.urdf", "base_link", "polisher_tcp", 6);
+  avt::kinematics::JointVector q(6);
+  double min_d = 1e9, closest_to_end = 1e9;
+  for (int k = 0; k < 40 * 500; ++k) {
+    cell.Step();
+    if (!cell.robot_state_valid()) continue;
+    for (int i = 0; i < 6; ++i) q[i] = cell.robot_state().q[i];
+    double d;
+    Eigen::Vector3d n;
+    vision.Measure(chain.ForwardKinematics(q).translation(), &d, &n);
+    min_d = std::min(min_d, d);
+    closest_to_end = std::min(closest_to_end, (chain.ForwardKinematics(q).translation() - points.back()).norm());
+    cell.SetVision(d, n.data());
+    REQUIRE_FALSE(cell.holding());
+  }
+  const Eigen::Vector3d tool = chain.ForwardKinematics(q).translation();
+  MESSAGE("automatic through the plugins: min d " << min_d * 1e3 << " mm, closest to the last point "
+                                                  << closest_to_end * 1e3 << " mm");
+  CHECK(min_d > 0.002 - 0.0005);
+  CHECK(closest_to_end < 0.0035);  // eps_d above the last point, which is 1 mm inside the surface
+  // done: the tool retreated 5 cm above the last point and stays
+  CHECK((tool - (points.back() + Eigen::Vector3d(0, 0, 0.05))).norm() < 0.002);
+}
