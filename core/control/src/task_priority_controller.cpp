@@ -313,17 +313,34 @@ bool TaskPriorityController::Step(const ControllerInput& in, ControllerOutput* o
   t.A1 = M1J;
   t.b1 = t.o_ref_ddot + P.Kd1 * e_o_dot + P.Kp1 * t.e_o + switching(s1, P.switching_band_1) * P.u1 -
          bias.segment<2>(3);
-  // LC16-LC17: Level 2, Eq. (15)
+  // LC18-LC19: Level 3, Eq. (17)
+  const Eigen::Vector3d s3 = e_p_dot + (P.Kp3 / P.Kd3) * t.e_p;
+  t.A3 = J_v;
+  t.b3 = p_ref_ddot + P.Kd3 * e_p_dot + P.Kp3 * t.e_p + switching(s3, P.switching_band_3) * P.u3 - bias.head<3>();
+
+  // LC20-LC21: Eqs. (5)-(6) for level 1 (N0 = I)
   const double lambda = robust ? P.pinv_damping : 0.0;
+  JointVector x = JointVector::Zero(n_);
+  JointMatrix N = JointMatrix::Identity(n_, n_);
+  SolveLevel(t.A1, t.b1, P.pinv_epsilon, lambda, &x, &N);
+  out->x_level[0] = x;
+
+  // LC16-LC17: Level 2, Eq. (15)
   const bool reaching_law = robust && P.approach_reaching_law;
+  bool level3_done = false;
   if (reaching_law && !t.approach_active) {
-    // fix (g), one period ahead: would the levels below push phi_d above zero by the next period?
-    JointVector x_free = JointVector::Zero(n_);
-    JointMatrix N_free = JointMatrix::Identity(n_, n_);
-    SolveLevel(t.A1, t.b1, P.pinv_epsilon, lambda, &x_free, &N_free);
+    // fix (g), one period ahead: would levels 1 and 3 push phi_d above zero by the next period?
+    JointVector x_free = x;
+    JointMatrix N_free = N;
     SolveLevel(t.A3, t.b3, P.pinv_epsilon, lambda, &x_free, &N_free);
     const double phi_dot = n_Jv_qdot + P.K2 * in.n.dot(J_v * x_free + bias.head<3>());
     t.approach_active = t.phi_d + Ts * phi_dot > 0.0;
+    if (!t.approach_active) {  // level 2 stays inactive: that is the solution of levels 1-3
+      out->x_level[1] = x;
+      x = x_free;
+      N = N_free;
+      level3_done = true;
+    }
   }
   const double pos_phi = t.approach_active ? 1.0 : 0.0;
   t.A2 = P.K2 * pos_phi * in.n.transpose() * J_v;
@@ -333,19 +350,13 @@ bool TaskPriorityController::Step(const ControllerInput& in, ControllerOutput* o
   } else {
     t.b2 = -pos_phi * P.u2 - P.K2 * pos_phi * in.n.dot(bias.head<3>());
   }
-  // LC18-LC19: Level 3, Eq. (17)
-  const Eigen::Vector3d s3 = e_p_dot + (P.Kp3 / P.Kd3) * t.e_p;
-  t.A3 = J_v;
-  t.b3 = p_ref_ddot + P.Kd3 * e_p_dot + P.Kp3 * t.e_p + switching(s3, P.switching_band_3) * P.u3 - bias.head<3>();
 
-  // LC20-LC24: Eqs. (5)-(6)
-  JointVector x = JointVector::Zero(n_);
-  JointMatrix N = JointMatrix::Identity(n_, n_);
-  SolveLevel(t.A1, t.b1, P.pinv_epsilon, lambda, &x, &N);
-  out->x_level[0] = x;
-  SolveLevel(t.A2, TaskVector::Constant(1, t.b2), P.pinv_epsilon, lambda, &x, &N);
-  out->x_level[1] = x;
-  SolveLevel(t.A3, t.b3, P.pinv_epsilon, lambda, &x, &N);
+  // LC22-LC24: Eqs. (5)-(6) for levels 2 and 3 (an inactive level 2 has A2 = 0 and changes nothing)
+  if (!level3_done) {
+    if (t.approach_active) SolveLevel(t.A2, TaskVector::Constant(1, t.b2), P.pinv_epsilon, lambda, &x, &N);
+    out->x_level[1] = x;
+    SolveLevel(t.A3, t.b3, P.pinv_epsilon, lambda, &x, &N);
+  }
   out->x_level[2] = x;
   if (robust && P.hold_yaw) {  // fix (c)
     t.A4 = kin_.J.row(5);
