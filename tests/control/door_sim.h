@@ -16,6 +16,12 @@
 
 namespace avt::test {
 
+// The KR6 R900 sixx of the assets, base to the polisher's TCP.
+inline kinematics::Chain Kr6Chain() {
+  return kinematics::Chain::FromUrdfFile(SourceDir() / "assets/robots/kr6r900sixx/kr6r900sixx.urdf", "base_link",
+                                         "polisher_tcp", 6);
+}
+
 struct DoorVision {
   geometry::DoorPanel door;
   Eigen::Isometry3d X_BD = Eigen::Isometry3d::Identity();  // door frame in B (the default cell)

@@ -16,11 +16,6 @@ using avt::kinematics::JointVector;
 
 namespace {
 
-avt::kinematics::Chain Kr6() {
-  return avt::kinematics::Chain::FromUrdfFile(avt::test::SourceDir() / "assets/robots/kr6r900sixx/kr6r900sixx.urdf",
-                                              "base_link", "polisher_tcp", 6);
-}
-
 struct PushResult {
   double min_d, final_d, band, final_lateral;
 };
@@ -29,7 +24,7 @@ struct PushResult {
 PushResult Push(Mode mode, double u = 0.10, double v = -0.10) {
   ControllerParams params;
   params.mode = mode;
-  DoorSim sim(Kr6(), params);
+  DoorSim sim(avt::test::Kr6Chain(), params);
   sim.StartAbove(u, v, 0.03);
   const Eigen::Vector3d start = sim.tool();
   const Eigen::Vector3d n = sim.vision.Normal(u, v);
@@ -75,7 +70,7 @@ TEST_CASE("roll and pitch converge to the reference from n") {
   for (Mode mode : {Mode::kRobust, Mode::kPaperExact}) {
     ControllerParams params;
     params.mode = mode;
-    DoorSim sim(Kr6(), params);
+    DoorSim sim(avt::test::Kr6Chain(), params);
     sim.StartAbove(0.1, -0.1, 0.05, 10.0 * M_PI / 180.0);  // tool tilted 10 deg off the normal
     const Eigen::Vector3d start = sim.tool();
     sim.Run(10.0, [&](double) { return start; });
@@ -101,7 +96,7 @@ TEST_CASE("roll and pitch converge to the reference from n") {
 }
 
 TEST_CASE("references out of reach or through singularities give bounded motion within every limit") {
-  const auto chain = Kr6();
+  const auto chain = avt::test::Kr6Chain();
   const Eigen::Vector3d targets[] = {{3.0, 0.5, 0.4},     // far out of reach: the arm stretches
                                      {0.0, 0.0, 0.9},     // on the A1 axis: shoulder singularity
                                      {0.3, -0.2, -1.0}};  // below the base, through the table
@@ -131,7 +126,7 @@ TEST_CASE("references out of reach or through singularities give bounded motion 
 }
 
 TEST_CASE("NaN, missing or stale inputs hold the robot: a smooth stop, never a NaN command") {
-  const auto chain = Kr6();
+  const auto chain = avt::test::Kr6Chain();
   struct Fault {
     const char* name;
     std::function<void(double, avt::control::ControllerInput*)> corrupt;

@@ -98,8 +98,7 @@ TEST_CASE("automatic mode: the operator has priority, the areas resume after the
 
 TEST_CASE("automatic treatment of a path on the door, in closed loop") {
   using avt::test::DoorSim;
-  const auto chain = avt::kinematics::Chain::FromUrdfFile(
-      avt::test::SourceDir() / "assets/robots/kr6r900sixx/kr6r900sixx.urdf", "base_link", "polisher_tcp", 6);
+  const auto chain = avt::test::Kr6Chain();
   DoorSim sim(chain, avt::control::ControllerParams{});
   sim.StartAbove(0.0, -0.05, 0.10);
   // a path on the surface, 1 mm inside it (Level 2 keeps the tool eps_d above): 20 cm along u

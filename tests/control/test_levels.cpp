@@ -6,7 +6,7 @@
 
 #include "avt/control/task_priority_controller.h"
 #include "avt/kinematics/rpy.h"
-#include "test_support.h"
+#include "door_sim.h"
 
 using avt::control::ControllerInput;
 using avt::control::ControllerOutput;
@@ -16,11 +16,6 @@ using avt::control::TaskPriorityController;
 using avt::kinematics::JointVector;
 
 namespace {
-
-avt::kinematics::Chain Kr6() {
-  return avt::kinematics::Chain::FromUrdfFile(avt::test::SourceDir() / "assets/robots/kr6r900sixx/kr6r900sixx.urdf",
-                                              "base_link", "polisher_tcp", 6);
-}
 
 JointVector Home() {
   JointVector q(6);
@@ -63,7 +58,7 @@ TEST_CASE("LC2: the orientation of n puts the tool z-axis along n, pitch within 
 }
 
 TEST_CASE("paper_exact: A_i and b_i are Eqs. (11), (15), (17) and the solution follows Eqs. (5)-(6)") {
-  const auto chain = Kr6();
+  const auto chain = avt::test::Kr6Chain();
   ControllerParams params;
   params.mode = Mode::kPaperExact;
   params.enforce_limits = false;
@@ -128,7 +123,7 @@ TEST_CASE("paper_exact: A_i and b_i are Eqs. (11), (15), (17) and the solution f
 }
 
 TEST_CASE("each level alone: with the others satisfied it drives its own error") {
-  const auto chain = Kr6();
+  const auto chain = avt::test::Kr6Chain();
   ControllerParams params;
   params.mode = Mode::kPaperExact;
   TaskPriorityController controller(chain, params);

@@ -14,11 +14,6 @@ using avt::test::DoorSim;
 
 namespace {
 
-avt::kinematics::Chain Kr6() {
-  return avt::kinematics::Chain::FromUrdfFile(avt::test::SourceDir() / "assets/robots/kr6r900sixx/kr6r900sixx.urdf",
-                                              "base_link", "polisher_tcp", 6);
-}
-
 struct CrossingMetrics {
   double max_level_accel = 0;  // rad/s^2, what the levels ask for (before the limits)
   double max_joint_speed = 0;  // rad/s, of the command
@@ -29,7 +24,7 @@ struct CrossingMetrics {
 // The tool crosses the concave style line 40 mm above the door at 0.05 m/s: at that height the
 // nearest point jumps from one side of the crease to the other and n turns ~14 deg in one period.
 CrossingMetrics CrossStyleLine(const ControllerParams& params) {
-  const auto chain = Kr6();
+  const auto chain = avt::test::Kr6Chain();
   DoorSim sim(chain, params);
   const double v0 = sim.vision.door.params().crease_v - 0.06;
   sim.StartAbove(0.0, v0, 0.04);
@@ -57,7 +52,7 @@ struct CircleMetrics {
 
 // Free space (the surface far away): the reference runs a circle of 8 cm radius at 0.5 Hz.
 CircleMetrics Circle(const ControllerParams& params) {
-  DoorSim sim(Kr6(), params);
+  DoorSim sim(avt::test::Kr6Chain(), params);
   sim.StartAbove(0.0, 0.0, 0.25);
   const Eigen::Vector3d c = sim.tool();
   const Eigen::Vector3d n = -sim.vision.Normal(0.0, 0.0);

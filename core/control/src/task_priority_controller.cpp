@@ -14,9 +14,6 @@ namespace avt::control {
 namespace {
 
 using JointMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxJoints, kMaxJoints>;
-using TaskMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 3, kMaxJoints>;
-using TaskPinv = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxJoints, 3>;
-using TaskVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 3, 1>;
 
 double Wrap(double angle) { return std::remainder(angle, 2.0 * std::numbers::pi); }
 Eigen::Vector2d Wrap(const Eigen::Vector2d& v) { return {Wrap(v.x()), Wrap(v.y())}; }
@@ -40,47 +37,6 @@ double InverseWeight(double s2, double eps, double lambda_max) {
   return s2 + lambda2 > 1e-300 ? 1.0 / (s2 + lambda2) : 0.0;
 }
 
-// A^+ = A^T U diag(w) U^T from the eigen decomposition A A^T = U S^2 U^T, A with m = 1..3 rows;
-// closed forms for the small symmetric eigenproblems (computeDirect).
-void PseudoInverse(const TaskMatrix& A, double eps, double lambda_max, TaskPinv* A_pinv) {
-  const Eigen::Index m = A.rows();
-  if (m == 1) {
-    *A_pinv = A.transpose() * InverseWeight(A.squaredNorm(), eps, lambda_max);
-    return;
-  }
-  if (m == 2) {
-    const Eigen::Matrix2d G = A * A.transpose();
-    Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eigen;
-    eigen.computeDirect(G);
-    const Eigen::Vector2d w(InverseWeight(eigen.eigenvalues()[0], eps, lambda_max),
-                            InverseWeight(eigen.eigenvalues()[1], eps, lambda_max));
-    const Eigen::Matrix2d inner = eigen.eigenvectors() * w.asDiagonal() * eigen.eigenvectors().transpose();
-    *A_pinv = A.transpose() * inner;
-    return;
-  }
-  const Eigen::Matrix3d G = A * A.transpose();
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eigen;
-  eigen.computeDirect(G);
-  const Eigen::Vector3d w(InverseWeight(eigen.eigenvalues()[0], eps, lambda_max),
-                          InverseWeight(eigen.eigenvalues()[1], eps, lambda_max),
-                          InverseWeight(eigen.eigenvalues()[2], eps, lambda_max));
-  const Eigen::Matrix3d inner = eigen.eigenvectors() * w.asDiagonal() * eigen.eigenvectors().transpose();
-  *A_pinv = A.transpose() * inner;
-}
-
-// One level of Eqs. (5)-(6): x += (A N)^+ (b - A x); N = N (I - (A N)^+ (A N)).
-void SolveLevel(const TaskMatrix& A, const TaskVector& b, double eps, double lambda, JointVector* x,
-                JointMatrix* N) {
-  const TaskMatrix AN = A * (*N);
-  TaskPinv AN_pinv;
-  PseudoInverse(AN, eps, lambda, &AN_pinv);
-  const TaskVector residual = b - A * (*x);
-  x->noalias() += AN_pinv * residual;
-  // N (I - P) = N - (N AN^+) AN: a thin product instead of an n x n one
-  const TaskPinv N_AN_pinv = (*N) * AN_pinv;
-  N->noalias() -= N_AN_pinv * AN;
-}
-
 // The highest speed from which a joint can still stop within `distance` at deceleration `a`,
 // when it first moves one period at that speed.
 double BrakingSpeed(double distance, double a, double Ts) {
@@ -88,6 +44,105 @@ double BrakingSpeed(double distance, double a, double Ts) {
   return -a * Ts + std::sqrt(a * a * Ts * Ts + 2.0 * a * distance);
 }
 
+
+// One priority level on fixed-size matrices: x += (A P)^+ (b - A x); P = P (I - (A P)^+ (A P)),
+// where P is the null-space projector of the levels above (N_i of Eq. (6)).
+template <int N>
+struct PriorityStack {
+  static constexpr int kMax = N == Eigen::Dynamic ? kMaxJoints : N;
+  using Vec = Eigen::Matrix<double, N, 1, 0, kMax, 1>;
+  using Mat = Eigen::Matrix<double, N, N, 0, kMax, kMax>;
+  Vec x;
+  Mat P;
+  explicit PriorityStack(int n) : x(Vec::Zero(n)), P(Mat::Identity(n, n)) {}
+
+  template <int M, typename DerivedA, typename DerivedB>
+  void Level(const Eigen::MatrixBase<DerivedA>& A_in, const Eigen::MatrixBase<DerivedB>& b, double eps,
+             double lambda) {
+    using Row = Eigen::Matrix<double, M, N, M == 1 ? Eigen::RowMajor : Eigen::ColMajor, M, kMax>;
+    using Pinv = Eigen::Matrix<double, N, M, 0, kMax, M>;
+    const Row A = A_in;
+    const Row AN = A * P;
+    Pinv AN_pinv;
+    if constexpr (M == 1) {
+      AN_pinv = AN.transpose() * InverseWeight(AN.squaredNorm(), eps, lambda);
+    } else {
+      const Eigen::Matrix<double, M, M> G = AN * AN.transpose();
+      Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, M, M>> eigen;
+      eigen.computeDirect(G);
+      Eigen::Matrix<double, M, 1> w;
+      for (int i = 0; i < M; ++i) w[i] = InverseWeight(eigen.eigenvalues()[i], eps, lambda);
+      const Eigen::Matrix<double, M, M> inner = eigen.eigenvectors() * w.asDiagonal() * eigen.eigenvectors().transpose();
+      AN_pinv.noalias() = AN.transpose() * inner;
+    }
+    const Eigen::Matrix<double, M, 1> residual = b - A * x;
+    x.noalias() += AN_pinv * residual;
+    const Pinv P_pinv = P * AN_pinv;
+    P.noalias() -= P_pinv * AN;
+  }
+};
+
+}  // namespace
+
+template <int N>
+void TaskPriorityController::SolveStack(const StackInputs& s, const ControllerInput& in, ControllerOutput* out,
+                                        JointVector* x_out) {
+  const ControllerParams& P = params_;
+  const bool robust = P.mode == Mode::kRobust;
+  LevelTerms& t = *s.terms;
+  const auto& J_v = *s.J_v;
+  PriorityStack<N> stack(n_);
+  stack.template Level<2>(t.A1, t.b1, P.pinv_epsilon, s.lambda);  // LC20-LC21
+  out->x_level[0] = stack.x;
+
+  // LC16-LC17: Level 2, Eq. (15)
+  bool level3_done = false;
+  if (s.reaching_law && !t.approach_active) {
+    // fix (g), one period ahead: would levels 1 and 3 push phi_d above zero by the next period?
+    PriorityStack<N> free = stack;
+    free.template Level<3>(t.A3, t.b3, P.pinv_epsilon, s.lambda);
+    const double phi_dot = s.n_Jv_qdot + P.K2 * s.n.dot(J_v * free.x + s.bias.template head<3>());
+    t.approach_active = t.phi_d + s.Ts * phi_dot > 0.0;
+    if (!t.approach_active) {  // level 2 stays inactive: that is the solution of levels 1-3
+      out->x_level[1] = stack.x;
+      stack = free;
+      level3_done = true;
+    }
+  }
+  const double pos_phi = t.approach_active ? 1.0 : 0.0;
+  t.A2 = P.K2 * pos_phi * s.n.transpose() * J_v;
+  if (s.reaching_law) {
+    // phi_d_dot = -min(u2, phi_d / Ts): never more than u2, and no overshoot past phi_d = 0
+    t.b2 = -pos_phi * (std::min(P.u2, t.phi_d / s.Ts) + s.n_Jv_qdot) - P.K2 * pos_phi * s.n.dot(s.bias.template head<3>());
+  } else {
+    t.b2 = -pos_phi * P.u2 - P.K2 * pos_phi * s.n.dot(s.bias.template head<3>());
+  }
+
+  // LC22-LC24: levels 2 and 3 (an inactive level 2 has A2 = 0 and changes nothing)
+  if (!level3_done) {
+    if (t.approach_active) stack.template Level<1>(t.A2, Eigen::Matrix<double, 1, 1>(t.b2), P.pinv_epsilon, s.lambda);
+    out->x_level[1] = stack.x;
+    stack.template Level<3>(t.A3, t.b3, P.pinv_epsilon, s.lambda);
+  }
+  out->x_level[2] = stack.x;
+  if (robust && P.hold_yaw) {  // fix (c)
+    t.A4 = kin_.J.row(5);
+    t.b4 = P.Kp_yaw * Wrap(yaw_hold_ - kin_.p[5]) - P.Kd_yaw * kin_.p_dot[5] - s.bias[5];
+    stack.template Level<1>(t.A4, Eigen::Matrix<double, 1, 1>(t.b4), P.pinv_epsilon, s.lambda);
+  } else {
+    t.A4.resize(1, n_);
+    t.A4.setZero();
+    t.b4 = 0.0;
+  }
+  if (robust && P.damp_null_space) {  // fix (d): the projector is its own pseudoinverse
+    typename PriorityStack<N>::Vec b = -P.null_space_damping * in.q_dot;
+    if (n_ > 6) b += P.null_space_centering * (mid_ - in.q);
+    stack.x += stack.P * (b - stack.x);
+  }
+  *x_out = stack.x;
+}
+
+namespace {
 }  // namespace
 
 const char* HoldReasonText(HoldReason reason) {
@@ -318,59 +373,18 @@ bool TaskPriorityController::Step(const ControllerInput& in, ControllerOutput* o
   t.A3 = J_v;
   t.b3 = p_ref_ddot + P.Kd3 * e_p_dot + P.Kp3 * t.e_p + switching(s3, P.switching_band_3) * P.u3 - bias.head<3>();
 
-  // LC20-LC21: Eqs. (5)-(6) for level 1 (N0 = I)
   const double lambda = robust ? P.pinv_damping : 0.0;
-  JointVector x = JointVector::Zero(n_);
-  JointMatrix N = JointMatrix::Identity(n_, n_);
-  SolveLevel(t.A1, t.b1, P.pinv_epsilon, lambda, &x, &N);
-  out->x_level[0] = x;
-
-  // LC16-LC17: Level 2, Eq. (15)
   const bool reaching_law = robust && P.approach_reaching_law;
-  bool level3_done = false;
-  if (reaching_law && !t.approach_active) {
-    // fix (g), one period ahead: would levels 1 and 3 push phi_d above zero by the next period?
-    JointVector x_free = x;
-    JointMatrix N_free = N;
-    SolveLevel(t.A3, t.b3, P.pinv_epsilon, lambda, &x_free, &N_free);
-    const double phi_dot = n_Jv_qdot + P.K2 * in.n.dot(J_v * x_free + bias.head<3>());
-    t.approach_active = t.phi_d + Ts * phi_dot > 0.0;
-    if (!t.approach_active) {  // level 2 stays inactive: that is the solution of levels 1-3
-      out->x_level[1] = x;
-      x = x_free;
-      N = N_free;
-      level3_done = true;
-    }
-  }
-  const double pos_phi = t.approach_active ? 1.0 : 0.0;
-  t.A2 = P.K2 * pos_phi * in.n.transpose() * J_v;
-  if (reaching_law) {
-    // phi_d_dot = -min(u2, phi_d / Ts): never more than u2, and no overshoot past phi_d = 0
-    t.b2 = -pos_phi * (std::min(P.u2, t.phi_d / Ts) + n_Jv_qdot) - P.K2 * pos_phi * in.n.dot(bias.head<3>());
+  const Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, kMaxJoints> J_v_fixed = J_v;
+  // LC20-LC24 and the robust levels below them, with fixed-size matrices for 6 and 7 joints
+  StackInputs stack{&t, &J_v_fixed, bias, n_Jv_qdot, in.n, lambda, reaching_law, Ts};
+  JointVector x(n_);
+  if (n_ == 6) {
+    SolveStack<6>(stack, in, out, &x);
+  } else if (n_ == 7) {
+    SolveStack<7>(stack, in, out, &x);
   } else {
-    t.b2 = -pos_phi * P.u2 - P.K2 * pos_phi * in.n.dot(bias.head<3>());
-  }
-
-  // LC22-LC24: Eqs. (5)-(6) for levels 2 and 3 (an inactive level 2 has A2 = 0 and changes nothing)
-  if (!level3_done) {
-    if (t.approach_active) SolveLevel(t.A2, TaskVector::Constant(1, t.b2), P.pinv_epsilon, lambda, &x, &N);
-    out->x_level[1] = x;
-    SolveLevel(t.A3, t.b3, P.pinv_epsilon, lambda, &x, &N);
-  }
-  out->x_level[2] = x;
-  if (robust && P.hold_yaw) {  // fix (c)
-    t.A4 = kin_.J.row(5);
-    t.b4 = P.Kp_yaw * Wrap(yaw_hold_ - kin_.p[5]) - P.Kd_yaw * kin_.p_dot[5] - bias[5];
-    SolveLevel(t.A4, TaskVector::Constant(1, t.b4), P.pinv_epsilon, lambda, &x, &N);
-  } else {
-    t.A4.resize(1, n_);
-    t.A4.setZero();
-    t.b4 = 0.0;
-  }
-  if (robust && P.damp_null_space) {  // fix (d): N is a projector, its own pseudoinverse
-    JointVector b = -P.null_space_damping * in.q_dot;
-    if (n_ > 6) b += P.null_space_centering * (mid_ - in.q);
-    x += N * (b - x);
+    SolveStack<Eigen::Dynamic>(stack, in, out, &x);
   }
 
   // LC28-LC31

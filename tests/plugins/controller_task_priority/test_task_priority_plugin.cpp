@@ -33,8 +33,7 @@ TEST_CASE("the controller plugin drives the template robot down to eps_d above t
   const avt::plugin_host::PluginRegistry registry({avt::test::TemplatePluginFile(), avt::test::ControllerPluginFile()});
   avt::plugin_host::CellRuntime cell(Cell(""), registry);
   cell.Activate();
-  const auto chain = avt::kinematics::Chain::FromUrdfFile(
-      avt::test::SourceDir() / "assets/robots/kr6r900sixx/kr6r900sixx.urdf", "base_link", "polisher_tcp", 6);
+  const auto chain = avt::test::Kr6Chain();
   const avt::test::DoorVision vision;
 
   // the home pose puts the tool 0.66 m above the base, above the door; the operator pushes the
@@ -103,8 +102,7 @@ TEST_CASE("the automatic mode of the plugin treats a path with no operator") {
   const avt::plugin_host::PluginRegistry registry({avt::test::TemplatePluginFile(), avt::test::ControllerPluginFile()});
   avt::plugin_host::CellRuntime cell(Cell(path), registry);
   cell.Activate();
-  const auto chain = avt::kinematics::Chain::FromUrdfFile(
-      avt::test::SourceDir() / "assets/robots/kr6r900sixx/kr6r900sixx.urdf", "base_link", "polisher_tcp", 6);
+  const auto chain = avt::test::Kr6Chain();
   avt::kinematics::JointVector q(6);
   double min_d = 1e9, closest_to_end = 1e9;
   for (int k = 0; k < 40 * 500; ++k) {

@@ -181,6 +181,19 @@ class TaskPriorityController {
   bool Hold(HoldReason reason, ControllerOutput* out);
   void ApplyLimitsAndIntegrate(JointVector x, ControllerOutput* out);
   void FilterOrientation(const Eigen::Vector2d& o_ref_raw, LevelTerms* terms);
+  struct StackInputs {
+    LevelTerms* terms;
+    const Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, kMaxJoints>* J_v;
+    kinematics::Vector6 bias;
+    double n_Jv_qdot;
+    Eigen::Vector3d n;
+    double lambda;
+    bool reaching_law;
+    double Ts;
+  };
+  // The priority levels below the level terms, on fixed-size matrices of N joints.
+  template <int N>
+  void SolveStack(const StackInputs& inputs, const ControllerInput& in, ControllerOutput* out, JointVector* x);
 
   kinematics::Chain chain_;
   ControllerParams params_;
