@@ -33,5 +33,6 @@ std::pair<double, double> TimeBatches(Call&& call, int batches, int batch) {
 
 int BenchKinematics();
 int BenchController();
+int BenchDistance();
 
 }  // namespace avt::bench

@@ -7,6 +7,7 @@
 int main(int argc, char** argv) {
   if (argc == 2 && std::strcmp(argv[1], "kinematics") == 0) return avt::bench::BenchKinematics();
   if (argc == 2 && std::strcmp(argv[1], "controller") == 0) return avt::bench::BenchController();
-  std::fprintf(stderr, "usage: avteleop-bench kinematics|controller\n");
+  if (argc == 2 && std::strcmp(argv[1], "distance") == 0) return avt::bench::BenchDistance();
+  std::fprintf(stderr, "usage: avteleop-bench kinematics|controller|distance\n");
   return 2;
 }

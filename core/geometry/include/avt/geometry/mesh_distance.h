@@ -1,0 +1,79 @@
+// The nearest point of a triangle mesh: the {d, n} of the paper's vision system (Section 4, Fig. 5).
+//
+// d is the distance from a query point (the tool) to the nearest point of the workpiece surface,
+// n the unit vector from the query point towards that point. The mesh is in its own frame W; a
+// pose X_BW (the registered pose of the workpiece) places it in the robot base frame B.
+// Queries run on the control loop: a bounding-volume hierarchy over the triangles, traversed
+// nearest-first with a fixed-size stack; a triangle hint (the previous period's answer) makes the
+// first bound tight. Query() allocates nothing and is exact (the same point as a brute-force
+// search, to round-off).
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include "avt/geometry/mesh.h"
+
+namespace avt::geometry {
+
+struct ClosestPoint {
+  Eigen::Vector3d point = Eigen::Vector3d::Zero();   // nearest point of the surface
+  Eigen::Vector3d normal = Eigen::Vector3d::UnitZ(); // outward surface normal there (vertex normals interpolated, else face)
+  double distance = 0.0;                             // m, >= 0
+  int32_t triangle = -1;                             // index of the triangle it lies on
+  // +1 when the query point is on the outward side of the surface, -1 behind it
+  int side = 1;
+};
+
+class MeshDistance {
+ public:
+  // Builds the hierarchy (allocates; main thread). The mesh is copied in double precision.
+  explicit MeshDistance(const Mesh& mesh);
+
+  // Pose of the mesh frame in B; queries and results are in B. [main-thread, or between queries]
+  void SetPose(const Eigen::Isometry3d& X_BW);
+  const Eigen::Isometry3d& pose() const { return X_BW_; }
+
+  // The nearest surface point to p_B. `hint`: a triangle likely to be near (e.g. the previous
+  // result), or -1. Allocates nothing. [rt]
+  ClosestPoint Query(const Eigen::Vector3d& p_B, int32_t hint = -1) const;
+
+  // The paper's {d, n}: distance and unit vector from p_B towards the nearest point. When p_B is
+  // on the surface (d == 0), n is minus the surface normal. [rt]
+  void Measure(const Eigen::Vector3d& p_B, double* d, Eigen::Vector3d* n, int32_t* hint = nullptr) const;
+
+  // The same answer by checking every triangle (for tests and benchmarks).
+  ClosestPoint BruteForce(const Eigen::Vector3d& p_B) const;
+
+  size_t num_triangles() const { return triangles_.size(); }
+  int depth() const { return depth_; }
+
+ private:
+  struct Node {
+    Eigen::AlignedBox3d box;
+    int32_t left = -1, right = -1;  // children, or -1 for a leaf
+    int32_t first = 0, count = 0;   // leaf: range in order_
+  };
+  int32_t Build(int32_t first, int32_t count, int depth);
+  void TestTriangle(int32_t t, const Eigen::Vector3d& p, ClosestPoint* best, double* best_d2) const;
+  ClosestPoint Finish(ClosestPoint local, const Eigen::Vector3d& p_local) const;
+
+  std::vector<Eigen::Vector3d> vertices_, normals_;
+  std::vector<std::array<uint32_t, 3>> triangles_;
+  std::vector<Eigen::Vector3d> face_normals_;
+  std::vector<int32_t> order_;  // triangle indices, grouped by leaf
+  std::vector<Node> nodes_;
+  int depth_ = 0;
+  Eigen::Isometry3d X_BW_ = Eigen::Isometry3d::Identity();
+  Eigen::Isometry3d X_WB_ = Eigen::Isometry3d::Identity();
+};
+
+// The nearest point of triangle (a, b, c) to p (exact, by Voronoi regions of the triangle).
+Eigen::Vector3d ClosestPointOnTriangle(const Eigen::Vector3d& p, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                                       const Eigen::Vector3d& c, Eigen::Vector3d* barycentric = nullptr);
+
+}  // namespace avt::geometry

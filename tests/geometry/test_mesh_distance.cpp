@@ -1,0 +1,85 @@
+// {d, n} from the mesh: exact against brute force, and against the door's analytic surface.
+#include <doctest/doctest.h>
+
+#include <random>
+
+#include "avt/geometry/door_panel.h"
+#include "avt/geometry/mesh_distance.h"
+#include "test_support.h"
+
+using avt::geometry::ClosestPointOnTriangle;
+using avt::geometry::MeshDistance;
+
+TEST_CASE("closest point on a triangle: every Voronoi region") {
+  const Eigen::Vector3d a(0, 0, 0), b(1, 0, 0), c(0, 1, 0);
+  CHECK(ClosestPointOnTriangle({0.2, 0.3, 0.5}, a, b, c).isApprox(Eigen::Vector3d(0.2, 0.3, 0)));  // face
+  CHECK(ClosestPointOnTriangle({-1, -1, 0}, a, b, c).isApprox(a));                                // vertex a
+  CHECK(ClosestPointOnTriangle({2, -0.5, 1}, a, b, c).isApprox(b));                               // vertex b
+  CHECK(ClosestPointOnTriangle({-0.5, 2, 0}, a, b, c).isApprox(c));                               // vertex c
+  CHECK(ClosestPointOnTriangle({0.5, -1, 0.3}, a, b, c).isApprox(Eigen::Vector3d(0.5, 0, 0)));    // edge ab
+  CHECK(ClosestPointOnTriangle({-1, 0.5, 0}, a, b, c).isApprox(Eigen::Vector3d(0, 0.5, 0)));      // edge ac
+  CHECK(ClosestPointOnTriangle({1, 1, 0}, a, b, c).isApprox(Eigen::Vector3d(0.5, 0.5, 0)));       // edge bc
+}
+
+TEST_CASE("the hierarchy gives exactly the brute-force answer on the door, placed in the cell") {
+  const auto mesh = avt::geometry::DoorPanel().MakeMesh();
+  MeshDistance distance(mesh);
+  CHECK(distance.num_triangles() == mesh.num_triangles());
+  Eigen::Isometry3d X_BW = Eigen::Isometry3d::Identity();
+  X_BW.linear() = Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  X_BW.translation() = Eigen::Vector3d(0.5, 0.0, -0.03);
+  distance.SetPose(X_BW);
+  std::mt19937 rng(avt::test::Seed());
+  std::uniform_real_distribution<double> u(-0.55, 0.55), v(-0.4, 0.4), h(-0.05, 0.25);
+  int32_t hint = -1;
+  for (int trial = 0; trial < 500; ++trial) {
+    // around the door, above and below it, including beyond its edges
+    const Eigen::Vector3d p = X_BW * Eigen::Vector3d(u(rng), v(rng), h(rng));
+    const auto fast = distance.Query(p, trial % 2 ? hint : -1);
+    const auto slow = distance.BruteForce(p);
+    hint = fast.triangle;
+    CHECK(std::abs(fast.distance - slow.distance) < 1e-12);
+    CHECK((fast.point - slow.point).norm() < 1e-9);
+  }
+}
+
+TEST_CASE("{d, n} against the analytic door: the mesh is within its chord error") {
+  const avt::geometry::DoorPanel door;
+  MeshDistance distance(door.MakeMesh());
+  for (double u : {-0.3, 0.0, 0.2}) {
+    for (double v : {-0.2, 0.0, 0.079, 0.083, 0.2}) {
+      const Eigen::Vector3d s(u, v, door.Height(u, v));
+      const Eigen::Vector3d p = s + 0.01 * door.Normal(u, v);  // 10 mm above the surface point
+      double d;
+      Eigen::Vector3d n;
+      distance.Measure(p, &d, &n);
+      INFO("u " << u << " v " << v);
+      // chords of 10 mm on a 4 m radius sag 3 um; in the fillet band rows are 0.5 mm apart
+      CHECK(d == doctest::Approx(0.01).epsilon(0.002));
+      // facets turn by their chord angle: ~0.2 deg on the curved panel; in the style line's fillet,
+      // rows 0.5 mm apart turn by ~1.4 deg each, so a facet is off by up to half of that
+      const bool in_fillet = std::abs(v - door.params().crease_v) < door.crease_width();
+      CHECK(n.dot(-door.Normal(u, v)) > std::cos((in_fillet ? 0.8 : 0.25) * M_PI / 180));
+    }
+  }
+  // the hint is returned and reused
+  int32_t hint = -1;
+  double d;
+  Eigen::Vector3d n;
+  distance.Measure({0, 0, 0.05}, &d, &n, &hint);
+  CHECK(hint >= 0);
+  // on the surface: n is minus the surface normal
+  const Eigen::Vector3d on(0.0, 0.0, door.Height(0.0, 0.0));
+  distance.Measure(on, &d, &n);
+  CHECK(d < 1e-6);
+}
+
+TEST_CASE("queries allocate nothing") {
+  MeshDistance distance(avt::geometry::DoorPanel().MakeMesh());
+  double d;
+  Eigen::Vector3d n;
+  int32_t hint = -1;
+  avt::test::AllocationCounter counter;
+  for (int i = 0; i < 100; ++i) distance.Measure({0.001 * i, 0.0, 0.05}, &d, &n, &hint);
+  CHECK(counter.count() == 0);
+}
