@@ -1,5 +1,5 @@
 # The host application. Its logic lives in avt_app (tested directly); main.cpp is the command line.
-add_library(avt_app STATIC src/assets.cpp src/reach_study.cpp)
+add_library(avt_app STATIC src/assets.cpp src/reach_study.cpp src/cell_run.cpp)
 add_library(avt::app ALIAS avt_app)
 target_include_directories(avt_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(avt_app PUBLIC avt::config avt::kinematics avt::geometry avt::plugin_host)
@@ -9,5 +9,5 @@ add_executable(avteleop src/main.cpp)
 target_link_libraries(avteleop PRIVATE avt::app)
 avt_set_warnings(avteleop)
 # the plugins the build makes are part of what `avteleop` runs with
-add_dependencies(avteleop avt_template_robot avt_controller_task_priority)
+add_dependencies(avteleop avt_template_robot avt_controller_task_priority avt_robot_sim)
 install(TARGETS avteleop RUNTIME DESTINATION bin)

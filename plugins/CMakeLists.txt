@@ -4,3 +4,4 @@ file(MAKE_DIRECTORY ${AVT_PLUGIN_OUTPUT_DIR})
 
 add_subdirectory(sdk)
 add_subdirectory(controller/task_priority)
+add_subdirectory(robot/sim)

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "avt/app/assets.h"
+#include "avt/app/cell_run.h"
 #include "avt/app/reach_study.h"
 #include "avt/base/error.h"
 #include "avt/base/version.h"
@@ -22,10 +23,14 @@ namespace {
 constexpr const char* kUsage = R"(usage: avteleop [COMMAND] [OPTIONS]
 
 commands:
-  run [--headless] [--cell FILE] [--out DIR]
-                         the main job on a cell (default: the embedded simulated cell).
-                         Without a GUI in this build, or with --headless, it runs the reach
-                         study of the cell and prints where its outputs went. (default command)
+  run [--headless] [--cell FILE] [--out DIR] [--duration S]
+                         the main job on a cell (default: the embedded simulated cell): its
+                         plugins in closed loop, in simulated time, logged to DIR/log.csv
+                         (default 40 s). This build has no GUI: it always runs headless.
+                         A cell without plugins runs the reach study instead. (default command)
+  reach [--cell FILE] [--out DIR]
+                         the reach study: can the tool be put perpendicular on every part of the
+                         workpiece within the joint limits?
   fk [--cell FILE] Q1 .. QN
                          the tool pose p = [x y z roll pitch yaw] (m, rad) at joint values (rad)
   plugins                list the plugin files found (file, id, kind, ABI version)
@@ -55,28 +60,53 @@ std::string TakeValue(Args& args, const std::string& option) {
   return args.take();
 }
 
-int Run(Args& args) {
-  std::string cell_file = avt::config::DefaultCellConfigPath().string();
-  std::string out_dir = "avteleop-out/headless-demo";
-  bool headless = false;
-  while (!args.empty()) {
-    const std::string a = args.take();
-    if (a == "--headless") headless = true;
-    else if (a == "--cell") cell_file = TakeValue(args, a);
-    else if (a == "--out") out_dir = TakeValue(args, a);
-    else UsageError("run: unknown option '" + a + "'");
-  }
-  const char* display = std::getenv("DISPLAY");
-  if (!headless && display && *display) {
-    std::printf("[avteleop] this build has no desktop GUI yet: running the headless demo\n");
-  }
+int Reach(const std::string& cell_file, const std::string& out_dir) {
   const auto cell = avt::config::LoadCellConfig(cell_file);
-  std::printf("[avteleop] cell '%s' (%s)\n", cell.name.c_str(), cell_file.c_str());
+  std::printf("[avteleop] cell '%s' (%s): reach study\n", cell.name.c_str(), cell_file.c_str());
   const auto summary = avt::app::RunReachStudy(cell, {}, out_dir);
   std::printf("[avteleop] reach study: tool perpendicular on %d of %d surface samples of %s\n",
               summary.reachable, summary.samples, cell.workpiece.mesh.filename().c_str());
-  std::printf("[avteleop] outputs: %s\n[avteleop]          %s\n", summary.csv.c_str(),
-              summary.json.c_str());
+  std::printf("[avteleop] outputs: %s\n[avteleop]          %s\n", summary.csv.c_str(), summary.json.c_str());
+  return 0;
+}
+
+int Run(Args& args, bool reach_only) {
+  std::string cell_file = avt::config::DefaultCellConfigPath().string();
+  std::string out_dir = reach_only ? "avteleop-out/reach" : "avteleop-out/headless-demo";
+  double duration = 40.0;
+  while (!args.empty()) {
+    const std::string a = args.take();
+    if (a == "--headless" && !reach_only) continue;  // the only mode this build has
+    if (a == "--cell") cell_file = TakeValue(args, a);
+    else if (a == "--out") out_dir = TakeValue(args, a);
+    else if (a == "--duration" && !reach_only) {
+      const std::string value = TakeValue(args, a);
+      char* end = nullptr;
+      duration = std::strtod(value.c_str(), &end);
+      if (end == value.c_str() || *end != '\0' || !(duration > 0.0) || duration > 3600.0) {
+        UsageError("run: --duration needs a number of seconds in (0, 3600]");
+      }
+    } else {
+      UsageError(std::string(reach_only ? "reach" : "run") + ": unknown option '" + a + "'");
+    }
+  }
+  if (reach_only) return Reach(cell_file, out_dir);
+  const char* display = std::getenv("DISPLAY");
+  if (display && *display) {
+    std::printf("[avteleop] this build has no desktop GUI yet: running headless\n");
+  }
+  const auto cell = avt::config::LoadCellConfig(cell_file);
+  if (cell.plugins.empty()) return Reach(cell_file, out_dir);
+  std::printf("[avteleop] cell '%s' (%s): %zu plugins, %.1f s of simulated time\n", cell.name.c_str(),
+              cell_file.c_str(), cell.plugins.size(), duration);
+  avt::app::CellRunOptions options;
+  options.duration_s = duration;
+  const auto summary = avt::app::RunCell(cell, options, std::filesystem::path(out_dir) / "log.csv");
+  std::printf("[avteleop] ran %.2f s simulated in %.2f s: %d control periods, automatic %.2f s, held %.2f s, "
+              "closest approach %.2f mm\n",
+              summary.simulated_s, summary.wall_s, summary.rows, summary.automatic_s, summary.holding_s,
+              summary.min_distance_m * 1e3);
+  std::printf("[avteleop] outputs: %s\n", summary.log.c_str());
   return 0;
 }
 
@@ -169,7 +199,8 @@ int main(int argc, char** argv) {
   for (int i = 1; i < argc; ++i) args.items.emplace_back(argv[i]);
   const std::string command = args.empty() || args.items[0].rfind("--", 0) == 0 ? "run" : args.take();
   try {
-    if (command == "run") return Run(args);
+    if (command == "run") return Run(args, false);
+    if (command == "reach") return Run(args, true);
     if (command == "fk") return ForwardKinematics(args);
     if (command == "generate-assets") return GenerateAssets(args);
     if (command == "plugins") return Plugins(args);

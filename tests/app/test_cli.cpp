@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <fstream>
 #include <sstream>
+#include <vector>
 #include <sys/wait.h>
 
 #include "test_support.h"
@@ -37,21 +38,51 @@ std::string Read(const std::filesystem::path& file) {
 
 }  // namespace
 
-TEST_CASE("the headless demo runs on the default cell, says where its outputs are") {
+TEST_CASE("the main job runs the default cell in closed loop and logs every control period") {
   const auto dir = avt::test::ScratchDir("cli_run");
-  const auto out = RunCli("run --headless --out " + dir.string());
+  const auto out = RunCli("run --headless --duration 60 --out " + dir.string());
+  INFO(out.text);
+  REQUIRE(out.status == 0);
+  CHECK(out.text.find("outputs: " + (dir / "log.csv").string()) != std::string::npos);
+  std::ifstream log(dir / "log.csv");
+  std::string header;
+  std::getline(log, header);
+  for (const char* column : {"t,q1,q2,q3,q4,q5,q6,", "x,y,z,roll,pitch,yaw", "x_ref,y_ref,z_ref", "d,nx,ny,nz",
+                             "phi_d,approach_active,state"}) {
+    CHECK(header.find(column) != std::string::npos);
+  }
+  int rows = 0, automatic = 0;
+  double min_d = 1e9, last_z = 0, last_z_ref = 0;
+  std::string line;
+  while (std::getline(log, line)) {
+    ++rows;
+    std::vector<std::string> cells;
+    std::stringstream stream(line);
+    std::string cell;
+    while (std::getline(stream, cell, ',')) cells.push_back(cell);
+    REQUIRE(cells.size() == 23);
+    min_d = std::min(min_d, std::stod(cells[16]));
+    if (cells[22] == "automatic") ++automatic;
+    last_z = std::stod(cells[9]);
+    last_z_ref = std::stod(cells[15]);
+  }
+  CHECK(rows == 6000);                // 60 s at the controller's 10 ms
+  CHECK(automatic > 5900);            // no operator: the automatic mode drove it all along
+  CHECK(min_d > 0.002 - 0.0005);      // never closer than eps_d minus the sliding band
+  CHECK(std::abs(last_z - last_z_ref) < 0.002);  // done: retreated above the last point
+}
+
+TEST_CASE("the reach study of the default cell") {
+  const auto dir = avt::test::ScratchDir("cli_reach");
+  const auto out = RunCli("reach --out " + dir.string());
   INFO(out.text);
   CHECK(out.status == 0);
-  CHECK(out.text.find("outputs: " + (dir / "reach.csv").string()) != std::string::npos);
   const std::string json = Read(dir / "summary.json");
-  CHECK(json.find("\"samples\": ") != std::string::npos);
-  // the door lies in front of the robot: most of it is reachable with the tool perpendicular
   const auto at = json.find("\"reachable_fraction\": ");
   REQUIRE(at != std::string::npos);
   const double fraction = std::stod(json.substr(at + 22));
-  CHECK(fraction > 0.8);
+  CHECK(fraction > 0.9);
   CHECK(fraction < 1.0);  // the far corners are beyond the KR6's 0.9 m reach
-  // one row per sample plus the header
   const std::string csv = Read(dir / "reach.csv");
   CHECK(std::count(csv.begin(), csv.end(), '\n') > 100);
 }

@@ -136,3 +136,28 @@ TEST_CASE("automatic treatment of a path on the door, in closed loop") {
   // the tool rides eps_d = 2 mm above the path: distance from the path ~2 mm, never far off
   CHECK(max_deviation < 0.002 + 0.0015);
 }
+
+TEST_CASE("an area waits for the tool to arrive at its first point") {
+  avt::control::TrajectoryLimits limits;
+  limits.dwell = 0.0;
+  AutomaticMode mode(limits);
+  const std::vector<Eigen::Vector3d> area = {{0.5, 0.0, 0.0}, {0.5, 0.1, 0.0}};
+  mode.AddArea(area);
+  ReferenceSample r;
+  Eigen::Vector3d tool(0.5, 0.0, 0.1);
+  double t = 0.0;
+  // the tool follows the transfer down to 2 cm above the first point, then stays there (as if
+  // Level 2 were still slowing it): the reference waits at the first point
+  for (; t < 20.0; t += 0.01) {
+    REQUIRE(mode.Reference(t, false, tool, tool, &r));
+    tool = r.p.z() > 0.02 ? r.p : Eigen::Vector3d(0.5, 0.0, 0.02);
+  }
+  CHECK((r.p - area[0]).norm() < 1e-6);
+  // the tool arrives: the area runs
+  tool = area[0];
+  for (; t < 40.0 && !r.done; t += 0.01) {
+    REQUIRE(mode.Reference(t, false, tool, tool, &r));
+    tool = r.p;
+  }
+  CHECK(mode.areas_done() == 1);
+}

@@ -104,7 +104,8 @@ void AutomaticMode::AddArea(std::vector<Eigen::Vector3d> points) {
 }
 
 void AutomaticMode::PlanFrom(double t, const Eigen::Vector3d& tool) {
-  plan_start_ = t;
+  plan_time_ = 0.0;
+  last_t_ = t;
   running_ = false;
   if (areas_done_ >= areas_total()) return;
   const auto& area = areas_[static_cast<size_t>(areas_done_)];
@@ -140,7 +141,7 @@ bool AutomaticMode::Reference(double t, bool engaged, const Eigen::Vector3d& ope
   if (engaged) {
     if (running_) {
       // remember where the interrupted area resumes: the start of the segment now running
-      const int segment = plan_.SegmentAt(t - plan_start_);
+      const int segment = plan_.SegmentAt(plan_time_);
       if (segment >= 0 && segment < plan_.size() && plan_.tag(segment) >= 0) {
         const int tag = plan_.tag(segment);
         areas_done_ = tag / 10000;
@@ -160,9 +161,23 @@ bool AutomaticMode::Reference(double t, bool engaged, const Eigen::Vector3d& ope
     PlanFrom(t, tool);
   }
   if (!running_) return false;
-  *out = plan_.Sample(t - plan_start_);
+  // an area starts only once the tool has arrived at its first point: the plan's clock waits at
+  // the end of a transfer until the tool is within follow_tolerance of the reference
+  const double dt = std::max(0.0, t - last_t_);
+  last_t_ = t;
+  const int now = plan_.SegmentAt(plan_time_);
+  const int next = plan_.SegmentAt(plan_time_ + dt);
+  const bool enters_area = now >= 0 && now < plan_.size() && next != now && next < plan_.size() &&
+                           plan_.tag(now) < 0 && plan_.tag(next) >= 0;
+  if (enters_area && limits_.follow_tolerance > 0.0 &&
+      (tool - plan_.Sample(plan_.EndOf(now)).p).norm() > limits_.follow_tolerance) {
+    plan_time_ = plan_.EndOf(now);
+  } else {
+    plan_time_ += dt;
+  }
+  *out = plan_.Sample(plan_time_);
   // count finished areas as the plan passes their last point
-  const int segment = plan_.SegmentAt(t - plan_start_);
+  const int segment = plan_.SegmentAt(plan_time_);
   if (segment >= plan_.size()) {
     areas_done_ = areas_total();
     return true;  // retreated: keep the tool where the plan ended

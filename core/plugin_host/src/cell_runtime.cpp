@@ -152,8 +152,10 @@ void CellRuntime::Hold(const char* reason) {
 }
 
 void CellRuntime::StepController() {
+  controller_stepped_ = false;
   if (tick_ % controller_ratio_ != 0) return;
   if (!controller_) return;  // no controller: nobody commands the robot
+  controller_stepped_ = true;
   if (!controller_->running()) return Hold("the controller is stopped");
   if (!robot_state_valid_) return Hold("no valid robot state (missing, stale or not finite)");
   controller_input_.time_s = clock_.now_s();

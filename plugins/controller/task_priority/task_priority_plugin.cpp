@@ -87,6 +87,7 @@ class TaskPriorityPlugin final : public avt::sdk::ControllerPlugin {
     limits_.acceleration = host().Number("automatic_acceleration", limits_.acceleration);
     limits_.dwell = host().Number("automatic_dwell", limits_.dwell);
     limits_.clearance = host().Number("automatic_clearance", limits_.clearance);
+    limits_.follow_tolerance = host().Number("automatic_follow_tolerance", limits_.follow_tolerance);
     const auto axis = host().Numbers("automatic_approach_axis", {0.0, 0.0, 1.0});
     if (axis.size() != 3 || Eigen::Vector3d(axis[0], axis[1], axis[2]).norm() < 1e-9) {
       host().Reject("automatic_approach_axis", "needs a non-zero x, y, z");
@@ -94,7 +95,7 @@ class TaskPriorityPlugin final : public avt::sdk::ControllerPlugin {
     }
     approach_axis_ = Eigen::Vector3d(axis[0], axis[1], axis[2]);
     if (!(limits_.speed > 0 && limits_.transfer_speed > 0 && limits_.acceleration > 0 && limits_.dwell >= 0 &&
-          limits_.clearance >= 0)) {
+          limits_.clearance >= 0 && limits_.follow_tolerance >= 0)) {
       host().Reject("automatic_speed", "automatic speeds and acceleration must be positive, dwell and clearance >= 0");
       return false;
     }
@@ -146,6 +147,7 @@ class TaskPriorityPlugin final : public avt::sdk::ControllerPlugin {
     input_.vision_valid = (in.flags & AVT_CONTROLLER_INPUT_VISION_VALID) != 0;
     input_.vision_stamp_s = in.vision_stamp_s;
 
+    bool automatic = false;
     if (automatic_ && input_.q.allFinite()) {
       // replanning after a release allocates; it happens once per release, not per period
       const Eigen::Vector3d tool = chain_->ForwardKinematics(input_.q).translation();
@@ -155,6 +157,7 @@ class TaskPriorityPlugin final : public avt::sdk::ControllerPlugin {
         input_.p_ref = r.p;
         input_.reference_valid = true;
         input_.reference_stamp_s = in.time_s;
+        automatic = !engaged;
         input_.engaged = true;
       }
     }
@@ -177,6 +180,8 @@ class TaskPriorityPlugin final : public avt::sdk::ControllerPlugin {
       }
     }
     out->phi_d = output_.terms.phi_d;
+    for (int k = 0; k < 3; ++k) out->p_ref_used[k] = input_.p_ref[k];
+    out->automatic = automatic ? 1u : 0u;
     std::snprintf(out->reason, sizeof out->reason, "%s", avt::control::HoldReasonText(output_.hold_reason));
     return AVT_OK;
   }

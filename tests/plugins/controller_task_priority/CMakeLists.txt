@@ -6,3 +6,6 @@ add_dependencies(test_controller_task_priority_plugin avt_controller_task_priori
 add_test(NAME controller_task_priority_conformance
   COMMAND avteleop plugins check ${AVT_PLUGIN_OUTPUT_DIR}/avt_controller_task_priority.so
           --params ${PROJECT_SOURCE_DIR}/plugins/controller/task_priority/check_params.toml)
+add_test(NAME robot_sim_conformance
+  COMMAND avteleop plugins check ${AVT_PLUGIN_OUTPUT_DIR}/avt_robot_sim.so
+          --params ${PROJECT_SOURCE_DIR}/plugins/robot/sim/check_params.toml)

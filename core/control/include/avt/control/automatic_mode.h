@@ -14,6 +14,9 @@
 //   where the interrupted area resumes (the start of its current segment). An area is done when
 //   its last point is reached; the next one follows. After the last area the tool retreats
 //   `clearance` along the approach axis and the reference stays there.
+// - Each area waits for the tool: at the end of the transfer onto its first point the plan holds
+//   until the tool is within `follow_tolerance` of it (Level 2 slows the last millimetres of the
+//   approach by design).
 // Sample() allocates nothing; Plan() and AddArea() allocate and run on the main thread.
 #pragma once
 
@@ -29,6 +32,10 @@ struct TrajectoryLimits {
   double acceleration = 0.1;   // m/s^2
   double dwell = 0.5;          // s, at every point of an area
   double clearance = 0.05;     // m, transfer height above the first point of an area
+  // m: an area starts only when the tool is this close to its first point, so the path is not run
+  // ahead of a tool that Level 2 is still slowing down on its way to the surface (0: no wait). It
+  // must exceed eps_d plus how deep inside the surface the path lies.
+  double follow_tolerance = 0.005;
 };
 
 struct ReferenceSample {
@@ -51,6 +58,11 @@ class TrajectoryGenerator {
   double duration() const { return segments_.empty() ? 0.0 : segments_.back().t0 + segments_.back().duration; }
   // Index of the segment running at t (-1 before, size() after).
   int SegmentAt(double t) const;
+  // The last instant of a segment (its end, just before the next begins).
+  double EndOf(int segment) const {
+    const auto& s = segments_[static_cast<size_t>(segment)];
+    return s.t0 + s.duration * (1.0 - 1e-12) - 1e-12;
+  }
   // The tag of a segment (what AddArea/Plan gave it).
   int tag(int segment) const { return segments_[static_cast<size_t>(segment)].tag; }
   int size() const { return static_cast<int>(segments_.size()); }
@@ -98,7 +110,8 @@ class AutomaticMode {
   int resume_point_ = 0;  // index of the point of the current area to resume from
   bool running_ = false;
   bool was_engaged_ = true;
-  double plan_start_ = 0.0;
+  double plan_time_ = 0.0;   // s, the plan's own clock
+  double last_t_ = 0.0;
   TrajectoryGenerator plan_;
 };
 

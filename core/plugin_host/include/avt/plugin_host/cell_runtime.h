@@ -47,6 +47,11 @@ class CellRuntime {
   const avt_joint_state_t& robot_state() const { return robot_state_; }
   bool robot_state_valid() const { return robot_state_valid_; }
   const avt_controller_output_t& controller_output() const { return controller_output_; }
+  bool has_controller() const { return controller_ != nullptr; }
+  bool has_robot() const { return robot_ != nullptr; }
+  double controller_period_s() const { return static_cast<double>(controller_ratio_) * base_period_s_; }
+  // True when the controller ran in the last Step (once per controller period).
+  bool controller_stepped() const { return controller_stepped_; }
   const avt_joint_command_t& last_command() const { return command_; }
   // True when the last command written was a hold (no usable controller output).
   bool holding() const { return holding_; }
@@ -79,6 +84,7 @@ class CellRuntime {
   avt_controller_output_t controller_output_{};
   avt_joint_command_t command_{};
   bool holding_ = false;
+  bool controller_stepped_ = false;
   std::string hold_reason_;
   const char* logged_hold_reason_ = nullptr;
 };

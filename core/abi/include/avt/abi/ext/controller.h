@@ -39,6 +39,9 @@ typedef struct avt_controller_output {
   char reason[64];              /* why it holds, NUL-terminated, when HOLDING */
   double q_ddot_c[AVT_MAX_JOINTS];           /* rad/s^2, the commanded acceleration, after limits */
   double q_ddot_level[3][AVT_MAX_JOINTS];    /* rad/s^2, the solution after levels 1, 2 and 3 */
+  double p_ref_used[3];         /* m, B: the reference Level 3 tracked (the operator's or automatic) */
+  uint32_t automatic;           /* 1 when the reference came from the controller's automatic mode */
+  uint32_t reserved;
 } avt_controller_output_t;
 
 typedef struct avt_plugin_controller {

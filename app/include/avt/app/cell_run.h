@@ -1,0 +1,35 @@
+// The main job on a cell with plugins: the robot, the controller and the vision query run in closed
+// loop in simulated time, headless, and every control period goes into a CSV log.
+//
+// Vision: until the depth-camera plugins exist, {d, n} comes from the workpiece mesh at its
+// configured pose (geometry::MeshDistance, the query the real system runs once registration has
+// placed the mesh), computed from the robot's measured joints every base period. No operator is
+// connected in a headless run: the controller's automatic mode (its `automatic_path`) drives the
+// tool; without one, the controller holds the robot.
+#pragma once
+
+#include <filesystem>
+#include <string>
+
+#include "avt/config/cell_config.h"
+
+namespace avt::app {
+
+struct CellRunOptions {
+  double duration_s = 40.0;  // simulated seconds
+};
+
+struct CellRunSummary {
+  double simulated_s = 0.0;
+  double wall_s = 0.0;
+  int rows = 0;
+  double min_distance_m = 0.0;
+  double automatic_s = 0.0;   // time the automatic mode drove the tool
+  double holding_s = 0.0;     // time the controller held the robot
+  std::filesystem::path log;
+};
+
+CellRunSummary RunCell(const config::CellConfig& cell, const CellRunOptions& options,
+                       const std::filesystem::path& log_file);
+
+}  // namespace avt::app

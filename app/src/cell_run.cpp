@@ -1,0 +1,98 @@
+#include "avt/app/cell_run.h"
+
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <limits>
+
+#include "avt/base/error.h"
+#include "avt/geometry/mesh.h"
+#include "avt/geometry/mesh_distance.h"
+#include "avt/kinematics/chain.h"
+#include "avt/kinematics/rpy.h"
+#include "avt/plugin_host/cell_runtime.h"
+
+namespace avt::app {
+
+namespace {
+
+Eigen::Isometry3d ToIsometry(const config::Placement& placement) {
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  X.linear() = kinematics::RotationFromRpy(Eigen::Vector3d(placement.rpy[0], placement.rpy[1], placement.rpy[2]));
+  X.translation() = Eigen::Vector3d(placement.xyz[0], placement.xyz[1], placement.xyz[2]);
+  return X;
+}
+
+}  // namespace
+
+CellRunSummary RunCell(const config::CellConfig& cell, const CellRunOptions& options,
+                       const std::filesystem::path& log_file) {
+  const auto wall_start = std::chrono::steady_clock::now();
+  const auto chain = kinematics::Chain::FromUrdfFile(cell.robot.urdf, cell.robot.base_link, cell.robot.tip_link,
+                                                      cell.robot.joints);
+  geometry::MeshDistance vision(geometry::LoadMesh(cell.workpiece.mesh));
+  vision.SetPose(ToIsometry(cell.workpiece.X_BO));
+
+  const plugin_host::PluginRegistry registry;
+  plugin_host::CellRuntime runtime(cell, registry);
+  if (!runtime.has_controller() || !runtime.has_robot()) {
+    throw ConfigError(cell.source.string(), "plugins", "a closed-loop run needs a robot and a controller plugin");
+  }
+  runtime.Activate();
+
+  if (!log_file.parent_path().empty()) std::filesystem::create_directories(log_file.parent_path());
+  std::ofstream log(log_file);
+  if (!log) throw ConfigError(log_file.string(), "", "cannot write the log");
+  const int n = chain.num_joints();
+  log << "t";
+  for (int i = 0; i < n; ++i) log << ",q" << (i + 1);
+  log << ",x,y,z,roll,pitch,yaw,x_ref,y_ref,z_ref,d,nx,ny,nz,phi_d,approach_active,state\n";
+
+  CellRunSummary summary;
+  summary.log = log_file;
+  summary.min_distance_m = std::numeric_limits<double>::infinity();
+  kinematics::JointVector q(n);
+  int32_t hint = -1;
+  double d = 0.0;
+  Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();
+  char line[512];
+  const auto ticks = static_cast<uint64_t>(std::llround(options.duration_s / runtime.base_period_s()));
+  for (uint64_t k = 0; k < ticks; ++k) {
+    runtime.Step();
+    if (!runtime.robot_state_valid()) continue;
+    for (int i = 0; i < n; ++i) q[i] = runtime.robot_state().q[i];
+    const Eigen::Isometry3d X_BT = chain.ForwardKinematics(q);
+    vision.Measure(X_BT.translation(), &d, &normal, &hint);
+    runtime.SetVision(d, normal.data());
+    summary.min_distance_m = std::min(summary.min_distance_m, d);
+    if (!runtime.controller_stepped()) continue;
+
+    const auto& out = runtime.controller_output();
+    const bool holding = runtime.holding() || (out.flags & AVT_CONTROLLER_OUTPUT_HOLDING);
+    const auto p = kinematics::PoseVector(X_BT);
+    std::string state = holding ? std::string("holding:") + (runtime.holding() ? runtime.hold_reason() : out.reason)
+                                : (out.automatic ? "automatic" : "operator");
+    for (char& c : state) {
+      if (c == ',' || c == '\n') c = ';';
+    }
+    log << std::to_string(runtime.time_s());
+    for (int i = 0; i < n; ++i) {
+      std::snprintf(line, sizeof line, ",%.6f", q[i]);
+      log << line;
+    }
+    std::snprintf(line, sizeof line,
+                  ",%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%d,%s\n", p[0], p[1], p[2],
+                  p[3], p[4], p[5], out.p_ref_used[0], out.p_ref_used[1], out.p_ref_used[2], d, normal.x(), normal.y(),
+                  normal.z(), out.phi_d, (out.flags & AVT_CONTROLLER_OUTPUT_APPROACH_ACTIVE) ? 1 : 0, state.c_str());
+    log << line;
+    ++summary.rows;
+    if (holding) summary.holding_s += runtime.controller_period_s();
+    if (!holding && out.automatic) summary.automatic_s += runtime.controller_period_s();
+  }
+  runtime.Deactivate();
+  summary.simulated_s = runtime.time_s();
+  summary.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+  return summary;
+}
+
+}  // namespace avt::app
