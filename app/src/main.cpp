@@ -26,7 +26,7 @@ commands:
   run [--headless] [--cell FILE] [--out DIR] [--duration S]
                          the main job on a cell (default: the embedded simulated cell): its
                          plugins in closed loop, in simulated time, logged to DIR/log.csv
-                         (default 40 s). This build has no GUI: it always runs headless.
+                         (default 60 s). This build has no GUI: it always runs headless.
                          A cell without plugins runs the reach study instead. (default command)
   reach [--cell FILE] [--out DIR]
                          the reach study: can the tool be put perpendicular on every part of the
@@ -73,7 +73,7 @@ int Reach(const std::string& cell_file, const std::string& out_dir) {
 int Run(Args& args, bool reach_only) {
   std::string cell_file = avt::config::DefaultCellConfigPath().string();
   std::string out_dir = reach_only ? "avteleop-out/reach" : "avteleop-out/headless-demo";
-  double duration = 40.0;
+  double duration = 60.0;
   while (!args.empty()) {
     const std::string a = args.take();
     if (a == "--headless" && !reach_only) continue;  // the only mode this build has

@@ -16,7 +16,7 @@
 namespace avt::app {
 
 struct CellRunOptions {
-  double duration_s = 40.0;  // simulated seconds
+  double duration_s = 60.0;  // simulated seconds
 };
 
 struct CellRunSummary {
