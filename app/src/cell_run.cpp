@@ -1,6 +1,8 @@
 #include "avt/app/cell_run.h"
 
 #include <chrono>
+#include <memory>
+#include <thread>
 #include <cstdio>
 #include <fstream>
 #include <limits>
@@ -11,6 +13,7 @@
 #include "avt/kinematics/chain.h"
 #include "avt/kinematics/rpy.h"
 #include "avt/plugin_host/cell_runtime.h"
+#include "avt/app/scripted_operator.h"
 
 namespace avt::app {
 
@@ -57,9 +60,24 @@ CellRunSummary RunCell(const config::CellConfig& cell, const CellRunOptions& opt
   Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();
   char line[512];
   const auto ticks = static_cast<uint64_t>(std::llround(options.duration_s / runtime.base_period_s()));
+  std::unique_ptr<ScriptedOperator> operator_script;
   for (uint64_t k = 0; k < ticks; ++k) {
+    if (options.realtime) {
+      std::this_thread::sleep_until(wall_start + std::chrono::duration<double>(runtime.time_s()));
+    }
     runtime.Step();
     if (!runtime.robot_state_valid()) continue;
+    if (options.operator_script) {
+      if (!operator_script) {  // the stylus starts where the tool is
+        for (int i = 0; i < n; ++i) q[i] = runtime.robot_state().q[i];
+        operator_script = std::make_unique<ScriptedOperator>(*options.operator_script,
+                                                             chain.ForwardKinematics(q).translation());
+      }
+      Eigen::Vector3d stylus;
+      bool deadman;
+      operator_script->Sample(runtime.time_s(), &stylus, &deadman);
+      runtime.SetReference(stylus.data(), deadman);
+    }
     for (int i = 0; i < n; ++i) q[i] = runtime.robot_state().q[i];
     const Eigen::Isometry3d X_BT = chain.ForwardKinematics(q);
     vision.Measure(X_BT.translation(), &d, &normal, &hint);
@@ -71,7 +89,7 @@ CellRunSummary RunCell(const config::CellConfig& cell, const CellRunOptions& opt
     const bool holding = runtime.holding() || (out.flags & AVT_CONTROLLER_OUTPUT_HOLDING);
     const auto p = kinematics::PoseVector(X_BT);
     std::string state = holding ? std::string("holding:") + (runtime.holding() ? runtime.hold_reason() : out.reason)
-                                : (out.automatic ? "automatic" : "operator");
+                                : (out.automatic ? "automatic" : "engaged");
     for (char& c : state) {
       if (c == ',' || c == '\n') c = ';';
     }

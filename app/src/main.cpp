@@ -13,6 +13,7 @@
 #include "avt/base/error.h"
 #include "avt/base/version.h"
 #include "avt/config/cell_config.h"
+#include "avt/config/scenario_config.h"
 #include "avt/kinematics/chain.h"
 #include "avt/kinematics/rpy.h"
 #include "avt/plugin_host/conformance.h"
@@ -23,11 +24,14 @@ namespace {
 constexpr const char* kUsage = R"(usage: avteleop [COMMAND] [OPTIONS]
 
 commands:
-  run [--headless] [--cell FILE] [--out DIR] [--duration S]
+  run [--headless] [--cell FILE | --scenario FILE] [--out DIR] [--log FILE.csv]
+      [--duration S] [--realtime]
                          the main job on a cell (default: the embedded simulated cell): its
                          plugins in closed loop, in simulated time, logged to DIR/log.csv
                          (default 60 s). This build has no GUI: it always runs headless.
-                         A cell without plugins runs the reach study instead. (default command)
+                         A scenario (docs/SCENARIOS.md) names its cell and duration and scripts the
+                         operator. A cell without plugins runs the reach study instead.
+                         --realtime paces the run to the wall clock. (default command)
   reach [--cell FILE] [--out DIR]
                          the reach study: can the tool be put perpendicular on every part of the
                          workpiece within the joint limits?
@@ -74,10 +78,15 @@ int Run(Args& args, bool reach_only) {
   std::string cell_file = avt::config::DefaultCellConfigPath().string();
   std::string out_dir = reach_only ? "avteleop-out/reach" : "avteleop-out/headless-demo";
   double duration = 60.0;
+  std::string scenario_file, log_file;
+  bool realtime = false;
   while (!args.empty()) {
     const std::string a = args.take();
     if (a == "--headless" && !reach_only) continue;  // the only mode this build has
     if (a == "--cell") cell_file = TakeValue(args, a);
+    else if (a == "--scenario" && !reach_only) scenario_file = TakeValue(args, a);
+    else if (a == "--log" && !reach_only) log_file = TakeValue(args, a);
+    else if (a == "--realtime" && !reach_only) realtime = true;
     else if (a == "--out") out_dir = TakeValue(args, a);
     else if (a == "--duration" && !reach_only) {
       const std::string value = TakeValue(args, a);
@@ -95,13 +104,24 @@ int Run(Args& args, bool reach_only) {
   if (display && *display) {
     std::printf("[avteleop] this build has no desktop GUI yet: running headless\n");
   }
+  avt::app::CellRunOptions options;
+  avt::config::ScenarioConfig scenario;
+  if (!scenario_file.empty()) {
+    scenario = avt::config::LoadScenarioConfig(scenario_file);
+    cell_file = scenario.cell.string();
+    duration = scenario.duration;
+    if (scenario.has_operator) options.operator_script = &scenario.operator_script;
+    std::printf("[avteleop] scenario '%s' (%s)\n", scenario.name.c_str(), scenario_file.c_str());
+  }
   const auto cell = avt::config::LoadCellConfig(cell_file);
   if (cell.plugins.empty()) return Reach(cell_file, out_dir);
   std::printf("[avteleop] cell '%s' (%s): %zu plugins, %.1f s of simulated time\n", cell.name.c_str(),
               cell_file.c_str(), cell.plugins.size(), duration);
-  avt::app::CellRunOptions options;
   options.duration_s = duration;
-  const auto summary = avt::app::RunCell(cell, options, std::filesystem::path(out_dir) / "log.csv");
+  options.realtime = realtime;
+  const std::filesystem::path log =
+      log_file.empty() ? std::filesystem::path(out_dir) / "log.csv" : std::filesystem::path(log_file);
+  const auto summary = avt::app::RunCell(cell, options, log);
   std::printf("[avteleop] ran %.2f s simulated in %.2f s: %d control periods, automatic %.2f s, held %.2f s, "
               "closest approach %.2f mm\n",
               summary.simulated_s, summary.wall_s, summary.rows, summary.automatic_s, summary.holding_s,

@@ -6,6 +6,8 @@
 
 #include "avt/base/error.h"
 #include "avt/config/cell_config.h"
+#include "avt/config/scenario_config.h"
+#include "test_support.h"
 #include "test_support.h"
 
 namespace {
@@ -68,4 +70,37 @@ TEST_CASE("broken cell configs name the key") {
   e = LoadError(Replace(text, "home = [0.0, -1.5707963,", "home = [-1.5707963,"));
   CHECK(e.field() == "robot.home");
   CHECK(e.reason() == "has 5 values for 6 joints");
+}
+
+TEST_CASE("scenarios: the shipped one loads, broken ones name the file, line and key") {
+  const auto shipped = avt::test::SourceDir() / "assets/scenarios/experiment1_three_points.toml";
+  const auto scenario = avt::config::LoadScenarioConfig(shipped);
+  CHECK(scenario.has_operator);
+  CHECK(scenario.operator_script.steps.size() == 15);
+  CHECK(std::filesystem::exists(scenario.cell));
+
+  const auto dir = avt::test::ScratchDir("scenario_config");
+  const std::string cell = (avt::test::SourceDir() / "assets/cells/teleoperation.toml").string();
+  auto error_of = [&](const std::string& text) {
+    std::ofstream(dir / "s.toml") << "cell = \"" << cell << "\"\nduration = 10\n" << text;
+    try {
+      avt::config::LoadScenarioConfig(dir / "s.toml");
+    } catch (const avt::ConfigError& e) {
+      return e;
+    }
+    FAIL("no error");
+    return avt::ConfigError("", "", "");
+  };
+  auto e = error_of("[operator]\n[[operator.step]]\naction = \"wait\"\ntime = 1\n[[operator.step]]\naction = \"wait\"\ntme = 1\n");
+  CHECK(e.field() == "operator.step[1].time");  // the required key is missing first
+  e = error_of("[operator]\n[[operator.step]]\naction = \"wait\"\ntime = 1\nspeeed = 2\n");
+  CHECK(e.field() == "operator.step[0].speeed");
+  CHECK(e.line() == 7);
+  e = error_of("[operator]\n[[operator.step]]\naction = \"jump\"\n");
+  CHECK(e.field() == "operator.step[0].action");
+  CHECK(e.reason().find("unknown action 'jump'") != std::string::npos);
+  e = error_of("[operator]\n[[operator.step]]\naction = \"move\"\nto = [1, 2]\n");
+  CHECK(e.field() == "operator.step[0].to");
+  e = error_of("[operatr]\n");
+  CHECK(e.field() == "operatr");
 }

@@ -61,6 +61,11 @@ void Document::CheckTable(const toml::table& table, const std::string& prefix) c
     }
     if (opaque_keys_.count(path)) continue;
     if (const auto* child = node.as_table()) CheckTable(*child, path);
+    if (const auto* array = node.as_array()) {
+      for (size_t i = 0; i < array->size(); ++i) {
+        if (const auto* element = array->get(i)->as_table()) CheckTable(*element, path + "[" + std::to_string(i) + "]");
+      }
+    }
   }
   if (first_key) {
     throw ConfigError(file_, first_path, "unknown key (misspelt, or not valid here)",
@@ -181,6 +186,18 @@ Table Table::RequireTable(std::string_view key) const {
   const toml::table* table = node.as_table();
   if (!table) Fail(key, "expected a table, found " + TypeName(node));
   return Table(doc_, table, KeyPath(key));
+}
+
+std::vector<Table> Table::ArrayOfTables(std::string_view key) const {
+  std::vector<Table> out;
+  const toml::node* node = Find(key);
+  if (!node) return out;
+  const toml::array* array = node->as_array();
+  if (!array || !array->is_array_of_tables()) Fail(key, "expected an array of tables ([[" + KeyPath(key) + "]])");
+  for (size_t i = 0; i < array->size(); ++i) {
+    out.push_back(Table(doc_, array->get(i)->as_table(), KeyPath(key) + "[" + std::to_string(i) + "]"));
+  }
+  return out;
 }
 
 std::vector<std::string> Table::TableKeys() const {

@@ -3,20 +3,24 @@
 //
 // Vision: until the depth-camera plugins exist, {d, n} comes from the workpiece mesh at its
 // configured pose (geometry::MeshDistance, the query the real system runs once registration has
-// placed the mesh), computed from the robot's measured joints every base period. No operator is
-// connected in a headless run: the controller's automatic mode (its `automatic_path`) drives the
-// tool; without one, the controller holds the robot.
+// placed the mesh), computed from the robot's measured joints every base period. The operator is
+// a script (scenario files) or absent: then the controller's automatic mode (its
+// `automatic_path`) drives the tool, and without one the controller holds the robot.
 #pragma once
 
 #include <filesystem>
 #include <string>
 
 #include "avt/config/cell_config.h"
+#include "avt/config/scenario_config.h"
 
 namespace avt::app {
 
 struct CellRunOptions {
   double duration_s = 60.0;  // simulated seconds
+  // the scripted operator at the stylus; none: no operator (the automatic mode, if any, drives)
+  const config::OperatorScript* operator_script = nullptr;
+  bool realtime = false;     // pace the run to the wall clock
 };
 
 struct CellRunSummary {

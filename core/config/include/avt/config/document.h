@@ -60,6 +60,9 @@ class Table {
 
   Table RequireTable(std::string_view key) const;
   std::optional<Table> OptionalTable(std::string_view key) const;
+  // An array of tables ([[key]] in TOML), each element a Table with path "key[i]"; empty when
+  // the key is absent.
+  std::vector<Table> ArrayOfTables(std::string_view key) const;
   // The keys of this table that are tables, in file order.
   std::vector<std::string> TableKeys() const;
   // A copy of the table at `key` (empty when absent), whose keys this document no longer checks.

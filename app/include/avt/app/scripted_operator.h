@@ -1,0 +1,38 @@
+// The scripted operator: a stand-in for the person at the haptic stylus in headless runs.
+//
+// The stylus position is the tool-position reference p_ref of Level 3; the deadman is the engage
+// flag. Moves follow a minimum-jerk profile (s = 10 t^3 - 15 t^4 + 6 t^5, the shape of a human
+// reaching movement) at the step's average speed, each after a 0.2 s reaction pause; a press
+// pushes the stylus `depth` along -approach_axis the same way. Nothing teleports.
+#pragma once
+
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "avt/config/scenario_config.h"
+
+namespace avt::app {
+
+class ScriptedOperator {
+ public:
+  static constexpr double kReactionTime = 0.2;  // s, before each move or press
+
+  // The stylus starts at `start` (the tool, so that engaging is possible) with the deadman open.
+  ScriptedOperator(const config::OperatorScript& script, const Eigen::Vector3d& start);
+
+  // The stylus position (m, B) and the deadman at time t (s since the start). Allocates nothing.
+  void Sample(double t, Eigen::Vector3d* stylus, bool* deadman) const;
+  double duration() const { return segments_.empty() ? 0.0 : segments_.back().t1; }
+
+ private:
+  struct Segment {
+    double t0, t1;             // the motion runs over [t0, t1]
+    Eigen::Vector3d from, to;  // stylus positions
+    bool deadman;              // during and after the segment
+  };
+  std::vector<Segment> segments_;
+  Eigen::Vector3d start_;
+};
+
+}  // namespace avt::app

@@ -1,0 +1,41 @@
+// A scenario: which cell, for how long, and what the (scripted) operator does in it.
+// Every key is documented in docs/SCENARIOS.md; unknown keys are errors with file and line.
+#pragma once
+
+#include <array>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace avt::config {
+
+// One step of the scripted operator standing in for the haptic stylus.
+struct OperatorStep {
+  enum class Action { kEngage, kRelease, kMove, kPress, kWait };
+  Action action = Action::kWait;
+  std::array<double, 3> to{};  // m, B: kMove's target of the stylus (the tool-position reference)
+  double speed = 0.0;          // m/s: kMove, kPress; 0 = the operator's default speed
+  double depth = 0.0;          // m: kPress, how far to push along -approach_axis (negative pulls back)
+  double time = 0.0;           // s: kWait
+  int line = 0;
+};
+
+struct OperatorScript {
+  double speed = 0.03;                       // m/s, the hand's average speed
+  std::array<double, 3> approach_axis{0, 0, 1};  // "up": press pushes against it
+  std::vector<OperatorStep> steps;
+};
+
+struct ScenarioConfig {
+  std::filesystem::path source;
+  std::string name;
+  std::filesystem::path cell;  // the cell config it runs on
+  double duration = 60.0;      // s of simulated time
+  bool has_operator = false;
+  OperatorScript operator_script;
+};
+
+// Reads and validates a scenario; throws avt::ConfigError naming the file, line and key.
+ScenarioConfig LoadScenarioConfig(const std::filesystem::path& file);
+
+}  // namespace avt::config

@@ -1,0 +1,59 @@
+#include "avt/config/scenario_config.h"
+
+#include <cmath>
+
+#include "avt/config/document.h"
+
+namespace avt::config {
+
+ScenarioConfig LoadScenarioConfig(const std::filesystem::path& file) {
+  auto doc = Document::ParseFile(file);
+  const Table root = doc->root();
+  ScenarioConfig scenario;
+  scenario.source = file;
+  scenario.name = root.GetString("name", file.stem().string());
+  scenario.cell = root.RequireExistingPath("cell");
+  scenario.duration = root.RequireDouble("duration");
+  if (!(scenario.duration > 0.0 && scenario.duration <= 3600.0)) root.Fail("duration", "must be in (0, 3600] s");
+
+  if (auto op = root.OptionalTable("operator")) {
+    scenario.has_operator = true;
+    OperatorScript& script = scenario.operator_script;
+    script.speed = op->GetDouble("speed", script.speed);
+    if (!(script.speed > 0.0 && script.speed <= 1.0)) op->Fail("speed", "must be in (0, 1] m/s");
+    script.approach_axis = op->GetVec3("approach_axis", script.approach_axis);
+    if (std::hypot(script.approach_axis[0], script.approach_axis[1], script.approach_axis[2]) < 1e-9) {
+      op->Fail("approach_axis", "must not be zero");
+    }
+    for (const Table& step_table : op->ArrayOfTables("step")) {
+      OperatorStep step;
+      const std::string action = step_table.RequireString("action");
+      step.line = step_table.LineOf("action");
+      if (action == "engage") {
+        step.action = OperatorStep::Action::kEngage;
+      } else if (action == "release") {
+        step.action = OperatorStep::Action::kRelease;
+      } else if (action == "move") {
+        step.action = OperatorStep::Action::kMove;
+        step.to = step_table.RequireVec3("to");
+        step.speed = step_table.GetDouble("speed", 0.0);
+      } else if (action == "press") {
+        step.action = OperatorStep::Action::kPress;
+        step.depth = step_table.RequireDouble("depth");
+        step.speed = step_table.GetDouble("speed", 0.0);
+      } else if (action == "wait") {
+        step.action = OperatorStep::Action::kWait;
+        step.time = step_table.RequireDouble("time");
+        if (!(step.time >= 0.0)) step_table.Fail("time", "must be >= 0 s");
+      } else {
+        step_table.Fail("action", "unknown action '" + action + "' (engage, release, move, press, wait)");
+      }
+      if (step.speed < 0.0 || step.speed > 1.0) step_table.Fail("speed", "must be in [0, 1] m/s");
+      script.steps.push_back(step);
+    }
+  }
+  doc->RejectUnknownKeys();
+  return scenario;
+}
+
+}  // namespace avt::config

@@ -1,0 +1,81 @@
+// Scenarios: the scripted operator, and experiment 1 run headless as a user runs it.
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+#include <sys/wait.h>
+#include <vector>
+
+#include "avt/app/scripted_operator.h"
+#include "test_support.h"
+
+TEST_CASE("the scripted operator moves like a hand: minimum jerk, no jumps, the deadman on cue") {
+  avt::config::OperatorScript script;
+  script.speed = 0.05;
+  using Action = avt::config::OperatorStep::Action;
+  script.steps = {{Action::kEngage, {}, 0, 0, 0, 0},
+                  {Action::kMove, {0.1, 0.0, 0.0}, 0.0, 0, 0, 0},
+                  {Action::kPress, {}, /*speed=*/0.02, /*depth=*/0.03, 0, 0},
+                  {Action::kWait, {}, 0, 0, 1.0, 0},
+                  {Action::kRelease, {}, 0, 0, 0, 0}};
+  const avt::app::ScriptedOperator op(script, Eigen::Vector3d::Zero());
+  // engage at 0, 0.2 s reaction, 2 s for 0.1 m at 0.05 m/s, 0.2 s, 1.5 s for 3 cm at 0.02 m/s, 1 s wait
+  CHECK(op.duration() == doctest::Approx(0.2 + 2.0 + 0.2 + 1.5 + 1.0));
+  Eigen::Vector3d p, previous = Eigen::Vector3d::Zero();
+  bool deadman;
+  double max_step = 0.0;
+  for (double t = 0.0; t < 6.0; t += 0.001) {
+    op.Sample(t, &p, &deadman);
+    max_step = std::max(max_step, (p - previous).norm());
+    previous = p;
+    if (t > 0.0 && t < 4.9) CHECK(deadman);
+  }
+  // minimum jerk peaks at 1.875 x the average speed: 0.094 m/s, 94 um per ms
+  CHECK(max_step < 0.05 * 1.875 * 0.001 + 1e-9);
+  op.Sample(1.2, &p, &deadman);  // half way through the move
+  CHECK(p.x() == doctest::Approx(0.05).epsilon(1e-9));
+  op.Sample(10.0, &p, &deadman);
+  CHECK((p - Eigen::Vector3d(0.1, 0.0, -0.03)).norm() < 1e-12);
+  CHECK_FALSE(deadman);
+}
+
+TEST_CASE("experiment 1 headless: the tool reaches the three goals, never closer than eps_d") {
+  const auto dir = avt::test::ScratchDir("experiment1");
+  const std::string command = std::string(AVT_EXECUTABLE) + " run --headless --scenario " +
+                              (avt::test::SourceDir() / "assets/scenarios/experiment1_three_points.toml").string() +
+                              " --log " + (dir / "log.csv").string() + " 2>&1";
+  FILE* pipe = popen(command.c_str(), "r");
+  REQUIRE(pipe);
+  std::string text;
+  char buffer[512];
+  while (fgets(buffer, sizeof buffer, pipe)) text += buffer;
+  const int status = pclose(pipe);
+  INFO(text);
+  REQUIRE(WIFEXITED(status));
+  REQUIRE(WEXITSTATUS(status) == 0);
+
+  std::ifstream log(dir / "log.csv");
+  std::string line;
+  std::getline(log, line);
+  const Eigen::Vector3d goals[] = {{0.600, -0.150, 0.2639}, {0.500, 0.050, 0.2697}, {0.340, 0.180, 0.2816}};
+  double closest[3] = {1e9, 1e9, 1e9}, min_d = 1e9;
+  std::string last_state;
+  while (std::getline(log, line)) {
+    std::vector<std::string> cells;
+    std::stringstream stream(line);
+    std::string cell;
+    while (std::getline(stream, cell, ',')) cells.push_back(cell);
+    REQUIRE(cells.size() == 23);
+    const Eigen::Vector3d tool(std::stod(cells[7]), std::stod(cells[8]), std::stod(cells[9]));
+    for (int g = 0; g < 3; ++g) closest[g] = std::min(closest[g], (tool - goals[g]).norm());
+    min_d = std::min(min_d, std::stod(cells[16]));
+    last_state = cells[22];
+  }
+  MESSAGE("closest to the goals: " << closest[0] * 1e3 << ", " << closest[1] * 1e3 << ", " << closest[2] * 1e3
+                                   << " mm; min d " << min_d * 1e3 << " mm");
+  for (double c : closest) CHECK(c < 0.003);  // eps_d = 2 mm above each goal, within 1 mm
+  CHECK(min_d > 0.002 - 0.0005);
+  CHECK(last_state.find("deadman released") != std::string::npos);  // the operator let go: held
+}
