@@ -67,6 +67,11 @@ CellRunSummary RunCell(const config::CellConfig& cell, const CellRunOptions& opt
     }
     runtime.Step();
     if (!runtime.robot_state_valid()) continue;
+    if (static_cast<int>(runtime.robot_state().joint_count) != n) {
+      throw ConfigError(cell.source.string(), "plugins",
+                        "the robot plugin reports " + std::to_string(runtime.robot_state().joint_count) +
+                            " joints, the cell's URDF chain has " + std::to_string(n));
+    }
     if (options.operator_script) {
       if (!operator_script) {  // the stylus starts where the tool is
         for (int i = 0; i < n; ++i) q[i] = runtime.robot_state().q[i];
