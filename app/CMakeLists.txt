@@ -9,5 +9,5 @@ add_executable(avteleop src/main.cpp)
 target_link_libraries(avteleop PRIVATE avt::app)
 avt_set_warnings(avteleop)
 # the plugins the build makes are part of what `avteleop` runs with
-add_dependencies(avteleop avt_template_robot avt_controller_task_priority avt_robot_sim)
+add_dependencies(avteleop avt_template_robot avt_controller_task_priority avt_robot_sim avt_wrench_sim)
 install(TARGETS avteleop RUNTIME DESTINATION bin)

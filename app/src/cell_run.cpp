@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <memory>
+#include <optional>
 #include <thread>
 #include <cstdio>
 #include <fstream>
@@ -49,7 +50,18 @@ CellRunSummary RunCell(const config::CellConfig& cell, const CellRunOptions& opt
   const int n = chain.num_joints();
   log << "t";
   for (int i = 0; i < n; ++i) log << ",q" << (i + 1);
-  log << ",x,y,z,roll,pitch,yaw,x_ref,y_ref,z_ref,d,nx,ny,nz,phi_d,approach_active,state\n";
+  log << ",x,y,z,roll,pitch,yaw,x_ref,y_ref,z_ref,d,nx,ny,nz,phi_d,approach_active,fx,fy,fz,force_normal,state\n";
+
+  // F/T compensation: the tool's weight from the cell's [tool], the bias estimated while the robot
+  // is still at the start (out of contact), both subtracted from every reading
+  std::optional<kinematics::Chain> sensor_chain;
+  if (cell.tool) sensor_chain.emplace(kinematics::Chain::FromUrdfFile(cell.robot.urdf, cell.robot.base_link,
+                                                                       cell.tool->sensor_link));
+  Eigen::Vector3d bias = Eigen::Vector3d::Zero(), bias_sum = Eigen::Vector3d::Zero();
+  int bias_samples = 0;
+  bool tared = false;
+  Eigen::Vector3d contact_B = Eigen::Vector3d::Zero();
+  bool have_force = false;
 
   CellRunSummary summary;
   summary.log = log_file;
@@ -88,6 +100,22 @@ CellRunSummary RunCell(const config::CellConfig& cell, const CellRunOptions& opt
     vision.Measure(X_BT.translation(), &d, &normal, &hint);
     runtime.SetVision(d, normal.data());
     summary.min_distance_m = std::min(summary.min_distance_m, d);
+    if (sensor_chain && runtime.wrench_valid()) {
+      const Eigen::Matrix3d R_BS = sensor_chain->ForwardKinematics(q).linear();
+      const Eigen::Vector3d raw(runtime.wrench().force[0], runtime.wrench().force[1], runtime.wrench().force[2]);
+      const Eigen::Vector3d weight_S = R_BS.transpose() * (cell.tool->mass * Eigen::Vector3d(0, 0, -9.81));
+      if (!tared) {
+        bias_sum += raw - weight_S;
+        ++bias_samples;
+        if (runtime.time_s() >= cell.tool->tare_time) {
+          bias = bias_sum / bias_samples;
+          tared = true;
+        }
+      } else {
+        contact_B = R_BS * (raw - bias - weight_S);  // the surface's force on the tool, in B
+        have_force = true;
+      }
+    }
     if (!runtime.controller_stepped()) continue;
 
     const auto& out = runtime.controller_output();
@@ -104,9 +132,19 @@ CellRunSummary RunCell(const config::CellConfig& cell, const CellRunOptions& opt
       log << line;
     }
     std::snprintf(line, sizeof line,
-                  ",%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%d,%s\n", p[0], p[1], p[2],
+                  ",%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%d,", p[0], p[1], p[2],
                   p[3], p[4], p[5], out.p_ref_used[0], out.p_ref_used[1], out.p_ref_used[2], d, normal.x(), normal.y(),
-                  normal.z(), out.phi_d, (out.flags & AVT_CONTROLLER_OUTPUT_APPROACH_ACTIVE) ? 1 : 0, state.c_str());
+                  normal.z(), out.phi_d, (out.flags & AVT_CONTROLLER_OUTPUT_APPROACH_ACTIVE) ? 1 : 0);
+    log << line;
+    if (have_force) {
+      // the pressing force: the tool pushes the surface along n
+      const double force_normal = -contact_B.dot(normal);
+      std::snprintf(line, sizeof line, "%.4f,%.4f,%.4f,%.4f,%s\n", contact_B.x(), contact_B.y(), contact_B.z(),
+                    force_normal, state.c_str());
+      summary.max_force_n = std::max(summary.max_force_n, force_normal);
+    } else {
+      std::snprintf(line, sizeof line, ",,,,%s\n", state.c_str());
+    }
     log << line;
     ++summary.rows;
     if (holding) summary.holding_s += runtime.controller_period_s();

@@ -71,5 +71,6 @@ AVT_PIN_SIZE(avt_host_log_t, 8);
 AVT_PIN_SIZE(avt_host_clock_t, 16);
 AVT_PIN_SIZE(avt_host_params_t, 56);
 AVT_PIN_SIZE(avt_host_thread_check_t, 16);
+AVT_PIN_SIZE(avt_host_cell_state_t, 16);
 
 #endif

@@ -61,21 +61,43 @@ TEST_CASE("experiment 1 headless: the tool reaches the three goals, never closer
   std::getline(log, line);
   const Eigen::Vector3d goals[] = {{0.600, -0.150, 0.2639}, {0.500, 0.050, 0.2697}, {0.340, 0.180, 0.2816}};
   double closest[3] = {1e9, 1e9, 1e9}, min_d = 1e9;
+  double force_sum = 0.0, force_max = 0.0, free_max = 0.0;
+  int contact_samples = 0;
   std::string last_state;
   while (std::getline(log, line)) {
     std::vector<std::string> cells;
     std::stringstream stream(line);
     std::string cell;
     while (std::getline(stream, cell, ',')) cells.push_back(cell);
-    REQUIRE(cells.size() == 23);
+    REQUIRE(cells.size() == 27);
     const Eigen::Vector3d tool(std::stod(cells[7]), std::stod(cells[8]), std::stod(cells[9]));
+    if (!cells[25].empty()) {  // after the tare: compensated forces
+      const Eigen::Vector3d f(std::stod(cells[22]), std::stod(cells[23]), std::stod(cells[24]));
+      const double normal = std::stod(cells[25]);
+      if (std::stod(cells[16]) > 0.01) free_max = std::max(free_max, f.norm());  // 1 cm away: no contact
+      if (normal > 0.5) {
+        force_sum += normal;
+        force_max = std::max(force_max, normal);
+        ++contact_samples;
+      }
+    }
     for (int g = 0; g < 3; ++g) closest[g] = std::min(closest[g], (tool - goals[g]).norm());
     min_d = std::min(min_d, std::stod(cells[16]));
-    last_state = cells[22];
+    last_state = cells[26];
   }
   MESSAGE("closest to the goals: " << closest[0] * 1e3 << ", " << closest[1] * 1e3 << ", " << closest[2] * 1e3
                                    << " mm; min d " << min_d * 1e3 << " mm");
   for (double c : closest) CHECK(c < 0.003);  // eps_d = 2 mm above each goal, within 1 mm
+  // the contact force, from the pad model calibrated on the paper (plugins/wrench/sim/README.md)
+  REQUIRE(contact_samples > 1000);
+  const double mean = force_sum / contact_samples;
+  MESSAGE("contact: " << contact_samples * 0.01 << " s, mean " << mean << " N, max " << force_max
+                      << " N; out of contact the compensated force stays below " << free_max << " N");
+  CHECK(mean > 5.0 - 1.5);
+  CHECK(mean < 5.0 + 1.5);
+  CHECK(force_max < 17.0);  // the expert's maximum
+  // tool compensation: out of contact the weight and the bias are gone, only the noise is left
+  CHECK(free_max < 0.5);
   CHECK(min_d > 0.002 - 0.0005);
   CHECK(last_state.find("deadman released") != std::string::npos);  // the operator let go: held
 }

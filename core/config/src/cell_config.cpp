@@ -54,6 +54,17 @@ CellConfig LoadCellConfig(const std::filesystem::path& file) {
   cell.workpiece = ReadMeshObject(root.RequireTable("workpiece"));
   if (auto table = root.OptionalTable("table")) cell.table = ReadMeshObject(*table);
 
+  if (auto tool = root.OptionalTable("tool")) {
+    ToolConfig t;
+    t.sensor_link = tool->RequireString("sensor_link");
+    t.mass = tool->RequireDouble("mass");
+    if (t.mass < 0.0) tool->Fail("mass", "must be >= 0 kg");
+    t.com = tool->GetVec3("com", t.com);
+    t.tare_time = tool->GetDouble("tare_time", t.tare_time);
+    if (!(t.tare_time >= 0.0)) tool->Fail("tare_time", "must be >= 0 s");
+    cell.tool = t;
+  }
+
   if (auto plugins = root.OptionalTable("plugins")) {
     for (const std::string& name : plugins->TableKeys()) {
       const Table table = plugins->RequireTable(name);

@@ -23,6 +23,16 @@ CellRuntime::CellRuntime(const config::CellConfig& cell, const PluginRegistry& r
     : sink_(std::move(sink)) {
   clock_.SetSimulated(true);
   const std::string file = cell.source.string();
+  // the workpiece as avt.cell-state/1 reports it: xyz and rpy turned into a quaternion
+  avt_pose_t workpiece_pose{};
+  {
+    const auto& X = cell.workpiece.X_BO;
+    const double cr = std::cos(X.rpy[0] / 2), sr = std::sin(X.rpy[0] / 2), cp = std::cos(X.rpy[1] / 2),
+                 sp = std::sin(X.rpy[1] / 2), cy = std::cos(X.rpy[2] / 2), sy = std::sin(X.rpy[2] / 2);
+    const double w = cr * cp * cy + sr * sp * sy, x = sr * cp * cy - cr * sp * sy, y = cr * sp * cy + sr * cp * sy,
+                 z = cr * cp * sy - sr * sp * cy;
+    workpiece_pose = {{X.xyz[0], X.xyz[1], X.xyz[2]}, {w, x, y, z}};
+  }
   for (const auto& pc : cell.plugins) {
     std::shared_ptr<PluginLibrary> library;
     try {
@@ -30,7 +40,11 @@ CellRuntime::CellRuntime(const config::CellConfig& cell, const PluginRegistry& r
     } catch (const ConfigError& e) {
       throw ConfigError(file, "plugins." + pc.name + ".plugin", e.reason(), pc.line);
     }
-    auto instance = PluginInstance::Create(library, pc.plugin_id, pc.name, pc.params, &clock_, sink_);
+    auto instance = PluginInstance::Create(library, pc.plugin_id, pc.name, pc.params, &clock_, sink_,
+                                           [&](InstanceHost& host) {
+                                             host.SetCellState(&last_valid_state_, &have_valid_state_);
+                                             host.SetWorkpiece(workpiece_pose, cell.workpiece.mesh.string());
+                                           });
     if (instance->kind() == AVT_PLUGIN_KIND_ROBOT) {
       if (robot_) throw ConfigError(file, "plugins." + pc.name, "a cell has one robot; '" + robot_->name() + "' is one already", pc.line);
       robot_ = instance.get();
@@ -39,6 +53,7 @@ CellRuntime::CellRuntime(const config::CellConfig& cell, const PluginRegistry& r
       if (controller_) throw ConfigError(file, "plugins." + pc.name, "a cell has one controller; '" + controller_->name() + "' is one already", pc.line);
       controller_ = instance.get();
     }
+    if (instance->kind() == AVT_PLUGIN_KIND_WRENCH && !wrench_sensor_) wrench_sensor_ = instance.get();
     instances_.push_back(std::move(instance));
   }
   if (controller_ && !robot_) {
@@ -65,6 +80,7 @@ CellRuntime::CellRuntime(const config::CellConfig& cell, const PluginRegistry& r
     if (instance.get() == controller_) controller_ratio_ = static_cast<uint64_t>(rounded);
   }
   robot_state_.struct_size = sizeof robot_state_;
+  wrench_.struct_size = sizeof wrench_;
   controller_input_.struct_size = sizeof controller_input_;
   controller_input_.robot.struct_size = sizeof controller_input_.robot;
   controller_output_.struct_size = sizeof controller_output_;
@@ -134,6 +150,17 @@ void CellRuntime::ReadRobot() {
   have_valid_state_ = true;
 }
 
+void CellRuntime::ReadWrench() {
+  wrench_valid_ = false;
+  if (!wrench_sensor_ || !wrench_sensor_->running()) return;
+  if (wrench_sensor_->wrench()->read(wrench_sensor_->plugin(), &wrench_) != AVT_OK) return;
+  if (!(wrench_.flags & AVT_WRENCH_VALID)) return;
+  for (int i = 0; i < 3; ++i) {
+    if (!std::isfinite(wrench_.force[i]) || !std::isfinite(wrench_.torque[i])) return;
+  }
+  wrench_valid_ = true;
+}
+
 void CellRuntime::Hold(const char* reason) {
   holding_ = true;
   if (logged_hold_reason_ != reason) {
@@ -187,6 +214,7 @@ void CellRuntime::Step() {
     if (instances_[i].get() != controller_) UpdateInstance(*instances_[i], ratios_[i]);
   }
   ReadRobot();
+  ReadWrench();
   if (controller_) {
     const auto index = static_cast<size_t>(
         std::find_if(instances_.begin(), instances_.end(), [&](const auto& p) { return p.get() == controller_; }) -

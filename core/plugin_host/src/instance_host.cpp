@@ -74,6 +74,9 @@ const void* InstanceHost::GetExtension(const avt_host_t* host, const char* id) {
   if (std::strcmp(id, AVT_EXT_CLOCK) == 0) return &clock;
   if (std::strcmp(id, AVT_EXT_PARAMS) == 0) return &params;
   if (std::strcmp(id, AVT_EXT_THREAD_CHECK) == 0) return &thread_check;
+  static const avt_host_cell_state_t cell_state = {&InstanceHost::RobotStateCallback,
+                                                   &InstanceHost::WorkpieceCallback};
+  if (std::strcmp(id, AVT_EXT_CELL_STATE) == 0) return &cell_state;
   return nullptr;
 }
 
@@ -221,5 +224,27 @@ bool InstanceHost::IsMainThread(const avt_host_t* host) {
   return !RealTimeScope::active() && std::this_thread::get_id() == Self(host)->main_thread_;
 }
 bool InstanceHost::IsRtThread(const avt_host_t*) { return RealTimeScope::active(); }
+
+int64_t InstanceHost::WorkpieceCallback(const avt_host_t* host, avt_pose_t* X_BW, char* mesh_path, size_t capacity) {
+  const InstanceHost* self = Self(host);
+  if (self->workpiece_mesh_.empty()) return -1;
+  if (X_BW) *X_BW = self->workpiece_pose_;
+  if (mesh_path && capacity > 0) {
+    const size_t n = std::min(capacity - 1, self->workpiece_mesh_.size());
+    std::memcpy(mesh_path, self->workpiece_mesh_.data(), n);
+    mesh_path[n] = '\0';
+  }
+  return static_cast<int64_t>(self->workpiece_mesh_.size());
+}
+
+avt_status_t InstanceHost::RobotStateCallback(const avt_host_t* host, avt_joint_state_t* state) {
+  const InstanceHost* self = Self(host);
+  if (!state) return AVT_ERROR_BAD_ARGUMENT;
+  if (!self->cell_robot_state_ || !self->cell_robot_state_valid_ || !*self->cell_robot_state_valid_) {
+    return AVT_ERROR_NOT_READY;
+  }
+  *state = *self->cell_robot_state_;
+  return AVT_OK;
+}
 
 }  // namespace avt::plugin_host

@@ -13,7 +13,8 @@ std::string PluginInstance::Describe() const {
 std::unique_ptr<PluginInstance> PluginInstance::Create(std::shared_ptr<PluginLibrary> library,
                                                        const std::string& plugin_id, const std::string& name,
                                                        config::OpaqueTable params, const HostClock* clock,
-                                                       LogSink sink) {
+                                                       LogSink sink,
+                                                       const std::function<void(InstanceHost&)>& prepare_host) {
   const std::string file = library->file().string();
   const avt_plugin_descriptor_t* desc = library->Find(plugin_id);
   if (!desc) throw ConfigError(file, name, "the file has no plugin '" + plugin_id + "'");
@@ -26,6 +27,7 @@ std::unique_ptr<PluginInstance> PluginInstance::Create(std::shared_ptr<PluginLib
   self->host_ = std::make_unique<InstanceHost>(name + " (" + plugin_id + ")", std::move(params), clock,
                                                std::move(sink));
   auto fail = [&](const std::string& reason) { return ConfigError(file, name, plugin_id + ": " + reason); };
+  if (prepare_host) prepare_host(*self->host_);
 
   const auto* factory = self->library_->factory();
   self->plugin_ = factory->create_plugin(factory, self->host_->host(), plugin_id.c_str());

@@ -30,6 +30,7 @@ struct CellRunSummary {
   double min_distance_m = 0.0;
   double automatic_s = 0.0;   // time the automatic mode drove the tool
   double holding_s = 0.0;     // time the controller held the robot
+  double max_force_n = 0.0;   // N, the largest compensated pressing force (0 without an F/T sensor)
   std::filesystem::path log;
 };
 

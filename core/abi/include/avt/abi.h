@@ -11,6 +11,7 @@
 #include "avt/abi/ext/clock.h"
 #include "avt/abi/ext/params.h"
 #include "avt/abi/ext/thread_check.h"
+#include "avt/abi/ext/cell_state.h"
 #include "avt/abi/ext/robot.h"
 #include "avt/abi/ext/wrench.h"
 #include "avt/abi/ext/haptic.h"

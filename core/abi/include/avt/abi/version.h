@@ -6,7 +6,10 @@
  * Function tables are never changed in place: a change ships as a new extension id "name/N".
  *
  * API changes, newest first:
- *   1.0.0 (2026-12-14)  first release.
+ *   1.0.0 (2026-12-14)  first release: entry, factory, instance; host services avt.log/1,
+ *                       avt.clock/1, avt.params/1, avt.thread-check/1, avt.cell-state/1;
+ *                       extensions avt.robot/1, avt.haptic/1, avt.wrench/1, avt.depth/1,
+ *                       avt.controller/1.
  */
 #ifndef AVT_ABI_VERSION_H
 #define AVT_ABI_VERSION_H

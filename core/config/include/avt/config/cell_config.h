@@ -35,6 +35,16 @@ struct MeshObjectConfig {
   Placement X_BO;
 };
 
+// The tool on the F/T sensor, for the compensation of its readings (paper Section 3.1: "a
+// compensation of the values provided by the F/T sensor is required to obtain values near to zero
+// when the tool is still and out of contact").
+struct ToolConfig {
+  std::string sensor_link;               // the URDF link of the sensor frame
+  double mass = 0.0;                     // kg, of everything beyond the sensor
+  std::array<double, 3> com{};           // m, its centre of mass in the sensor frame
+  double tare_time = 0.5;                // s at the start (still, out of contact) to estimate the bias
+};
+
 // One plugin instance of the cell: `[plugins.<name>]`.
 struct PluginConfig {
   std::string name;       // the table's key: how logs and routes name the instance
@@ -51,6 +61,7 @@ struct CellConfig {
   MeshObjectConfig workpiece;
   std::optional<MeshObjectConfig> table;
   std::vector<PluginConfig> plugins;  // in file order
+  std::optional<ToolConfig> tool;
 };
 
 // Reads and validates a cell config; throws avt::ConfigError naming the file, line and key.

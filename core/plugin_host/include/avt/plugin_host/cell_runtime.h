@@ -53,6 +53,9 @@ class CellRuntime {
   // True when the controller ran in the last Step (once per controller period).
   bool controller_stepped() const { return controller_stepped_; }
   const avt_joint_command_t& last_command() const { return command_; }
+  // The latest F/T sample (raw, as the sensor gave it) and whether it is valid and finite.
+  const avt_wrench_sample_t& wrench() const { return wrench_; }
+  bool wrench_valid() const { return wrench_valid_; }
   // True when the last command written was a hold (no usable controller output).
   bool holding() const { return holding_; }
   const std::string& hold_reason() const { return hold_reason_; }
@@ -63,6 +66,7 @@ class CellRuntime {
  private:
   void UpdateInstance(PluginInstance& instance, uint64_t ratio);
   void ReadRobot();
+  void ReadWrench();
   void StepController();
   void Hold(const char* reason);
 
@@ -72,6 +76,9 @@ class CellRuntime {
   std::vector<uint64_t> ratios_;                            // period / base period, per instance
   PluginInstance* robot_ = nullptr;
   PluginInstance* controller_ = nullptr;
+  PluginInstance* wrench_sensor_ = nullptr;
+  avt_wrench_sample_t wrench_{};
+  bool wrench_valid_ = false;
   double base_period_s_ = 0.01;
   uint64_t tick_ = 0;
   uint64_t controller_ratio_ = 1;

@@ -61,6 +61,18 @@ class InstanceHost {
 
   // Hands real-time log messages to the sink. [main-thread]
   void DrainLog();
+  // Where avt.cell-state/1 reads the robot state: the host's latest valid state, and whether there
+  // is one (pointers that outlive this instance; null: the extension reports not ready).
+  void SetCellState(const avt_joint_state_t* robot_state, const bool* robot_state_valid) {
+    cell_robot_state_ = robot_state;
+    cell_robot_state_valid_ = robot_state_valid;
+  }
+  // The workpiece avt.cell-state/1 reports (pose in B, mesh file).
+  void SetWorkpiece(const avt_pose_t& X_BW, std::string mesh) {
+    workpiece_pose_ = X_BW;
+    workpiece_mesh_ = std::move(mesh);
+  }
+
   // Logs on behalf of the host itself, as this instance's source.
   void Log(avt_log_severity_t severity, const std::string& message) const;
 
@@ -81,6 +93,8 @@ class InstanceHost {
   static int64_t GetNumbers(const avt_host_t* host, const char* key, double* values, size_t capacity);
   static void Reject(const avt_host_t* host, const char* key, const char* reason);
   static bool IsMainThread(const avt_host_t* host);
+  static avt_status_t RobotStateCallback(const avt_host_t* host, avt_joint_state_t* state);
+  static int64_t WorkpieceCallback(const avt_host_t* host, avt_pose_t* X_BW, char* mesh_path, size_t capacity);
   static bool IsRtThread(const avt_host_t* host);
 
   struct RtMessage {
@@ -95,6 +109,10 @@ class InstanceHost {
   std::set<std::string> read_params_;
   std::string rejected_key_, rejected_reason_;
   const HostClock* clock_;
+  const avt_joint_state_t* cell_robot_state_ = nullptr;
+  const bool* cell_robot_state_valid_ = nullptr;
+  avt_pose_t workpiece_pose_{};
+  std::string workpiece_mesh_;
   LogSink sink_;
   std::thread::id main_thread_;
   // single producer (the instance's real-time thread), single consumer (the main thread)

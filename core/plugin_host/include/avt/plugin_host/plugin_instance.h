@@ -2,6 +2,7 @@
 #pragma once
 
 #include <array>
+#include <functional>
 #include <memory>
 #include <string>
 
@@ -21,7 +22,8 @@ class PluginInstance {
   static std::unique_ptr<PluginInstance> Create(std::shared_ptr<PluginLibrary> library,
                                                 const std::string& plugin_id, const std::string& name,
                                                 config::OpaqueTable params, const HostClock* clock,
-                                                LogSink sink);
+                                                LogSink sink,
+                                                const std::function<void(InstanceHost&)>& prepare_host = {});
   ~PluginInstance();  // deactivates if active, destroys
 
   PluginInstance(const PluginInstance&) = delete;

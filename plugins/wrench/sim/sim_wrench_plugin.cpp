@@ -1,0 +1,191 @@
+// The simulated force/torque sensor of the embedded default cell: the 45 mm F/T sensor between
+// the flange and the polisher (paper Section 5.1), reading the contact of the polishing pad with
+// the workpiece, the tool's weight, a bias and noise, every period (10 ms in the paper).
+//
+// Contact model (documented in README.md): the compliant pad extends `pad_thickness` beyond the
+// TCP along the tool axis; its compression is c = pad_thickness - d (d: the TCP's distance to the
+// workpiece mesh, the same {d, n} query as the controller's); the normal force is a Kelvin-Voigt
+// spring-damper, F_n = max(0, k c + b dc/dt); friction opposes the TCP's sliding, |F_t| = mu F_n
+// (smoothed below 1 mm/s). The robot's pose comes from the host (avt.cell-state/1).
+#include <array>
+#include <cmath>
+#include <optional>
+#include <random>
+
+#include "avt/geometry/mesh.h"
+#include "avt/geometry/mesh_distance.h"
+#include "avt/kinematics/chain.h"
+#include "avt/kinematics/rpy.h"
+#include "avt/sdk/sdk.h"
+
+namespace {
+
+class SimWrench final : public avt::sdk::WrenchPlugin {
+ public:
+  using WrenchPlugin::WrenchPlugin;
+
+  bool Init() override {
+    const std::string urdf = host().Path("urdf", "");
+    const std::string base = host().String("base_link", "");
+    const std::string tip = host().String("tip_link", "");
+    const std::string sensor = host().String("sensor_link", "");
+    if (urdf.empty() || base.empty() || tip.empty() || sensor.empty()) {
+      host().Reject(urdf.empty() ? "urdf" : base.empty() ? "base_link" : tip.empty() ? "tip_link" : "sensor_link",
+                    "is required");
+      return false;
+    }
+    cell_ = static_cast<const avt_host_cell_state_t*>(host().raw()->get_extension(host().raw(), AVT_EXT_CELL_STATE));
+    if (!cell_) {
+      host().Log(AVT_LOG_ERROR, "the host has no avt.cell-state/1: a simulated F/T sensor needs the robot's pose");
+      return false;
+    }
+    // the workpiece: the cell's (its mesh and registered pose), unless the parameters name one
+    std::string mesh = host().Path("workpiece", "");
+    avt_pose_t cell_pose{};
+    const bool from_cell = mesh.empty();
+    if (from_cell) {
+      char path[4096];
+      const int64_t length = cell_->workpiece(host().raw(), &cell_pose, path, sizeof path);
+      if (length < 0 || length >= static_cast<int64_t>(sizeof path)) {
+        host().Reject("workpiece", "is required: the cell has no workpiece to touch");
+        return false;
+      }
+      mesh = path;
+    }
+    try {
+      tcp_chain_.emplace(avt::kinematics::Chain::FromUrdfFile(urdf, base, tip));
+      sensor_chain_.emplace(avt::kinematics::Chain::FromUrdfFile(urdf, base, sensor));
+      distance_.emplace(avt::geometry::LoadMesh(mesh));
+    } catch (const std::exception& e) {
+      host().Reject("urdf", e.what());
+      return false;
+    }
+    Eigen::Isometry3d X_BW = Eigen::Isometry3d::Identity();
+    if (from_cell) {
+      const auto& o = cell_pose.orientation;
+      X_BW.linear() = Eigen::Quaterniond(o[0], o[1], o[2], o[3]).normalized().toRotationMatrix();
+      X_BW.translation() = Eigen::Vector3d(cell_pose.position[0], cell_pose.position[1], cell_pose.position[2]);
+    } else {  // a workpiece of its own (tests, a sensor that sees another object)
+      const auto xyz = host().Numbers("workpiece_xyz", {0, 0, 0});
+      const auto rpy = host().Numbers("workpiece_rpy", {0, 0, 0});
+      if (xyz.size() != 3 || rpy.size() != 3) {
+        host().Reject(xyz.size() != 3 ? "workpiece_xyz" : "workpiece_rpy", "needs 3 numbers");
+        return false;
+      }
+      X_BW.linear() = avt::kinematics::RotationFromRpy({rpy[0], rpy[1], rpy[2]});
+      X_BW.translation() = Eigen::Vector3d(xyz[0], xyz[1], xyz[2]);
+    }
+    distance_->SetPose(X_BW);
+    pad_ = host().Number("pad_thickness", 0.003);
+    stiffness_ = host().Number("stiffness", 4700.0);
+    damping_ = host().Number("damping", 30.0);
+    friction_ = host().Number("friction", 0.3);
+    mass_ = host().Number("tool_mass", 1.2);
+    const auto com = host().Numbers("tool_com", {0.0, 0.0, 0.08});
+    const auto bias = host().Numbers("bias", {0.8, -0.5, 1.5, 0.02, -0.01, 0.005});
+    noise_ = host().Number("noise", 0.05);
+    const int64_t seed = host().Integer("seed", 1);
+    if (com.size() != 3 || bias.size() != 6) {
+      host().Reject(com.size() != 3 ? "tool_com" : "bias", com.size() != 3 ? "needs 3 numbers" : "needs 6 numbers");
+      return false;
+    }
+    if (!(pad_ >= 0 && stiffness_ > 0 && damping_ >= 0 && friction_ >= 0 && mass_ >= 0 && noise_ >= 0)) {
+      host().Reject("stiffness", "pad_thickness, damping, friction, tool_mass, noise must be >= 0, stiffness > 0");
+      return false;
+    }
+    com_ = Eigen::Vector3d(com[0], com[1], com[2]);
+    for (int i = 0; i < 6; ++i) bias_[static_cast<size_t>(i)] = bias[static_cast<size_t>(i)];
+    rng_.seed(static_cast<uint32_t>(seed));
+    q_.resize(tcp_chain_->num_joints());
+    return true;
+  }
+
+  bool Activate(double period_s) override {
+    period_s_ = period_s;
+    have_sample_ = false;
+    have_previous_ = false;
+    sequence_ = 0;
+    return true;
+  }
+
+  avt_status_t Update(const avt_update_context_t& context) override {
+    avt_joint_state_t state;
+    if (cell_->robot_state(host().raw(), &state) != AVT_OK) return AVT_OK;  // no robot yet: no sample
+    if (static_cast<int>(state.joint_count) != tcp_chain_->num_joints()) return AVT_ERROR_BAD_ARGUMENT;
+    for (int i = 0; i < q_.size(); ++i) q_[i] = state.q[i];
+    const Eigen::Isometry3d X_BT = tcp_chain_->ForwardKinematics(q_);
+    const Eigen::Isometry3d X_BS = sensor_chain_->ForwardKinematics(q_);
+    double d;
+    Eigen::Vector3d n;
+    distance_->Measure(X_BT.translation(), &d, &n, &hint_);
+
+    // the pad: Kelvin-Voigt normal force and Coulomb friction against the TCP's sliding
+    const double compression = pad_ - d;
+    const Eigen::Vector3d v = have_previous_ ? Eigen::Vector3d((X_BT.translation() - previous_tcp_) / period_s_)
+                                             : Eigen::Vector3d::Zero();
+    const double compression_rate = have_previous_ ? (compression - previous_compression_) / period_s_ : 0.0;
+    Eigen::Vector3d contact = Eigen::Vector3d::Zero();  // force of the surface on the tool, in B
+    if (compression > 0.0) {
+      const double normal = std::max(0.0, stiffness_ * compression + damping_ * compression_rate);
+      const Eigen::Vector3d v_t = v - v.dot(n) * n;
+      contact = -n * normal - friction_ * normal * v_t / std::max(v_t.norm(), 1e-3);
+    }
+    previous_tcp_ = X_BT.translation();
+    previous_compression_ = compression;
+    have_previous_ = true;
+
+    // what the sensor feels from the tool: the contact load and the tool's weight, in its frame
+    const Eigen::Vector3d gravity = mass_ * Eigen::Vector3d(0, 0, -9.81);
+    const Eigen::Matrix3d R_SB = X_BS.linear().transpose();
+    const Eigen::Vector3d r_tcp = X_BT.translation() - X_BS.translation();
+    const Eigen::Vector3d r_com = X_BS.linear() * com_;
+    const Eigen::Vector3d force = R_SB * (contact + gravity);
+    const Eigen::Vector3d torque = R_SB * (r_tcp.cross(contact) + r_com.cross(gravity));
+    std::normal_distribution<double> noise(0.0, noise_);
+    sample_.struct_size = sizeof(avt_wrench_sample_t);
+    sample_.flags = AVT_WRENCH_VALID;
+    sample_.stamp_s = context.time_s;
+    sample_.sequence = sequence_++;
+    for (int i = 0; i < 3; ++i) {
+      sample_.force[i] = force[i] + bias_[static_cast<size_t>(i)] + noise(rng_);
+      sample_.torque[i] = torque[i] + bias_[static_cast<size_t>(3 + i)] + 0.01 * noise(rng_);
+    }
+    have_sample_ = true;
+    return AVT_OK;
+  }
+
+  avt_status_t Read(avt_wrench_sample_t* sample) override {
+    if (!have_sample_) return AVT_ERROR_NOT_READY;
+    *sample = sample_;
+    return AVT_OK;
+  }
+
+ private:
+  std::optional<avt::kinematics::Chain> tcp_chain_, sensor_chain_;
+  std::optional<avt::geometry::MeshDistance> distance_;
+  const avt_host_cell_state_t* cell_ = nullptr;
+  avt::kinematics::JointVector q_;
+  int32_t hint_ = -1;
+  double pad_ = 0.003, stiffness_ = 4700.0, damping_ = 30.0, friction_ = 0.3, mass_ = 1.2, noise_ = 0.05;
+  double period_s_ = 0.01, previous_compression_ = 0.0;
+  Eigen::Vector3d com_ = Eigen::Vector3d(0, 0, 0.08), previous_tcp_ = Eigen::Vector3d::Zero();
+  std::array<double, 6> bias_{};
+  std::mt19937 rng_;
+  avt_wrench_sample_t sample_{};
+  uint64_t sequence_ = 0;
+  bool have_sample_ = false, have_previous_ = false;
+};
+
+const avt_plugin_descriptor_t kSimWrench = {
+    AVT_ABI_VERSION_INIT,
+    "org.avteleop.sim.wrench",
+    "Simulated F/T sensor (polishing-pad contact, tool weight, bias, noise)",
+    "avteleop",
+    "1.0.0",
+    "The embedded default's F/T sensor: a compliant pad against the workpiece mesh.",
+    AVT_PLUGIN_KIND_WRENCH,
+};
+
+}  // namespace
+
+AVT_SDK_DEFINE_ENTRY({&kSimWrench, &avt::sdk::Create<SimWrench>});
