@@ -32,6 +32,24 @@ ScriptedOperator::ScriptedOperator(const config::OperatorScript& script, const E
       case config::OperatorStep::Action::kPress:
         motion(at - step.depth * up, step.speed);
         break;
+      case config::OperatorStep::Action::kPath: {
+        Path path;
+        path.points.push_back(at);
+        path.length.push_back(0.0);
+        for (const auto& p : step.points) {
+          const Eigen::Vector3d next(p[0], p[1], p[2]);
+          path.length.push_back(path.length.back() + (next - path.points.back()).norm());
+          path.points.push_back(next);
+        }
+        const double v = step.speed > 0.0 ? step.speed : script.speed;
+        const double duration = std::max(0.2, path.length.back() / v);
+        t += kReactionTime;
+        segments_.push_back({t, t + duration, at, path.points.back(), deadman, static_cast<int>(paths_.size())});
+        paths_.push_back(std::move(path));
+        t += duration;
+        at = segments_.back().to;
+        break;
+      }
       case config::OperatorStep::Action::kWait:
         segments_.push_back({t, t + step.time, at, at, deadman});
         t += step.time;
@@ -52,9 +70,25 @@ void ScriptedOperator::Sample(double t, Eigen::Vector3d* stylus, bool* deadman) 
     }
     const double tau = (t - s.t0) / (s.t1 - s.t0);
     const double shape = tau * tau * tau * (10.0 - 15.0 * tau + 6.0 * tau * tau);
-    *stylus = s.from + shape * (s.to - s.from);
+    if (s.path >= 0) {
+      const Path& path = paths_[static_cast<size_t>(s.path)];
+      *stylus = OnPath(path, shape * path.length.back());
+    } else {
+      *stylus = s.from + shape * (s.to - s.from);
+    }
     break;
   }
+}
+
+Eigen::Vector3d ScriptedOperator::OnPath(const Path& path, double s) const {
+  for (size_t i = 1; i < path.points.size(); ++i) {
+    if (s <= path.length[i] || i + 1 == path.points.size()) {
+      const double span = path.length[i] - path.length[i - 1];
+      const double f = span > 0.0 ? std::clamp((s - path.length[i - 1]) / span, 0.0, 1.0) : 1.0;
+      return path.points[i - 1] + f * (path.points[i] - path.points[i - 1]);
+    }
+  }
+  return path.points.back();
 }
 
 }  // namespace avt::app

@@ -1,6 +1,7 @@
 // Scenarios: the scripted operator, and experiment 1 run headless as a user runs it.
 #include <doctest/doctest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -15,11 +16,11 @@ TEST_CASE("the scripted operator moves like a hand: minimum jerk, no jumps, the 
   avt::config::OperatorScript script;
   script.speed = 0.05;
   using Action = avt::config::OperatorStep::Action;
-  script.steps = {{Action::kEngage, {}, 0, 0, 0, 0},
-                  {Action::kMove, {0.1, 0.0, 0.0}, 0.0, 0, 0, 0},
-                  {Action::kPress, {}, /*speed=*/0.02, /*depth=*/0.03, 0, 0},
-                  {Action::kWait, {}, 0, 0, 1.0, 0},
-                  {Action::kRelease, {}, 0, 0, 0, 0}};
+  script.steps = {{Action::kEngage, {}, 0, 0, 0, {}, 0},
+                  {Action::kMove, {0.1, 0.0, 0.0}, 0.0, 0, 0, {}, 0},
+                  {Action::kPress, {}, /*speed=*/0.02, /*depth=*/0.03, 0, {}, 0},
+                  {Action::kWait, {}, 0, 0, 1.0, {}, 0},
+                  {Action::kRelease, {}, 0, 0, 0, {}, 0}};
   const avt::app::ScriptedOperator op(script, Eigen::Vector3d::Zero());
   // engage at 0, 0.2 s reaction, 2 s for 0.1 m at 0.05 m/s, 0.2 s, 1.5 s for 3 cm at 0.02 m/s, 1 s wait
   CHECK(op.duration() == doctest::Approx(0.2 + 2.0 + 0.2 + 1.5 + 1.0));
@@ -41,10 +42,13 @@ TEST_CASE("the scripted operator moves like a hand: minimum jerk, no jumps, the 
   CHECK_FALSE(deadman);
 }
 
-TEST_CASE("experiment 1 headless: the tool reaches the three goals, never closer than eps_d") {
-  const auto dir = avt::test::ScratchDir("experiment1");
+namespace {
+
+// Runs a shipped scenario with the real executable and returns the log's rows, split in cells.
+std::vector<std::vector<std::string>> RunScenario(const std::string& name) {
+  const auto dir = avt::test::ScratchDir("scenario_" + name);
   const std::string command = std::string(AVT_EXECUTABLE) + " run --headless --scenario " +
-                              (avt::test::SourceDir() / "assets/scenarios/experiment1_three_points.toml").string() +
+                              (avt::test::SourceDir() / "assets/scenarios" / (name + ".toml")).string() +
                               " --log " + (dir / "log.csv").string() + " 2>&1";
   FILE* pipe = popen(command.c_str(), "r");
   REQUIRE(pipe);
@@ -55,24 +59,39 @@ TEST_CASE("experiment 1 headless: the tool reaches the three goals, never closer
   INFO(text);
   REQUIRE(WIFEXITED(status));
   REQUIRE(WEXITSTATUS(status) == 0);
-
   std::ifstream log(dir / "log.csv");
   std::string line;
   std::getline(log, line);
-  const Eigen::Vector3d goals[] = {{0.600, -0.150, 0.2639}, {0.500, 0.050, 0.2697}, {0.340, 0.180, 0.2816}};
-  double closest[3] = {1e9, 1e9, 1e9}, min_d = 1e9;
-  double force_sum = 0.0, force_max = 0.0, free_max = 0.0;
-  int contact_samples = 0;
-  std::string last_state;
+  std::vector<std::vector<std::string>> rows;
   while (std::getline(log, line)) {
     std::vector<std::string> cells;
     std::stringstream stream(line);
     std::string cell;
     while (std::getline(stream, cell, ',')) cells.push_back(cell);
     REQUIRE(cells.size() == 27);
-    const Eigen::Vector3d tool(std::stod(cells[7]), std::stod(cells[8]), std::stod(cells[9]));
+    rows.push_back(std::move(cells));
+  }
+  return rows;
+}
+
+Eigen::Vector3d Column3(const std::vector<std::string>& cells, int first) {
+  return {std::stod(cells[static_cast<size_t>(first)]), std::stod(cells[static_cast<size_t>(first + 1)]),
+          std::stod(cells[static_cast<size_t>(first + 2)])};
+}
+
+}  // namespace
+
+TEST_CASE("experiment 1 headless: the tool reaches the three goals, never closer than eps_d") {
+  const auto rows = RunScenario("experiment1_three_points");
+  const Eigen::Vector3d goals[] = {{0.600, -0.150, 0.2639}, {0.500, 0.050, 0.2697}, {0.340, 0.180, 0.2816}};
+  double closest[3] = {1e9, 1e9, 1e9}, min_d = 1e9;
+  double force_sum = 0.0, force_max = 0.0, free_max = 0.0;
+  int contact_samples = 0;
+  std::string last_state;
+  for (const auto& cells : rows) {
+    const Eigen::Vector3d tool = Column3(cells, 7);
     if (!cells[25].empty()) {  // after the tare: compensated forces
-      const Eigen::Vector3d f(std::stod(cells[22]), std::stod(cells[23]), std::stod(cells[24]));
+      const Eigen::Vector3d f = Column3(cells, 22);
       const double normal = std::stod(cells[25]);
       if (std::stod(cells[16]) > 0.01) free_max = std::max(free_max, f.norm());  // 1 cm away: no contact
       if (normal > 0.5) {
@@ -100,4 +119,43 @@ TEST_CASE("experiment 1 headless: the tool reaches the three goals, never closer
   CHECK(free_max < 0.5);
   CHECK(min_d > 0.002 - 0.0005);
   CHECK(last_state.find("deadman released") != std::string::npos);  // the operator let go: held
+}
+
+TEST_CASE("experiment 2 headless: the profiling path is followed within 1.5 mm, in contact") {
+  const auto rows = RunScenario("experiment2_profiling_path");
+  // the path on the surface; the tool rides eps_d above it, so deviation is measured across it,
+  // in the surface's tangent plane (the component along n removed)
+  const Eigen::Vector3d P[] = {{0.550, -0.150, 0.26635}, {0.550, 0.050, 0.26885}, {0.470, 0.150, 0.26689}};
+  std::vector<double> deviations;
+  double min_d = 1e9;
+  for (const auto& cells : rows) {
+    const Eigen::Vector3d tool = Column3(cells, 7), ref = Column3(cells, 13), n = Column3(cells, 17);
+    const double d = std::stod(cells[16]);
+    min_d = std::min(min_d, d);
+    // on the path: the stylus has left its start, not reached its end, and the tool is down
+    const bool on_path = (ref - P[0]).head<2>().norm() > 0.002 && (ref - P[2]).head<2>().norm() > 0.002 && d < 0.004;
+    if (!on_path) continue;
+    double lateral = 1e9;
+    for (int i = 0; i < 2; ++i) {
+      const Eigen::Vector3d ab = P[i + 1] - P[i];
+      const double s = std::clamp((tool - P[i]).dot(ab) / ab.squaredNorm(), 0.0, 1.0);
+      const Eigen::Vector3d e = tool - (P[i] + s * ab);
+      lateral = std::min(lateral, (e - e.dot(n) * n).norm());
+    }
+    deviations.push_back(lateral);
+  }
+  REQUIRE(deviations.size() > 2000);  // 27 s along the 0.33 m path at 0.01 m/s
+  double mean = 0, max = 0;
+  for (double v : deviations) {
+    mean += v / deviations.size();
+    max = std::max(max, v);
+  }
+  double variance = 0;
+  for (double v : deviations) variance += (v - mean) * (v - mean) / deviations.size();
+  MESSAGE("path deviation: max " << max * 1e3 << " mm, std " << std::sqrt(variance) * 1e3 << " mm over "
+                                 << deviations.size() << " periods; min d " << min_d * 1e3 << " mm");
+  // the controller's own share of the paper's 6 mm / 2.2 mm (which include a human hand)
+  CHECK(max < 0.0015);
+  CHECK(std::sqrt(variance) < 0.0005);
+  CHECK(min_d > 0.002 - 0.0005);
 }

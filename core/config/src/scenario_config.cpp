@@ -41,12 +41,18 @@ ScenarioConfig LoadScenarioConfig(const std::filesystem::path& file) {
         step.action = OperatorStep::Action::kPress;
         step.depth = step_table.RequireDouble("depth");
         step.speed = step_table.GetDouble("speed", 0.0);
+      } else if (action == "path") {
+        step.action = OperatorStep::Action::kPath;
+        const std::vector<double> flat = step_table.RequireNumbers("points");
+        if (flat.empty() || flat.size() % 3 != 0) step_table.Fail("points", "needs x, y, z triples (m)");
+        for (size_t i = 0; i < flat.size(); i += 3) step.points.push_back({flat[i], flat[i + 1], flat[i + 2]});
+        step.speed = step_table.GetDouble("speed", 0.0);
       } else if (action == "wait") {
         step.action = OperatorStep::Action::kWait;
         step.time = step_table.RequireDouble("time");
         if (!(step.time >= 0.0)) step_table.Fail("time", "must be >= 0 s");
       } else {
-        step_table.Fail("action", "unknown action '" + action + "' (engage, release, move, press, wait)");
+        step_table.Fail("action", "unknown action '" + action + "' (engage, release, move, press, path, wait)");
       }
       if (step.speed < 0.0 || step.speed > 1.0) step_table.Fail("speed", "must be in [0, 1] m/s");
       script.steps.push_back(step);

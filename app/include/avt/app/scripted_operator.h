@@ -3,7 +3,9 @@
 // The stylus position is the tool-position reference p_ref of Level 3; the deadman is the engage
 // flag. Moves follow a minimum-jerk profile (s = 10 t^3 - 15 t^4 + 6 t^5, the shape of a human
 // reaching movement) at the step's average speed, each after a 0.2 s reaction pause; a press
-// pushes the stylus `depth` along -approach_axis the same way. Nothing teleports.
+// pushes the stylus `depth` along -approach_axis the same way; a path is followed as one motion
+// along its polyline, the arc length on a minimum-jerk profile (smooth start and stop, no halt at
+// the vertices). Nothing teleports.
 #pragma once
 
 #include <vector>
@@ -30,7 +32,14 @@ class ScriptedOperator {
     double t0, t1;             // the motion runs over [t0, t1]
     Eigen::Vector3d from, to;  // stylus positions
     bool deadman;              // during and after the segment
+    int path = -1;             // index into paths_ for a path motion
   };
+  struct Path {
+    std::vector<Eigen::Vector3d> points;  // from the start of the motion
+    std::vector<double> length;           // cumulative arc length at each point
+  };
+  Eigen::Vector3d OnPath(const Path& path, double s) const;
+  std::vector<Path> paths_;
   std::vector<Segment> segments_;
   Eigen::Vector3d start_;
 };

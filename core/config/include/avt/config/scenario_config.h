@@ -11,12 +11,13 @@ namespace avt::config {
 
 // One step of the scripted operator standing in for the haptic stylus.
 struct OperatorStep {
-  enum class Action { kEngage, kRelease, kMove, kPress, kWait };
+  enum class Action { kEngage, kRelease, kMove, kPress, kWait, kPath };
   Action action = Action::kWait;
   std::array<double, 3> to{};  // m, B: kMove's target of the stylus (the tool-position reference)
   double speed = 0.0;          // m/s: kMove, kPress; 0 = the operator's default speed
   double depth = 0.0;          // m: kPress, how far to push along -approach_axis (negative pulls back)
   double time = 0.0;           // s: kWait
+  std::vector<std::array<double, 3>> points;  // m, B: kPath, followed in order from where the stylus is
   int line = 0;
 };
 
