@@ -29,13 +29,26 @@ Eigen::Isometry3d ToIsometry(const config::Placement& placement) {
 
 }  // namespace
 
-CellRunSummary RunCell(const config::CellConfig& cell, const CellRunOptions& options,
+CellRunSummary RunCell(const config::CellConfig& nominal_cell, const CellRunOptions& options,
                        const std::filesystem::path& log_file) {
+  // where the workpiece really is (the simulated sensors see it there) and where vision thinks
+  config::CellConfig cell = nominal_cell;
+  Eigen::Isometry3d X_BW_vision = ToIsometry(nominal_cell.workpiece.X_BO);
+  if (options.misplacement) {
+    const auto& m = *options.misplacement;
+    Eigen::Isometry3d X_BW = ToIsometry(nominal_cell.workpiece.X_BO);
+    X_BW.translation() += Eigen::Vector3d(m.offset_xyz[0], m.offset_xyz[1], m.offset_xyz[2]);
+    X_BW.linear() = X_BW.linear() * kinematics::RotationFromRpy({m.offset_rpy[0], m.offset_rpy[1], m.offset_rpy[2]});
+    const auto p = kinematics::PoseVector(X_BW);
+    cell.workpiece.X_BO.xyz = {p[0], p[1], p[2]};
+    cell.workpiece.X_BO.rpy = {p[3], p[4], p[5]};
+    if (m.registered) X_BW_vision = X_BW;
+  }
   const auto wall_start = std::chrono::steady_clock::now();
   const auto chain = kinematics::Chain::FromUrdfFile(cell.robot.urdf, cell.robot.base_link, cell.robot.tip_link,
                                                       cell.robot.joints);
   geometry::MeshDistance vision(geometry::LoadMesh(cell.workpiece.mesh));
-  vision.SetPose(ToIsometry(cell.workpiece.X_BO));
+  vision.SetPose(X_BW_vision);
 
   const plugin_host::PluginRegistry registry;
   plugin_host::CellRuntime runtime(cell, registry);

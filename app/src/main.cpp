@@ -111,6 +111,15 @@ int Run(Args& args, bool reach_only) {
     cell_file = scenario.cell.string();
     duration = scenario.duration;
     if (scenario.has_operator) options.operator_script = &scenario.operator_script;
+    if (scenario.misplaced) {
+      options.misplacement = &scenario.misplacement;
+      std::printf("[avteleop] the workpiece is misplaced by [%.3f %.3f %.3f] m, [%.2f %.2f %.2f] deg; %s\n",
+                  scenario.misplacement.offset_xyz[0], scenario.misplacement.offset_xyz[1],
+                  scenario.misplacement.offset_xyz[2], scenario.misplacement.offset_rpy[0] * 57.29578,
+                  scenario.misplacement.offset_rpy[1] * 57.29578, scenario.misplacement.offset_rpy[2] * 57.29578,
+                  scenario.misplacement.registered ? "vision uses its registered pose"
+                                                   : "vision still uses the nominal model (not registered)");
+    }
     std::printf("[avteleop] scenario '%s' (%s)\n", scenario.name.c_str(), scenario_file.c_str());
   }
   const auto cell = avt::config::LoadCellConfig(cell_file);
@@ -126,6 +135,11 @@ int Run(Args& args, bool reach_only) {
               "closest approach %.2f mm\n",
               summary.simulated_s, summary.wall_s, summary.rows, summary.automatic_s, summary.holding_s,
               summary.min_distance_m * 1e3);
+  if (summary.max_force_n > 0.0) std::printf("[avteleop] largest pressing force %.1f N\n", summary.max_force_n);
+  if (summary.max_force_n > 17.0) {
+    std::printf("[avteleop] warning: the tool pressed %.1f N, above the 17 N an expert applies: the workpiece is "
+                "not where the model says (register it)\n", summary.max_force_n);
+  }
   std::printf("[avteleop] outputs: %s\n", summary.log.c_str());
   return 0;
 }

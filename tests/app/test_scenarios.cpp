@@ -44,8 +44,9 @@ TEST_CASE("the scripted operator moves like a hand: minimum jerk, no jumps, the 
 
 namespace {
 
-// Runs a shipped scenario with the real executable and returns the log's rows, split in cells.
-std::vector<std::vector<std::string>> RunScenario(const std::string& name) {
+// Runs a shipped scenario with the real executable and returns the log's rows, split in cells
+// (and, in `output`, what it printed).
+std::vector<std::vector<std::string>> RunScenario(const std::string& name, std::string* output = nullptr) {
   const auto dir = avt::test::ScratchDir("scenario_" + name);
   const std::string command = std::string(AVT_EXECUTABLE) + " run --headless --scenario " +
                               (avt::test::SourceDir() / "assets/scenarios" / (name + ".toml")).string() +
@@ -59,6 +60,7 @@ std::vector<std::vector<std::string>> RunScenario(const std::string& name) {
   INFO(text);
   REQUIRE(WIFEXITED(status));
   REQUIRE(WEXITSTATUS(status) == 0);
+  if (output) *output = text;
   std::ifstream log(dir / "log.csv");
   std::string line;
   std::getline(log, line);
@@ -158,4 +160,24 @@ TEST_CASE("experiment 2 headless: the profiling path is followed within 1.5 mm, 
   CHECK(max < 0.0015);
   CHECK(std::sqrt(variance) < 0.0005);
   CHECK(min_d > 0.002 - 0.0005);
+}
+
+TEST_CASE("a door misplaced by 2 cm and 3 deg: why registration matters") {
+  auto max_force = [](const std::vector<std::vector<std::string>>& rows) {
+    double max = 0.0;
+    for (const auto& cells : rows) {
+      if (!cells[25].empty()) max = std::max(max, std::stod(cells[25]));
+    }
+    return max;
+  };
+  std::string output;
+  const double unregistered = max_force(RunScenario("misplaced_door_unregistered", &output));
+  MESSAGE("unregistered: max pressing force " << unregistered << " N");
+  // the controller keeps eps_d from the nominal door: the pad is driven ~1.5 cm into the real one
+  CHECK(unregistered > 40.0);
+  CHECK(output.find("the workpiece is not where the model says (register it)") != std::string::npos);
+  const double registered = max_force(RunScenario("misplaced_door_registered", &output));
+  MESSAGE("registered: max pressing force " << registered << " N");
+  CHECK(registered < 17.0);
+  CHECK(output.find("register it") == std::string::npos);
 }

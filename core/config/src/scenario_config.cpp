@@ -58,6 +58,12 @@ ScenarioConfig LoadScenarioConfig(const std::filesystem::path& file) {
       script.steps.push_back(step);
     }
   }
+  if (auto workpiece = root.OptionalTable("workpiece")) {
+    scenario.misplaced = true;
+    scenario.misplacement.offset_xyz = workpiece->GetVec3("offset_xyz", {0, 0, 0});
+    scenario.misplacement.offset_rpy = workpiece->GetVec3("offset_rpy", {0, 0, 0});
+    scenario.misplacement.registered = workpiece->GetBool("registered", false);
+  }
   doc->RejectUnknownKeys();
   return scenario;
 }

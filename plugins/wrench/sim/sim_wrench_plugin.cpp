@@ -115,9 +115,11 @@ class SimWrench final : public avt::sdk::WrenchPlugin {
     for (int i = 0; i < q_.size(); ++i) q_[i] = state.q[i];
     const Eigen::Isometry3d X_BT = tcp_chain_->ForwardKinematics(q_);
     const Eigen::Isometry3d X_BS = sensor_chain_->ForwardKinematics(q_);
-    double d;
-    Eigen::Vector3d n;
-    distance_->Measure(X_BT.translation(), &d, &n, &hint_);
+    // signed distance: a TCP pushed through the surface is behind it, and the pad only more compressed
+    const avt::geometry::ClosestPoint nearest = distance_->Query(X_BT.translation(), hint_);
+    hint_ = nearest.triangle;
+    const double d = nearest.side >= 0 ? nearest.distance : -nearest.distance;
+    const Eigen::Vector3d outward = nearest.normal;
 
     // the pad: Kelvin-Voigt normal force and Coulomb friction against the TCP's sliding
     const double compression = pad_ - d;
@@ -127,8 +129,8 @@ class SimWrench final : public avt::sdk::WrenchPlugin {
     Eigen::Vector3d contact = Eigen::Vector3d::Zero();  // force of the surface on the tool, in B
     if (compression > 0.0) {
       const double normal = std::max(0.0, stiffness_ * compression + damping_ * compression_rate);
-      const Eigen::Vector3d v_t = v - v.dot(n) * n;
-      contact = -n * normal - friction_ * normal * v_t / std::max(v_t.norm(), 1e-3);
+      const Eigen::Vector3d v_t = v - v.dot(outward) * outward;
+      contact = outward * normal - friction_ * normal * v_t / std::max(v_t.norm(), 1e-3);
     }
     previous_tcp_ = X_BT.translation();
     previous_compression_ = compression;

@@ -21,6 +21,9 @@ struct CellRunOptions {
   // the scripted operator at the stylus; none: no operator (the automatic mode, if any, drives)
   const config::OperatorScript* operator_script = nullptr;
   bool realtime = false;     // pace the run to the wall clock
+  // the workpiece away from its nominal pose (the simulated devices see it there; the vision
+  // only if registered)
+  const config::WorkpieceMisplacement* misplacement = nullptr;
 };
 
 struct CellRunSummary {

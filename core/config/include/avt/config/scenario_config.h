@@ -27,6 +27,15 @@ struct OperatorScript {
   std::vector<OperatorStep> steps;
 };
 
+// The workpiece where it really is, when that differs from the cell's nominal pose: the door
+// misplaced on its fixture. `registered`: whether the vision system has measured the real pose
+// (the registration of the vision issue); if not, {d, n} comes from the nominal model.
+struct WorkpieceMisplacement {
+  std::array<double, 3> offset_xyz{};  // m, added to the nominal position (in B)
+  std::array<double, 3> offset_rpy{};  // rad, turned about the workpiece's own origin and axes
+  bool registered = false;
+};
+
 struct ScenarioConfig {
   std::filesystem::path source;
   std::string name;
@@ -34,6 +43,8 @@ struct ScenarioConfig {
   double duration = 60.0;      // s of simulated time
   bool has_operator = false;
   OperatorScript operator_script;
+  bool misplaced = false;
+  WorkpieceMisplacement misplacement;
 };
 
 // Reads and validates a scenario; throws avt::ConfigError naming the file, line and key.

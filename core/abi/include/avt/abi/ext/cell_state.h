@@ -15,8 +15,8 @@ typedef struct avt_host_cell_state {
   /* The latest valid joint state of the cell's robot; AVT_ERROR_NOT_READY before the first.
    * [rt-thread] */
   avt_status_t (*robot_state)(const avt_host_t* host, avt_joint_state_t* state);
-  /* The workpiece as the cell places it: its pose in B (the registered pose, once registration
-   * runs) and its mesh file, NUL-terminated into mesh_path (capacity bytes). Returns the length of
+  /* The workpiece: its pose in B (a simulated cell: where it really is; a real one: the registered
+   * pose) and its mesh file, NUL-terminated into mesh_path (capacity bytes). Returns the length of
    * the path, or -1 when the cell has no workpiece. [main-thread] */
   int64_t (*workpiece)(const avt_host_t* host, avt_pose_t* X_BW, char* mesh_path, size_t capacity);
 } avt_host_cell_state_t;
