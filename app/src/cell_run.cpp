@@ -1,6 +1,7 @@
 #include "avt/app/cell_run.h"
 
 #include <chrono>
+#include <cmath>
 #include <memory>
 #include <optional>
 #include <thread>
@@ -63,7 +64,7 @@ CellRunSummary RunCell(const config::CellConfig& nominal_cell, const CellRunOpti
   const int n = chain.num_joints();
   log << "t";
   for (int i = 0; i < n; ++i) log << ",q" << (i + 1);
-  log << ",x,y,z,roll,pitch,yaw,x_ref,y_ref,z_ref,d,nx,ny,nz,phi_d,approach_active,fx,fy,fz,force_normal,state\n";
+  log << ",x,y,z,roll,pitch,yaw,x_ref,y_ref,z_ref,d,nx,ny,nz,phi_d,approach_active,fx,fy,fz,force_normal,qdd_level1,qdd_level2,qdd_level3,state\n";
 
   // F/T compensation: the tool's weight from the cell's [tool], the bias estimated while the robot
   // is still at the start (out of contact), both subtracted from every reading
@@ -152,12 +153,20 @@ CellRunSummary RunCell(const config::CellConfig& nominal_cell, const CellRunOpti
     if (have_force) {
       // the pressing force: the tool pushes the surface along n
       const double force_normal = -contact_B.dot(normal);
-      std::snprintf(line, sizeof line, "%.4f,%.4f,%.4f,%.4f,%s\n", contact_B.x(), contact_B.y(), contact_B.z(),
-                    force_normal, state.c_str());
+      std::snprintf(line, sizeof line, "%.4f,%.4f,%.4f,%.4f,", contact_B.x(), contact_B.y(), contact_B.z(),
+                    force_normal);
       summary.max_force_n = std::max(summary.max_force_n, force_normal);
     } else {
-      std::snprintf(line, sizeof line, ",,,,%s\n", state.c_str());
+      std::snprintf(line, sizeof line, ",,,,");
     }
+    log << line;
+    // the commanded joint acceleration after each level of Eqs. (5)-(6), as a norm (rad/s^2)
+    double level_norm[3] = {0.0, 0.0, 0.0};
+    for (int level = 0; level < 3; ++level) {
+      for (int i = 0; i < n; ++i) level_norm[level] += out.q_ddot_level[level][i] * out.q_ddot_level[level][i];
+    }
+    std::snprintf(line, sizeof line, "%.5f,%.5f,%.5f,%s\n", std::sqrt(level_norm[0]), std::sqrt(level_norm[1]),
+                  std::sqrt(level_norm[2]), state.c_str());
     log << line;
     ++summary.rows;
     if (holding) summary.holding_s += runtime.controller_period_s();

@@ -70,7 +70,7 @@ std::vector<std::vector<std::string>> RunScenario(const std::string& name, std::
     std::stringstream stream(line);
     std::string cell;
     while (std::getline(stream, cell, ',')) cells.push_back(cell);
-    REQUIRE(cells.size() == 27);
+    REQUIRE(cells.size() == 30);
     rows.push_back(std::move(cells));
   }
   return rows;
@@ -104,7 +104,7 @@ TEST_CASE("experiment 1 headless: the tool reaches the three goals, never closer
     }
     for (int g = 0; g < 3; ++g) closest[g] = std::min(closest[g], (tool - goals[g]).norm());
     min_d = std::min(min_d, std::stod(cells[16]));
-    last_state = cells[26];
+    last_state = cells[29];
   }
   MESSAGE("closest to the goals: " << closest[0] * 1e3 << ", " << closest[1] * 1e3 << ", " << closest[2] * 1e3
                                    << " mm; min d " << min_d * 1e3 << " mm");
