@@ -10,6 +10,7 @@
 #include "avt/app/assets.h"
 #include "avt/app/cell_run.h"
 #include "avt/app/reach_study.h"
+#include "avt/app/report.h"
 #include "avt/base/error.h"
 #include "avt/base/version.h"
 #include "avt/config/cell_config.h"
@@ -35,6 +36,9 @@ commands:
   reach [--cell FILE] [--out DIR]
                          the reach study: can the tool be put perpendicular on every part of the
                          workpiece within the joint limits?
+  report LOG.csv [--out DIR]
+                         the figures (PNG) and numbers (summary.json, report.md) of a run's log,
+                         in the manner of the paper's Figs. 9-13 and 20 (default DIR: LOG's folder)
   fk [--cell FILE] Q1 .. QN
                          the tool pose p = [x y z roll pitch yaw] (m, rad) at joint values (rad)
   plugins                list the plugin files found (file, id, kind, ABI version)
@@ -213,6 +217,24 @@ int Plugins(Args& args) {
   return 0;
 }
 
+int Report(Args& args) {
+  if (args.empty()) UsageError("report needs a log file");
+  const std::string log = args.take();
+  std::string out_dir = std::filesystem::path(log).parent_path().string();
+  while (!args.empty()) {
+    const std::string a = args.take();
+    if (a == "--out") out_dir = TakeValue(args, a);
+    else UsageError("report: unknown option '" + a + "'");
+  }
+  if (out_dir.empty()) out_dir = ".";
+  const auto s = avt::app::WriteReport(log, out_dir);
+  std::printf("[avteleop] report of %s: closest approach %.2f mm, constraint active %.1f s\n", log.c_str(),
+              s.min_distance_mm, s.constraint_active_s);
+  std::printf("[avteleop] outputs: %s/summary.json, report.md, distance.png, pose.png, trajectory.png, "
+              "accelerations.png, force.png\n", out_dir.c_str());
+  return 0;
+}
+
 int GenerateAssets(Args& args) {
   std::string out_dir = avt::config::DefaultCellConfigPath().parent_path().parent_path().string();
   while (!args.empty()) {
@@ -238,6 +260,7 @@ int main(int argc, char** argv) {
     if (command == "fk") return ForwardKinematics(args);
     if (command == "generate-assets") return GenerateAssets(args);
     if (command == "plugins") return Plugins(args);
+    if (command == "report") return Report(args);
     if (command == "version" || command == "--version") {
       std::printf("avteleop %s\n", AVT_VERSION_STRING);
       return 0;

@@ -1,0 +1,283 @@
+#include "avt/app/report.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <limits>
+#include <map>
+#include <numbers>
+#include <sstream>
+#include <vector>
+
+#include "avt/base/error.h"
+#include "avt/control/task_priority_controller.h"
+#include "avt/kinematics/rpy.h"
+#include "avt/plot/plot.h"
+
+namespace avt::app {
+
+namespace {
+
+constexpr double kDeg = 180.0 / std::numbers::pi;
+
+struct Log {
+  std::map<std::string, std::vector<double>> columns;
+  std::vector<std::string> state;
+  size_t rows = 0;
+  const std::vector<double>& operator[](const std::string& name) const { return columns.at(name); }
+};
+
+Log ReadLog(const std::filesystem::path& file) {
+  std::ifstream in(file);
+  if (!in) throw ConfigError(file.string(), "", "cannot open the log");
+  std::string line;
+  if (!std::getline(in, line)) throw ConfigError(file.string(), "", "the log is empty");
+  std::vector<std::string> names;
+  std::stringstream header(line);
+  for (std::string name; std::getline(header, name, ',');) names.push_back(name);
+  for (const char* required : {"t", "x", "y", "z", "roll", "pitch", "yaw", "x_ref", "y_ref", "z_ref", "d", "nx", "ny",
+                               "nz", "phi_d", "approach_active", "force_normal", "qdd_level1", "state"}) {
+    if (std::find(names.begin(), names.end(), required) == names.end()) {
+      throw ConfigError(file.string(), required, "column missing: not a log of `avteleop run`", 1);
+    }
+  }
+  Log log;
+  int number = 1;
+  while (std::getline(in, line)) {
+    ++number;
+    std::vector<std::string> cells;
+    std::stringstream row(line);
+    for (std::string cell; std::getline(row, cell, ',');) cells.push_back(cell);
+    if (cells.size() != names.size()) {
+      throw ConfigError(file.string(), "", "row has " + std::to_string(cells.size()) + " cells, the header " +
+                                               std::to_string(names.size()), number);
+    }
+    for (size_t i = 0; i < names.size(); ++i) {
+      if (names[i] == "state") {
+        log.state.push_back(cells[i]);
+        continue;
+      }
+      double value = std::numeric_limits<double>::quiet_NaN();
+      if (!cells[i].empty()) {
+        char* end = nullptr;
+        value = std::strtod(cells[i].c_str(), &end);
+        if (end == cells[i].c_str()) throw ConfigError(file.string(), names[i], "not a number: " + cells[i], number);
+      }
+      log.columns[names[i]].push_back(value);
+    }
+    ++log.rows;
+  }
+  if (log.rows < 2) throw ConfigError(file.string(), "", "the log has fewer than two rows");
+  return log;
+}
+
+std::optional<double> Rms(const std::vector<double>& v) {
+  if (v.empty()) return std::nullopt;
+  double s = 0;
+  for (double x : v) s += x * x;
+  return std::sqrt(s / v.size());
+}
+
+std::string Json(const std::optional<double>& v) {
+  if (!v || !std::isfinite(*v)) return "null";
+  char text[32];
+  std::snprintf(text, sizeof text, "%.4f", *v);
+  return text;
+}
+
+std::string Md(const std::optional<double>& v, const char* unit) {
+  if (!v || !std::isfinite(*v)) return "—";
+  char text[48];
+  std::snprintf(text, sizeof text, "%.2f %s", *v, unit);
+  return text;
+}
+
+}  // namespace
+
+ReportSummary WriteReport(const std::filesystem::path& log_file, const std::filesystem::path& out_dir,
+                          const ReportOptions& options) {
+  const Log log = ReadLog(log_file);
+  std::filesystem::create_directories(out_dir);
+  const auto& t = log["t"];
+  const double Ts = (t.back() - t.front()) / static_cast<double>(log.rows - 1);
+  ReportSummary s;
+  s.duration_s = t.back() - t.front() + Ts;
+
+  // per row: driven (engaged or automatic), the orientation error, the tracking error, the force
+  std::vector<double> orientation_errors, xy_errors, forces, roll_ref(log.rows), pitch_ref(log.rows);
+  s.min_distance_mm = 1e9;
+  for (size_t k = 0; k < log.rows; ++k) {
+    s.min_distance_mm = std::min(s.min_distance_mm, log["d"][k] * 1e3);
+    if (log["approach_active"][k] > 0.5) s.constraint_active_s += Ts;
+    const Eigen::Vector3d rpy(log["roll"][k], log["pitch"][k], log["yaw"][k]);
+    const Eigen::Vector3d n(log["nx"][k], log["ny"][k], log["nz"][k]);
+    const Eigen::Vector2d o_ref = control::TaskPriorityController::OrientationOfVector(n, rpy.z());
+    roll_ref[k] = o_ref.x();
+    pitch_ref[k] = o_ref.y();
+    const bool driven = log.state[k] == "engaged" || log.state[k] == "automatic";
+    if (!driven) continue;
+    const Eigen::Vector3d z = kinematics::RotationFromRpy(rpy).col(2);
+    orientation_errors.push_back(std::acos(std::clamp(z.dot(n), -1.0, 1.0)) * kDeg);
+    xy_errors.push_back(std::hypot(log["x"][k] - log["x_ref"][k], log["y"][k] - log["y_ref"][k]) * 1e3);
+    if (std::isfinite(log["force_normal"][k]) && log["force_normal"][k] > 0.5) forces.push_back(log["force_normal"][k]);
+  }
+  s.orientation_rms_deg = Rms(orientation_errors);
+  if (!orientation_errors.empty()) s.orientation_max_deg = *std::max_element(orientation_errors.begin(), orientation_errors.end());
+  s.xy_tracking_rms_mm = Rms(xy_errors);
+
+  // path deviation: while the tool is down on the surface and the reference moves along it, the
+  // tool's distance from the reference's own path, across it (the component along n removed)
+  std::vector<double> deviations;
+  for (size_t k = 1; k < log.rows; ++k) {
+    const bool driven = log.state[k] == "engaged" || log.state[k] == "automatic";
+    const Eigen::Vector3d ref(log["x_ref"][k], log["y_ref"][k], log["z_ref"][k]);
+    const Eigen::Vector3d ref_prev(log["x_ref"][k - 1], log["y_ref"][k - 1], log["z_ref"][k - 1]);
+    if (!driven || log["d"][k] > options.eps_d + 0.002 || (ref - ref_prev).norm() / Ts < 0.001) continue;
+    const Eigen::Vector3d tool(log["x"][k], log["y"][k], log["z"][k]);
+    const Eigen::Vector3d n(log["nx"][k], log["ny"][k], log["nz"][k]);
+    double best = 1e9;
+    const size_t window = static_cast<size_t>(3.0 / Ts);
+    for (size_t j = k > window ? k - window : 1; j < std::min(log.rows, k + window); ++j) {
+      const Eigen::Vector3d a(log["x_ref"][j - 1], log["y_ref"][j - 1], log["z_ref"][j - 1]);
+      const Eigen::Vector3d b(log["x_ref"][j], log["y_ref"][j], log["z_ref"][j]);
+      const Eigen::Vector3d ab = b - a;
+      const double u = ab.squaredNorm() > 0 ? std::clamp((tool - a).dot(ab) / ab.squaredNorm(), 0.0, 1.0) : 0.0;
+      const Eigen::Vector3d e = tool - (a + u * ab);
+      best = std::min(best, (e - e.dot(n) * n).norm());
+    }
+    deviations.push_back(best * 1e3);
+  }
+  if (deviations.size() > 10) {
+    double mean = 0, var = 0;
+    for (double v : deviations) mean += v / deviations.size();
+    for (double v : deviations) var += (v - mean) * (v - mean) / deviations.size();
+    s.path_deviation_max_mm = *std::max_element(deviations.begin(), deviations.end());
+    s.path_deviation_std_mm = std::sqrt(var);
+  }
+  if (forces.size() > 10) {
+    std::vector<double> sorted = forces;
+    std::sort(sorted.begin(), sorted.end());
+    double mean = 0;
+    for (double f : forces) mean += f / forces.size();
+    s.contact_force_mean_n = mean;
+    s.contact_force_max_n = sorted.back();
+    s.contact_force_range_n = sorted[sorted.size() * 95 / 100] - sorted[sorted.size() * 5 / 100];
+  }
+
+  // figures; the references only where someone drives (NaN elsewhere: not drawn)
+  std::vector<bool> driven(log.rows);
+  for (size_t k = 0; k < log.rows; ++k) driven[k] = log.state[k] == "engaged" || log.state[k] == "automatic";
+  auto series = [&](const std::string& column, double scale, const char* name, plot::Color color, bool dashed = false) {
+    plot::Series out{name, t, log[column], color, dashed, false};
+    const bool reference = column.find("_ref") != std::string::npos;
+    for (size_t k = 0; k < out.y.size(); ++k) {
+      out.y[k] = reference && !driven[k] ? std::numeric_limits<double>::quiet_NaN() : out.y[k] * scale;
+    }
+    return out;
+  };
+  plot::WritePng({"Approach (Fig. 9): distance to the door and the Level 2 constraint", "t (s)",
+                  {{"d (mm)", {series("d", 1e3, "d", plot::kBlue)}, {{"eps_d", options.eps_d * 1e3, plot::kRed}}},
+                   {"active", {series("approach_active", 1.0, "pos(phi_d)", plot::kOrange)}, {}}}},
+                 out_dir / "distance.png");
+  plot::Series roll_reference{"roll_ref", t, roll_ref, plot::kRed, true, false};
+  plot::Series pitch_reference{"pitch_ref", t, pitch_ref, plot::kRed, true, false};
+  for (double& v : roll_reference.y) v *= kDeg;
+  for (double& v : pitch_reference.y) v *= kDeg;
+  // roll is near +-180 deg for a tool pointing down: unwrap it by continuity, the reference next to it
+  plot::Series roll = series("roll", kDeg, "roll", plot::kBlue);
+  for (size_t k = 1; k < roll.y.size(); ++k) roll.y[k] = roll.y[k - 1] + std::remainder(roll.y[k] - roll.y[k - 1], 360.0);
+  for (size_t k = 0; k < roll.y.size(); ++k) {
+    roll_reference.y[k] = roll.y[k] + std::remainder(roll_reference.y[k] - roll.y[k], 360.0);
+  }
+  for (size_t k = 0; k < log.rows; ++k) {
+    if (!driven[k]) roll_reference.y[k] = pitch_reference.y[k] = std::numeric_limits<double>::quiet_NaN();
+  }
+  plot::WritePng({"Pose and reference (Fig. 10)", "t (s)",
+                  {{"x (mm)", {series("x", 1e3, "x", plot::kBlue), series("x_ref", 1e3, "x_ref", plot::kRed, true)}, {}},
+                   {"y (mm)", {series("y", 1e3, "y", plot::kBlue), series("y_ref", 1e3, "y_ref", plot::kRed, true)}, {}},
+                   {"z (mm)", {series("z", 1e3, "z", plot::kBlue), series("z_ref", 1e3, "z_ref", plot::kRed, true)}, {}},
+                   {"roll (deg)", {roll, roll_reference}, {}},
+                   {"pitch (deg)", {series("pitch", kDeg, "pitch", plot::kBlue), pitch_reference}, {}}},
+                  960, 150},
+                 out_dir / "pose.png");
+  plot::Series top{"tool", log["y"], log["x"], plot::kBlue, false, false};
+  plot::Series top_ref{"reference", log["y_ref"], log["x_ref"], plot::kRed, true, false};
+  for (auto* ser : {&top, &top_ref}) {
+    for (double& v : ser->x) v *= 1e3;
+    for (double& v : ser->y) v *= 1e3;
+  }
+  for (size_t k = 0; k < log.rows; ++k) {
+    if (!driven[k]) top_ref.x[k] = top_ref.y[k] = std::numeric_limits<double>::quiet_NaN();
+  }
+  plot::Series ends{"start, end", {top.x.front(), top.x.back()}, {top.y.front(), top.y.back()}, plot::kBlack, false, true};
+  // goal points: where the operator held the tool down for more than 3 s
+  plot::Series goals{"treated points", {}, {}, plot::kGreen, false, true};
+  for (size_t k = 0, held = 0; k < log.rows; ++k) {
+    const bool down = log["d"][k] < options.eps_d + 0.002 && log.state[k] != "" && log.state[k].rfind("holding", 0) != 0;
+    held = down ? held + 1 : 0;
+    if (held == static_cast<size_t>(3.0 / Ts)) {
+      goals.x.push_back(log["y"][k] * 1e3);
+      goals.y.push_back(log["x"][k] * 1e3);
+    }
+  }
+  plot::WritePng({"Tool trajectory, top view (Fig. 12)", "y (mm), robot base frame",
+                  {{"x (mm)", {top_ref, top, ends, goals}, {}}}, 720, 560, true},
+                 out_dir / "trajectory.png");
+  plot::WritePng({"Commanded joint acceleration after each level (Fig. 13), norm", "t (s)",
+                  {{"level 1", {series("qdd_level1", 1.0, "rad/s^2", plot::kBlue)}, {}},
+                   {"level 2", {series("qdd_level2", 1.0, "rad/s^2", plot::kOrange)}, {}},
+                   {"level 3", {series("qdd_level3", 1.0, "rad/s^2", plot::kGreen)}, {}}},
+                  960, 150},
+                 out_dir / "accelerations.png");
+  std::vector<plot::Marker> force_markers;
+  if (s.contact_force_mean_n) {
+    std::vector<double> sorted = forces;
+    std::sort(sorted.begin(), sorted.end());
+    force_markers = {{"mean", *s.contact_force_mean_n, plot::kBlack},
+                     {"range (5-95 %)", sorted[sorted.size() * 5 / 100], plot::kRed},
+                     {"", sorted[sorted.size() * 95 / 100], plot::kRed}};
+  }
+  plot::WritePng({"Contact force (Fig. 20): the tool pressing on the door along n", "t (s)",
+                  {{"force (N)", {series("force_normal", 1.0, "force", plot::kBlue)}, force_markers}}, 960, 260},
+                 out_dir / "force.png");
+
+  // the numbers
+  std::ofstream json(out_dir / "summary.json");
+  json << "{\n"
+       << "  \"log\": \"" << log_file.filename().string() << "\",\n"
+       << "  \"duration_s\": " << Json(s.duration_s) << ",\n"
+       << "  \"min_distance_mm\": " << Json(s.min_distance_mm) << ",\n"
+       << "  \"constraint_active_s\": " << Json(s.constraint_active_s) << ",\n"
+       << "  \"orientation_rms_deg\": " << Json(s.orientation_rms_deg) << ",\n"
+       << "  \"orientation_max_deg\": " << Json(s.orientation_max_deg) << ",\n"
+       << "  \"xy_tracking_rms_mm\": " << Json(s.xy_tracking_rms_mm) << ",\n"
+       << "  \"path_deviation_max_mm\": " << Json(s.path_deviation_max_mm) << ",\n"
+       << "  \"path_deviation_std_mm\": " << Json(s.path_deviation_std_mm) << ",\n"
+       << "  \"contact_force_mean_n\": " << Json(s.contact_force_mean_n) << ",\n"
+       << "  \"contact_force_max_n\": " << Json(s.contact_force_max_n) << ",\n"
+       << "  \"contact_force_range_n\": " << Json(s.contact_force_range_n) << ",\n"
+       << "  \"haptic_force_max_n\": " << Json(s.haptic_force_max_n) << "\n"
+       << "}\n";
+  std::ofstream md(out_dir / "report.md");
+  md << "# Run report: " << log_file.filename().string() << "\n\n"
+     << "| quantity | value |\n|---|---|\n"
+     << "| duration | " << Md(s.duration_s, "s") << " |\n"
+     << "| closest approach to the door (d) | " << Md(s.min_distance_mm, "mm") << " |\n"
+     << "| Level 2 constraint active | " << Md(s.constraint_active_s, "s") << " |\n"
+     << "| tool axis vs n, rms / max (while driven) | " << Md(s.orientation_rms_deg, "deg") << " / "
+     << Md(s.orientation_max_deg, "deg") << " |\n"
+     << "| x-y tracking error, rms (while driven) | " << Md(s.xy_tracking_rms_mm, "mm") << " |\n"
+     << "| path deviation, max / std (in contact, moving) | " << Md(s.path_deviation_max_mm, "mm") << " / "
+     << Md(s.path_deviation_std_mm, "mm") << " |\n"
+     << "| contact force, mean / max / range (5-95 %) | " << Md(s.contact_force_mean_n, "N") << " / "
+     << Md(s.contact_force_max_n, "N") << " / " << Md(s.contact_force_range_n, "N") << " |\n"
+     << "| haptic force, max | " << Md(s.haptic_force_max_n, "N") << " |\n\n"
+     << "The paper's figures, from this run:\n\n"
+     << "![distance](distance.png)\n\n![pose](pose.png)\n\n![trajectory](trajectory.png)\n\n"
+     << "![accelerations](accelerations.png)\n\n![force](force.png)\n\n"
+     << "(No haptic force figure, Fig. 11: the log has no stylus yet.)\n";
+  return s;
+}
+
+}  // namespace avt::app
