@@ -16,6 +16,7 @@
 #include "avt/kinematics/rpy.h"
 #include "avt/plugin_host/cell_runtime.h"
 #include "avt/app/scripted_operator.h"
+#include "avt/control/task_priority_controller.h"
 
 namespace avt::app {
 
@@ -64,7 +65,17 @@ CellRunSummary RunCell(const config::CellConfig& nominal_cell, const CellRunOpti
   const int n = chain.num_joints();
   log << "t";
   for (int i = 0; i < n; ++i) log << ",q" << (i + 1);
-  log << ",x,y,z,roll,pitch,yaw,x_ref,y_ref,z_ref,d,nx,ny,nz,phi_d,approach_active,fx,fy,fz,force_normal,qdd_level1,qdd_level2,qdd_level3,state\n";
+  log << ",x,y,z,roll,pitch,yaw,x_ref,y_ref,z_ref,roll_ref,pitch_ref,d,nx,ny,nz,phi_d,approach_active,fx,fy,fz,"
+         "force_normal,haptic_fx,haptic_fy,haptic_fz,qdd_level1,qdd_level2,qdd_level3,state\n";
+
+  // The force the stylus would render (Eq. (10)): F_h = K_h e_h + D_h de_h + A_h dde_h, e_h the tool
+  // minus the stylus, only while engaged, saturated per axis at the Touch's 1 N. The paper gives
+  // K_h = 4.5, D_h = 0.1, A_h = 0.02 without units; read as per-cm gains (4.5 N/cm = 450 N/m,
+  // 10 N s/m, 2 N s^2/m), a 1 cm lag saturates the stylus, as in its Fig. 11. Here at the control
+  // rate; the haptic loop of the haptics issue renders it at 1 kHz.
+  constexpr double kKh = 450.0, kDh = 10.0, kAh = 2.0, kHapticLimit = 1.0;
+  Eigen::Vector3d e_h_prev = Eigen::Vector3d::Zero(), e_h_dot_prev = Eigen::Vector3d::Zero();
+  int haptic_history = 0;
 
   // F/T compensation: the tool's weight from the cell's [tool], the bias estimated while the robot
   // is still at the start (out of contact), both subtracted from every reading
@@ -87,6 +98,8 @@ CellRunSummary RunCell(const config::CellConfig& nominal_cell, const CellRunOpti
   char line[512];
   const auto ticks = static_cast<uint64_t>(std::llround(options.duration_s / runtime.base_period_s()));
   std::unique_ptr<ScriptedOperator> operator_script;
+  Eigen::Vector3d stylus = Eigen::Vector3d::Zero();
+  bool deadman = false;
   for (uint64_t k = 0; k < ticks; ++k) {
     if (options.realtime) {
       std::this_thread::sleep_until(wall_start + std::chrono::duration<double>(runtime.time_s()));
@@ -104,8 +117,6 @@ CellRunSummary RunCell(const config::CellConfig& nominal_cell, const CellRunOpti
         operator_script = std::make_unique<ScriptedOperator>(*options.operator_script,
                                                              chain.ForwardKinematics(q).translation());
       }
-      Eigen::Vector3d stylus;
-      bool deadman;
       operator_script->Sample(runtime.time_s(), &stylus, &deadman);
       runtime.SetReference(stylus.data(), deadman);
     }
@@ -135,6 +146,22 @@ CellRunSummary RunCell(const config::CellConfig& nominal_cell, const CellRunOpti
     const auto& out = runtime.controller_output();
     const bool holding = runtime.holding() || (out.flags & AVT_CONTROLLER_OUTPUT_HOLDING);
     const auto p = kinematics::PoseVector(X_BT);
+    const Eigen::Vector2d o_ref = control::TaskPriorityController::OrientationOfVector(normal, p[5]);
+    Eigen::Vector3d haptic = Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
+    if (operator_script && deadman) {
+      const double Ts = runtime.controller_period_s();
+      const Eigen::Vector3d e_h = X_BT.translation() - stylus;
+      const Eigen::Vector3d e_h_dot = haptic_history >= 1 ? Eigen::Vector3d((e_h - e_h_prev) / Ts) : Eigen::Vector3d::Zero();
+      const Eigen::Vector3d e_h_ddot =
+          haptic_history >= 2 ? Eigen::Vector3d((e_h_dot - e_h_dot_prev) / Ts) : Eigen::Vector3d::Zero();
+      haptic = (kKh * e_h + kDh * e_h_dot + kAh * e_h_ddot).cwiseMax(-kHapticLimit).cwiseMin(kHapticLimit);
+      e_h_prev = e_h;
+      e_h_dot_prev = e_h_dot;
+      haptic_history = std::min(haptic_history + 1, 2);
+      summary.max_haptic_n = std::max(summary.max_haptic_n, haptic.cwiseAbs().maxCoeff());
+    } else {
+      haptic_history = 0;
+    }
     std::string state = holding ? std::string("holding:") + (runtime.holding() ? runtime.hold_reason() : out.reason)
                                 : (out.automatic ? "automatic" : "engaged");
     for (char& c : state) {
@@ -146,9 +173,9 @@ CellRunSummary RunCell(const config::CellConfig& nominal_cell, const CellRunOpti
       log << line;
     }
     std::snprintf(line, sizeof line,
-                  ",%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%d,", p[0], p[1], p[2],
-                  p[3], p[4], p[5], out.p_ref_used[0], out.p_ref_used[1], out.p_ref_used[2], d, normal.x(), normal.y(),
-                  normal.z(), out.phi_d, (out.flags & AVT_CONTROLLER_OUTPUT_APPROACH_ACTIVE) ? 1 : 0);
+                  ",%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%d,", p[0], p[1],
+                  p[2], p[3], p[4], p[5], out.p_ref_used[0], out.p_ref_used[1], out.p_ref_used[2], o_ref.x(), o_ref.y(), d,
+                  normal.x(), normal.y(), normal.z(), out.phi_d, (out.flags & AVT_CONTROLLER_OUTPUT_APPROACH_ACTIVE) ? 1 : 0);
     log << line;
     if (have_force) {
       // the pressing force: the tool pushes the surface along n
@@ -158,6 +185,12 @@ CellRunSummary RunCell(const config::CellConfig& nominal_cell, const CellRunOpti
       summary.max_force_n = std::max(summary.max_force_n, force_normal);
     } else {
       std::snprintf(line, sizeof line, ",,,,");
+    }
+    log << line;
+    if (std::isfinite(haptic.x())) {
+      std::snprintf(line, sizeof line, "%.4f,%.4f,%.4f,", haptic.x(), haptic.y(), haptic.z());
+    } else {
+      std::snprintf(line, sizeof line, ",,,");
     }
     log << line;
     // the commanded joint acceleration after each level of Eqs. (5)-(6), as a norm (rad/s^2)

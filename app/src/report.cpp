@@ -230,6 +230,27 @@ ReportSummary WriteReport(const std::filesystem::path& log_file, const std::file
                    {"level 3", {series("qdd_level3", 1.0, "rad/s^2", plot::kGreen)}, {}}},
                   960, 150},
                  out_dir / "accelerations.png");
+  // the haptic force of Eq. (10) (Fig. 11), when the log has it
+  bool haptic = log.columns.count("haptic_fx") > 0;
+  if (haptic) {
+    double max = -1.0;
+    for (const char* c : {"haptic_fx", "haptic_fy", "haptic_fz"}) {
+      for (double v : log[c]) {
+        if (std::isfinite(v)) max = std::max(max, std::abs(v));
+      }
+    }
+    haptic = max >= 0.0;
+    if (haptic) s.haptic_force_max_n = max;
+  }
+  if (haptic) {
+    const std::vector<plot::Marker> limits = {{"device limit", 1.0, plot::kRed}, {"", -1.0, plot::kRed}};
+    plot::WritePng({"Haptic force felt at the stylus (Fig. 11), Eq. (10)", "t (s)",
+                    {{"Fx (N)", {series("haptic_fx", 1.0, "", plot::kBlue)}, limits},
+                     {"Fy (N)", {series("haptic_fy", 1.0, "", plot::kBlue)}, limits},
+                     {"Fz (N)", {series("haptic_fz", 1.0, "", plot::kBlue)}, limits}},
+                    960, 150},
+                   out_dir / "haptic.png");
+  }
   std::vector<plot::Marker> force_markers;
   if (s.contact_force_mean_n) {
     std::vector<double> sorted = forces;
@@ -276,7 +297,7 @@ ReportSummary WriteReport(const std::filesystem::path& log_file, const std::file
      << "The paper's figures, from this run:\n\n"
      << "![distance](distance.png)\n\n![pose](pose.png)\n\n![trajectory](trajectory.png)\n\n"
      << "![accelerations](accelerations.png)\n\n![force](force.png)\n\n"
-     << "(No haptic force figure, Fig. 11: the log has no stylus yet.)\n";
+     << (haptic ? "![haptic](haptic.png)\n" : "(No haptic force figure, Fig. 11: the run had no operator at the stylus.)\n");
   return s;
 }
 

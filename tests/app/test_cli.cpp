@@ -47,8 +47,8 @@ TEST_CASE("the main job runs the default cell in closed loop and logs every cont
   std::ifstream log(dir / "log.csv");
   std::string header;
   std::getline(log, header);
-  for (const char* column : {"t,q1,q2,q3,q4,q5,q6,", "x,y,z,roll,pitch,yaw", "x_ref,y_ref,z_ref", "d,nx,ny,nz",
-                             "phi_d,approach_active,fx,fy,fz,force_normal,qdd_level1,qdd_level2,qdd_level3,state"}) {
+  for (const char* column : {"t,q1,q2,q3,q4,q5,q6,", "x,y,z,roll,pitch,yaw", "x_ref,y_ref,z_ref,roll_ref,pitch_ref", "d,nx,ny,nz",
+                             "phi_d,approach_active,fx,fy,fz,force_normal,haptic_fx,haptic_fy,haptic_fz,qdd_level1,qdd_level2,qdd_level3,state"}) {
     CHECK(header.find(column) != std::string::npos);
   }
   int rows = 0, automatic = 0;
@@ -60,9 +60,9 @@ TEST_CASE("the main job runs the default cell in closed loop and logs every cont
     std::stringstream stream(line);
     std::string cell;
     while (std::getline(stream, cell, ',')) cells.push_back(cell);
-    REQUIRE(cells.size() == 30);
-    min_d = std::min(min_d, std::stod(cells[16]));
-    if (cells[29] == "automatic") ++automatic;
+    REQUIRE(cells.size() == 35);
+    min_d = std::min(min_d, std::stod(cells[18]));
+    if (cells[34] == "automatic") ++automatic;
     last_z = std::stod(cells[9]);
     last_z_ref = std::stod(cells[15]);
   }

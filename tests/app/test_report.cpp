@@ -51,8 +51,9 @@ TEST_CASE("the report of experiment 1: summary.json, report.md and the figures")
   CHECK(JsonNumber(json.str(), "min_distance_mm") == doctest::Approx(2.03).epsilon(0.02));
   CHECK(JsonNumber(json.str(), "contact_force_mean_n") == doctest::Approx(4.65).epsilon(0.05));
   CHECK(JsonNumber(json.str(), "constraint_active_s") > 30.0);
-  CHECK(json.str().find("\"haptic_force_max_n\": null") != std::string::npos);
-  for (const char* figure : {"distance.png", "pose.png", "trajectory.png", "accelerations.png", "force.png"}) {
+  // the operator drags the tool: the stylus force saturates at the Touch's 1 N
+  CHECK(JsonNumber(json.str(), "haptic_force_max_n") == doctest::Approx(1.0));
+  for (const char* figure : {"distance.png", "pose.png", "trajectory.png", "accelerations.png", "force.png", "haptic.png"}) {
     INFO(figure);
     const auto [w, h] = PngSize(dir / "report" / figure);
     CHECK(w >= 700);

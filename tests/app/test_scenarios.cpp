@@ -70,7 +70,7 @@ std::vector<std::vector<std::string>> RunScenario(const std::string& name, std::
     std::stringstream stream(line);
     std::string cell;
     while (std::getline(stream, cell, ',')) cells.push_back(cell);
-    REQUIRE(cells.size() == 30);
+    REQUIRE(cells.size() == 35);
     rows.push_back(std::move(cells));
   }
   return rows;
@@ -92,10 +92,10 @@ TEST_CASE("experiment 1 headless: the tool reaches the three goals, never closer
   std::string last_state;
   for (const auto& cells : rows) {
     const Eigen::Vector3d tool = Column3(cells, 7);
-    if (!cells[25].empty()) {  // after the tare: compensated forces
-      const Eigen::Vector3d f = Column3(cells, 22);
-      const double normal = std::stod(cells[25]);
-      if (std::stod(cells[16]) > 0.01) free_max = std::max(free_max, f.norm());  // 1 cm away: no contact
+    if (!cells[27].empty()) {  // after the tare: compensated forces
+      const Eigen::Vector3d f = Column3(cells, 24);
+      const double normal = std::stod(cells[27]);
+      if (std::stod(cells[18]) > 0.01) free_max = std::max(free_max, f.norm());  // 1 cm away: no contact
       if (normal > 0.5) {
         force_sum += normal;
         force_max = std::max(force_max, normal);
@@ -103,8 +103,8 @@ TEST_CASE("experiment 1 headless: the tool reaches the three goals, never closer
       }
     }
     for (int g = 0; g < 3; ++g) closest[g] = std::min(closest[g], (tool - goals[g]).norm());
-    min_d = std::min(min_d, std::stod(cells[16]));
-    last_state = cells[29];
+    min_d = std::min(min_d, std::stod(cells[18]));
+    last_state = cells[34];
   }
   MESSAGE("closest to the goals: " << closest[0] * 1e3 << ", " << closest[1] * 1e3 << ", " << closest[2] * 1e3
                                    << " mm; min d " << min_d * 1e3 << " mm");
@@ -131,8 +131,8 @@ TEST_CASE("experiment 2 headless: the profiling path is followed within 1.5 mm, 
   std::vector<double> deviations;
   double min_d = 1e9;
   for (const auto& cells : rows) {
-    const Eigen::Vector3d tool = Column3(cells, 7), ref = Column3(cells, 13), n = Column3(cells, 17);
-    const double d = std::stod(cells[16]);
+    const Eigen::Vector3d tool = Column3(cells, 7), ref = Column3(cells, 13), n = Column3(cells, 19);
+    const double d = std::stod(cells[18]);
     min_d = std::min(min_d, d);
     // on the path: the stylus has left its start, not reached its end, and the tool is down
     const bool on_path = (ref - P[0]).head<2>().norm() > 0.002 && (ref - P[2]).head<2>().norm() > 0.002 && d < 0.004;
@@ -166,7 +166,7 @@ TEST_CASE("a door misplaced by 2 cm and 3 deg: why registration matters") {
   auto max_force = [](const std::vector<std::vector<std::string>>& rows) {
     double max = 0.0;
     for (const auto& cells : rows) {
-      if (!cells[25].empty()) max = std::max(max, std::stod(cells[25]));
+      if (!cells[27].empty()) max = std::max(max, std::stod(cells[27]));
     }
     return max;
   };

@@ -34,6 +34,7 @@ struct CellRunSummary {
   double automatic_s = 0.0;   // time the automatic mode drove the tool
   double holding_s = 0.0;     // time the controller held the robot
   double max_force_n = 0.0;   // N, the largest compensated pressing force (0 without an F/T sensor)
+  double max_haptic_n = 0.0;  // N, the largest haptic force component of Eq. (10) (0 without an operator)
   std::filesystem::path log;
 };
 
