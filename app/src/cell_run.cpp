@@ -118,12 +118,34 @@ CellRunSummary RunCell(const config::CellConfig& nominal_cell, const CellRunOpti
                                                              chain.ForwardKinematics(q).translation());
       }
       operator_script->Sample(runtime.time_s(), &stylus, &deadman);
-      runtime.SetReference(stylus.data(), deadman);
+      bool link_lost = false;
+      if (options.faults) {
+        for (const auto& f : *options.faults) {
+          link_lost |= f.kind == config::Fault::Kind::kOperatorLinkLost && runtime.time_s() >= f.start &&
+                       runtime.time_s() < f.start + f.duration;
+        }
+      }
+      if (!link_lost) runtime.SetReference(stylus.data(), deadman);
     }
     for (int i = 0; i < n; ++i) q[i] = runtime.robot_state().q[i];
     const Eigen::Isometry3d X_BT = chain.ForwardKinematics(q);
     vision.Measure(X_BT.translation(), &d, &normal, &hint);
-    runtime.SetVision(d, normal.data());
+    // injected faults: a stream that stops or sends NaN
+    bool vision_dropout = false, vision_nan = false;
+    if (options.faults) {
+      for (const auto& f : *options.faults) {
+        if (runtime.time_s() < f.start || runtime.time_s() >= f.start + f.duration) continue;
+        vision_dropout |= f.kind == config::Fault::Kind::kVisionDropout;
+        vision_nan |= f.kind == config::Fault::Kind::kVisionNaN;
+      }
+    }
+    if (vision_nan) {
+      const double nan = std::numeric_limits<double>::quiet_NaN();
+      const double nan_n[3] = {nan, nan, nan};
+      runtime.SetVision(nan, nan_n);
+    } else if (!vision_dropout) {
+      runtime.SetVision(d, normal.data());
+    }
     summary.min_distance_m = std::min(summary.min_distance_m, d);
     if (sensor_chain && runtime.wrench_valid()) {
       const Eigen::Matrix3d R_BS = sensor_chain->ForwardKinematics(q).linear();

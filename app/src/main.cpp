@@ -115,6 +115,7 @@ int Run(Args& args, bool reach_only) {
     cell_file = scenario.cell.string();
     duration = scenario.duration;
     if (scenario.has_operator) options.operator_script = &scenario.operator_script;
+    if (!scenario.faults.empty()) options.faults = &scenario.faults;
     if (scenario.misplaced) {
       options.misplacement = &scenario.misplacement;
       std::printf("[avteleop] the workpiece is misplaced by [%.3f %.3f %.3f] m, [%.2f %.2f %.2f] deg; %s\n",

@@ -181,3 +181,32 @@ TEST_CASE("a door misplaced by 2 cm and 3 deg: why registration matters") {
   CHECK(registered < 17.0);
   CHECK(output.find("register it") == std::string::npos);
 }
+
+TEST_CASE("injected faults stop the robot smoothly, each for its reason, and it resumes after") {
+  const auto rows = RunScenario("faults");
+  struct Expected {
+    double start;
+    const char* reason;
+  };
+  for (const Expected& fault : {Expected{6.0, "vision data stale"}, Expected{14.0, "vision data not finite"},
+                                Expected{22.0, "operator reference stale"}}) {
+    INFO("fault at " << fault.start << " s");
+    double stopped_after = -1.0;
+    bool reason_logged = false, moving_after = false;
+    for (size_t k = 1; k < rows.size(); ++k) {
+      const double t = std::stod(rows[k][0]);
+      double speed = 0.0;
+      for (int i = 1; i <= 6; ++i) speed = std::max(speed, std::abs(std::stod(rows[k][i]) - std::stod(rows[k - 1][i])) / 0.01);
+      if (t >= fault.start && t < fault.start + 2.0) {
+        if (speed < 1e-4 && stopped_after < 0) stopped_after = t - fault.start;
+        if (rows[k][34].find(fault.reason) != std::string::npos) reason_logged = true;
+      }
+      if (t > fault.start + 2.5 && t < fault.start + 4.0 && speed > 0.01) moving_after = true;
+    }
+    MESSAGE("stopped " << stopped_after << " s after the fault");
+    CHECK(stopped_after > 0.0);
+    CHECK(stopped_after < 0.5);  // detection (0.1 s max input age) plus a smooth stop
+    CHECK(reason_logged);
+    CHECK(moving_after);
+  }
+}

@@ -103,4 +103,9 @@ TEST_CASE("scenarios: the shipped one loads, broken ones name the file, line and
   CHECK(e.field() == "operator.step[0].to");
   e = error_of("[operatr]\n");
   CHECK(e.field() == "operatr");
+  e = error_of("[[fault]]\nkind = \"earthquake\"\nstart = 1\nduration = 1\n");
+  CHECK(e.field() == "fault[0].kind");
+  CHECK(e.line() == 4);
+  e = error_of("[[fault]]\nkind = \"vision_nan\"\nstart = 1\n");
+  CHECK(e.field() == "fault[0].duration");
 }

@@ -64,6 +64,24 @@ ScenarioConfig LoadScenarioConfig(const std::filesystem::path& file) {
     scenario.misplacement.offset_rpy = workpiece->GetVec3("offset_rpy", {0, 0, 0});
     scenario.misplacement.registered = workpiece->GetBool("registered", false);
   }
+  for (const Table& fault_table : root.ArrayOfTables("fault")) {
+    Fault fault;
+    const std::string kind = fault_table.RequireString("kind");
+    fault.line = fault_table.LineOf("kind");
+    if (kind == "vision_dropout") {
+      fault.kind = Fault::Kind::kVisionDropout;
+    } else if (kind == "vision_nan") {
+      fault.kind = Fault::Kind::kVisionNaN;
+    } else if (kind == "operator_link_lost") {
+      fault.kind = Fault::Kind::kOperatorLinkLost;
+    } else {
+      fault_table.Fail("kind", "unknown fault '" + kind + "' (vision_dropout, vision_nan, operator_link_lost)");
+    }
+    fault.start = fault_table.RequireDouble("start");
+    fault.duration = fault_table.RequireDouble("duration");
+    if (!(fault.start >= 0.0) || !(fault.duration > 0.0)) fault_table.Fail("duration", "start >= 0 and duration > 0 s");
+    scenario.faults.push_back(fault);
+  }
   doc->RejectUnknownKeys();
   return scenario;
 }

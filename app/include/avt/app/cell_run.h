@@ -24,6 +24,7 @@ struct CellRunOptions {
   // the workpiece away from its nominal pose (the simulated devices see it there; the vision
   // only if registered)
   const config::WorkpieceMisplacement* misplacement = nullptr;
+  const std::vector<config::Fault>* faults = nullptr;  // injected into the streams the run feeds
 };
 
 struct CellRunSummary {

@@ -36,6 +36,15 @@ struct WorkpieceMisplacement {
   bool registered = false;
 };
 
+// A fault injected into a run: a stream that stops, or starts sending NaN, for a while.
+struct Fault {
+  enum class Kind { kVisionDropout, kVisionNaN, kOperatorLinkLost };
+  Kind kind = Kind::kVisionDropout;
+  double start = 0.0;     // s
+  double duration = 0.0;  // s
+  int line = 0;
+};
+
 struct ScenarioConfig {
   std::filesystem::path source;
   std::string name;
@@ -45,6 +54,7 @@ struct ScenarioConfig {
   OperatorScript operator_script;
   bool misplaced = false;
   WorkpieceMisplacement misplacement;
+  std::vector<Fault> faults;
 };
 
 // Reads and validates a scenario; throws avt::ConfigError naming the file, line and key.
