@@ -117,8 +117,9 @@ ReportSummary WriteReport(const std::filesystem::path& log_file, const std::file
     pitch_ref[k] = o_ref.y();
     const bool driven = log.state[k] == "engaged" || log.state[k] == "automatic";
     if (!driven) continue;
+    // orientation matters near the surface: far above it n swings as the nearest point moves
     const Eigen::Vector3d z = kinematics::RotationFromRpy(rpy).col(2);
-    orientation_errors.push_back(std::acos(std::clamp(z.dot(n), -1.0, 1.0)) * kDeg);
+    if (log["d"][k] < 0.02) orientation_errors.push_back(std::acos(std::clamp(z.dot(n), -1.0, 1.0)) * kDeg);
     xy_errors.push_back(std::hypot(log["x"][k] - log["x_ref"][k], log["y"][k] - log["y_ref"][k]) * 1e3);
     if (std::isfinite(log["force_normal"][k]) && log["force_normal"][k] > 0.5) forces.push_back(log["force_normal"][k]);
   }
@@ -286,7 +287,7 @@ ReportSummary WriteReport(const std::filesystem::path& log_file, const std::file
      << "| duration | " << Md(s.duration_s, "s") << " |\n"
      << "| closest approach to the door (d) | " << Md(s.min_distance_mm, "mm") << " |\n"
      << "| Level 2 constraint active | " << Md(s.constraint_active_s, "s") << " |\n"
-     << "| tool axis vs n, rms / max (while driven) | " << Md(s.orientation_rms_deg, "deg") << " / "
+     << "| tool axis vs n, rms / max (driven, within 20 mm of the door) | " << Md(s.orientation_rms_deg, "deg") << " / "
      << Md(s.orientation_max_deg, "deg") << " |\n"
      << "| x-y tracking error, rms (while driven) | " << Md(s.xy_tracking_rms_mm, "mm") << " |\n"
      << "| path deviation, max / std (in contact, moving) | " << Md(s.path_deviation_max_mm, "mm") << " / "
