@@ -101,6 +101,10 @@ TEST_CASE("a bad cell config or a bad command fails with a message") {
   const auto out = RunCli("run --headless --cell " + (dir / "cell.toml").string());
   CHECK(out.status == 1);
   CHECK(out.text.find("cell.toml:2: robot.urdf: no such file") != std::string::npos);
+  std::ofstream(dir / "scenario.toml") << "cell = \"nowhere.toml\"\nduration = 10\n";
+  const auto bad_scenario = RunCli("run --headless --scenario " + (dir / "scenario.toml").string());
+  CHECK(bad_scenario.status == 1);
+  CHECK(bad_scenario.text.find("scenario.toml:1: cell: no such file") != std::string::npos);
   CHECK(RunCli("frobnicate").status == 2);
   CHECK(RunCli("run --bogus").status == 2);
   CHECK(RunCli("version").text.find("avteleop 0.1.0") != std::string::npos);

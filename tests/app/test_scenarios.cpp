@@ -3,6 +3,8 @@
 
 #include <algorithm>
 #include <cmath>
+
+#include <Eigen/Geometry>
 #include <cstdio>
 #include <fstream>
 #include <sstream>
@@ -87,7 +89,7 @@ TEST_CASE("experiment 1 headless: the tool reaches the three goals, never closer
   const auto rows = RunScenario("experiment1_three_points");
   const Eigen::Vector3d goals[] = {{0.600, -0.150, 0.2639}, {0.500, 0.050, 0.2697}, {0.340, 0.180, 0.2816}};
   double closest[3] = {1e9, 1e9, 1e9}, min_d = 1e9;
-  double force_sum = 0.0, force_max = 0.0, free_max = 0.0;
+  double force_sum = 0.0, force_max = 0.0, free_max = 0.0, orientation_max = 0.0;
   int contact_samples = 0;
   std::string last_state;
   for (const auto& cells : rows) {
@@ -105,10 +107,21 @@ TEST_CASE("experiment 1 headless: the tool reaches the three goals, never closer
     for (int g = 0; g < 3; ++g) closest[g] = std::min(closest[g], (tool - goals[g]).norm());
     min_d = std::min(min_d, std::stod(cells[18]));
     last_state = cells[34];
+    // roll/pitch tracking: near the door, the tool axis along n
+    if (std::stod(cells[18]) < 0.02 && cells[34] == "engaged") {
+      const Eigen::Matrix3d R = (Eigen::AngleAxisd(std::stod(cells[12]), Eigen::Vector3d::UnitZ()) *
+                                 Eigen::AngleAxisd(std::stod(cells[11]), Eigen::Vector3d::UnitY()) *
+                                 Eigen::AngleAxisd(std::stod(cells[10]), Eigen::Vector3d::UnitX()))
+                                    .toRotationMatrix();
+      const double error = std::acos(std::clamp(R.col(2).dot(Column3(cells, 19)), -1.0, 1.0)) * 180.0 / M_PI;
+      orientation_max = std::max(orientation_max, error);
+    }
   }
   MESSAGE("closest to the goals: " << closest[0] * 1e3 << ", " << closest[1] * 1e3 << ", " << closest[2] * 1e3
                                    << " mm; min d " << min_d * 1e3 << " mm");
   for (double c : closest) CHECK(c < 0.003);  // eps_d = 2 mm above each goal, within 1 mm
+  MESSAGE("tool axis vs n within 20 mm of the door: max " << orientation_max << " deg");
+  CHECK(orientation_max < 1.0);
   // the contact force, from the pad model calibrated on the paper (plugins/wrench/sim/README.md)
   REQUIRE(contact_samples > 1000);
   const double mean = force_sum / contact_samples;
