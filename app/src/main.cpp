@@ -232,7 +232,7 @@ int Report(Args& args) {
   std::printf("[avteleop] report of %s: closest approach %.2f mm, constraint active %.1f s\n", log.c_str(),
               s.min_distance_mm, s.constraint_active_s);
   std::printf("[avteleop] outputs: %s/summary.json, report.md, distance.png, pose.png, trajectory.png, "
-              "accelerations.png, force.png\n", out_dir.c_str());
+              "trajectory_side.png, accelerations.png, force.png, haptic.png (with an operator)\n", out_dir.c_str());
   return 0;
 }
 

@@ -225,6 +225,30 @@ ReportSummary WriteReport(const std::filesystem::path& log_file, const std::file
   plot::WritePng({"Tool trajectory, top view (Fig. 12)", "y (mm), robot base frame",
                   {{"x (mm)", {top_ref, top, ends, goals}, {}}}, 720, 560, true},
                  out_dir / "trajectory.png");
+  // the same trajectory from the side (x up the page is z): with the top view, the 3-D path
+  plot::Series side{"tool", log["y"], log["z"], plot::kBlue, false, false};
+  plot::Series side_ref{"reference", log["y_ref"], log["z_ref"], plot::kRed, true, false};
+  for (auto* ser : {&side, &side_ref}) {
+    for (double& v : ser->x) v *= 1e3;
+    for (double& v : ser->y) v *= 1e3;
+  }
+  for (size_t k = 0; k < log.rows; ++k) {
+    if (!driven[k]) side_ref.x[k] = side_ref.y[k] = std::numeric_limits<double>::quiet_NaN();
+  }
+  plot::Series side_goals{"treated points", {}, {}, plot::kGreen, false, true};
+  for (size_t i = 0; i < goals.x.size(); ++i) {
+    side_goals.x.push_back(goals.x[i]);
+    // the z of the goal: the tool's z at that treated point
+    double best = 1e18, z = 0;
+    for (size_t k = 0; k < log.rows; ++k) {
+      const double dist = std::hypot(log["y"][k] * 1e3 - goals.x[i], log["x"][k] * 1e3 - goals.y[i]);
+      if (dist < best) best = dist, z = log["z"][k] * 1e3;
+    }
+    side_goals.y.push_back(z);
+  }
+  plot::WritePng({"Tool trajectory, side view (Fig. 12)", "y (mm), robot base frame",
+                  {{"z (mm)", {side_ref, side, side_goals}, {}}}, 720, 420, true},
+                 out_dir / "trajectory_side.png");
   plot::WritePng({"Commanded joint acceleration after each level (Fig. 13), norm", "t (s)",
                   {{"level 1", {series("qdd_level1", 1.0, "rad/s^2", plot::kBlue)}, {}},
                    {"level 2", {series("qdd_level2", 1.0, "rad/s^2", plot::kOrange)}, {}},
@@ -297,6 +321,7 @@ ReportSummary WriteReport(const std::filesystem::path& log_file, const std::file
      << "| haptic force, max | " << Md(s.haptic_force_max_n, "N") << " |\n\n"
      << "The paper's figures, from this run:\n\n"
      << "![distance](distance.png)\n\n![pose](pose.png)\n\n![trajectory](trajectory.png)\n\n"
+     << "![trajectory, side](trajectory_side.png)\n\n"
      << "![accelerations](accelerations.png)\n\n![force](force.png)\n\n"
      << (haptic ? "![haptic](haptic.png)\n" : "(No haptic force figure, Fig. 11: the run had no operator at the stylus.)\n");
   return s;

@@ -53,7 +53,8 @@ TEST_CASE("the report of experiment 1: summary.json, report.md and the figures")
   CHECK(JsonNumber(json.str(), "constraint_active_s") > 30.0);
   // the operator drags the tool: the stylus force saturates at the Touch's 1 N
   CHECK(JsonNumber(json.str(), "haptic_force_max_n") == doctest::Approx(1.0));
-  for (const char* figure : {"distance.png", "pose.png", "trajectory.png", "accelerations.png", "force.png", "haptic.png"}) {
+  for (const char* figure : {"distance.png", "pose.png", "trajectory.png", "trajectory_side.png", "accelerations.png", "force.png",
+                             "haptic.png"}) {
     INFO(figure);
     const auto [w, h] = PngSize(dir / "report" / figure);
     CHECK(w >= 700);
