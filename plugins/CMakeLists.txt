@@ -3,6 +3,7 @@
 file(MAKE_DIRECTORY ${AVT_PLUGIN_OUTPUT_DIR})
 
 add_subdirectory(sdk)
+add_subdirectory(common)
 add_subdirectory(controller/task_priority)
 add_subdirectory(robot/sim)
 add_subdirectory(wrench/sim)

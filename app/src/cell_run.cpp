@@ -10,6 +10,7 @@
 #include <limits>
 
 #include "avt/base/error.h"
+#include "placement.h"
 #include "avt/geometry/mesh.h"
 #include "avt/geometry/mesh_distance.h"
 #include "avt/kinematics/chain.h"
@@ -19,17 +20,6 @@
 #include "avt/control/task_priority_controller.h"
 
 namespace avt::app {
-
-namespace {
-
-Eigen::Isometry3d ToIsometry(const config::Placement& placement) {
-  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
-  X.linear() = kinematics::RotationFromRpy(Eigen::Vector3d(placement.rpy[0], placement.rpy[1], placement.rpy[2]));
-  X.translation() = Eigen::Vector3d(placement.xyz[0], placement.xyz[1], placement.xyz[2]);
-  return X;
-}
-
-}  // namespace
 
 CellRunSummary RunCell(const config::CellConfig& nominal_cell, const CellRunOptions& options,
                        const std::filesystem::path& log_file) {

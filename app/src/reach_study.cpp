@@ -9,6 +9,7 @@
 #include <tuple>
 
 #include "avt/base/error.h"
+#include "placement.h"
 #include "avt/geometry/mesh.h"
 #include "avt/kinematics/chain.h"
 #include "avt/kinematics/ik.h"
@@ -19,14 +20,6 @@ namespace avt::app {
 namespace {
 
 using kinematics::JointVector;
-
-Eigen::Isometry3d ToIsometry(const config::Placement& placement) {
-  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
-  X.linear() = kinematics::RotationFromRpy(
-      Eigen::Vector3d(placement.rpy[0], placement.rpy[1], placement.rpy[2]));
-  X.translation() = Eigen::Vector3d(placement.xyz[0], placement.xyz[1], placement.xyz[2]);
-  return X;
-}
 
 struct SurfaceSample {
   Eigen::Vector3d p_B;

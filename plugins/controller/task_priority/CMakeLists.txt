@@ -1,4 +1,4 @@
 avteleop_add_plugin(avt_controller_task_priority SOURCES task_priority_plugin.cpp OUTPUT_DIRECTORY ${AVT_PLUGIN_OUTPUT_DIR})
-target_link_libraries(avt_controller_task_priority PRIVATE avt::control)
+target_link_libraries(avt_controller_task_priority PRIVATE avt::control avt::plugins_common)
 avt_set_warnings(avt_controller_task_priority)
 install(TARGETS avt_controller_task_priority LIBRARY DESTINATION lib/avteleop/plugins)

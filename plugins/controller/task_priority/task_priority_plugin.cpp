@@ -6,6 +6,7 @@
 
 #include "avt/control/automatic_mode.h"
 #include "avt/control/task_priority_controller.h"
+#include "avt/plugins/chain_params.h"
 #include "avt/sdk/sdk.h"
 
 namespace {
@@ -18,19 +19,8 @@ class TaskPriorityPlugin final : public avt::sdk::ControllerPlugin {
 
   // Parameters: see plugins/controller/task_priority/README.md.
   bool Init() override {
-    const std::string urdf = host().Path("urdf", "");
-    const std::string base = host().String("base_link", "");
-    const std::string tip = host().String("tip_link", "");
-    if (urdf.empty() || base.empty() || tip.empty()) {
-      host().Reject(urdf.empty() ? "urdf" : base.empty() ? "base_link" : "tip_link", "is required");
-      return false;
-    }
-    try {
-      chain_.emplace(avt::kinematics::Chain::FromUrdfFile(urdf, base, tip));
-    } catch (const std::exception& e) {
-      host().Reject("urdf", e.what());
-      return false;
-    }
+    chain_ = avt::plugins::ChainFromParams(host());
+    if (!chain_) return false;
     ControllerParams& p = params_;
     const std::string mode = host().String("mode", "robust");
     if (mode == "paper_exact") {

@@ -12,6 +12,7 @@
 #include <optional>
 
 #include "avt/kinematics/chain.h"
+#include "avt/plugins/chain_params.h"
 #include "avt/sdk/sdk.h"
 
 namespace {
@@ -23,19 +24,8 @@ class SimRobot final : public avt::sdk::RobotPlugin {
   // Parameters: urdf, base_link, tip_link (required); initial (rad, one per joint; default:
   // mid-range); bandwidth_hz (8); max_tracking_error (rad, 0.05).
   bool Init() override {
-    const std::string urdf = host().Path("urdf", "");
-    const std::string base = host().String("base_link", "");
-    const std::string tip = host().String("tip_link", "");
-    if (urdf.empty() || base.empty() || tip.empty()) {
-      host().Reject(urdf.empty() ? "urdf" : base.empty() ? "base_link" : "tip_link", "is required");
-      return false;
-    }
-    try {
-      chain_.emplace(avt::kinematics::Chain::FromUrdfFile(urdf, base, tip));
-    } catch (const std::exception& e) {
-      host().Reject("urdf", e.what());
-      return false;
-    }
+    chain_ = avt::plugins::ChainFromParams(host());
+    if (!chain_) return false;
     n_ = static_cast<uint32_t>(chain_->num_joints());
     for (uint32_t i = 0; i < n_; ++i) {
       const auto& j = chain_->joint(static_cast<int>(i));

@@ -16,6 +16,7 @@
 #include "avt/geometry/mesh_distance.h"
 #include "avt/kinematics/chain.h"
 #include "avt/kinematics/rpy.h"
+#include "avt/plugins/chain_params.h"
 #include "avt/sdk/sdk.h"
 
 namespace {
@@ -25,15 +26,9 @@ class SimWrench final : public avt::sdk::WrenchPlugin {
   using WrenchPlugin::WrenchPlugin;
 
   bool Init() override {
-    const std::string urdf = host().Path("urdf", "");
-    const std::string base = host().String("base_link", "");
-    const std::string tip = host().String("tip_link", "");
-    const std::string sensor = host().String("sensor_link", "");
-    if (urdf.empty() || base.empty() || tip.empty() || sensor.empty()) {
-      host().Reject(urdf.empty() ? "urdf" : base.empty() ? "base_link" : tip.empty() ? "tip_link" : "sensor_link",
-                    "is required");
-      return false;
-    }
+    tcp_chain_ = avt::plugins::ChainFromParams(host(), "tip_link");
+    sensor_chain_ = avt::plugins::ChainFromParams(host(), "sensor_link");
+    if (!tcp_chain_ || !sensor_chain_) return false;
     cell_ = static_cast<const avt_host_cell_state_t*>(host().raw()->get_extension(host().raw(), AVT_EXT_CELL_STATE));
     if (!cell_) {
       host().Log(AVT_LOG_ERROR, "the host has no avt.cell-state/1: a simulated F/T sensor needs the robot's pose");
@@ -53,11 +48,9 @@ class SimWrench final : public avt::sdk::WrenchPlugin {
       mesh = path;
     }
     try {
-      tcp_chain_.emplace(avt::kinematics::Chain::FromUrdfFile(urdf, base, tip));
-      sensor_chain_.emplace(avt::kinematics::Chain::FromUrdfFile(urdf, base, sensor));
       distance_.emplace(avt::geometry::LoadMesh(mesh));
     } catch (const std::exception& e) {
-      host().Reject("urdf", e.what());
+      host().Reject("workpiece", e.what());
       return false;
     }
     Eigen::Isometry3d X_BW = Eigen::Isometry3d::Identity();
