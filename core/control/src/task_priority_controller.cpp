@@ -15,7 +15,15 @@ namespace {
 
 using JointMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxJoints, kMaxJoints>;
 
-double Wrap(double angle) { return std::remainder(angle, 2.0 * std::numbers::pi); }
+// (-pi, pi]; the angles here are sums of two wrapped angles, so one or two steps do
+double Wrap(double angle) {
+  constexpr double kTwoPi = 2.0 * std::numbers::pi;
+  if (angle > -std::numbers::pi && angle <= std::numbers::pi) return angle;
+  if (std::abs(angle) > 4.0 * kTwoPi || !std::isfinite(angle)) return std::remainder(angle, kTwoPi);
+  while (angle > std::numbers::pi) angle -= kTwoPi;
+  while (angle <= -std::numbers::pi) angle += kTwoPi;
+  return angle;
+}
 Eigen::Vector2d Wrap(const Eigen::Vector2d& v) { return {Wrap(v.x()), Wrap(v.y())}; }
 
 double Sign(double v) { return v > 0.0 ? 1.0 : (v < 0.0 ? -1.0 : 0.0); }

@@ -202,11 +202,13 @@ Status Chain::Evaluate(const JointVector& q, const JointVector& q_dot, Kinematic
 
   s->p.head<3>() = f.p_BT;
   s->p.tail<3>() = RpyFromRotation(f.R_BT);
-  const double cb = std::cos(s->p[4]);
-  if (std::abs(cb) < min_cos_pitch) return Status::kRepresentationSingular;
+  // cos/sin of pitch and yaw straight from R (pitch in [-pi/2, pi/2]: cos >= 0): no trigonometry
+  const Eigen::Matrix3d& R = f.R_BT;
+  const double cb = std::hypot(R(0, 0), R(1, 0));
+  if (cb < min_cos_pitch) return Status::kRepresentationSingular;
+  const double sb = -R(2, 0), cg = R(0, 0) / cb, sg = R(1, 0) / cb;
 
   // Eq. (2): the angular rows map through E^-1, since w = E(rpy) rpy_dot. E^-1 in closed form.
-  const double sb = std::sin(s->p[4]), cg = std::cos(s->p[5]), sg = std::sin(s->p[5]);
   Eigen::Matrix3d E_inv;
   E_inv << cg / cb, sg / cb, 0.0,
            -sg,     cg,      0.0,
@@ -218,7 +220,11 @@ Status Chain::Evaluate(const JointVector& q, const JointVector& q_dot, Kinematic
 
   // Eq. (3): rpy_ddot = E^-1 (w_dot - E_dot rpy_dot), so the bias is E^-1 (a_ang - E_dot rpy_dot).
   const Eigen::Vector3d rpy_dot = s->p_dot.tail<3>();
-  const Eigen::Matrix3d E_dot = RpyRateMatrixDerivative(s->p.tail<3>(), rpy_dot);
+  const double db = rpy_dot.y(), dg = rpy_dot.z();
+  Eigen::Matrix3d E_dot;  // RpyRateMatrixDerivative with the cosines and sines above
+  E_dot << -sg * cb * dg - cg * sb * db, -cg * dg, 0.0,
+            cg * cb * dg - sg * sb * db, -sg * dg, 0.0,
+           -cb * db,                      0.0,     0.0;
   s->J_dot_q_dot.head<3>() = bias_geometric.head<3>();
   s->J_dot_q_dot.tail<3>() = E_inv * (bias_geometric.tail<3>() - E_dot * rpy_dot);
   return Status::kOk;
