@@ -134,3 +134,21 @@ TEST_CASE("a bad plugin section of a cell config names the file, the key and the
   INFO(message);
   CHECK(message.find("cell.toml:19: plugins.brain.params.gain") != std::string::npos);
 }
+
+TEST_CASE("a period of the cell runtime allocates nothing once running") {
+  avt::test::CapturedLog log;
+  const auto registry = Registry("good");
+  CellRuntime cell(Cell("no_alloc", Plugins("good")), registry, log.sink());
+  cell.Activate();
+  cell.RunFor(0.1);  // first periods: the robot state appears, the controller starts
+  const double p_ref[3] = {0.0, 0.0, 0.0};
+  const double n[3] = {0.0, 0.0, -1.0};
+  avt::test::AllocationCounter counter;
+  for (int k = 0; k < 1000; ++k) {
+    cell.SetReference(p_ref, true);
+    cell.SetVision(0.05, n);
+    cell.Step();
+  }
+  CHECK(counter.count() == 0);
+  CHECK_FALSE(cell.holding());
+}

@@ -125,3 +125,30 @@ TEST_CASE("the automatic mode of the plugin treats a path with no operator") {
   // done: the tool retreated 5 cm above the last point and stays
   CHECK((tool - (points.back() + Eigen::Vector3d(0, 0, 0.05))).norm() < 0.002);
 }
+
+TEST_CASE("the teleoperation cell's plugins (sim robot, sim F/T, controller) allocate nothing per period") {
+  const auto dir = avt::test::BinaryDir() / "lib/avteleop/plugins";
+  const avt::plugin_host::PluginRegistry registry(std::vector<std::filesystem::path>{
+      dir / "avt_robot_sim.so", dir / "avt_wrench_sim.so", dir / "avt_controller_task_priority.so"});
+  const auto cell_config = avt::config::LoadCellConfig(avt::test::SourceDir() / "assets/cells/teleoperation.toml");
+  avt::plugin_host::CellRuntime cell(cell_config, registry);
+  cell.Activate();
+  cell.Step();
+  REQUIRE(cell.robot_state_valid());
+  // the operator holds the reference where the tool is; the door is far below
+  avt::kinematics::JointVector q(6);
+  for (int i = 0; i < 6; ++i) q[i] = cell.robot_state().q[i];
+  const Eigen::Vector3d tool = avt::test::Kr6Chain().ForwardKinematics(q).translation();
+  const double n[3] = {0.0, 0.0, -1.0};
+  auto step = [&] {
+    cell.SetReference(tool.data(), true);
+    cell.SetVision(0.3, n);
+    cell.Step();
+  };
+  for (int k = 0; k < 500; ++k) step();  // warm up: every instance running, the controller engaged
+  avt::test::AllocationCounter counter;
+  for (int k = 0; k < 1000; ++k) step();
+  CHECK(counter.count() == 0);
+  CHECK_FALSE(cell.holding());
+  CHECK(cell.wrench_valid());
+}
