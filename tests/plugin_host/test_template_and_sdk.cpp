@@ -49,7 +49,8 @@ TEST_CASE("conformance check: the template and the good test file pass, broken f
   CHECK(template_report.passed);
   const auto good = CheckPluginFile(avt::test::TestPlugin("good"));
   CHECK(good.passed);
-  for (const char* variant : {"wrong_major", "null_update", "overrun", "update_error", "plugin_init", "no_entry"}) {
+  for (const char* variant : {"wrong_major", "null_update", "overrun", "update_error", "plugin_init", "no_entry",
+                              "nan_state"}) {
     const auto report = CheckPluginFile(avt::test::TestPlugin(variant));
     std::string all;
     for (const auto& line : report.lines) all += line + "\n";

@@ -1,6 +1,7 @@
 #include "avt/plugin_host/conformance.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 
 #include "avt/plugin_host/plugin_instance.h"
@@ -63,6 +64,39 @@ ConformanceReport CheckPluginFile(const std::filesystem::path& file, const Confo
           }
           times.push_back(instance->last_update_s());
         }
+        // a robot must report a finite state of its own joint count, and take it back as a command
+        if (passed && instance->robot()) {
+          const auto* robot = instance->robot();
+          avt_joint_state_t state{};
+          const avt_status_t read = robot->read_state(instance->plugin(), &state);
+          const uint32_t joints = robot->joint_count(instance->plugin());
+          bool finite = true;
+          for (uint32_t j = 0; j < state.joint_count && j < AVT_MAX_JOINTS; ++j) {
+            finite = finite && std::isfinite(state.q[j]) && std::isfinite(state.q_dot[j]);
+          }
+          if (read != AVT_OK) {
+            bad(id + ": read_state returned " + std::to_string(read) + " after " + std::to_string(options.updates) +
+                " updates");
+            passed = false;
+          } else if (state.joint_count != joints) {
+            bad(id + ": read_state gave " + std::to_string(state.joint_count) + " joints, joint_count says " +
+                std::to_string(joints));
+            passed = false;
+          } else if (!finite) {
+            bad(id + ": read_state gave non-finite joint values");
+            passed = false;
+          } else {
+            avt_joint_command_t hold{};
+            hold.struct_size = sizeof hold;
+            hold.joint_count = joints;
+            for (uint32_t j = 0; j < joints; ++j) hold.q_c[j] = state.q[j];
+            const avt_status_t written = robot->write_command(instance->plugin(), &hold);
+            if (written != AVT_OK) {
+              bad(id + ": write_command refused its own current position (" + std::to_string(written) + ")");
+              passed = false;
+            }
+          }
+        }
         instance->Deactivate();
       } catch (const ConfigError& e) {
         bad(id + ": " + e.reason());
@@ -71,7 +105,9 @@ ConformanceReport CheckPluginFile(const std::filesystem::path& file, const Confo
     }
     if (passed) {
       std::sort(times.begin(), times.end());
-      ok(id + " (" + desc->kind + "): " + std::to_string(options.cycles) + " life cycles, update median " +
+      ok(id + " (" + desc->kind + "): " + std::to_string(options.cycles) + " life cycles" +
+         (desc->kind == std::string(AVT_PLUGIN_KIND_ROBOT) ? " with a state/command round trip" : "") +
+         ", update median " +
          Ms(times[times.size() / 2]) + ", max " + Ms(times.back()) + " against a period of " +
          Ms(options.period_s));
     }

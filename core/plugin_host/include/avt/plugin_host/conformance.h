@@ -23,8 +23,9 @@ struct ConformanceReport {
 
 // Checks: the file loads; its ABI version is compatible; entry, factory and descriptors are
 // complete; each plugin creates, initialises with default parameters, provides its kind's
-// extension with no null function, activates, updates within its period without errors,
-// deactivates and is destroyed, `cycles` times; the file unloads and loads again.
+// extension with no null function, activates, updates within its period without errors (a robot:
+// then reports a finite state of its joint count and accepts it back as a command), deactivates
+// and is destroyed, `cycles` times; the file unloads and loads again.
 ConformanceReport CheckPluginFile(const std::filesystem::path& file, const ConformanceOptions& options = {});
 
 }  // namespace avt::plugin_host
