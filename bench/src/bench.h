@@ -7,6 +7,8 @@
 #include <thread>
 #include <vector>
 
+#include "avt/alloc_counter.h"
+
 namespace avt::bench {
 
 struct Figures {
@@ -27,8 +29,20 @@ std::pair<double, double> TimeBatches(Call&& call, int batches, int batch) {
     const auto t1 = std::chrono::steady_clock::now();
     per_call.push_back(std::chrono::duration<double, std::nano>(t1 - t0).count() / batch);
   }
+  if (per_call.empty()) return {0.0, 0.0};
   std::sort(per_call.begin(), per_call.end());
   return {per_call[per_call.size() / 2], per_call[per_call.size() * 99 / 100]};
+}
+
+// Warms up with `warmup` batches, then times 2000 batches of 100 calls with the allocation counter
+// on: the per-call median, 99th percentile and heap allocations. The same protocol for every bench.
+template <typename Call>
+Figures Measure(Call&& call, int warmup = 100) {
+  constexpr int kBatches = 2000, kBatch = 100;
+  if (warmup > 0) TimeBatches(call, warmup, kBatch);
+  test::AllocationCounter counter;
+  const auto [median, p99] = TimeBatches(call, kBatches, kBatch);
+  return {median, p99, static_cast<double>(counter.count()) / (kBatches * kBatch)};
 }
 
 int BenchKinematics();

@@ -2,7 +2,6 @@
 // mode's yaw and null-space levels), the task-priority solution, the limits and the integration.
 #include <random>
 
-#include "avt/alloc_counter.h"
 #include "avt/control/task_priority_controller.h"
 #include "bench.h"
 
@@ -46,17 +45,11 @@ void Run(const char* name, const kinematics::Chain& chain, control::Mode mode) {
     controller.Step(in, &out);
     if (out.terms.approach_active) ++active;
   };
-  TimeBatches(step, 100, 100);  // warm-up
+  TimeBatches(step, 100, 100);  // warm-up, outside the count of active periods
   active = 0;
-  size_t allocations = 0;
-  std::pair<double, double> figures;
-  {
-    test::AllocationCounter counter;
-    figures = TimeBatches(step, 2000, 100);
-    allocations = counter.count();
-  }
+  const Figures f = Measure(step, 0);
   std::printf("%-34s median %7.1f ns  p99 %7.1f ns  allocations/iteration %.3f  (Level 2 active in %.0f%%)\n", name,
-              figures.first, figures.second, static_cast<double>(allocations) / 200000.0, active / 2000.0);
+              f.median_ns, f.p99_ns, f.allocations_per_call, active / 2000.0);
 }
 
 }  // namespace

@@ -1,7 +1,6 @@
 // {d, n} on the door mesh: one MeshDistance::Measure, as the controller asks for it every period.
 #include <random>
 
-#include "avt/alloc_counter.h"
 #include "avt/geometry/door_panel.h"
 #include "avt/geometry/mesh_distance.h"
 #include "bench.h"
@@ -32,17 +31,11 @@ int BenchDistance() {
   Eigen::Vector3d n;
   int32_t hint = -1;
   auto report = [&](const char* name, auto&& query) {
-    TimeBatches(query, 100, 100);
-    size_t allocations;
-    std::pair<double, double> f;
-    {
-      test::AllocationCounter counter;
-      f = TimeBatches(query, 2000, 100);
-      allocations = counter.count();
-    }
-    std::printf("%-44s median %7.1f ns  p99 %7.1f ns  allocations/query %.3f\n", name, f.first, f.second,
-                static_cast<double>(allocations) / 200000.0);
+    const Figures f = Measure(query);
+    std::printf("%-44s median %7.1f ns  p99 %7.1f ns  allocations/query %.3f\n", name, f.median_ns, f.p99_ns,
+                f.allocations_per_call);
   };
+
   report("random points within 5 cm of the door", [&](int i) {
     distance.Measure(points[static_cast<size_t>(i % kSamples)], &d, &n);
     sink = sink + d;

@@ -3,7 +3,6 @@
 #include <random>
 #include <thread>
 
-#include "avt/alloc_counter.h"
 #include "avt/kinematics/chain.h"
 #include "bench.h"
 
@@ -33,17 +32,9 @@ void Run(const char* name, const kinematics::Chain& chain) {
     chain.Evaluate(qs[k], q_dots[k], &state);
     sink = sink + state.p[0];
   };
-  TimeBatches(evaluate, 200, 100);  // warm-up
-  size_t allocations = 0;
-  std::pair<double, double> figures;
-  {
-    test::AllocationCounter counter;
-    figures = TimeBatches(evaluate, 2000, 100);
-    allocations = counter.count();
-  }
+  const Figures f = Measure(evaluate, 200);
   std::printf("%-28s joints %d  median %7.1f ns  p99 %7.1f ns  allocations/call %.3f\n", name,
-              chain.num_joints(), figures.first, figures.second,
-              static_cast<double>(allocations) / (2000.0 * 100.0));
+              chain.num_joints(), f.median_ns, f.p99_ns, f.allocations_per_call);
 }
 
 }  // namespace
