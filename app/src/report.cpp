@@ -104,24 +104,34 @@ ReportSummary WriteReport(const std::filesystem::path& log_file, const std::file
   ReportSummary s;
   s.duration_s = t.back() - t.front() + Ts;
 
-  // per row: driven (engaged or automatic), the orientation error, the tracking error, the force
+  // the columns every measure below reads, gathered once
+  const auto& d = log["d"];
+  const auto& force_normal = log["force_normal"];
+  std::vector<Eigen::Vector3d> tool(log.rows), ref(log.rows), normal(log.rows), rpy(log.rows);
+  std::vector<bool> driven(log.rows);
+  for (size_t k = 0; k < log.rows; ++k) {
+    tool[k] = {log["x"][k], log["y"][k], log["z"][k]};
+    ref[k] = {log["x_ref"][k], log["y_ref"][k], log["z_ref"][k]};
+    normal[k] = {log["nx"][k], log["ny"][k], log["nz"][k]};
+    rpy[k] = {log["roll"][k], log["pitch"][k], log["yaw"][k]};
+    driven[k] = log.state[k] == "engaged" || log.state[k] == "automatic";
+  }
+
+  // per row: the orientation error, the tracking error, the force, while someone drives
   std::vector<double> orientation_errors, xy_errors, forces, roll_ref(log.rows), pitch_ref(log.rows);
   s.min_distance_mm = 1e9;
   for (size_t k = 0; k < log.rows; ++k) {
-    s.min_distance_mm = std::min(s.min_distance_mm, log["d"][k] * 1e3);
+    s.min_distance_mm = std::min(s.min_distance_mm, d[k] * 1e3);
     if (log["approach_active"][k] > 0.5) s.constraint_active_s += Ts;
-    const Eigen::Vector3d rpy(log["roll"][k], log["pitch"][k], log["yaw"][k]);
-    const Eigen::Vector3d n(log["nx"][k], log["ny"][k], log["nz"][k]);
-    const Eigen::Vector2d o_ref = control::TaskPriorityController::OrientationOfVector(n, rpy.z());
+    const Eigen::Vector2d o_ref = control::TaskPriorityController::OrientationOfVector(normal[k], rpy[k].z());
     roll_ref[k] = o_ref.x();
     pitch_ref[k] = o_ref.y();
-    const bool driven = log.state[k] == "engaged" || log.state[k] == "automatic";
-    if (!driven) continue;
+    if (!driven[k]) continue;
     // orientation matters near the surface: far above it n swings as the nearest point moves
-    const Eigen::Vector3d z = kinematics::RotationFromRpy(rpy).col(2);
-    if (log["d"][k] < 0.02) orientation_errors.push_back(std::acos(std::clamp(z.dot(n), -1.0, 1.0)) * kDeg);
-    xy_errors.push_back(std::hypot(log["x"][k] - log["x_ref"][k], log["y"][k] - log["y_ref"][k]) * 1e3);
-    if (std::isfinite(log["force_normal"][k]) && log["force_normal"][k] > 0.5) forces.push_back(log["force_normal"][k]);
+    const Eigen::Vector3d z = kinematics::RotationFromRpy(rpy[k]).col(2);
+    if (d[k] < 0.02) orientation_errors.push_back(std::acos(std::clamp(z.dot(normal[k]), -1.0, 1.0)) * kDeg);
+    xy_errors.push_back((tool[k] - ref[k]).head<2>().norm() * 1e3);
+    if (std::isfinite(force_normal[k]) && force_normal[k] > 0.5) forces.push_back(force_normal[k]);
   }
   s.orientation_rms_deg = Rms(orientation_errors);
   if (!orientation_errors.empty()) s.orientation_max_deg = *std::max_element(orientation_errors.begin(), orientation_errors.end());
@@ -130,21 +140,16 @@ ReportSummary WriteReport(const std::filesystem::path& log_file, const std::file
   // path deviation: while the tool is down on the surface and the reference moves along it, the
   // tool's distance from the reference's own path, across it (the component along n removed)
   std::vector<double> deviations;
+  const size_t window = static_cast<size_t>(3.0 / Ts);
   for (size_t k = 1; k < log.rows; ++k) {
-    const bool driven = log.state[k] == "engaged" || log.state[k] == "automatic";
-    const Eigen::Vector3d ref(log["x_ref"][k], log["y_ref"][k], log["z_ref"][k]);
-    const Eigen::Vector3d ref_prev(log["x_ref"][k - 1], log["y_ref"][k - 1], log["z_ref"][k - 1]);
-    if (!driven || log["d"][k] > options.eps_d + 0.002 || (ref - ref_prev).norm() / Ts < 0.001) continue;
-    const Eigen::Vector3d tool(log["x"][k], log["y"][k], log["z"][k]);
-    const Eigen::Vector3d n(log["nx"][k], log["ny"][k], log["nz"][k]);
+    if (!driven[k] || d[k] > options.eps_d + 0.002 || (ref[k] - ref[k - 1]).norm() / Ts < 0.001) continue;
+    const Eigen::Vector3d& n = normal[k];
     double best = 1e9;
-    const size_t window = static_cast<size_t>(3.0 / Ts);
     for (size_t j = k > window ? k - window : 1; j < std::min(log.rows, k + window); ++j) {
-      const Eigen::Vector3d a(log["x_ref"][j - 1], log["y_ref"][j - 1], log["z_ref"][j - 1]);
-      const Eigen::Vector3d b(log["x_ref"][j], log["y_ref"][j], log["z_ref"][j]);
-      const Eigen::Vector3d ab = b - a;
-      const double u = ab.squaredNorm() > 0 ? std::clamp((tool - a).dot(ab) / ab.squaredNorm(), 0.0, 1.0) : 0.0;
-      const Eigen::Vector3d e = tool - (a + u * ab);
+      const Eigen::Vector3d ab = ref[j] - ref[j - 1];
+      const double u =
+          ab.squaredNorm() > 0 ? std::clamp((tool[k] - ref[j - 1]).dot(ab) / ab.squaredNorm(), 0.0, 1.0) : 0.0;
+      const Eigen::Vector3d e = tool[k] - (ref[j - 1] + u * ab);
       best = std::min(best, (e - e.dot(n) * n).norm());
     }
     deviations.push_back(best * 1e3);
@@ -156,19 +161,18 @@ ReportSummary WriteReport(const std::filesystem::path& log_file, const std::file
     s.path_deviation_max_mm = *std::max_element(deviations.begin(), deviations.end());
     s.path_deviation_std_mm = std::sqrt(var);
   }
+  std::sort(forces.begin(), forces.end());
+  const double force_p5 = forces.empty() ? 0.0 : forces[forces.size() * 5 / 100];
+  const double force_p95 = forces.empty() ? 0.0 : forces[forces.size() * 95 / 100];
   if (forces.size() > 10) {
-    std::vector<double> sorted = forces;
-    std::sort(sorted.begin(), sorted.end());
     double mean = 0;
     for (double f : forces) mean += f / forces.size();
     s.contact_force_mean_n = mean;
-    s.contact_force_max_n = sorted.back();
-    s.contact_force_range_n = sorted[sorted.size() * 95 / 100] - sorted[sorted.size() * 5 / 100];
+    s.contact_force_max_n = forces.back();
+    s.contact_force_range_n = force_p95 - force_p5;
   }
 
   // figures; the references only where someone drives (NaN elsewhere: not drawn)
-  std::vector<bool> driven(log.rows);
-  for (size_t k = 0; k < log.rows; ++k) driven[k] = log.state[k] == "engaged" || log.state[k] == "automatic";
   auto series = [&](const std::string& column, double scale, const char* name, plot::Color color, bool dashed = false) {
     plot::Series out{name, t, log[column], color, dashed, false};
     const bool reference = column.find("_ref") != std::string::npos;
@@ -202,52 +206,45 @@ ReportSummary WriteReport(const std::filesystem::path& log_file, const std::file
                    {"pitch (deg)", {series("pitch", kDeg, "pitch", plot::kBlue), pitch_reference}, {}}},
                   960, 150},
                  out_dir / "pose.png");
-  plot::Series top{"tool", log["y"], log["x"], plot::kBlue, false, false};
-  plot::Series top_ref{"reference", log["y_ref"], log["x_ref"], plot::kRed, true, false};
-  for (auto* ser : {&top, &top_ref}) {
-    for (double& v : ser->x) v *= 1e3;
-    for (double& v : ser->y) v *= 1e3;
-  }
-  for (size_t k = 0; k < log.rows; ++k) {
-    if (!driven[k]) top_ref.x[k] = top_ref.y[k] = std::numeric_limits<double>::quiet_NaN();
-  }
-  plot::Series ends{"start, end", {top.x.front(), top.x.back()}, {top.y.front(), top.y.back()}, plot::kBlack, false, true};
-  // goal points: where the operator held the tool down for more than 3 s
-  plot::Series goals{"treated points", {}, {}, plot::kGreen, false, true};
-  for (size_t k = 0, held = 0; k < log.rows; ++k) {
-    const bool down = log["d"][k] < options.eps_d + 0.002 && log.state[k] != "" && log.state[k].rfind("holding", 0) != 0;
-    held = down ? held + 1 : 0;
-    if (held == static_cast<size_t>(3.0 / Ts)) {
-      goals.x.push_back(log["y"][k] * 1e3);
-      goals.y.push_back(log["x"][k] * 1e3);
-    }
-  }
-  plot::WritePng({"Tool trajectory, top view (Fig. 12)", "y (mm), robot base frame",
-                  {{"x (mm)", {top_ref, top, ends, goals}, {}}}, 720, 560, true},
-                 out_dir / "trajectory.png");
-  // the same trajectory from the side (x up the page is z): with the top view, the 3-D path
-  plot::Series side{"tool", log["y"], log["z"], plot::kBlue, false, false};
-  plot::Series side_ref{"reference", log["y_ref"], log["z_ref"], plot::kRed, true, false};
-  for (auto* ser : {&side, &side_ref}) {
-    for (double& v : ser->x) v *= 1e3;
-    for (double& v : ser->y) v *= 1e3;
-  }
-  for (size_t k = 0; k < log.rows; ++k) {
-    if (!driven[k]) side_ref.x[k] = side_ref.y[k] = std::numeric_limits<double>::quiet_NaN();
-  }
-  plot::Series side_goals{"treated points", {}, {}, plot::kGreen, false, true};
-  for (size_t i = 0; i < goals.x.size(); ++i) {
-    side_goals.x.push_back(goals.x[i]);
-    // the z of the goal: the tool's z at that treated point
-    double best = 1e18, z = 0;
+  // a projection of the trajectory (mm), the reference masked where nobody drives
+  auto projection = [&](const char* name, const std::string& x, const std::string& y, plot::Color color,
+                        bool reference) {
+    plot::Series out{name, log[x], log[y], color, reference, false};
     for (size_t k = 0; k < log.rows; ++k) {
-      const double dist = std::hypot(log["y"][k] * 1e3 - goals.x[i], log["x"][k] * 1e3 - goals.y[i]);
-      if (dist < best) best = dist, z = log["z"][k] * 1e3;
+      const bool hidden = reference && !driven[k];
+      out.x[k] = hidden ? std::numeric_limits<double>::quiet_NaN() : out.x[k] * 1e3;
+      out.y[k] = hidden ? std::numeric_limits<double>::quiet_NaN() : out.y[k] * 1e3;
     }
-    side_goals.y.push_back(z);
+    return out;
+  };
+  const plot::Series top = projection("tool", "y", "x", plot::kBlue, false);
+  const plot::Series ends{"start, end", {top.x.front(), top.x.back()}, {top.y.front(), top.y.back()}, plot::kBlack, false, true};
+  // treated points: where the tool was held down on the surface for more than 3 s
+  std::vector<size_t> treated;
+  for (size_t k = 0, held = 0; k < log.rows; ++k) {
+    const bool down = d[k] < options.eps_d + 0.002 && log.state[k].rfind("holding", 0) != 0;
+    held = down ? held + 1 : 0;
+    if (held == static_cast<size_t>(3.0 / Ts)) treated.push_back(k);
   }
+  auto treated_points = [&](int x, int y) {
+    plot::Series out{"treated points", {}, {}, plot::kGreen, false, true};
+    for (size_t k : treated) {
+      out.x.push_back(tool[k][x] * 1e3);
+      out.y.push_back(tool[k][y] * 1e3);
+    }
+    return out;
+  };
+  plot::WritePng({"Tool trajectory, top view (Fig. 12)", "y (mm), robot base frame",
+                  {{"x (mm)", {projection("reference", "y_ref", "x_ref", plot::kRed, true), top, ends, treated_points(1, 0)},
+                    {}}},
+                  720, 560, true},
+                 out_dir / "trajectory.png");
+  // the same trajectory from the side: with the top view, the 3-D path
   plot::WritePng({"Tool trajectory, side view (Fig. 12)", "y (mm), robot base frame",
-                  {{"z (mm)", {side_ref, side, side_goals}, {}}}, 720, 420, true},
+                  {{"z (mm)", {projection("reference", "y_ref", "z_ref", plot::kRed, true),
+                               projection("tool", "y", "z", plot::kBlue, false), treated_points(1, 2)},
+                    {}}},
+                  720, 420, true},
                  out_dir / "trajectory_side.png");
   plot::WritePng({"Commanded joint acceleration after each level (Fig. 13), norm", "t (s)",
                   {{"level 1", {series("qdd_level1", 1.0, "rad/s^2", plot::kBlue)}, {}},
@@ -278,11 +275,9 @@ ReportSummary WriteReport(const std::filesystem::path& log_file, const std::file
   }
   std::vector<plot::Marker> force_markers;
   if (s.contact_force_mean_n) {
-    std::vector<double> sorted = forces;
-    std::sort(sorted.begin(), sorted.end());
     force_markers = {{"mean", *s.contact_force_mean_n, plot::kBlack},
-                     {"range (5-95 %)", sorted[sorted.size() * 5 / 100], plot::kRed},
-                     {"", sorted[sorted.size() * 95 / 100], plot::kRed}};
+                     {"range (5-95 %)", force_p5, plot::kRed},
+                     {"", force_p95, plot::kRed}};
   }
   plot::WritePng({"Contact force (Fig. 20): the tool pressing on the door along n", "t (s)",
                   {{"force (N)", {series("force_normal", 1.0, "force", plot::kBlue)}, force_markers}}, 960, 260},
