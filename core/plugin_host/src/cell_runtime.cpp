@@ -215,12 +215,7 @@ void CellRuntime::Step() {
   }
   ReadRobot();
   ReadWrench();
-  if (controller_) {
-    const auto index = static_cast<size_t>(
-        std::find_if(instances_.begin(), instances_.end(), [&](const auto& p) { return p.get() == controller_; }) -
-        instances_.begin());
-    UpdateInstance(*controller_, ratios_[index]);
-  }
+  if (controller_) UpdateInstance(*controller_, controller_ratio_);
   StepController();
   ++tick_;
 }
