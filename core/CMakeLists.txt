@@ -4,6 +4,7 @@
 #   base  <-  geometry
 #   base, config, abi  <-  plugin_host
 #   kinematics  <-  control
+#   base  <-  safety
 add_subdirectory(base)
 add_subdirectory(abi)
 add_subdirectory(plugin_host)
@@ -11,4 +12,5 @@ add_subdirectory(config)
 add_subdirectory(kinematics)
 add_subdirectory(geometry)
 add_subdirectory(control)
+add_subdirectory(safety)
 add_subdirectory(plot)
