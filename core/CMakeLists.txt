@@ -5,6 +5,7 @@
 #   base, config, abi  <-  plugin_host
 #   kinematics  <-  control
 #   base  <-  safety
+#   geometry  <-  haptics
 add_subdirectory(base)
 add_subdirectory(abi)
 add_subdirectory(plugin_host)
@@ -13,4 +14,5 @@ add_subdirectory(kinematics)
 add_subdirectory(geometry)
 add_subdirectory(control)
 add_subdirectory(safety)
+add_subdirectory(haptics)
 add_subdirectory(plot)

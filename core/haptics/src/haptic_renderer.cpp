@@ -1,0 +1,71 @@
+#include "avt/haptics/haptic_renderer.h"
+
+#include <algorithm>
+
+namespace avt::haptics {
+
+HapticRenderer::HapticRenderer(const HapticRendererParams& params, const WorkspaceMapping& mapping,
+                               const geometry::MeshDistance* workpiece)
+    : params_(params),
+      mapping_(mapping),
+      workpiece_(workpiece),
+      proxy_(workpiece, params.wall_offset),
+      passivity_(params.passivity_params),
+      stylus_acceleration_(params.stylus_filter_hz) {}
+
+void HapticRenderer::Reset(const Eigen::Vector3d& p_D) {
+  stylus_acceleration_.Reset();
+  passivity_.Reset();
+  if (workpiece_) proxy_.Reset(mapping_.ToRobot(p_D));
+  out_ = HapticOutput{};
+  started_ = true;
+}
+
+const HapticOutput& HapticRenderer::Tick(const Eigen::Vector3d& p_D, const Eigen::Vector3d& v_D,
+                                         const ToolSample& tool, bool feedback, double now_s, double dt) {
+  if (!started_) Reset(p_D);
+  const Eigen::Vector3d& limit = params_.gains.max_force;
+  out_.stylus_B = mapping_.ToRobot(p_D);
+  out_.stylus_velocity_B = mapping_.VelocityToRobot(v_D);
+  const Eigen::Vector3d a_stylus = stylus_acceleration_.Update(out_.stylus_velocity_B, dt);
+
+  // Eq. (10) in the virtual workspace, saturated per device axis
+  Eigen::Vector3d coupling_D = Eigen::Vector3d::Zero();
+  if (feedback && tool.valid) {
+    const double age = std::clamp(now_s - tool.stamp_s, 0.0, params_.max_extrapolation);
+    const Eigen::Vector3d p_tool = tool.p + tool.v * age;
+    out_.coupling = Eq10(params_.gains, p_tool - out_.stylus_B, tool.v - out_.stylus_velocity_B, tool.a - a_stylus);
+    coupling_D = Saturate(mapping_.ForceToDevice(out_.coupling.computed), limit);
+    out_.coupling.applied = mapping_.R_BD() * coupling_D;
+  } else {
+    out_.coupling = FeedbackForce{};
+  }
+
+  // the virtual workpiece: a spring from the stylus to the proxy, at the device's stiffness
+  out_.wall.setZero();
+  out_.contact = false;
+  out_.penetration = 0.0;
+  if (workpiece_) {
+    out_.proxy_B = proxy_.Update(out_.stylus_B);
+    out_.contact = proxy_.in_contact();
+    if (out_.contact) {
+      const Eigen::Vector3d proxy_D = mapping_.ToDevice(out_.proxy_B);
+      const Eigen::Vector3d n_D = mapping_.R_BD().transpose() * proxy_.normal();
+      out_.penetration = (proxy_D - p_D).dot(n_D);
+      out_.wall = params_.wall_stiffness * (proxy_D - p_D);
+      const double v_in = v_D.dot(n_D);
+      if (v_in < 0.0) out_.wall -= params_.wall_damping * v_in * n_D;
+    }
+  } else {
+    out_.proxy_B = out_.stylus_B;
+  }
+
+  Eigen::Vector3d f = coupling_D + out_.wall;
+  if (params_.passivity) f = passivity_.Filter(f, p_D, v_D, dt);
+  out_.force = Saturate(f, limit);
+  if (params_.passivity) passivity_.Commit(out_.force);
+  out_.damping = params_.passivity ? passivity_.damping() : 0.0;
+  return out_;
+}
+
+}  // namespace avt::haptics
