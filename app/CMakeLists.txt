@@ -2,7 +2,7 @@
 add_library(avt_app STATIC src/assets.cpp src/reach_study.cpp src/cell_run.cpp src/scripted_operator.cpp src/report.cpp)
 add_library(avt::app ALIAS avt_app)
 target_include_directories(avt_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(avt_app PUBLIC avt::config avt::kinematics avt::geometry avt::plugin_host avt::control avt::plot)
+target_link_libraries(avt_app PUBLIC avt::config avt::kinematics avt::geometry avt::plugin_host avt::control avt::plot avt::safety avt::haptics)
 avt_set_warnings(avt_app)
 
 add_executable(avteleop src/main.cpp)

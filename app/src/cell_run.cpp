@@ -2,24 +2,117 @@
 
 #include <chrono>
 #include <cmath>
-#include <memory>
-#include <optional>
-#include <thread>
 #include <cstdio>
 #include <fstream>
 #include <limits>
+#include <memory>
+#include <optional>
+#include <thread>
+#include <vector>
 
+#include "avt/app/scripted_operator.h"
 #include "avt/base/error.h"
-#include "placement.h"
+#include "avt/control/task_priority_controller.h"
 #include "avt/geometry/mesh.h"
 #include "avt/geometry/mesh_distance.h"
+#include "avt/haptics/haptic_renderer.h"
 #include "avt/kinematics/chain.h"
 #include "avt/kinematics/rpy.h"
 #include "avt/plugin_host/cell_runtime.h"
-#include "avt/app/scripted_operator.h"
-#include "avt/control/task_priority_controller.h"
+#include "avt/safety/supervisor.h"
+#include "placement.h"
 
 namespace avt::app {
+
+namespace {
+
+bool Active(const std::vector<config::Fault>* faults, config::Fault::Kind kind, double t,
+            const config::Fault** which = nullptr) {
+  if (!faults) return false;
+  for (const auto& f : *faults) {
+    if (f.kind == kind && t >= f.start && t < f.start + f.duration) {
+      if (which) *which = &f;
+      return true;
+    }
+  }
+  return false;
+}
+
+// What crosses the link between the two sites, with its send time: fixed capacity, no allocation
+// once running.
+template <typename T>
+class DelayLine {
+ public:
+  DelayLine(double delay_s, double period_s)
+      : delay_s_(delay_s), items_(static_cast<size_t>(std::ceil(delay_s / period_s)) + 4) {}
+  void Push(double t, const T& value) {
+    items_[head_ % items_.size()] = {t, value};
+    ++head_;
+    if (head_ - tail_ > items_.size()) tail_ = head_ - items_.size();  // the oldest is overwritten
+  }
+  // The newest item sent at least delay_s before now; false when none arrived since the last call.
+  bool Receive(double now, T* out) {
+    bool got = false;
+    while (tail_ < head_ && items_[tail_ % items_.size()].t + delay_s_ <= now + 1e-9) {
+      *out = items_[tail_ % items_.size()].value;
+      ++tail_;
+      got = true;
+    }
+    return got;
+  }
+
+ private:
+  struct Item {
+    double t = 0.0;
+    T value{};
+  };
+  double delay_s_;
+  std::vector<Item> items_;
+  size_t head_ = 0, tail_ = 0;
+};
+
+struct OperatorSample {
+  Eigen::Vector3d stylus = Eigen::Vector3d::Zero();  // m, B
+  bool deadman = false;
+  double stamp_s = 0.0;
+};
+
+// The simulated hand behind avt.sim-operator/1: the script's target, mapped into the device.
+struct SimHand {
+  ScriptedOperator* script = nullptr;
+  const haptics::WorkspaceMapping* mapping = nullptr;
+  const plugin_host::CellRuntime* runtime = nullptr;
+  const std::vector<config::Fault>* faults = nullptr;
+  Eigen::Vector3d tool = Eigen::Vector3d::Zero();
+  bool anchored = false;
+  bool have_last = false;
+  double last_t = 0.0;
+  Eigen::Vector3d last_D = Eigen::Vector3d::Zero();
+
+  static avt_status_t Callback(void* user, avt_sim_hand_t* hand) {
+    auto* self = static_cast<SimHand*>(user);
+    if (!self->anchored || !self->script) return AVT_ERROR_NOT_READY;
+    const double t = self->runtime->time_s();
+    Eigen::Vector3d target;
+    bool deadman = false;
+    self->script->Sample(t, self->tool, &target, &deadman);
+    if (Active(self->faults, config::Fault::Kind::kDeadmanReleased, t)) deadman = false;
+    const Eigen::Vector3d p_D = self->mapping->ToDevice(target);
+    Eigen::Vector3d v_D = Eigen::Vector3d::Zero();
+    if (self->have_last && t > self->last_t) v_D = (p_D - self->last_D) / (t - self->last_t);
+    self->have_last = true;
+    self->last_t = t;
+    self->last_D = p_D;
+    hand->buttons = deadman ? AVT_HAPTIC_BUTTON_DEADMAN : 0u;
+    for (int i = 0; i < 3; ++i) {
+      hand->position[i] = p_D[i];
+      hand->velocity[i] = v_D[i];
+    }
+    return AVT_OK;
+  }
+};
+
+}  // namespace
 
 CellRunSummary RunCell(const config::CellConfig& nominal_cell, const CellRunOptions& options,
                        const std::filesystem::path& log_file) {
@@ -47,6 +140,59 @@ CellRunSummary RunCell(const config::CellConfig& nominal_cell, const CellRunOpti
   if (!runtime.has_controller() || !runtime.has_robot()) {
     throw ConfigError(cell.source.string(), "plugins", "a closed-loop run needs a robot and a controller plugin");
   }
+  const double dt = runtime.base_period_s();
+  const std::vector<config::Fault>* faults = options.faults;
+
+  // --- the operator's site: the stylus mapped into B, Eq. (10), the virtual workpiece
+  const auto& teleop = cell.teleop;
+  const bool has_operator = options.operator_script != nullptr;
+  const bool haptic = runtime.has_haptic() && has_operator;
+  haptics::WorkspaceMapping mapping(
+      kinematics::RotationFromRpy({teleop.device_rpy[0], teleop.device_rpy[1], teleop.device_rpy[2]}), teleop.scale);
+  haptics::HapticRendererParams hp;
+  hp.gains.K = Eigen::Vector3d::Constant(teleop.gains[0]);
+  hp.gains.D = Eigen::Vector3d::Constant(teleop.gains[1]);
+  hp.gains.A = Eigen::Vector3d::Constant(teleop.gains[2]);
+  hp.gains.max_force = Eigen::Vector3d::Constant(teleop.max_force);
+  if (runtime.has_haptic()) {
+    const auto& limits = runtime.haptic_limits();
+    for (int i = 0; i < 3; ++i) hp.gains.max_force[i] = std::min(teleop.max_force, limits.max_force_n[i]);
+    hp.wall_stiffness = teleop.wall_stiffness > 0.0 ? teleop.wall_stiffness : limits.max_stiffness_n_per_m;
+  } else if (teleop.wall_stiffness > 0.0) {
+    hp.wall_stiffness = teleop.wall_stiffness;
+  }
+  hp.passivity = teleop.passivity;
+  haptics::HapticRenderer renderer(hp, mapping, teleop.wall ? &vision : nullptr);
+  haptics::SpeedLimiter limiter(teleop.max_speed);
+  limiter.SetFactor(teleop.speed_factor);
+  std::unique_ptr<ScriptedOperator> operator_script;
+  SimHand sim_hand;
+  sim_hand.mapping = &renderer.mapping();
+  sim_hand.runtime = &runtime;
+  sim_hand.faults = faults;
+  if (haptic) runtime.SetSimOperator(&SimHand::Callback, &sim_hand);
+
+  // --- the link between the sites: the stylus goes out, the tool comes back
+  DelayLine<OperatorSample> to_robot(teleop.link_delay, dt);
+  DelayLine<haptics::ToolSample> to_operator(teleop.link_delay, dt);
+  OperatorSample received;
+  bool have_received = false;
+  haptics::ToolSample tool_at_operator;
+
+  // --- the robot's site: the supervisor and its watchdogs
+  safety::SupervisorParams sp;
+  sp.engage_distance = cell.safety.engage_distance;
+  sp.force_threshold = cell.safety.force_threshold;
+  sp.retreat_epsilon = cell.safety.retreat_epsilon;
+  safety::Supervisor supervisor(sp);
+  const double wp = cell.safety.watchdog_periods;
+  auto watch = [&](safety::Stream stream, double period) { supervisor.Watch(stream, period, wp * period); };
+  watch(safety::Stream::kRobotState, runtime.robot_period_s());
+  watch(safety::Stream::kVision, runtime.controller_period_s());
+  if (runtime.has_wrench()) watch(safety::Stream::kWrench, runtime.wrench_period_s());
+  if (haptic) watch(safety::Stream::kHaptic, runtime.haptic_period_s());
+  if (has_operator) watch(safety::Stream::kOperatorLink, haptic ? runtime.haptic_period_s() : dt);
+  supervisor.Start(0.0);
   runtime.Activate();
 
   if (!log_file.parent_path().empty()) std::filesystem::create_directories(log_file.parent_path());
@@ -56,16 +202,8 @@ CellRunSummary RunCell(const config::CellConfig& nominal_cell, const CellRunOpti
   log << "t";
   for (int i = 0; i < n; ++i) log << ",q" << (i + 1);
   log << ",x,y,z,roll,pitch,yaw,x_ref,y_ref,z_ref,roll_ref,pitch_ref,d,nx,ny,nz,phi_d,approach_active,fx,fy,fz,"
-         "force_normal,haptic_fx,haptic_fy,haptic_fz,qdd_level1,qdd_level2,qdd_level3,state\n";
-
-  // The force the stylus would render (Eq. (10)): F_h = K_h e_h + D_h de_h + A_h dde_h, e_h the tool
-  // minus the stylus, only while engaged, saturated per axis at the Touch's 1 N. The paper gives
-  // K_h = 4.5, D_h = 0.1, A_h = 0.02 without units; read as per-cm gains (4.5 N/cm = 450 N/m,
-  // 10 N s/m, 2 N s^2/m), a 1 cm lag saturates the stylus, as in its Fig. 11. Here at the control
-  // rate; the haptic loop of the haptics issue renders it at 1 kHz.
-  constexpr double kKh = 450.0, kDh = 10.0, kAh = 2.0, kHapticLimit = 1.0;
-  Eigen::Vector3d e_h_prev = Eigen::Vector3d::Zero(), e_h_dot_prev = Eigen::Vector3d::Zero();
-  int haptic_history = 0;
+         "force_normal,haptic_fx,haptic_fy,haptic_fz,qdd_level1,qdd_level2,qdd_level3,state,indicator,tool_speed,"
+         "stylus_x,stylus_y,stylus_z,device_fx,device_fy,device_fz,wall_penetration\n";
 
   // F/T compensation: the tool's weight from the cell's [tool], the bias estimated while the robot
   // is still at the start (out of contact), both subtracted from every reading
@@ -85,101 +223,181 @@ CellRunSummary RunCell(const config::CellConfig& nominal_cell, const CellRunOpti
   int32_t hint = -1;
   double d = 0.0;
   Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();
-  char line[512];
-  const auto ticks = static_cast<uint64_t>(std::llround(options.duration_s / runtime.base_period_s()));
-  std::unique_ptr<ScriptedOperator> operator_script;
-  Eigen::Vector3d stylus = Eigen::Vector3d::Zero();
-  bool deadman = false;
+  char line[768];
+  const auto ticks = static_cast<uint64_t>(std::llround(options.duration_s / dt));
+  Eigen::Vector3d tool = Eigen::Vector3d::Zero(), tool_v = Eigen::Vector3d::Zero(), tool_a = Eigen::Vector3d::Zero();
+  double tool_stamp = -1.0;
+  bool have_tool = false;
+  haptics::HapticOutput haptic_out;
+  safety::State previous_state = safety::State::kFar;
   for (uint64_t k = 0; k < ticks; ++k) {
     if (options.realtime) {
       std::this_thread::sleep_until(wall_start + std::chrono::duration<double>(runtime.time_s()));
     }
-    runtime.Step();
-    if (!runtime.robot_state_valid()) continue;
-    if (static_cast<int>(runtime.robot_state().joint_count) != n) {
-      throw ConfigError(cell.source.string(), "plugins",
-                        "the robot plugin reports " + std::to_string(runtime.robot_state().joint_count) +
-                            " joints, the cell's URDF chain has " + std::to_string(n));
-    }
-    if (options.operator_script) {
-      if (!operator_script) {  // the stylus starts where the tool is
-        for (int i = 0; i < n; ++i) q[i] = runtime.robot_state().q[i];
-        operator_script = std::make_unique<ScriptedOperator>(*options.operator_script,
-                                                             chain.ForwardKinematics(q).translation());
+    runtime.BeginStep();
+    const double t = runtime.time_s();
+
+    // the robot's state: the tool, its velocity and acceleration (for Eq. (10) on the other site)
+    if (runtime.robot_state_valid()) {
+      const auto& rs = runtime.robot_state();
+      if (static_cast<int>(rs.joint_count) != n) {
+        throw ConfigError(cell.source.string(), "plugins",
+                          "the robot plugin reports " + std::to_string(rs.joint_count) +
+                              " joints, the cell's URDF chain has " + std::to_string(n));
       }
-      operator_script->Sample(runtime.time_s(), &stylus, &deadman);
-      bool link_lost = false;
-      if (options.faults) {
-        for (const auto& f : *options.faults) {
-          link_lost |= f.kind == config::Fault::Kind::kOperatorLinkLost && runtime.time_s() >= f.start &&
-                       runtime.time_s() < f.start + f.duration;
+      supervisor.Feed(safety::Stream::kRobotState, t, rs.stamp_s, true);
+      for (int i = 0; i < n; ++i) q[i] = rs.q[i];
+      if (rs.stamp_s > tool_stamp) {
+        const Eigen::Vector3d p = chain.ForwardKinematics(q).translation();
+        if (have_tool && rs.stamp_s > tool_stamp) {
+          const double h = rs.stamp_s - tool_stamp;
+          const Eigen::Vector3d v = (p - tool) / h;
+          tool_a += (1.0 - std::exp(-2.0 * M_PI * 10.0 * h)) * ((v - tool_v) / h - tool_a);  // 10 Hz
+          tool_v = v;
         }
+        tool = p;
+        tool_stamp = rs.stamp_s;
+        have_tool = true;
       }
-      if (!link_lost) runtime.SetReference(stylus.data(), deadman);
+    } else if (runtime.robot_state_read()) {
+      supervisor.Feed(safety::Stream::kRobotState, t, runtime.robot_state().stamp_s, false);
     }
-    for (int i = 0; i < n; ++i) q[i] = runtime.robot_state().q[i];
+    if (!have_tool) {
+      runtime.EndStep();
+      continue;
+    }
+    sim_hand.tool = tool;
+    if (has_operator && !operator_script) {  // the stylus starts where the tool is
+      operator_script = std::make_unique<ScriptedOperator>(*options.operator_script, tool);
+      sim_hand.script = operator_script.get();
+      renderer.mapping().Anchor(Eigen::Vector3d::Zero(), tool);
+      renderer.mapping().SetZoom(teleop.zoom, Eigen::Vector3d::Zero());
+      renderer.Reset(Eigen::Vector3d::Zero());
+      limiter.Reset(tool);
+      sim_hand.anchored = true;
+    }
+
+    // vision: {d, n} of the tool from the workpiece model at its (registered) pose
     const Eigen::Isometry3d X_BT = chain.ForwardKinematics(q);
     vision.Measure(X_BT.translation(), &d, &normal, &hint);
-    // injected faults: a stream that stops or sends NaN
-    bool vision_dropout = false, vision_nan = false;
-    if (options.faults) {
-      for (const auto& f : *options.faults) {
-        if (runtime.time_s() < f.start || runtime.time_s() >= f.start + f.duration) continue;
-        vision_dropout |= f.kind == config::Fault::Kind::kVisionDropout;
-        vision_nan |= f.kind == config::Fault::Kind::kVisionNaN;
-      }
-    }
+    const bool vision_nan = Active(faults, config::Fault::Kind::kVisionNaN, t);
     if (vision_nan) {
       const double nan = std::numeric_limits<double>::quiet_NaN();
       const double nan_n[3] = {nan, nan, nan};
       runtime.SetVision(nan, nan_n);
-    } else if (!vision_dropout) {
+      supervisor.Feed(safety::Stream::kVision, t, t, false);
+    } else if (!Active(faults, config::Fault::Kind::kVisionDropout, t)) {
       runtime.SetVision(d, normal.data());
+      supervisor.Feed(safety::Stream::kVision, t, t, std::isfinite(d) && normal.allFinite());
     }
     summary.min_distance_m = std::min(summary.min_distance_m, d);
-    if (sensor_chain && runtime.wrench_valid()) {
+
+    // the F/T sensor, compensated
+    const bool wrench_nan = Active(faults, config::Fault::Kind::kWrenchNaN, t);
+    if (runtime.wrench_read()) {
+      supervisor.Feed(safety::Stream::kWrench, t, runtime.wrench().stamp_s, runtime.wrench_valid() && !wrench_nan);
+    }
+    if (sensor_chain && runtime.wrench_valid() && !wrench_nan) {
       const Eigen::Matrix3d R_BS = sensor_chain->ForwardKinematics(q).linear();
       const Eigen::Vector3d raw(runtime.wrench().force[0], runtime.wrench().force[1], runtime.wrench().force[2]);
       const Eigen::Vector3d weight_S = R_BS.transpose() * (cell.tool->mass * Eigen::Vector3d(0, 0, -9.81));
       if (!tared) {
         bias_sum += raw - weight_S;
         ++bias_samples;
-        if (runtime.time_s() >= cell.tool->tare_time) {
+        if (t >= cell.tool->tare_time) {
           bias = bias_sum / bias_samples;
           tared = true;
         }
       } else {
-        contact_B = R_BS * (raw - bias - weight_S);  // the surface's force on the tool, in B
+        contact_B = R_BS * (raw - bias - weight_S);  // the surroundings' force on the tool, in B
+        const config::Fault* spike = nullptr;
+        if (Active(faults, config::Fault::Kind::kForceSpike, t, &spike)) {
+          contact_B += Eigen::Vector3d(spike->force[0], spike->force[1], spike->force[2]);
+        }
         have_force = true;
       }
     }
+
+    // the operator's site: the stylus, Eq. (10) against the tool as it arrives, the wall
+    OperatorSample sent;
+    bool send = false;
+    haptics::ToolSample tool_sample{tool, tool_v, tool_a, tool_stamp, true};
+    to_operator.Push(t, tool_sample);
+    to_operator.Receive(t, &tool_at_operator);
+    if (haptic) {
+      if (runtime.haptic_valid() && !Active(faults, config::Fault::Kind::kHapticDropout, t)) {
+        const auto& hs = runtime.haptic_state();
+        const Eigen::Vector3d p_D(hs.stylus.position[0], hs.stylus.position[1], hs.stylus.position[2]);
+        const Eigen::Vector3d v_D(hs.velocity[0], hs.velocity[1], hs.velocity[2]);
+        const bool finite = p_D.allFinite() && v_D.allFinite() && std::isfinite(hs.stamp_s);
+        supervisor.Feed(safety::Stream::kHaptic, t, hs.stamp_s, finite);
+        if (finite) {
+          haptic_out = renderer.Tick(p_D, v_D, tool_at_operator, supervisor.output().feedback, t,
+                                     runtime.haptic_period_s());
+          runtime.WriteHapticForce(haptic_out.force.data());
+          sent = {haptic_out.stylus_B, (hs.buttons & AVT_HAPTIC_BUTTON_DEADMAN) != 0, t};
+          send = true;
+        }
+      } else {
+        const double zero[3] = {0.0, 0.0, 0.0};
+        runtime.WriteHapticForce(zero);
+      }
+    } else if (operator_script) {  // an ideal stylus: the script is the reference
+      operator_script->Sample(t, tool, &sent.stylus, &sent.deadman);
+      if (Active(faults, config::Fault::Kind::kDeadmanReleased, t)) sent.deadman = false;
+      sent.stamp_s = t;
+      send = true;
+    }
+    if (send && !Active(faults, config::Fault::Kind::kOperatorLinkLost, t)) to_robot.Push(t, sent);
+    if (to_robot.Receive(t, &received)) {
+      have_received = true;
+      supervisor.Feed(safety::Stream::kOperatorLink, t, received.stamp_s,
+                      received.stylus.allFinite() && std::isfinite(received.stamp_s));
+    }
+
+    // the supervisor decides what the controller gets
+    safety::SupervisorInput in;
+    in.time_s = t;
+    in.tool = tool;
+    in.stylus = have_received ? received.stylus : tool;
+    in.deadman = have_received && received.deadman;
+    in.force = contact_B;
+    in.force_valid = have_force;
+    const safety::SupervisorOutput& sup = supervisor.Step(in);
+    if (sup.state != previous_state) {
+      std::fprintf(stderr, "[%8.3f s] supervisor: %s -> %s%s%s\n", t, safety::StateName(previous_state),
+                   safety::StateName(sup.state), sup.reason[0] ? " (" : "", sup.reason[0] ? sup.reason : "");
+      if (sup.reason[0] != '\0' || sup.state == safety::State::kCollision) ++summary.stops;
+      if (sup.state == safety::State::kCollision) ++summary.collisions;
+      previous_state = sup.state;
+    }
+    if (has_operator) {
+      if (sup.engaged) {
+        runtime.SetReference(limiter.Update(sup.p_ref, dt).data(), true);
+      } else {
+        limiter.Reset(tool);
+        runtime.SetReference(tool.data(), false);
+      }
+    }
+    // the automatic mode has no operator to disengage: a collision or a fault holds it by the host
+    const bool automatic_stop = !has_operator && (sup.state == safety::State::kCollision ||
+                                                  sup.state == safety::State::kStopped);
+    runtime.ForceHold(sup.stop == safety::StopKind::kHold || automatic_stop,
+                      sup.reason[0] ? sup.reason : "collision: F/T force above the threshold");
+    runtime.EndStep();
     if (!runtime.controller_stepped()) continue;
 
+    // one log row per control period
     const auto& out = runtime.controller_output();
     const bool holding = runtime.holding() || (out.flags & AVT_CONTROLLER_OUTPUT_HOLDING);
     const auto p = kinematics::PoseVector(X_BT);
     const Eigen::Vector2d o_ref = control::TaskPriorityController::OrientationOfVector(normal, p[5]);
-    Eigen::Vector3d haptic = Eigen::Vector3d::Constant(std::numeric_limits<double>::quiet_NaN());
-    if (operator_script && deadman) {
-      const double Ts = runtime.controller_period_s();
-      const Eigen::Vector3d e_h = X_BT.translation() - stylus;
-      const Eigen::Vector3d e_h_dot = haptic_history >= 1 ? Eigen::Vector3d((e_h - e_h_prev) / Ts) : Eigen::Vector3d::Zero();
-      const Eigen::Vector3d e_h_ddot =
-          haptic_history >= 2 ? Eigen::Vector3d((e_h_dot - e_h_dot_prev) / Ts) : Eigen::Vector3d::Zero();
-      haptic = (kKh * e_h + kDh * e_h_dot + kAh * e_h_ddot).cwiseMax(-kHapticLimit).cwiseMin(kHapticLimit);
-      e_h_prev = e_h;
-      e_h_dot_prev = e_h_dot;
-      haptic_history = std::min(haptic_history + 1, 2);
-      summary.max_haptic_n = std::max(summary.max_haptic_n, haptic.cwiseAbs().maxCoeff());
-    } else {
-      haptic_history = 0;
-    }
     std::string state = holding ? std::string("holding:") + (runtime.holding() ? runtime.hold_reason() : out.reason)
                                 : (out.automatic ? "automatic" : "engaged");
     for (char& c : state) {
       if (c == ',' || c == '\n') c = ';';
     }
-    log << std::to_string(runtime.time_s());
+    log << std::to_string(t);
     for (int i = 0; i < n; ++i) {
       std::snprintf(line, sizeof line, ",%.6f", q[i]);
       log << line;
@@ -199,8 +417,10 @@ CellRunSummary RunCell(const config::CellConfig& nominal_cell, const CellRunOpti
       std::snprintf(line, sizeof line, ",,,,");
     }
     log << line;
-    if (std::isfinite(haptic.x())) {
-      std::snprintf(line, sizeof line, "%.4f,%.4f,%.4f,", haptic.x(), haptic.y(), haptic.z());
+    if (haptic && sup.feedback) {
+      const Eigen::Vector3d& f = haptic_out.coupling.applied;
+      std::snprintf(line, sizeof line, "%.4f,%.4f,%.4f,", f.x(), f.y(), f.z());
+      summary.max_haptic_n = std::max(summary.max_haptic_n, f.cwiseAbs().maxCoeff());
     } else {
       std::snprintf(line, sizeof line, ",,,");
     }
@@ -210,8 +430,22 @@ CellRunSummary RunCell(const config::CellConfig& nominal_cell, const CellRunOpti
     for (int level = 0; level < 3; ++level) {
       for (int i = 0; i < n; ++i) level_norm[level] += out.q_ddot_level[level][i] * out.q_ddot_level[level][i];
     }
-    std::snprintf(line, sizeof line, "%.5f,%.5f,%.5f,%s\n", std::sqrt(level_norm[0]), std::sqrt(level_norm[1]),
-                  std::sqrt(level_norm[2]), state.c_str());
+    std::snprintf(line, sizeof line, "%.5f,%.5f,%.5f,%s,%s,%.5f,", std::sqrt(level_norm[0]), std::sqrt(level_norm[1]),
+                  std::sqrt(level_norm[2]), state.c_str(), safety::StateName(sup.state), tool_v.norm());
+    log << line;
+    if (has_operator && have_received) {
+      std::snprintf(line, sizeof line, "%.6f,%.6f,%.6f,", received.stylus.x(), received.stylus.y(), received.stylus.z());
+    } else {
+      std::snprintf(line, sizeof line, ",,,");
+    }
+    log << line;
+    if (haptic) {
+      std::snprintf(line, sizeof line, "%.4f,%.4f,%.4f,%.6f\n", haptic_out.force.x(), haptic_out.force.y(),
+                    haptic_out.force.z(), haptic_out.penetration);
+      summary.max_wall_penetration_m = std::max(summary.max_wall_penetration_m, haptic_out.penetration);
+    } else {
+      std::snprintf(line, sizeof line, ",,,\n");
+    }
     log << line;
     ++summary.rows;
     if (holding) summary.holding_s += runtime.controller_period_s();

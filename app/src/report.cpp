@@ -24,6 +24,7 @@ constexpr double kDeg = 180.0 / std::numbers::pi;
 struct Log {
   std::map<std::string, std::vector<double>> columns;
   std::vector<std::string> state;
+  std::vector<std::string> indicator;  // the supervisor's state (logs since the haptics issue)
   size_t rows = 0;
   const std::vector<double>& operator[](const std::string& name) const { return columns.at(name); }
 };
@@ -49,6 +50,7 @@ Log ReadLog(const std::filesystem::path& file) {
     std::vector<std::string> cells;
     std::stringstream row(line);
     for (std::string cell; std::getline(row, cell, ',');) cells.push_back(cell);
+    if (!line.empty() && line.back() == ',') cells.emplace_back();  // an empty last cell
     if (cells.size() != names.size()) {
       throw ConfigError(file.string(), "", "row has " + std::to_string(cells.size()) + " cells, the header " +
                                                std::to_string(names.size()), number);
@@ -56,6 +58,10 @@ Log ReadLog(const std::filesystem::path& file) {
     for (size_t i = 0; i < names.size(); ++i) {
       if (names[i] == "state") {
         log.state.push_back(cells[i]);
+        continue;
+      }
+      if (names[i] == "indicator") {
+        log.indicator.push_back(cells[i]);
         continue;
       }
       double value = std::numeric_limits<double>::quiet_NaN();

@@ -11,26 +11,34 @@ ScriptedOperator::ScriptedOperator(const config::OperatorScript& script, const E
   double t = 0.0;
   Eigen::Vector3d at = start;
   bool deadman = false;
-  auto motion = [&](const Eigen::Vector3d& to, double speed) {
+  auto motion = [&](const Eigen::Vector3d& to, double speed, bool relative) {
     const double v = speed > 0.0 ? speed : script.speed;
     const double duration = std::max(0.2, (to - at).norm() / v);
     t += kReactionTime;
     segments_.push_back({t, t + duration, at, to, deadman});
+    segments_.back().relative = relative;
     t += duration;
     at = to;
   };
   for (const auto& step : script.steps) {
+    if (step.at >= 0.0) t = std::max(t, step.at);
     switch (step.action) {
+      case config::OperatorStep::Action::kReturn:
+        // planned as staying put; the real target is the tool's position when it starts
+        segments_.push_back({t, t + step.time, at, at, deadman});
+        segments_.back().to_tool = true;
+        t += step.time;
+        break;
       case config::OperatorStep::Action::kEngage:
       case config::OperatorStep::Action::kRelease:
         deadman = step.action == config::OperatorStep::Action::kEngage;
         segments_.push_back({t, t, at, at, deadman});
         break;
       case config::OperatorStep::Action::kMove:
-        motion(Eigen::Vector3d(step.to[0], step.to[1], step.to[2]), step.speed);
+        motion(Eigen::Vector3d(step.to[0], step.to[1], step.to[2]), step.speed, false);
         break;
       case config::OperatorStep::Action::kPress:
-        motion(at - step.depth * up, step.speed);
+        motion(at - step.depth * up, step.speed, true);
         break;
       case config::OperatorStep::Action::kPath: {
         Path path;
@@ -58,11 +66,38 @@ ScriptedOperator::ScriptedOperator(const config::OperatorScript& script, const E
   }
 }
 
-void ScriptedOperator::Sample(double t, Eigen::Vector3d* stylus, bool* deadman) const {
+void ScriptedOperator::Capture(size_t i, const Eigen::Vector3d& tool) {
+  Segment& r = segments_[i];
+  r.captured = true;
+  const Eigen::Vector3d shift = tool - r.to;
+  r.to = tool;
+  // what follows starts from there: relative steps move along, the first absolute one starts there
+  for (size_t j = i + 1; j < segments_.size(); ++j) {
+    Segment& s = segments_[j];
+    if (s.to_tool) break;
+    if (s.path >= 0) {
+      Path& path = paths_[static_cast<size_t>(s.path)];
+      path.points.front() = segments_[j - 1].to;
+      for (size_t k = 1; k < path.points.size(); ++k) {
+        path.length[k] = path.length[k - 1] + (path.points[k] - path.points[k - 1]).norm();
+      }
+      s.from = segments_[j - 1].to;
+      break;
+    }
+    const bool absolute = !s.relative && (s.to - s.from).norm() > 0.0;
+    s.from = segments_[j - 1].to;
+    if (absolute) break;
+    s.to += shift;
+  }
+}
+
+void ScriptedOperator::Sample(double t, const Eigen::Vector3d& tool, Eigen::Vector3d* stylus, bool* deadman) {
   *stylus = start_;
   *deadman = false;
-  for (const Segment& s : segments_) {  // a script has tens of steps: a scan is cheap enough
+  for (size_t i = 0; i < segments_.size(); ++i) {  // a script has tens of steps: a scan is cheap enough
+    const Segment& s = segments_[i];
     if (t < s.t0) break;
+    if (s.to_tool && !s.captured) Capture(i, tool);
     *deadman = s.deadman;
     if (t >= s.t1) {
       *stylus = s.to;

@@ -72,5 +72,8 @@ AVT_PIN_SIZE(avt_host_clock_t, 16);
 AVT_PIN_SIZE(avt_host_params_t, 56);
 AVT_PIN_SIZE(avt_host_thread_check_t, 16);
 AVT_PIN_SIZE(avt_host_cell_state_t, 16);
+AVT_PIN_SIZE(avt_sim_hand_t, 56);
+AVT_PIN_OFFSET(avt_sim_hand_t, position, 8);
+AVT_PIN_SIZE(avt_host_sim_operator_t, 8);
 
 #endif

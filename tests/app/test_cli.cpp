@@ -60,7 +60,8 @@ TEST_CASE("the main job runs the default cell in closed loop and logs every cont
     std::stringstream stream(line);
     std::string cell;
     while (std::getline(stream, cell, ',')) cells.push_back(cell);
-    REQUIRE(cells.size() == 35);
+    if (!line.empty() && line.back() == ',') cells.emplace_back();
+    REQUIRE(cells.size() == 44);
     min_d = std::min(min_d, std::stod(cells[18]));
     if (cells[34] == "automatic") ++automatic;
     last_z = std::stod(cells[9]);

@@ -23,23 +23,23 @@ TEST_CASE("the scripted operator moves like a hand: minimum jerk, no jumps, the 
                   {Action::kPress, {}, /*speed=*/0.02, /*depth=*/0.03, 0, {}, 0},
                   {Action::kWait, {}, 0, 0, 1.0, {}, 0},
                   {Action::kRelease, {}, 0, 0, 0, {}, 0}};
-  const avt::app::ScriptedOperator op(script, Eigen::Vector3d::Zero());
+  avt::app::ScriptedOperator op(script, Eigen::Vector3d::Zero());
   // engage at 0, 0.2 s reaction, 2 s for 0.1 m at 0.05 m/s, 0.2 s, 1.5 s for 3 cm at 0.02 m/s, 1 s wait
   CHECK(op.duration() == doctest::Approx(0.2 + 2.0 + 0.2 + 1.5 + 1.0));
   Eigen::Vector3d p, previous = Eigen::Vector3d::Zero();
   bool deadman;
   double max_step = 0.0;
   for (double t = 0.0; t < 6.0; t += 0.001) {
-    op.Sample(t, &p, &deadman);
+    op.Sample(t, Eigen::Vector3d::Zero(), &p, &deadman);
     max_step = std::max(max_step, (p - previous).norm());
     previous = p;
     if (t > 0.0 && t < 4.9) CHECK(deadman);
   }
   // minimum jerk peaks at 1.875 x the average speed: 0.094 m/s, 94 um per ms
   CHECK(max_step < 0.05 * 1.875 * 0.001 + 1e-9);
-  op.Sample(1.2, &p, &deadman);  // half way through the move
+  op.Sample(1.2, Eigen::Vector3d::Zero(), &p, &deadman);  // half way through the move
   CHECK(p.x() == doctest::Approx(0.05).epsilon(1e-9));
-  op.Sample(10.0, &p, &deadman);
+  op.Sample(10.0, Eigen::Vector3d::Zero(), &p, &deadman);
   CHECK((p - Eigen::Vector3d(0.1, 0.0, -0.03)).norm() < 1e-12);
   CHECK_FALSE(deadman);
 }
@@ -72,7 +72,8 @@ std::vector<std::vector<std::string>> RunScenario(const std::string& name, std::
     std::stringstream stream(line);
     std::string cell;
     while (std::getline(stream, cell, ',')) cells.push_back(cell);
-    REQUIRE(cells.size() == 35);
+    if (!line.empty() && line.back() == ',') cells.emplace_back();
+    REQUIRE(cells.size() == 44);
     rows.push_back(std::move(cells));
   }
   return rows;

@@ -65,6 +65,44 @@ CellConfig LoadCellConfig(const std::filesystem::path& file) {
     cell.tool = t;
   }
 
+  if (auto teleop = root.OptionalTable("teleop")) {
+    TeleopConfig& t = cell.teleop;
+    t.line = root.LineOf("teleop");
+    t.scale = teleop->GetDouble("scale", t.scale);
+    if (!(t.scale > 0.0 && t.scale <= 100.0)) teleop->Fail("scale", "must be in (0, 100]");
+    t.device_rpy = teleop->GetVec3("device_rpy", t.device_rpy);
+    t.max_speed = teleop->GetDouble("max_speed", t.max_speed);
+    if (!(t.max_speed > 0.0 && t.max_speed <= 2.0)) teleop->Fail("max_speed", "must be in (0, 2] m/s");
+    t.speed_factor = teleop->GetDouble("speed_factor", t.speed_factor);
+    if (!(t.speed_factor > 0.0 && t.speed_factor <= 1.0)) teleop->Fail("speed_factor", "must be in (0, 1]");
+    t.zoom = teleop->GetDouble("zoom", t.zoom);
+    if (!(t.zoom >= 0.1 && t.zoom <= 100.0)) teleop->Fail("zoom", "must be in [0.1, 100]");
+    t.gains = teleop->GetVec3("gains", t.gains);
+    if (!(t.gains[0] >= 0 && t.gains[1] >= 0 && t.gains[2] >= 0)) teleop->Fail("gains", "K_h, D_h, A_h must be >= 0");
+    t.max_force = teleop->GetDouble("max_force", t.max_force);
+    if (!(t.max_force > 0.0 && t.max_force <= 50.0)) teleop->Fail("max_force", "must be in (0, 50] N");
+    t.wall_stiffness = teleop->GetDouble("wall_stiffness", t.wall_stiffness);
+    if (!(t.wall_stiffness >= 0.0)) teleop->Fail("wall_stiffness", "must be >= 0 N/m");
+    t.wall = teleop->GetBool("wall", t.wall);
+    t.passivity = teleop->GetBool("passivity", t.passivity);
+    t.link_delay = teleop->GetDouble("link_delay", t.link_delay);
+    if (!(t.link_delay >= 0.0 && t.link_delay <= 1.0)) teleop->Fail("link_delay", "must be in [0, 1] s");
+  }
+  if (auto safety = root.OptionalTable("safety")) {
+    SafetyConfig& s = cell.safety;
+    s.line = root.LineOf("safety");
+    s.engage_distance = safety->GetDouble("engage_distance", s.engage_distance);
+    if (!(s.engage_distance > 0.0 && s.engage_distance <= 0.5)) safety->Fail("engage_distance", "must be in (0, 0.5] m");
+    s.force_threshold = safety->GetDouble("force_threshold", s.force_threshold);
+    if (!(s.force_threshold > 0.0)) safety->Fail("force_threshold", "must be > 0 N");
+    s.retreat_epsilon = safety->GetDouble("retreat_epsilon", s.retreat_epsilon);
+    if (!(s.retreat_epsilon >= 0.0 && s.retreat_epsilon <= 0.05)) safety->Fail("retreat_epsilon", "must be in [0, 0.05] m");
+    s.watchdog_periods = safety->GetDouble("watchdog_periods", s.watchdog_periods);
+    if (!(s.watchdog_periods >= 1.0 && s.watchdog_periods <= 100.0)) safety->Fail("watchdog_periods", "must be in [1, 100]");
+    s.operator_link_period = safety->GetDouble("operator_link_period", s.operator_link_period);
+    if (!(s.operator_link_period > 0.0 && s.operator_link_period <= 1.0)) safety->Fail("operator_link_period", "must be in (0, 1] s");
+  }
+
   if (auto plugins = root.OptionalTable("plugins")) {
     for (const std::string& name : plugins->TableKeys()) {
       const Table table = plugins->RequireTable(name);

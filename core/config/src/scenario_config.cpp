@@ -47,14 +47,20 @@ ScenarioConfig LoadScenarioConfig(const std::filesystem::path& file) {
         if (flat.empty() || flat.size() % 3 != 0) step_table.Fail("points", "needs x, y, z triples (m)");
         for (size_t i = 0; i < flat.size(); i += 3) step.points.push_back({flat[i], flat[i + 1], flat[i + 2]});
         step.speed = step_table.GetDouble("speed", 0.0);
+      } else if (action == "return") {
+        step.action = OperatorStep::Action::kReturn;
+        step.time = step_table.GetDouble("time", 1.5);
+        if (!(step.time > 0.0)) step_table.Fail("time", "must be > 0 s");
       } else if (action == "wait") {
         step.action = OperatorStep::Action::kWait;
         step.time = step_table.RequireDouble("time");
         if (!(step.time >= 0.0)) step_table.Fail("time", "must be >= 0 s");
       } else {
-        step_table.Fail("action", "unknown action '" + action + "' (engage, release, move, press, path, wait)");
+        step_table.Fail("action", "unknown action '" + action + "' (engage, release, move, press, path, wait, return)");
       }
       if (step.speed < 0.0 || step.speed > 1.0) step_table.Fail("speed", "must be in [0, 1] m/s");
+      step.at = step_table.GetDouble("at", -1.0);
+      if (step_table.Has("at") && !(step.at >= 0.0)) step_table.Fail("at", "must be >= 0 s");
       script.steps.push_back(step);
     }
   }
@@ -74,8 +80,19 @@ ScenarioConfig LoadScenarioConfig(const std::filesystem::path& file) {
       fault.kind = Fault::Kind::kVisionNaN;
     } else if (kind == "operator_link_lost") {
       fault.kind = Fault::Kind::kOperatorLinkLost;
+    } else if (kind == "wrench_nan") {
+      fault.kind = Fault::Kind::kWrenchNaN;
+    } else if (kind == "force_spike") {
+      fault.kind = Fault::Kind::kForceSpike;
+      fault.force = fault_table.RequireVec3("force");
+    } else if (kind == "deadman_released") {
+      fault.kind = Fault::Kind::kDeadmanReleased;
+    } else if (kind == "haptic_dropout") {
+      fault.kind = Fault::Kind::kHapticDropout;
     } else {
-      fault_table.Fail("kind", "unknown fault '" + kind + "' (vision_dropout, vision_nan, operator_link_lost)");
+      fault_table.Fail("kind", "unknown fault '" + kind +
+                                   "' (vision_dropout, vision_nan, operator_link_lost, wrench_nan, force_spike, "
+                                   "deadman_released, haptic_dropout)");
     }
     fault.start = fault_table.RequireDouble("start");
     fault.duration = fault_table.RequireDouble("duration");

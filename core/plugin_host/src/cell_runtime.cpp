@@ -54,6 +54,10 @@ CellRuntime::CellRuntime(const config::CellConfig& cell, const PluginRegistry& r
       controller_ = instance.get();
     }
     if (instance->kind() == AVT_PLUGIN_KIND_WRENCH && !wrench_sensor_) wrench_sensor_ = instance.get();
+    if (instance->kind() == AVT_PLUGIN_KIND_HAPTIC) {
+      if (haptic_) throw ConfigError(file, "plugins." + pc.name, "a cell has one haptic device; '" + haptic_->name() + "' is one already", pc.line);
+      haptic_ = instance.get();
+    }
     instances_.push_back(std::move(instance));
   }
   if (controller_ && !robot_) {
@@ -78,6 +82,9 @@ CellRuntime::CellRuntime(const config::CellConfig& cell, const PluginRegistry& r
     }
     ratios_.push_back(static_cast<uint64_t>(rounded));
     if (instance.get() == controller_) controller_ratio_ = static_cast<uint64_t>(rounded);
+    if (instance.get() == haptic_) haptic_ratio_ = static_cast<uint64_t>(rounded);
+    if (instance.get() == robot_) robot_ratio_ = static_cast<uint64_t>(rounded);
+    if (instance.get() == wrench_sensor_) wrench_ratio_ = static_cast<uint64_t>(rounded);
   }
   robot_state_.struct_size = sizeof robot_state_;
   wrench_.struct_size = sizeof wrench_;
@@ -85,6 +92,12 @@ CellRuntime::CellRuntime(const config::CellConfig& cell, const PluginRegistry& r
   controller_input_.robot.struct_size = sizeof controller_input_.robot;
   controller_output_.struct_size = sizeof controller_output_;
   command_.struct_size = sizeof command_;
+  haptic_state_.struct_size = sizeof haptic_state_;
+  haptic_limits_.struct_size = sizeof haptic_limits_;
+  if (haptic_) {
+    if (!haptic_->haptic()) throw ConfigError(file, "plugins." + haptic_->name(), "the haptic plugin has no avt.haptic/1 extension");
+    haptic_->haptic()->get_limits(haptic_->plugin(), &haptic_limits_);
+  }
 }
 
 CellRuntime::~CellRuntime() { Deactivate(); }
@@ -137,8 +150,11 @@ void CellRuntime::UpdateInstance(PluginInstance& instance, uint64_t ratio) {
 
 void CellRuntime::ReadRobot() {
   robot_state_valid_ = false;
+  robot_state_read_ = false;
   if (!robot_ || !robot_->running()) return;
   const avt_status_t status = robot_->robot()->read_state(robot_->plugin(), &robot_state_);
+  if (status != AVT_OK && status != AVT_ERROR_NOT_FINITE) return;
+  robot_state_read_ = true;
   if (status != AVT_OK) return;
   const uint32_t n = robot_state_.joint_count;
   if (n == 0 || n > AVT_MAX_JOINTS || !Finite(robot_state_.q, n) || !Finite(robot_state_.q_dot, n) ||
@@ -152,13 +168,38 @@ void CellRuntime::ReadRobot() {
 
 void CellRuntime::ReadWrench() {
   wrench_valid_ = false;
+  wrench_read_ = false;
   if (!wrench_sensor_ || !wrench_sensor_->running()) return;
-  if (wrench_sensor_->wrench()->read(wrench_sensor_->plugin(), &wrench_) != AVT_OK) return;
+  const avt_status_t status = wrench_sensor_->wrench()->read(wrench_sensor_->plugin(), &wrench_);
+  if (status != AVT_OK && status != AVT_ERROR_NOT_FINITE) return;
+  wrench_read_ = true;
+  if (status != AVT_OK) return;
   if (!(wrench_.flags & AVT_WRENCH_VALID)) return;
   for (int i = 0; i < 3; ++i) {
     if (!std::isfinite(wrench_.force[i]) || !std::isfinite(wrench_.torque[i])) return;
   }
   wrench_valid_ = true;
+}
+
+void CellRuntime::ReadHaptic() {
+  haptic_valid_ = false;
+  if (!haptic_ || !haptic_->running()) return;
+  if (haptic_->haptic()->read_state(haptic_->plugin(), &haptic_state_) != AVT_OK) return;
+  haptic_valid_ = true;
+}
+
+avt_status_t CellRuntime::WriteHapticForce(const double force[3]) {
+  if (!haptic_ || !haptic_->running()) return AVT_ERROR_NOT_READY;
+  return haptic_->haptic()->write_force(haptic_->plugin(), force);
+}
+
+void CellRuntime::SetSimOperator(InstanceHost::SimHandFn fn, void* user) {
+  for (auto& instance : instances_) instance->host().SetSimOperator(fn, user);
+}
+
+void CellRuntime::ForceHold(bool on, const char* reason) {
+  forced_hold_ = on;
+  if (on) forced_hold_reason_ = reason;
 }
 
 void CellRuntime::Hold(const char* reason) {
@@ -183,6 +224,20 @@ void CellRuntime::StepController() {
   if (tick_ % controller_ratio_ != 0) return;
   if (!controller_) return;  // no controller: nobody commands the robot
   controller_stepped_ = true;
+  if (forced_hold_) {
+    // the controller still runs (its state follows the robot) but its command is not used
+    if (controller_->running() && robot_state_valid_) {
+      controller_input_.time_s = clock_.now_s();
+      controller_input_.robot = robot_state_;
+      controller_input_.flags &= ~AVT_CONTROLLER_INPUT_ENGAGED;
+      controller_output_.flags = 0;
+      controller_output_.reason[0] = '\0';
+      if (controller_->controller()->step(controller_->plugin(), &controller_input_, &controller_output_) < 0) {
+        controller_->Stop("step returned error");
+      }
+    }
+    return Hold(forced_hold_reason_);
+  }
   if (!controller_->running()) return Hold("the controller is stopped");
   if (!robot_state_valid_) return Hold("no valid robot state (missing, stale or not finite)");
   controller_input_.time_s = clock_.now_s();
@@ -209,12 +264,21 @@ void CellRuntime::StepController() {
 }
 
 void CellRuntime::Step() {
+  BeginStep();
+  EndStep();
+}
+
+void CellRuntime::BeginStep() {
   clock_.Set(static_cast<double>(tick_) * base_period_s_);
   for (size_t i = 0; i < instances_.size(); ++i) {
     if (instances_[i].get() != controller_) UpdateInstance(*instances_[i], ratios_[i]);
   }
   ReadRobot();
   ReadWrench();
+  ReadHaptic();
+}
+
+void CellRuntime::EndStep() {
   if (controller_) UpdateInstance(*controller_, controller_ratio_);
   StepController();
   ++tick_;

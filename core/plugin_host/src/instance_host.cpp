@@ -77,7 +77,16 @@ const void* InstanceHost::GetExtension(const avt_host_t* host, const char* id) {
   static const avt_host_cell_state_t cell_state = {&InstanceHost::RobotStateCallback,
                                                    &InstanceHost::WorkpieceCallback};
   if (std::strcmp(id, AVT_EXT_CELL_STATE) == 0) return &cell_state;
+  static const avt_host_sim_operator_t sim_operator = {&InstanceHost::SimHandCallback};
+  if (std::strcmp(id, AVT_EXT_SIM_OPERATOR) == 0) return &sim_operator;
   return nullptr;
+}
+
+avt_status_t InstanceHost::SimHandCallback(const avt_host_t* host, avt_sim_hand_t* hand) {
+  InstanceHost* self = Self(host);
+  if (!hand || hand->struct_size < sizeof(avt_sim_hand_t)) return AVT_ERROR_BAD_ARGUMENT;
+  if (!self->sim_hand_fn_) return AVT_ERROR_NOT_READY;
+  return self->sim_hand_fn_(self->sim_hand_user_, hand);
 }
 
 void InstanceHost::Log(avt_log_severity_t severity, const std::string& message) const {

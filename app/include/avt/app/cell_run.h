@@ -36,6 +36,9 @@ struct CellRunSummary {
   double holding_s = 0.0;     // time the controller held the robot
   double max_force_n = 0.0;   // N, the largest compensated pressing force (0 without an F/T sensor)
   double max_haptic_n = 0.0;  // N, the largest haptic force component of Eq. (10) (0 without an operator)
+  double max_wall_penetration_m = 0.0;  // m at the stylus, into the virtual workpiece
+  int stops = 0;              // times the supervisor stopped the robot (collisions, watchdogs, abort)
+  int collisions = 0;
   std::filesystem::path log;
 };
 

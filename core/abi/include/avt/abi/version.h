@@ -6,6 +6,8 @@
  * Function tables are never changed in place: a change ships as a new extension id "name/N".
  *
  * API changes, newest first:
+ *   1.1.0 (2026-12-14)  host service avt.sim-operator/1 (the simulated operator's hand, for
+ *                       simulated haptic devices).
  *   1.0.0 (2026-12-14)  first release: entry, factory, instance; host services avt.log/1,
  *                       avt.clock/1, avt.params/1, avt.thread-check/1, avt.cell-state/1;
  *                       extensions avt.robot/1, avt.haptic/1, avt.wrench/1, avt.depth/1,
@@ -22,7 +24,7 @@ extern "C" {
 #endif
 
 #define AVT_ABI_VERSION_MAJOR 1
-#define AVT_ABI_VERSION_MINOR 0
+#define AVT_ABI_VERSION_MINOR 1
 #define AVT_ABI_VERSION_REVISION 0
 
 typedef struct avt_version {

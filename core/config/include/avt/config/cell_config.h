@@ -45,6 +45,32 @@ struct ToolConfig {
   double tare_time = 0.5;                // s at the start (still, out of contact) to estimate the bias
 };
 
+// The operator's side (paper Sections 3.2, 6): how the stylus maps into the cell. `[teleop]`.
+struct TeleopConfig {
+  double scale = 2.0;                 // m in B per m at the stylus, at zoom 1
+  std::array<double, 3> device_rpy{}; // rad: the device frame D in B (R_BD = Rz Ry Rx)
+  double max_speed = 0.25;            // m/s: the reference's speed bound (the velocity reduction's 100 %)
+  double speed_factor = 1.0;          // the velocity reduction at the start, in (0, 1]
+  double zoom = 1.0;                  // the view's zoom at the start
+  std::array<double, 3> gains{450.0, 10.0, 2.0};  // Eq. (10) K_h (N/m), D_h (N s/m), A_h (N s^2/m)
+  double max_force = 1.0;             // N per axis: Eq. (10)'s saturation (the paper's Touch)
+  double wall_stiffness = 0.0;        // N/m: the virtual workpiece; 0 = the device's max stiffness
+  bool wall = true;                   // the virtual workpiece is felt through the stylus
+  bool passivity = true;              // the passivity observer/controller at the device port
+  double link_delay = 0.0;            // s, one way: operator site <-> robot site (the two-site setup)
+  int line = 0;
+};
+
+// The supervisor's thresholds (core/safety, docs/SAFETY.md). `[safety]`.
+struct SafetyConfig {
+  double engage_distance = 0.02;   // m
+  double force_threshold = 20.0;   // N, the compensated F/T force that means a collision
+  double retreat_epsilon = 0.001;  // m
+  double watchdog_periods = 1.5;   // a stream is late after this many of its periods
+  double operator_link_period = 0.001;  // s: how often the operator site sends the stylus
+  int line = 0;
+};
+
 // One plugin instance of the cell: `[plugins.<name>]`.
 struct PluginConfig {
   std::string name;       // the table's key: how logs and routes name the instance
@@ -62,6 +88,8 @@ struct CellConfig {
   std::optional<MeshObjectConfig> table;
   std::vector<PluginConfig> plugins;  // in file order
   std::optional<ToolConfig> tool;
+  TeleopConfig teleop;
+  SafetyConfig safety;
 };
 
 // Reads and validates a cell config; throws avt::ConfigError naming the file, line and key.

@@ -11,14 +11,15 @@ namespace avt::config {
 
 // One step of the scripted operator standing in for the haptic stylus.
 struct OperatorStep {
-  enum class Action { kEngage, kRelease, kMove, kPress, kWait, kPath };
+  enum class Action { kEngage, kRelease, kMove, kPress, kWait, kPath, kReturn };
   Action action = Action::kWait;
   std::array<double, 3> to{};  // m, B: kMove's target of the stylus (the tool-position reference)
   double speed = 0.0;          // m/s: kMove, kPress; 0 = the operator's default speed
   double depth = 0.0;          // m: kPress, how far to push along -approach_axis (negative pulls back)
-  double time = 0.0;           // s: kWait
+  double time = 0.0;           // s: kWait; kReturn's duration
   std::vector<std::array<double, 3>> points;  // m, B: kPath, followed in order from where the stylus is
   int line = 0;
+  double at = -1.0;            // s: the step starts no earlier than this (< 0: right after the previous)
 };
 
 struct OperatorScript {
@@ -38,10 +39,17 @@ struct WorkpieceMisplacement {
 
 // A fault injected into a run: a stream that stops, or starts sending NaN, for a while.
 struct Fault {
-  enum class Kind { kVisionDropout, kVisionNaN, kOperatorLinkLost };
+  enum class Kind {
+    kVisionDropout, kVisionNaN, kOperatorLinkLost,
+    kWrenchNaN,        // the F/T sensor reads NaN
+    kForceSpike,       // `force` (N, B) added to the compensated F/T reading: a collision
+    kDeadmanReleased,  // the operator's hand lets go of the deadman
+    kHapticDropout,    // the stylus stops answering
+  };
   Kind kind = Kind::kVisionDropout;
   double start = 0.0;     // s
   double duration = 0.0;  // s
+  std::array<double, 3> force{};  // N, B: kForceSpike
   int line = 0;
 };
 

@@ -30,8 +30,19 @@ class CellRuntime {
   // Deactivates every running instance. [main-thread]
   void Deactivate();
 
-  // Advances one base period (the shortest instance period) in simulated time.
+  // Advances one base period (the shortest instance period) in simulated time: BeginStep() then
+  // EndStep(). Between the two, the host's supervisor sees this period's device data and sets the
+  // controller's inputs (SetReference, SetVision, ForceHold) before the controller runs.
   void Step();
+  // The clock, every device's update, the reads of the robot, F/T sensor and stylus.
+  void BeginStep();
+  // The controller (when due) and the command to the robot; then the clock moves on.
+  void EndStep();
+  // While on, every command is a hold of the last measured position, whatever the controller
+  // says (the supervisor's abort and robot-state faults): the stop that always works.
+  void ForceHold(bool on, const char* reason = "forced hold");
+  // Attaches a simulated operator (avt.sim-operator/1) for every instance. [main-thread]
+  void SetSimOperator(InstanceHost::SimHandFn fn, void* user);
   // Steps until the clock reaches `duration_s` more.
   void RunFor(double duration_s);
 
@@ -56,6 +67,21 @@ class CellRuntime {
   // The latest F/T sample (raw, as the sensor gave it) and whether it is valid and finite.
   const avt_wrench_sample_t& wrench() const { return wrench_; }
   bool wrench_valid() const { return wrench_valid_; }
+  // The stylus (when the cell has a haptic device): its latest state, whether it was read this
+  // period, and the force to render. [between BeginStep and EndStep]
+  bool has_haptic() const { return haptic_ != nullptr; }
+  const avt_haptic_state_t& haptic_state() const { return haptic_state_; }
+  bool haptic_valid() const { return haptic_valid_; }
+  avt_status_t WriteHapticForce(const double force[3]);
+  const avt_haptic_limits_t& haptic_limits() const { return haptic_limits_; }
+  double haptic_period_s() const { return static_cast<double>(haptic_ratio_) * base_period_s_; }
+  double robot_period_s() const { return static_cast<double>(robot_ratio_) * base_period_s_; }
+  double wrench_period_s() const { return static_cast<double>(wrench_ratio_) * base_period_s_; }
+  bool has_wrench() const { return wrench_sensor_ != nullptr; }
+  // Whether a read this period returned data at all (finite or not): the watchdogs tell "late"
+  // (nothing came) from "not finite" (something came, with NaN in it).
+  bool robot_state_read() const { return robot_state_read_; }
+  bool wrench_read() const { return wrench_read_; }
   // True when the last command written was a hold (no usable controller output).
   bool holding() const { return holding_; }
   const std::string& hold_reason() const { return hold_reason_; }
@@ -67,6 +93,7 @@ class CellRuntime {
   void UpdateInstance(PluginInstance& instance, uint64_t ratio);
   void ReadRobot();
   void ReadWrench();
+  void ReadHaptic();
   void StepController();
   void Hold(const char* reason);
 
@@ -77,6 +104,14 @@ class CellRuntime {
   PluginInstance* robot_ = nullptr;
   PluginInstance* controller_ = nullptr;
   PluginInstance* wrench_sensor_ = nullptr;
+  PluginInstance* haptic_ = nullptr;
+  avt_haptic_state_t haptic_state_{};
+  avt_haptic_limits_t haptic_limits_{};
+  bool haptic_valid_ = false;
+  bool robot_state_read_ = false, wrench_read_ = false;
+  bool forced_hold_ = false;
+  const char* forced_hold_reason_ = "forced hold";
+  uint64_t haptic_ratio_ = 1, robot_ratio_ = 1, wrench_ratio_ = 1;
   avt_wrench_sample_t wrench_{};
   bool wrench_valid_ = false;
   double base_period_s_ = 0.01;

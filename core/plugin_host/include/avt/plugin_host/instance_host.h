@@ -73,6 +73,14 @@ class InstanceHost {
     workpiece_mesh_ = std::move(mesh);
   }
 
+  // Where avt.sim-operator/1 gets the simulated hand: fn(user, hand) at the host's time; null
+  // (the default): the extension reports not ready.
+  using SimHandFn = avt_status_t (*)(void* user, avt_sim_hand_t* hand);
+  void SetSimOperator(SimHandFn fn, void* user) {
+    sim_hand_fn_ = fn;
+    sim_hand_user_ = user;
+  }
+
   // Logs on behalf of the host itself, as this instance's source.
   void Log(avt_log_severity_t severity, const std::string& message) const;
 
@@ -96,6 +104,7 @@ class InstanceHost {
   static avt_status_t RobotStateCallback(const avt_host_t* host, avt_joint_state_t* state);
   static int64_t WorkpieceCallback(const avt_host_t* host, avt_pose_t* X_BW, char* mesh_path, size_t capacity);
   static bool IsRtThread(const avt_host_t* host);
+  static avt_status_t SimHandCallback(const avt_host_t* host, avt_sim_hand_t* hand);
 
   struct RtMessage {
     avt_log_severity_t severity;
@@ -103,6 +112,8 @@ class InstanceHost {
   };
   static constexpr size_t kRtQueue = 64;
 
+  SimHandFn sim_hand_fn_ = nullptr;
+  void* sim_hand_user_ = nullptr;
   avt_host_t host_{};
   std::string source_;
   config::OpaqueTable params_;

@@ -237,6 +237,40 @@ class WrenchPlugin : public Plugin {
   }
 };
 
+// A haptic stylus (avt.haptic/1).
+class HapticPlugin : public Plugin {
+ public:
+  using Plugin::Plugin;
+  virtual void Limits(avt_haptic_limits_t* limits) = 0;               // [main-thread]
+  virtual avt_status_t ReadState(avt_haptic_state_t* state) = 0;      // [rt-thread]
+  virtual avt_status_t WriteForce(const double force[3]) = 0;         // [rt-thread]
+
+  const void* GetExtension(std::string_view id) override {
+    static const avt_plugin_haptic_t table = {
+        [](const avt_plugin_t* p, avt_haptic_limits_t* l) {
+          try {
+            if (l) Self<HapticPlugin>(p)->Limits(l);
+          } catch (...) {
+          }
+        },
+        [](const avt_plugin_t* p, avt_haptic_state_t* s) {
+          try {
+            return s ? Self<HapticPlugin>(p)->ReadState(s) : AVT_ERROR_BAD_ARGUMENT;
+          } catch (...) {
+            return AVT_ERROR_GENERIC;
+          }
+        },
+        [](const avt_plugin_t* p, const double* f) {
+          try {
+            return f ? Self<HapticPlugin>(p)->WriteForce(f) : AVT_ERROR_BAD_ARGUMENT;
+          } catch (...) {
+            return AVT_ERROR_GENERIC;
+          }
+        }};
+    return id == AVT_EXT_HAPTIC ? &table : nullptr;
+  }
+};
+
 // One row of AVT_SDK_DEFINE_ENTRY.
 struct PluginEntry {
   const avt_plugin_descriptor_t* descriptor;
