@@ -184,6 +184,7 @@ CellRunSummary RunCell(const config::CellConfig& nominal_cell, const CellRunOpti
   sp.engage_distance = cell.safety.engage_distance;
   sp.force_threshold = cell.safety.force_threshold;
   sp.retreat_epsilon = cell.safety.retreat_epsilon;
+  sp.release_ratio = cell.safety.release_ratio;
   safety::Supervisor supervisor(sp);
   const double wp = cell.safety.watchdog_periods;
   auto watch = [&](safety::Stream stream, double period) { supervisor.Watch(stream, period, wp * period); };
@@ -268,9 +269,14 @@ CellRunSummary RunCell(const config::CellConfig& nominal_cell, const CellRunOpti
     }
     sim_hand.tool = tool;
     if (has_operator && !operator_script) {  // the stylus starts where the tool is
+      // the hand holds the stylus where the tool is (where a person would start); an ideal stylus
+      // (no haptic device) starts there too
       operator_script = std::make_unique<ScriptedOperator>(*options.operator_script, tool);
       sim_hand.script = operator_script.get();
-      renderer.mapping().Anchor(Eigen::Vector3d::Zero(), tool);
+      const Eigen::Vector3d anchor = teleop.has_anchor
+                                         ? Eigen::Vector3d(teleop.anchor[0], teleop.anchor[1], teleop.anchor[2])
+                                         : tool;
+      renderer.mapping().Anchor(Eigen::Vector3d::Zero(), anchor);
       renderer.mapping().SetZoom(teleop.zoom, Eigen::Vector3d::Zero());
       renderer.Reset(Eigen::Vector3d::Zero());
       limiter.Reset(tool);
@@ -365,8 +371,8 @@ CellRunSummary RunCell(const config::CellConfig& nominal_cell, const CellRunOpti
     in.force_valid = have_force;
     const safety::SupervisorOutput& sup = supervisor.Step(in);
     if (sup.state != previous_state) {
-      std::fprintf(stderr, "[%8.3f s] supervisor: %s -> %s%s%s\n", t, safety::StateName(previous_state),
-                   safety::StateName(sup.state), sup.reason[0] ? " (" : "", sup.reason[0] ? sup.reason : "");
+      std::fprintf(stderr, "[%8.3f s] supervisor: %s -> %s%s%s%s\n", t, safety::StateName(previous_state),
+                   safety::StateName(sup.state), sup.reason[0] ? " (" : "", sup.reason, sup.reason[0] ? ")" : "");
       if (sup.reason[0] != '\0' || sup.state == safety::State::kCollision) ++summary.stops;
       if (sup.state == safety::State::kCollision) ++summary.collisions;
       previous_state = sup.state;

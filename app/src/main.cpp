@@ -141,9 +141,13 @@ int Run(Args& args, bool reach_only) {
               summary.simulated_s, summary.wall_s, summary.rows, summary.automatic_s, summary.holding_s,
               summary.min_distance_m * 1e3);
   if (summary.max_force_n > 0.0) std::printf("[avteleop] largest pressing force %.1f N\n", summary.max_force_n);
+  if (summary.stops > 0) {
+    std::printf("[avteleop] the supervisor stopped the robot %d time(s), %d of them for a collision (docs/SAFETY.md)\n",
+                summary.stops, summary.collisions);
+  }
   if (summary.max_force_n > 17.0) {
-    std::printf("[avteleop] warning: the tool pressed %.1f N, above the 17 N an expert applies: the workpiece is "
-                "not where the model says (register it)\n", summary.max_force_n);
+    std::printf("[avteleop] warning: the tool pressed %.1f N, above the 17 N an expert applies: a collision, or "
+                "the workpiece is not where the model says (register it)\n", summary.max_force_n);
   }
   std::printf("[avteleop] outputs: %s\n", summary.log.c_str());
   return 0;

@@ -8,7 +8,7 @@
 using namespace avt::haptics;
 
 TEST_CASE("Eq. (10): the force pulls the stylus towards the tool, linear in e, de, dde") {
-  const FeedbackGains g;  // K 450 N/m, D 10 N s/m, A 2 N s^2/m (the paper's 4.5, 0.1, 0.02 per cm)
+  const FeedbackGains g;  // K 450 N/m, D 10 N s/m, A 0.02 N s^2/m (feedback.h: the units)
   const Eigen::Vector3d z = Eigen::Vector3d::Zero();
   // 1 mm of lag along x: 0.45 N, along the error
   const Eigen::Vector3d e(0.001, 0.0, 0.0);
@@ -23,7 +23,7 @@ TEST_CASE("Eq. (10): the force pulls the stylus towards the tool, linear in e, d
   }
   // the damping and inertia terms with their own gains
   CHECK(Eq10(g, z, Eigen::Vector3d(0, 0.01, 0), z).computed.y() == doctest::Approx(0.1));
-  CHECK(Eq10(g, z, z, Eigen::Vector3d(0, 0, 0.1)).computed.z() == doctest::Approx(0.2));
+  CHECK(Eq10(g, z, z, Eigen::Vector3d(0, 0, 0.1)).computed.z() == doctest::Approx(0.002));
 }
 
 TEST_CASE("Eq. (10) saturates per axis at the device limit, and a NaN renders nothing") {

@@ -36,6 +36,7 @@ struct WallSetup {
   bool slide = false;     // the hand slides +-15 mm along the surface at 0.25 Hz while pressing
   double hand_damping = 2.0;
   double stylus_filter_hz = 5.0;
+  double inertia = 0.02;  // A_h, N s^2/m
 };
 
 WallRun RunWall(const WallSetup& setup) {
@@ -51,6 +52,7 @@ WallRun RunWall(const WallSetup& setup) {
   haptics::HapticRendererParams params;  // the Touch: 1 N, and 1000 N/m (its weakest axis 1.02 N/mm)
   params.passivity = passivity;
   params.stylus_filter_hz = setup.stylus_filter_hz;
+  params.gains.A = Eigen::Vector3d::Constant(setup.inertia);
   haptics::WorkspaceMapping mapping(Eigen::Matrix3d::Identity(), 1.0);
   mapping.Anchor(Eigen::Vector3d::Zero(), c + 0.02 * n);
   haptics::HapticRenderer renderer(params, mapping, &surface);
@@ -189,13 +191,20 @@ TEST_CASE("engaged, the wall and Eq. (10) hold for 60 s at 1 kHz, with and witho
 }
 
 TEST_CASE("measured: the stylus acceleration filter of the A_h term, and the passivity controller with a loose grip") {
-  // A_h = 2 N s^2/m renders 2 kg of inertia on a 45 g stylus; with its acceleration estimate filtered
-  // at 30 Hz the rendering chatters at the device limit (the wall then buzzes); at 5 Hz it does not
+  // A_h = 2 N s^2/m (the paper's 0.02 read per cm) renders 2 kg of inertia on a 45 g stylus; with
+  // its acceleration estimate filtered at 30 Hz the rendering chatters at the device limit (the wall
+  // then buzzes); at 5 Hz it does not, here (in the closed loop with the robot it still does:
+  // tests/app/test_scenarios.cpp)
   WallSetup fast;
+  fast.inertia = 2.0;
   fast.stylus_filter_hz = 30.0;
   const WallRun chatter = RunWall(fast);
-  Report("acceleration filtered at 30 Hz", chatter);
+  Report("A_h 2 N s^2/m, acceleration filtered at 30 Hz", chatter);
   CHECK(chatter.rms_normal_speed > 0.001);
+  fast.stylus_filter_hz = 5.0;
+  const WallRun calm = RunWall(fast);
+  Report("A_h 2 N s^2/m, acceleration filtered at 5 Hz", calm);
+  CheckHolds(calm, false);
   // a loose grip (0.2 N s/m) under 50 ms of delay, sliding: with and without the passivity controller
   WallSetup loose;
   loose.delay_s = 0.05;

@@ -111,7 +111,10 @@ TEST_CASE("engage, release, collision, retreat and back: every transition from a
   s.in.deadman = true;
   s.in.stylus = {0.5, 0.0, 0.41};
   CHECK(s.Run(1) == State::kRetreat);
-  // the force falls under the threshold: green (the stylus is near), not engaged though held
+  // under the threshold but above the release threshold (10 N): still retreating
+  s.in.force = {0.0, 0.0, 15.0};
+  CHECK(s.Run(5) == State::kRetreat);
+  // the force falls under the release threshold: green (the stylus is near), not engaged though held
   s.in.force = {0.0, 0.0, 5.0};
   CHECK(s.Run(1) == State::kNear);
   CHECK_FALSE(s.sup.output().engaged);

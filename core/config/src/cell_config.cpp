@@ -71,6 +71,10 @@ CellConfig LoadCellConfig(const std::filesystem::path& file) {
     t.scale = teleop->GetDouble("scale", t.scale);
     if (!(t.scale > 0.0 && t.scale <= 100.0)) teleop->Fail("scale", "must be in (0, 100]");
     t.device_rpy = teleop->GetVec3("device_rpy", t.device_rpy);
+    if (teleop->Has("anchor")) {
+      t.has_anchor = true;
+      t.anchor = teleop->RequireVec3("anchor");
+    }
     t.max_speed = teleop->GetDouble("max_speed", t.max_speed);
     if (!(t.max_speed > 0.0 && t.max_speed <= 2.0)) teleop->Fail("max_speed", "must be in (0, 2] m/s");
     t.speed_factor = teleop->GetDouble("speed_factor", t.speed_factor);
@@ -97,6 +101,8 @@ CellConfig LoadCellConfig(const std::filesystem::path& file) {
     if (!(s.force_threshold > 0.0)) safety->Fail("force_threshold", "must be > 0 N");
     s.retreat_epsilon = safety->GetDouble("retreat_epsilon", s.retreat_epsilon);
     if (!(s.retreat_epsilon >= 0.0 && s.retreat_epsilon <= 0.05)) safety->Fail("retreat_epsilon", "must be in [0, 0.05] m");
+    s.release_ratio = safety->GetDouble("release_ratio", s.release_ratio);
+    if (!(s.release_ratio > 0.0 && s.release_ratio <= 1.0)) safety->Fail("release_ratio", "must be in (0, 1]");
     s.watchdog_periods = safety->GetDouble("watchdog_periods", s.watchdog_periods);
     if (!(s.watchdog_periods >= 1.0 && s.watchdog_periods <= 100.0)) safety->Fail("watchdog_periods", "must be in [1, 100]");
     s.operator_link_period = safety->GetDouble("operator_link_period", s.operator_link_period);

@@ -27,16 +27,17 @@ const HapticOutput& HapticRenderer::Tick(const Eigen::Vector3d& p_D, const Eigen
   const Eigen::Vector3d& limit = params_.gains.max_force;
   out_.stylus_B = mapping_.ToRobot(p_D);
   out_.stylus_velocity_B = mapping_.VelocityToRobot(v_D);
-  const Eigen::Vector3d a_stylus = stylus_acceleration_.Update(out_.stylus_velocity_B, dt);
+  const Eigen::Vector3d a_stylus = stylus_acceleration_.Update(v_D, dt);
 
-  // Eq. (10) in the virtual workspace, saturated per device axis
+  // Eq. (10) at the stylus's scale (feedback.h), saturated per device axis
   Eigen::Vector3d coupling_D = Eigen::Vector3d::Zero();
   if (feedback && tool.valid) {
     const double age = std::clamp(now_s - tool.stamp_s, 0.0, params_.max_extrapolation);
-    const Eigen::Vector3d p_tool = tool.p + tool.v * age;
-    out_.coupling = Eq10(params_.gains, p_tool - out_.stylus_B, tool.v - out_.stylus_velocity_B, tool.a - a_stylus);
-    coupling_D = Saturate(mapping_.ForceToDevice(out_.coupling.computed), limit);
-    out_.coupling.applied = mapping_.R_BD() * coupling_D;
+    const Eigen::Vector3d p_tool = mapping_.ToDevice(tool.p + tool.v * age);
+    const Eigen::Vector3d v_tool = mapping_.VelocityToDevice(tool.v);
+    const Eigen::Vector3d a_tool = mapping_.VelocityToDevice(tool.a);
+    out_.coupling = Eq10(params_.gains, p_tool - p_D, v_tool - v_D, a_tool - a_stylus);
+    coupling_D = out_.coupling.applied;
   } else {
     out_.coupling = FeedbackForce{};
   }

@@ -132,7 +132,8 @@ const SupervisorOutput& Supervisor::Step(const SupervisorInput& in) {
     rearm_ = rearm_ || in.deadman;
   }
   if (out_.state == State::kCollision || out_.state == State::kRetreat) {
-    if (!over) {
+    const bool released = !in.force_valid || force < params_.release_ratio * params_.force_threshold;
+    if (released) {
       Enter(Idle(in), now);  // the force is back under the threshold: blue or green, not engaged
       rearm_ = rearm_ || in.deadman;
     } else {

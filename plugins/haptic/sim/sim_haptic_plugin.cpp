@@ -53,6 +53,7 @@ class SimHaptic final : public avt::sdk::HapticPlugin {
     stylus_.SetForce(Eigen::Vector3d::Zero());
     buttons_ = 0;
     stamp_s_ = -1.0;
+    held_ = false;
     return true;
   }
 
@@ -66,6 +67,8 @@ class SimHaptic final : public avt::sdk::HapticPlugin {
       v_hand = Eigen::Vector3d(hand.velocity[0], hand.velocity[1], hand.velocity[2]);
       buttons_ = hand.buttons;
       if (!x_hand.allFinite() || !v_hand.allFinite()) return AVT_ERROR_NOT_FINITE;
+      if (!held_) stylus_.Reset(x_hand);  // the hand takes the stylus where it is
+      held_ = true;
     }
     stylus_.Step(x_hand, v_hand, period_s_);
     stamp_s_ = context.time_s + period_s_;  // the state at the end of this period
@@ -111,6 +114,7 @@ class SimHaptic final : public avt::sdk::HapticPlugin {
   const avt_host_sim_operator_t* operator_ = nullptr;
   double period_s_ = 0.001, max_stiffness_ = 1020.0, stamp_s_ = -1.0;
   uint32_t buttons_ = 0;
+  bool held_ = false;
 };
 
 const avt_plugin_descriptor_t kSimHaptic = {

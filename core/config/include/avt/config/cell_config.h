@@ -48,11 +48,15 @@ struct ToolConfig {
 // The operator's side (paper Sections 3.2, 6): how the stylus maps into the cell. `[teleop]`.
 struct TeleopConfig {
   double scale = 2.0;                 // m in B per m at the stylus, at zoom 1
+  bool has_anchor = false;            // else the device's origin maps to the tool's start
+  std::array<double, 3> anchor{};     // m, B: where the device's origin maps
   std::array<double, 3> device_rpy{}; // rad: the device frame D in B (R_BD = Rz Ry Rx)
   double max_speed = 0.25;            // m/s: the reference's speed bound (the velocity reduction's 100 %)
   double speed_factor = 1.0;          // the velocity reduction at the start, in (0, 1]
   double zoom = 1.0;                  // the view's zoom at the start
-  std::array<double, 3> gains{450.0, 10.0, 2.0};  // Eq. (10) K_h (N/m), D_h (N s/m), A_h (N s^2/m)
+  // Eq. (10) K_h (N/m), D_h (N s/m), A_h (N s^2/m) at the stylus: the paper's 4.5 and 0.1 read per
+  // cm, its 0.02 per m (per cm, 2 N s^2/m, the closed loop is not stable: core/haptics/feedback.h)
+  std::array<double, 3> gains{450.0, 10.0, 0.02};
   double max_force = 1.0;             // N per axis: Eq. (10)'s saturation (the paper's Touch)
   double wall_stiffness = 0.0;        // N/m: the virtual workpiece; 0 = the device's max stiffness
   bool wall = true;                   // the virtual workpiece is felt through the stylus
@@ -66,6 +70,7 @@ struct SafetyConfig {
   double engage_distance = 0.02;   // m
   double force_threshold = 20.0;   // N, the compensated F/T force that means a collision
   double retreat_epsilon = 0.001;  // m
+  double release_ratio = 0.5;      // the collision ends below release_ratio x force_threshold
   double watchdog_periods = 1.5;   // a stream is late after this many of its periods
   double operator_link_period = 0.001;  // s: how often the operator site sends the stylus
   int line = 0;

@@ -3,8 +3,8 @@
 // controller, and the device's saturation.
 //
 //   stylus (D) --mapping--> stylus (B) ----------------------------> the supervisor / controller
-//        |                      |  e_h = tool - stylus     (tool from the robot site, late)
-//        |                      +--> Eq. (10) in B --R_BD^T--> coupling (D) --+
+//        |                         e_h = M^-1(tool) - stylus   (tool from the robot site, late)
+//        +------------------------> Eq. (10) at the stylus's scale --> coupling (D) --+
 //        |                      +--> god-object proxy --> wall spring (D) ---+--> passivity --> saturate --> device
 //
 // The tool arrives at the control rate (100 Hz) and late (the link); between samples it is
@@ -44,7 +44,7 @@ struct HapticOutput {
   Eigen::Vector3d force = Eigen::Vector3d::Zero();  // N, D: what the device renders
   Eigen::Vector3d stylus_B = Eigen::Vector3d::Zero();
   Eigen::Vector3d stylus_velocity_B = Eigen::Vector3d::Zero();
-  FeedbackForce coupling;                           // Eq. (10), N, B (applied: saturated in D, back in B)
+  FeedbackForce coupling;                           // Eq. (10), N, D (computed, and saturated per axis)
   Eigen::Vector3d wall = Eigen::Vector3d::Zero();   // N, D
   Eigen::Vector3d proxy_B = Eigen::Vector3d::Zero();
   bool contact = false;

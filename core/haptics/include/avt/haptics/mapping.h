@@ -31,6 +31,7 @@ class WorkspaceMapping {
   Eigen::Vector3d ToRobot(const Eigen::Vector3d& p_D) const { return a_B_ + s_ * (R_BD_ * (p_D - a_D_)); }
   Eigen::Vector3d ToDevice(const Eigen::Vector3d& p_B) const { return a_D_ + R_BD_.transpose() * (p_B - a_B_) / s_; }
   Eigen::Vector3d VelocityToRobot(const Eigen::Vector3d& v_D) const { return s_ * (R_BD_ * v_D); }
+  Eigen::Vector3d VelocityToDevice(const Eigen::Vector3d& v_B) const { return R_BD_.transpose() * v_B / s_; }
   Eigen::Vector3d ForceToDevice(const Eigen::Vector3d& f_B) const { return R_BD_.transpose() * f_B; }
 
   double scale() const { return scale_; }

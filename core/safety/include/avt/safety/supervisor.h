@@ -19,7 +19,9 @@
 //   tool's position at the collision, normal to the force direction; motion along the plane is
 //   allowed (the paper forbids only motion "forward into the direction in which the collision was
 //   met"). Red turns orange once the stylus commands at least retreat_epsilon of motion away.
-// - Once the force is back under the threshold the state is blue or green, never engaged.
+// - Once the force is back under the release threshold (hysteresis: release_ratio x the threshold;
+//   the paper says "under the threshold value", but a tool stopped pressing just under it would
+//   flicker red/green and stay pressing) the state is blue or green, never engaged.
 //
 // Step() allocates nothing and takes no lock.
 #pragma once
@@ -59,6 +61,7 @@ struct SupervisorParams {
   double engage_distance = 0.02;   // m: stylus (mapped into B) to tool, to engage
   double force_threshold = 20.0;   // N: compensated F/T force magnitude that means a collision
   double retreat_epsilon = 0.001;  // m: how far away the stylus must command to start retreating
+  double release_ratio = 0.5;      // the collision ends below release_ratio x force_threshold
 };
 
 struct SupervisorInput {
