@@ -217,3 +217,24 @@ TEST_CASE("measured: the stylus acceleration filter of the A_h term, and the pas
   Report("loose grip, 50 ms, passivity off", without);
   CheckHolds(with, true);
 }
+
+#include "avt/alloc_counter.h"
+
+TEST_CASE("a haptic period (mapping, Eq. (10), proxy, passivity) allocates nothing") {
+  const geometry::DoorPanel door;
+  const geometry::MeshDistance surface(door.MakeMesh());
+  haptics::WorkspaceMapping mapping(Eigen::Matrix3d::Identity(), 4.0);
+  mapping.Anchor(Eigen::Vector3d::Zero(), Eigen::Vector3d(0.0, 0.0, 0.05));
+  haptics::HapticRenderer renderer({}, mapping, &surface);
+  renderer.Reset(Eigen::Vector3d::Zero());
+  haptics::ToolSample tool{Eigen::Vector3d(0.0, 0.0, 0.04), Eigen::Vector3d(0.01, 0, 0), Eigen::Vector3d::Zero(), 0.0, true};
+  double t = 0.0;
+  avt::test::AllocationCounter counter;
+  for (int k = 0; k < 2000; ++k) {
+    t += 0.001;
+    const Eigen::Vector3d p(0.01 * std::sin(t), 0.0, -0.02 * t);  // down into the door and along it
+    renderer.Tick(p, Eigen::Vector3d(0.01, 0, -0.02), tool, true, t, 0.001);
+  }
+  CHECK(counter.count() == 0);
+  CHECK(renderer.output().contact);
+}

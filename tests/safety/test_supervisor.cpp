@@ -202,3 +202,18 @@ TEST_CASE("the abort always wins, holds the robot by the host, and stays until r
   CHECK(sup.output().fault == StreamFault::kNeverSeen);
   CHECK(sup.output().stop == StopKind::kHold);
 }
+
+#include "avt/alloc_counter.h"
+
+TEST_CASE("a supervisor period allocates nothing") {
+  Script s;
+  s.in.stylus = s.in.tool;
+  avt::test::AllocationCounter counter;
+  for (int k = 0; k < 1000; ++k) {
+    s.in.deadman = (k / 100) % 2 == 1;
+    s.in.force = Eigen::Vector3d(0, 0, (k % 300) > 250 ? 30.0 : 0.0);
+    s.Step(k % 500 != 0, true);
+  }
+  CHECK(counter.count() == 0);
+  CHECK(s.sup.transitions() > 5);
+}

@@ -126,10 +126,11 @@ TEST_CASE("the automatic mode of the plugin treats a path with no operator") {
   CHECK((tool - (points.back() + Eigen::Vector3d(0, 0, 0.05))).norm() < 0.002);
 }
 
-TEST_CASE("the teleoperation cell's plugins (sim robot, sim F/T, controller) allocate nothing per period") {
+TEST_CASE("the teleoperation cell's plugins (sim robot, sim F/T, sim stylus, controller) allocate nothing per period") {
   const auto dir = avt::test::BinaryDir() / "lib/avteleop/plugins";
   const avt::plugin_host::PluginRegistry registry(std::vector<std::filesystem::path>{
-      dir / "avt_robot_sim.so", dir / "avt_wrench_sim.so", dir / "avt_controller_task_priority.so"});
+      dir / "avt_robot_sim.so", dir / "avt_wrench_sim.so", dir / "avt_haptic_sim.so",
+      dir / "avt_controller_task_priority.so"});
   const auto cell_config = avt::config::LoadCellConfig(avt::test::SourceDir() / "assets/cells/teleoperation.toml");
   avt::plugin_host::CellRuntime cell(cell_config, registry);
   cell.Activate();
@@ -141,9 +142,12 @@ TEST_CASE("the teleoperation cell's plugins (sim robot, sim F/T, controller) all
   const Eigen::Vector3d tool = avt::test::Kr6Chain().ForwardKinematics(q).translation();
   const double n[3] = {0.0, 0.0, -1.0};
   auto step = [&] {
+    cell.BeginStep();
+    const double force[3] = {0.1, 0.0, -0.1};
+    cell.WriteHapticForce(force);
     cell.SetReference(tool.data(), true);
     cell.SetVision(0.3, n);
-    cell.Step();
+    cell.EndStep();
   };
   for (int k = 0; k < 500; ++k) step();  // warm up: every instance running, the controller engaged
   avt::test::AllocationCounter counter;
@@ -151,4 +155,5 @@ TEST_CASE("the teleoperation cell's plugins (sim robot, sim F/T, controller) all
   CHECK(counter.count() == 0);
   CHECK_FALSE(cell.holding());
   CHECK(cell.wrench_valid());
+  CHECK(cell.haptic_valid());
 }
