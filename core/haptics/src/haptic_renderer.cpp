@@ -62,10 +62,17 @@ const HapticOutput& HapticRenderer::Tick(const Eigen::Vector3d& p_D, const Eigen
   }
 
   Eigen::Vector3d f = coupling_D + out_.wall;
-  if (params_.passivity) f = passivity_.Filter(f, p_D, v_D, dt);
+  // switching the coupling on creates a spring that may start stretched (the tool a little away
+  // from the stylus): energy that is stored, not generated, so the observer starts over; and with
+  // nothing rendered there is no port to damp
+  if (feedback != last_feedback_) passivity_.Reset();
+  last_feedback_ = feedback;
+  const bool rendering = (feedback && tool.valid) || out_.contact;
+  if (params_.passivity && rendering) f = passivity_.Filter(f, p_D, v_D, dt);
   out_.force = Saturate(f, limit);
-  if (params_.passivity) passivity_.Commit(out_.force);
-  out_.damping = params_.passivity ? passivity_.damping() : 0.0;
+  if (params_.passivity && rendering) passivity_.Commit(out_.force);
+  if (params_.passivity && !rendering) passivity_.Reset();
+  out_.damping = params_.passivity && rendering ? passivity_.damping() : 0.0;
   return out_;
 }
 

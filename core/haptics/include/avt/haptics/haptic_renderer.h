@@ -81,6 +81,7 @@ class HapticRenderer {
   FilteredDerivative stylus_acceleration_;
   HapticOutput out_;
   bool started_ = false;
+  bool last_feedback_ = false;
 };
 
 }  // namespace avt::haptics
