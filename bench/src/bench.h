@@ -48,5 +48,6 @@ Figures Measure(Call&& call, int warmup = 100) {
 int BenchKinematics();
 int BenchController();
 int BenchDistance();
+int BenchHaptics();
 
 }  // namespace avt::bench

@@ -8,6 +8,7 @@ int main(int argc, char** argv) {
   if (argc == 2 && std::strcmp(argv[1], "kinematics") == 0) return avt::bench::BenchKinematics();
   if (argc == 2 && std::strcmp(argv[1], "controller") == 0) return avt::bench::BenchController();
   if (argc == 2 && std::strcmp(argv[1], "distance") == 0) return avt::bench::BenchDistance();
-  std::fprintf(stderr, "usage: avteleop-bench kinematics|controller|distance\n");
+  if (argc == 2 && std::strcmp(argv[1], "haptics") == 0) return avt::bench::BenchHaptics();
+  std::fprintf(stderr, "usage: avteleop-bench kinematics|controller|distance|haptics\n");
   return 2;
 }
