@@ -1,1 +1,2 @@
 add_subdirectory(controller_task_priority)
+add_subdirectory(haptic_openhaptics)
