@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <cstdio>
 
 #include "avt/plugin_host/plugin_instance.h"
@@ -97,6 +98,43 @@ ConformanceReport CheckPluginFile(const std::filesystem::path& file, const Confo
             }
           }
         }
+        // a stylus must give sane limits, a finite state, take a zero force and refuse a NaN one
+        if (passed && instance->haptic()) {
+          const auto* haptic = instance->haptic();
+          avt_haptic_limits_t limits{};
+          limits.struct_size = sizeof limits;
+          haptic->get_limits(instance->plugin(), &limits);
+          bool limits_ok = std::isfinite(limits.max_stiffness_n_per_m) && limits.max_stiffness_n_per_m > 0.0;
+          for (int i = 0; i < 3; ++i) {
+            limits_ok = limits_ok && std::isfinite(limits.max_force_n[i]) && limits.max_force_n[i] > 0.0 &&
+                        limits.workspace_min[i] < limits.workspace_max[i];
+          }
+          avt_haptic_state_t state{};
+          state.struct_size = sizeof state;
+          const avt_status_t read = haptic->read_state(instance->plugin(), &state);
+          bool finite = std::isfinite(state.stamp_s);
+          for (int i = 0; i < 3; ++i) finite = finite && std::isfinite(state.stylus.position[i]) && std::isfinite(state.velocity[i]);
+          const double zero[3] = {0.0, 0.0, 0.0};
+          const double nan[3] = {std::numeric_limits<double>::quiet_NaN(), 0.0, 0.0};
+          if (!limits_ok) {
+            bad(id + ": get_limits gave a force limit or stiffness that is not positive, or an empty workspace");
+            passed = false;
+          } else if (read != AVT_OK) {
+            bad(id + ": read_state returned " + std::to_string(read) + " after " + std::to_string(options.updates) +
+                " updates");
+            passed = false;
+          } else if (!finite) {
+            bad(id + ": read_state gave a non-finite stylus state");
+            passed = false;
+          } else if (haptic->write_force(instance->plugin(), zero) != AVT_OK) {
+            bad(id + ": write_force refused a zero force");
+            passed = false;
+          } else if (haptic->write_force(instance->plugin(), nan) == AVT_OK) {
+            bad(id + ": write_force accepted a NaN force (it must refuse it and render zero)");
+            passed = false;
+          }
+          haptic->write_force(instance->plugin(), zero);
+        }
         instance->Deactivate();
       } catch (const ConfigError& e) {
         bad(id + ": " + e.reason());
@@ -106,7 +144,9 @@ ConformanceReport CheckPluginFile(const std::filesystem::path& file, const Confo
     if (passed) {
       std::sort(times.begin(), times.end());
       ok(id + " (" + desc->kind + "): " + std::to_string(options.cycles) + " life cycles" +
-         (desc->kind == std::string(AVT_PLUGIN_KIND_ROBOT) ? " with a state/command round trip" : "") +
+         (desc->kind == std::string(AVT_PLUGIN_KIND_ROBOT)    ? " with a state/command round trip"
+          : desc->kind == std::string(AVT_PLUGIN_KIND_HAPTIC) ? " with limits, a state and the force path"
+                                                              : "") +
          ", update median " +
          Ms(times[times.size() / 2]) + ", max " + Ms(times.back()) + " against a period of " +
          Ms(options.period_s));

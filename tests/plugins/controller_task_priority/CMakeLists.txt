@@ -10,3 +10,5 @@ add_test(NAME controller_task_priority_conformance
 add_test(NAME robot_sim_conformance
   COMMAND avteleop plugins check ${AVT_PLUGIN_OUTPUT_DIR}/avt_robot_sim.so
           --params ${PROJECT_SOURCE_DIR}/plugins/robot/sim/check_params.toml)
+add_test(NAME haptic_sim_conformance
+  COMMAND avteleop plugins check ${AVT_PLUGIN_OUTPUT_DIR}/avt_haptic_sim.so)
