@@ -6,6 +6,7 @@
 #   kinematics  <-  control
 #   base  <-  safety
 #   geometry  <-  haptics
+#   geometry  <-  render
 add_subdirectory(base)
 add_subdirectory(abi)
 add_subdirectory(plugin_host)
@@ -15,4 +16,5 @@ add_subdirectory(geometry)
 add_subdirectory(control)
 add_subdirectory(safety)
 add_subdirectory(haptics)
+add_subdirectory(render)
 add_subdirectory(plot)

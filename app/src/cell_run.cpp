@@ -196,9 +196,13 @@ CellRunSummary RunCell(const config::CellConfig& nominal_cell, const CellRunOpti
   supervisor.Start(0.0);
   runtime.Activate();
 
-  if (!log_file.parent_path().empty()) std::filesystem::create_directories(log_file.parent_path());
-  std::ofstream log(log_file);
-  if (!log) throw ConfigError(log_file.string(), "", "cannot write the log");
+  // an empty path: no log (snapshots, the GUI)
+  if (!log_file.empty() && !log_file.parent_path().empty()) std::filesystem::create_directories(log_file.parent_path());
+  std::ofstream log;
+  if (!log_file.empty()) {
+    log.open(log_file);
+    if (!log) throw ConfigError(log_file.string(), "", "cannot write the log");
+  }
   const int n = chain.num_joints();
   log << "t";
   for (int i = 0; i < n; ++i) log << ",q" << (i + 1);
@@ -454,6 +458,16 @@ CellRunSummary RunCell(const config::CellConfig& nominal_cell, const CellRunOpti
     }
     log << line;
     ++summary.rows;
+    if (options.on_period) {
+      CellFrameState frame;
+      frame.t = t;
+      frame.q.assign(q.data(), q.data() + n);
+      frame.tool = tool;
+      frame.indicator = static_cast<int>(sup.state);
+      frame.has_stylus = has_operator && have_received;
+      frame.stylus = received.stylus;
+      options.on_period(frame);
+    }
     if (holding) summary.holding_s += runtime.controller_period_s();
     if (!holding && out.automatic) summary.automatic_s += runtime.controller_period_s();
   }

@@ -11,6 +11,7 @@
 #include "avt/app/cell_run.h"
 #include "avt/app/reach_study.h"
 #include "avt/app/report.h"
+#include "avt/app/snapshot.h"
 #include "avt/base/error.h"
 #include "avt/base/version.h"
 #include "avt/config/cell_config.h"
@@ -39,6 +40,12 @@ commands:
   report LOG.csv [--out DIR]
                          the figures (PNG) and numbers (summary.json, report.md) of a run's log,
                          in the manner of the paper's Figs. 9-13 and 20 (default DIR: LOG's folder)
+  snapshot [--scenario FILE | --cell FILE] [--time T] --out FILE.png [--size WxH]
+           [--view NAME] [--zoom Z] [--color depth|height|distance] [--points N] [--no-legend]
+                         the AV scene at simulated time T (default 0), rendered offscreen through
+                         EGL: no display or X server needed. Views: operator, front, side, top, door.
+                         The cloud (N points, default 200000) is sampled from the real scene and
+                         coloured by distance to the model (default), depth or height.
   fk [--cell FILE] Q1 .. QN
                          the tool pose p = [x y z roll pitch yaw] (m, rad) at joint values (rad)
   plugins                list the plugin files found (file, id, kind, ABI version)
@@ -66,6 +73,52 @@ struct Args {
 std::string TakeValue(Args& args, const std::string& option) {
   if (args.empty()) UsageError(option + " needs a value");
   return args.take();
+}
+
+double TakeNumber(Args& args, const std::string& option, double lo, double hi) {
+  const std::string value = TakeValue(args, option);
+  char* end = nullptr;
+  const double x = std::strtod(value.c_str(), &end);
+  if (end == value.c_str() || *end != '\0' || !(x >= lo && x <= hi)) {
+    UsageError(option + " needs a number in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], not '" + value + "'");
+  }
+  return x;
+}
+
+int Snapshot(Args& args) {
+  avt::app::SnapshotOptions o;
+  std::string out;
+  while (!args.empty()) {
+    const std::string a = args.take();
+    if (a == "--scenario") o.scenario = TakeValue(args, a);
+    else if (a == "--cell") o.cell = TakeValue(args, a);
+    else if (a == "--time") o.time = TakeNumber(args, a, 0.0, 3600.0);
+    else if (a == "--out") out = TakeValue(args, a);
+    else if (a == "--view") o.view = TakeValue(args, a);
+    else if (a == "--zoom") o.zoom = TakeNumber(args, a, 0.1, 100.0);
+    else if (a == "--points") o.cloud_points = static_cast<size_t>(TakeNumber(args, a, 0.0, 5e6));
+    else if (a == "--no-legend") o.legend = false;
+    else if (a == "--size") {
+      const std::string v = TakeValue(args, a);
+      if (std::sscanf(v.c_str(), "%dx%d", &o.width, &o.height) != 2 || o.width < 16 || o.height < 16 ||
+          o.width > 8192 || o.height > 8192) {
+        UsageError("snapshot: --size needs WIDTHxHEIGHT (16..8192), not '" + v + "'");
+      }
+    } else if (a == "--color") {
+      const std::string v = TakeValue(args, a);
+      if (v == "depth") o.coloring = avt::render::CloudColoring::kDepth;
+      else if (v == "height") o.coloring = avt::render::CloudColoring::kHeight;
+      else if (v == "distance") o.coloring = avt::render::CloudColoring::kDistanceToModel;
+      else UsageError("snapshot: --color is depth, height or distance, not '" + v + "'");
+    } else {
+      UsageError("snapshot: unknown option '" + a + "'");
+    }
+  }
+  if (out.empty()) UsageError("snapshot: --out FILE.png is required");
+  const auto r = avt::app::Snapshot(o, out);
+  std::printf("[avteleop] snapshot at %.3f s (%s view, %dx%d) rendered by %s: %s\n", r.time, o.view.c_str(), o.width,
+              o.height, r.renderer.c_str(), out.c_str());
+  return 0;
 }
 
 int Reach(const std::string& cell_file, const std::string& out_dir) {
@@ -266,6 +319,7 @@ int main(int argc, char** argv) {
     if (command == "generate-assets") return GenerateAssets(args);
     if (command == "plugins") return Plugins(args);
     if (command == "report") return Report(args);
+    if (command == "snapshot") return Snapshot(args);
     if (command == "version" || command == "--version") {
       std::printf("avteleop %s\n", AVT_VERSION_STRING);
       return 0;

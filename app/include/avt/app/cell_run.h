@@ -9,12 +9,26 @@
 #pragma once
 
 #include <filesystem>
+#include <functional>
 #include <string>
+#include <vector>
+
+#include <Eigen/Core>
 
 #include "avt/config/cell_config.h"
 #include "avt/config/scenario_config.h"
 
 namespace avt::app {
+
+// What the cell looks like at one control period (for the renderer and snapshots).
+struct CellFrameState {
+  double t = 0.0;
+  std::vector<double> q;                 // rad
+  Eigen::Vector3d tool = Eigen::Vector3d::Zero();    // m, B
+  int indicator = 0;                     // safety::State
+  bool has_stylus = false;
+  Eigen::Vector3d stylus = Eigen::Vector3d::Zero();  // m, B: the operator's reference at the robot's site
+};
 
 struct CellRunOptions {
   double duration_s = 60.0;  // simulated seconds
@@ -25,6 +39,9 @@ struct CellRunOptions {
   // only if registered)
   const config::WorkpieceMisplacement* misplacement = nullptr;
   const std::vector<config::Fault>* faults = nullptr;  // injected into the streams the run feeds
+  // called once per control period, after the row is logged (not on a real-time path: a run in
+  // simulated time)
+  std::function<void(const CellFrameState&)> on_period;
 };
 
 struct CellRunSummary {

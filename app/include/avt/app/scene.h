@@ -1,0 +1,60 @@
+// The AV scene of a cell for the renderer: the robot from its URDF visuals, the workpiece and the
+// table from the cell config, the state indicator on the end-effector in the supervisor's colours
+// (docs/SAFETY.md), the stylus proxy, the goal marks and paths of a scenario drawn on the
+// workpiece's surface, and a point cloud of the real scene coloured against the model.
+//
+// Until the vision issue's simulated cameras exist, the cloud is sampled from the scene's real
+// surfaces (the workpiece where it really is — misplaced, if the scenario says so — and the table),
+// area-uniform, with 1 mm of seeded Gaussian noise; each point carries its distance to the modelled
+// surfaces (the workpiece at its nominal or registered pose, the table). Deterministic for a seed.
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <Eigen/Geometry>
+
+#include "avt/app/cell_run.h"
+#include "avt/config/cell_config.h"
+#include "avt/config/scenario_config.h"
+#include "avt/geometry/mesh_distance.h"
+#include "avt/kinematics/chain.h"
+#include "avt/kinematics/visuals.h"
+#include "avt/render/renderer.h"
+
+namespace avt::app {
+
+class AvScene {
+ public:
+  // Loads the meshes into `renderer` (its GL context current). Throws ConfigError naming files.
+  AvScene(const config::CellConfig& cell, render::Renderer* renderer);
+
+  // Goal marks (the points a scenario presses) and paths, from an operator script, projected on
+  // the modelled workpiece.
+  void SetScript(const config::OperatorScript& script, const Eigen::Vector3d& stylus_start);
+  // Samples `points` cloud points from the real scene (the workpiece at X_BW_actual) and uploads
+  // them. The model the distances are measured against is the workpiece at `X_BW_model`.
+  void SimulateCloud(const Eigen::Isometry3d& X_BW_actual, const Eigen::Isometry3d& X_BW_model, size_t points,
+                     uint32_t seed = 1);
+
+  render::Frame MakeFrame(const CellFrameState& state) const;
+  const Eigen::Isometry3d& X_BW() const { return X_BW_; }
+  Eigen::Vector3d WorkpieceCentre() const;
+  const kinematics::Chain& chain() const { return chain_; }
+
+ private:
+  render::Renderer* renderer_;
+  kinematics::Chain chain_;
+  std::vector<kinematics::LinkVisual> visuals_;
+  std::vector<int> visual_meshes_;
+  int workpiece_mesh_ = -1, table_mesh_ = -1;
+  Eigen::Isometry3d X_BW_ = Eigen::Isometry3d::Identity(), X_BT_table_ = Eigen::Isometry3d::Identity();
+  geometry::Mesh workpiece_, table_;
+  bool has_table_ = false;
+  std::unique_ptr<geometry::MeshDistance> model_;
+  std::vector<Eigen::Vector3d> goals_;
+  std::vector<std::vector<Eigen::Vector3d>> paths_;
+};
+
+}  // namespace avt::app

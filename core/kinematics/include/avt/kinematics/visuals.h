@@ -1,0 +1,37 @@
+// What a robot looks like: the <visual> meshes of its URDF, each tied to the frame of the chain
+// it moves with, for the renderer.
+#pragma once
+
+#include <array>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include <Eigen/Geometry>
+
+#include "avt/kinematics/chain.h"
+
+namespace avt::kinematics {
+
+struct LinkVisual {
+  std::string link;
+  std::filesystem::path mesh;  // resolved against the URDF's folder
+  Eigen::Vector3d scale = Eigen::Vector3d::Ones();
+  std::array<float, 4> rgba{0.7f, 0.7f, 0.7f, 1.0f};  // the material's colour (grey without one)
+  // The visual moves with the child frame of moving joint `anchor` of the chain (-1: the base
+  // frame B); X_AV is the visual's pose in that frame (fixed joints and the visual's origin).
+  int anchor = -1;
+  Eigen::Isometry3d X_AV = Eigen::Isometry3d::Identity();
+};
+
+// The mesh visuals of every link rigidly attached to `chain`'s base or to one of its moving links
+// (links on branches off the chain are drawn at their joints' zero). Other geometry types (box,
+// cylinder, sphere) are not drawn yet. Throws avt::ConfigError naming the file for a URDF that does
+// not parse or a visual whose mesh does not exist.
+std::vector<LinkVisual> LoadVisuals(const std::filesystem::path& urdf, const Chain& chain);
+
+// The pose in B of each visual at joint values q.
+void VisualPoses(const Chain& chain, const std::vector<LinkVisual>& visuals, const JointVector& q,
+                 std::vector<Eigen::Isometry3d>* X_BV);
+
+}  // namespace avt::kinematics

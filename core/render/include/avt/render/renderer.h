@@ -1,0 +1,129 @@
+// The augmented-virtuality scene in OpenGL 3.3 core (paper Section 3.2, Fig. 2): the meshes of
+// the robot, the workpiece and the cell; the live point cloud coloured by a colormap (by depth, by
+// height, or by distance to the modelled surfaces) with its legend; the state indicator on the
+// end-effector; the stylus proxy; goal marks and paths on the workpiece. One renderer for every
+// output: it draws into whatever framebuffer is bound (a window's, an OffscreenTarget's, a
+// headset's swapchain image).
+//
+// The cloud lives in one persistent GPU buffer: SetCloud() grows it only when the cloud does,
+// UpdateCloud() uploads only the points that changed. On a software renderer (llvmpipe) vertex
+// work dominates, so the cloud is drawn decimated (every `stride`-th point) for display.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <Eigen/Geometry>
+
+#include "avt/geometry/mesh.h"
+#include "avt/render/camera.h"
+#include "avt/render/colormap.h"
+#include "avt/render/image.h"
+
+namespace avt::render {
+
+struct Rgba {
+  float r = 0.7f, g = 0.7f, b = 0.7f, a = 1.0f;
+};
+inline Rgba FromBytes(uint8_t r, uint8_t g, uint8_t b) { return {r / 255.0f, g / 255.0f, b / 255.0f, 1.0f}; }
+
+struct CloudPoint {
+  float x, y, z;    // m, B
+  float distance;   // m to the modelled surfaces (for CloudColoring::kDistanceToModel)
+};
+
+struct MeshInstance {
+  int mesh = -1;  // a handle from AddMesh
+  Eigen::Isometry3d X_B = Eigen::Isometry3d::Identity();
+  Rgba color;
+  bool unlit = false;  // the exact colour, no shading (indicator, marks)
+};
+
+struct Marker {  // a sphere
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();
+  double radius = 0.01;
+  Rgba color;
+  bool unlit = true;
+};
+
+struct Frame {
+  std::vector<MeshInstance> meshes;
+  std::vector<Marker> markers;
+  std::vector<std::vector<Eigen::Vector3d>> paths;  // polylines, B
+  Rgba path_color = FromBytes(255, 230, 0);
+  bool show_cloud = true;
+  CloudColoring coloring = CloudColoring::kDistanceToModel;
+  std::array<float, 2> range{0.0f, 0.05f};  // m: the colormap's ends
+  bool legend = true;
+  float point_size = 2.0f;
+  std::array<float, 3> background{0.16f, 0.18f, 0.21f};
+};
+
+class Renderer {
+ public:
+  // Needs a current GL 3.3 core context; compiles the shaders (throws std::runtime_error with the
+  // compiler's log). software: decimate the cloud for display (see cloud_stride()).
+  explicit Renderer(bool software);
+  ~Renderer();
+  Renderer(const Renderer&) = delete;
+  Renderer& operator=(const Renderer&) = delete;
+
+  int AddMesh(const geometry::Mesh& mesh);
+  // The whole cloud (allocates GPU memory only when it grows).
+  void SetCloud(const std::vector<CloudPoint>& points);
+  // Points [first, first + n) changed (one camera's part of the fused cloud).
+  void UpdateCloud(size_t first, const CloudPoint* points, size_t n);
+  size_t cloud_size() const { return cloud_size_; }
+  // Every stride-th point is drawn; 1 on a GPU. Default on software GL: the smallest stride that
+  // keeps the drawn cloud under max_software_points.
+  void set_cloud_stride(int stride) { stride_ = stride < 1 ? 1 : stride; fixed_stride_ = true; }
+  int cloud_stride() const;
+  static constexpr size_t kMaxSoftwarePoints = 140000;
+
+  void Render(const Frame& frame, const Camera& camera, int width, int height);
+  // Bytes uploaded to the GPU by the last SetCloud/UpdateCloud calls since the previous Render.
+  size_t uploaded_bytes() const { return uploaded_bytes_; }
+
+ private:
+  struct GpuMesh {
+    unsigned vao = 0, vbo = 0, ebo = 0;
+    int indices = 0;
+  };
+  void DrawLegend(const Frame& frame, int width, int height);
+
+  bool software_;
+  bool fixed_stride_ = false;
+  int stride_ = 1;
+  unsigned mesh_program_ = 0, points_program_ = 0, overlay_program_ = 0;
+  std::vector<GpuMesh> meshes_;
+  int sphere_ = -1;
+  unsigned cloud_vao_ = 0, cloud_vbo_ = 0;
+  size_t cloud_size_ = 0, cloud_capacity_ = 0, uploaded_bytes_ = 0;
+  unsigned lines_vao_ = 0, lines_vbo_ = 0;
+  unsigned overlay_vao_ = 0, overlay_vbo_ = 0;
+  std::vector<float> scratch_;
+};
+
+// A framebuffer of its own (RGBA8 colour + 24-bit depth) to render into and read back.
+class OffscreenTarget {
+ public:
+  OffscreenTarget(int width, int height);
+  ~OffscreenTarget();
+  OffscreenTarget(const OffscreenTarget&) = delete;
+  OffscreenTarget& operator=(const OffscreenTarget&) = delete;
+  void Bind();
+  Image Read() const;  // rows top to bottom
+  int width() const { return width_; }
+  int height() const { return height_; }
+
+ private:
+  int width_, height_;
+  unsigned fbo_ = 0, color_ = 0, depth_ = 0;
+};
+
+// Reads back the currently bound framebuffer (a window's back buffer, before the swap).
+Image ReadFramebuffer(int width, int height);
+
+}  // namespace avt::render

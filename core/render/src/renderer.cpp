@@ -1,0 +1,348 @@
+#include "avt/render/renderer.h"
+
+#include <epoxy/gl.h>
+#include <stb_easy_font.h>
+
+#include <cmath>
+#include <cstdio>
+#include <stdexcept>
+
+#include "avt/render/shaders.h"
+
+namespace avt::render {
+
+namespace {
+
+unsigned Compile(GLenum type, const char* name, const std::string& source) {
+  const unsigned shader = glCreateShader(type);
+  const char* text = source.c_str();
+  glShaderSource(shader, 1, &text, nullptr);
+  glCompileShader(shader);
+  GLint ok = 0;
+  glGetShaderiv(shader, GL_COMPILE_STATUS, &ok);
+  if (!ok) {
+    char log[2048];
+    glGetShaderInfoLog(shader, sizeof log, nullptr, log);
+    throw std::runtime_error(std::string("shaders/") + name + " does not compile: " + log);
+  }
+  return shader;
+}
+
+// The version line stays first; the colormap function goes right after it.
+std::string WithColormap(const char* source) {
+  std::string s(source);
+  const size_t line = s.find('\n');
+  return s.substr(0, line + 1) + shaders::k_colormap_glsl + s.substr(line + 1);
+}
+
+unsigned Link(const char* vert_name, const std::string& vert, const char* frag_name, const std::string& frag) {
+  const unsigned v = Compile(GL_VERTEX_SHADER, vert_name, vert);
+  const unsigned f = Compile(GL_FRAGMENT_SHADER, frag_name, frag);
+  const unsigned program = glCreateProgram();
+  glAttachShader(program, v);
+  glAttachShader(program, f);
+  glLinkProgram(program);
+  glDeleteShader(v);
+  glDeleteShader(f);
+  GLint ok = 0;
+  glGetProgramiv(program, GL_LINK_STATUS, &ok);
+  if (!ok) {
+    char log[2048];
+    glGetProgramInfoLog(program, sizeof log, nullptr, log);
+    throw std::runtime_error(std::string("shaders ") + vert_name + " + " + frag_name + " do not link: " + log);
+  }
+  return program;
+}
+
+geometry::Mesh UnitSphere() {
+  geometry::Mesh m;
+  constexpr int kRings = 12, kSegments = 24;
+  for (int r = 0; r <= kRings; ++r) {
+    const double theta = M_PI * r / kRings;
+    for (int s = 0; s <= kSegments; ++s) {
+      const double phi = 2.0 * M_PI * s / kSegments;
+      const Eigen::Vector3f p(static_cast<float>(std::sin(theta) * std::cos(phi)),
+                              static_cast<float>(std::sin(theta) * std::sin(phi)), static_cast<float>(std::cos(theta)));
+      m.positions.push_back(p);
+      m.normals.push_back(p);
+    }
+  }
+  for (int r = 0; r < kRings; ++r) {
+    for (int s = 0; s < kSegments; ++s) {
+      const uint32_t a = static_cast<uint32_t>(r * (kSegments + 1) + s), b = a + kSegments + 1;
+      m.triangles.push_back({a, b, a + 1});
+      m.triangles.push_back({a + 1, b, b + 1});
+    }
+  }
+  return m;
+}
+
+void SetMatrix(unsigned program, const char* name, const Eigen::Matrix4f& m) {
+  glUniformMatrix4fv(glGetUniformLocation(program, name), 1, GL_FALSE, m.data());
+}
+
+}  // namespace
+
+Renderer::Renderer(bool software) : software_(software) {
+  mesh_program_ = Link("mesh.vert", shaders::k_mesh_vert, "mesh.frag", shaders::k_mesh_frag);
+  points_program_ = Link("points.vert", shaders::k_points_vert, "points.frag", WithColormap(shaders::k_points_frag));
+  overlay_program_ =
+      Link("overlay.vert", shaders::k_overlay_vert, "overlay.frag", WithColormap(shaders::k_overlay_frag));
+  sphere_ = AddMesh(UnitSphere());
+  glGenVertexArrays(1, &cloud_vao_);
+  glGenBuffers(1, &cloud_vbo_);
+  glBindVertexArray(cloud_vao_);
+  glBindBuffer(GL_ARRAY_BUFFER, cloud_vbo_);
+  glBindVertexArray(0);
+  glGenVertexArrays(1, &lines_vao_);
+  glGenBuffers(1, &lines_vbo_);
+  glBindVertexArray(lines_vao_);
+  glBindBuffer(GL_ARRAY_BUFFER, lines_vbo_);
+  glEnableVertexAttribArray(0);
+  glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, 3 * sizeof(float), nullptr);
+  glVertexAttrib3f(1, 0.0f, 0.0f, 1.0f);
+  glGenVertexArrays(1, &overlay_vao_);
+  glGenBuffers(1, &overlay_vbo_);
+  glBindVertexArray(overlay_vao_);
+  glBindBuffer(GL_ARRAY_BUFFER, overlay_vbo_);
+  glEnableVertexAttribArray(0);
+  glVertexAttribPointer(0, 2, GL_FLOAT, GL_FALSE, 3 * sizeof(float), nullptr);
+  glEnableVertexAttribArray(1);
+  glVertexAttribPointer(1, 1, GL_FLOAT, GL_FALSE, 3 * sizeof(float), reinterpret_cast<void*>(2 * sizeof(float)));
+  glBindVertexArray(0);
+}
+
+Renderer::~Renderer() {
+  for (auto& m : meshes_) {
+    glDeleteBuffers(1, &m.vbo);
+    glDeleteBuffers(1, &m.ebo);
+    glDeleteVertexArrays(1, &m.vao);
+  }
+  const unsigned buffers[] = {cloud_vbo_, lines_vbo_, overlay_vbo_};
+  glDeleteBuffers(3, buffers);
+  const unsigned arrays[] = {cloud_vao_, lines_vao_, overlay_vao_};
+  glDeleteVertexArrays(3, arrays);
+  glDeleteProgram(mesh_program_);
+  glDeleteProgram(points_program_);
+  glDeleteProgram(overlay_program_);
+}
+
+int Renderer::AddMesh(const geometry::Mesh& mesh) {
+  GpuMesh g;
+  std::vector<float> data;
+  data.reserve(mesh.positions.size() * 6);
+  for (size_t i = 0; i < mesh.positions.size(); ++i) {
+    const Eigen::Vector3f n = mesh.normals.size() == mesh.positions.size() ? mesh.normals[i] : Eigen::Vector3f::UnitZ();
+    data.insert(data.end(), {mesh.positions[i].x(), mesh.positions[i].y(), mesh.positions[i].z(), n.x(), n.y(), n.z()});
+  }
+  glGenVertexArrays(1, &g.vao);
+  glGenBuffers(1, &g.vbo);
+  glGenBuffers(1, &g.ebo);
+  glBindVertexArray(g.vao);
+  glBindBuffer(GL_ARRAY_BUFFER, g.vbo);
+  glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(data.size() * sizeof(float)), data.data(), GL_STATIC_DRAW);
+  glEnableVertexAttribArray(0);
+  glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, 6 * sizeof(float), nullptr);
+  glEnableVertexAttribArray(1);
+  glVertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, 6 * sizeof(float), reinterpret_cast<void*>(3 * sizeof(float)));
+  glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, g.ebo);
+  glBufferData(GL_ELEMENT_ARRAY_BUFFER, static_cast<GLsizeiptr>(mesh.triangles.size() * 3 * sizeof(uint32_t)),
+               mesh.triangles.data(), GL_STATIC_DRAW);
+  glBindVertexArray(0);
+  g.indices = static_cast<int>(mesh.triangles.size() * 3);
+  meshes_.push_back(g);
+  return static_cast<int>(meshes_.size()) - 1;
+}
+
+void Renderer::SetCloud(const std::vector<CloudPoint>& points) {
+  glBindBuffer(GL_ARRAY_BUFFER, cloud_vbo_);
+  const size_t bytes = points.size() * sizeof(CloudPoint);
+  if (points.size() > cloud_capacity_) {
+    glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(bytes), points.data(), GL_DYNAMIC_DRAW);
+    cloud_capacity_ = points.size();
+    glBindVertexArray(cloud_vao_);
+    glEnableVertexAttribArray(0);
+    glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, sizeof(CloudPoint), nullptr);
+    glEnableVertexAttribArray(1);
+    glVertexAttribPointer(1, 1, GL_FLOAT, GL_FALSE, sizeof(CloudPoint), reinterpret_cast<void*>(3 * sizeof(float)));
+    glBindVertexArray(0);
+  } else if (!points.empty()) {
+    glBufferSubData(GL_ARRAY_BUFFER, 0, static_cast<GLsizeiptr>(bytes), points.data());
+  }
+  cloud_size_ = points.size();
+  uploaded_bytes_ += bytes;
+}
+
+void Renderer::UpdateCloud(size_t first, const CloudPoint* points, size_t n) {
+  if (first + n > cloud_size_) throw std::out_of_range("UpdateCloud: points beyond the cloud set by SetCloud");
+  glBindBuffer(GL_ARRAY_BUFFER, cloud_vbo_);
+  glBufferSubData(GL_ARRAY_BUFFER, static_cast<GLintptr>(first * sizeof(CloudPoint)),
+                  static_cast<GLsizeiptr>(n * sizeof(CloudPoint)), points);
+  uploaded_bytes_ += n * sizeof(CloudPoint);
+}
+
+int Renderer::cloud_stride() const {
+  if (fixed_stride_ || !software_) return fixed_stride_ ? stride_ : 1;
+  return static_cast<int>((cloud_size_ + kMaxSoftwarePoints - 1) / kMaxSoftwarePoints);
+}
+
+void Renderer::Render(const Frame& frame, const Camera& camera, int width, int height) {
+  glViewport(0, 0, width, height);
+  glClearColor(frame.background[0], frame.background[1], frame.background[2], 1.0f);
+  glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+  glEnable(GL_DEPTH_TEST);
+  glDisable(GL_BLEND);
+  glDisable(GL_CULL_FACE);
+  const Eigen::Matrix4f vp = camera.ViewProjection(static_cast<double>(width) / std::max(1, height));
+  const Eigen::Vector3f eye = camera.Eye().cast<float>();
+  const Eigen::Vector3f light = (eye - camera.target.cast<float>() + Eigen::Vector3f(0.3f, 0.5f, 1.0f)).normalized();
+
+  // meshes and markers
+  glUseProgram(mesh_program_);
+  SetMatrix(mesh_program_, "u_view_projection", vp);
+  glUniform3f(glGetUniformLocation(mesh_program_, "u_light_dir_B"), light.x(), light.y(), light.z());
+  const int u_model = glGetUniformLocation(mesh_program_, "u_model");
+  const int u_color = glGetUniformLocation(mesh_program_, "u_color");
+  const int u_unlit = glGetUniformLocation(mesh_program_, "u_unlit");
+  auto draw = [&](int mesh, const Eigen::Matrix4f& model, const Rgba& c, bool unlit) {
+    glUniformMatrix4fv(u_model, 1, GL_FALSE, model.data());
+    glUniform4f(u_color, c.r, c.g, c.b, c.a);
+    glUniform1i(u_unlit, unlit ? 1 : 0);
+    const GpuMesh& g = meshes_[static_cast<size_t>(mesh)];
+    glBindVertexArray(g.vao);
+    glDrawElements(GL_TRIANGLES, g.indices, GL_UNSIGNED_INT, nullptr);
+  };
+  for (const auto& m : frame.meshes) {
+    if (m.mesh < 0 || m.mesh >= static_cast<int>(meshes_.size())) continue;
+    draw(m.mesh, m.X_B.matrix().cast<float>(), m.color, m.unlit);
+  }
+  for (const auto& k : frame.markers) {
+    Eigen::Affine3d X = Eigen::Translation3d(k.position) * Eigen::Scaling(k.radius);
+    draw(sphere_, X.matrix().cast<float>(), k.color, k.unlit);
+  }
+  // paths on the surface
+  if (!frame.paths.empty()) {
+    glUniformMatrix4fv(u_model, 1, GL_FALSE, Eigen::Matrix4f::Identity().eval().data());
+    glUniform4f(u_color, frame.path_color.r, frame.path_color.g, frame.path_color.b, 1.0f);
+    glUniform1i(u_unlit, 1);
+    glBindVertexArray(lines_vao_);
+    glBindBuffer(GL_ARRAY_BUFFER, lines_vbo_);
+    for (const auto& path : frame.paths) {
+      scratch_.clear();
+      for (const auto& p : path) scratch_.insert(scratch_.end(), {float(p.x()), float(p.y()), float(p.z())});
+      glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(scratch_.size() * sizeof(float)), scratch_.data(),
+                   GL_STREAM_DRAW);
+      glDrawArrays(GL_LINE_STRIP, 0, static_cast<GLsizei>(path.size()));
+    }
+  }
+  // the cloud, decimated by drawing every stride-th point through the attribute stride
+  if (frame.show_cloud && cloud_size_ > 0) {
+    const int stride = cloud_stride();
+    glEnable(GL_PROGRAM_POINT_SIZE);
+    glUseProgram(points_program_);
+    SetMatrix(points_program_, "u_view_projection", vp);
+    glUniform3f(glGetUniformLocation(points_program_, "u_eye_B"), eye.x(), eye.y(), eye.z());
+    glUniform1i(glGetUniformLocation(points_program_, "u_mode"), static_cast<int>(frame.coloring));
+    glUniform2f(glGetUniformLocation(points_program_, "u_range"), frame.range[0], frame.range[1]);
+    glUniform1f(glGetUniformLocation(points_program_, "u_point_size"), frame.point_size);
+    glBindVertexArray(cloud_vao_);
+    glBindBuffer(GL_ARRAY_BUFFER, cloud_vbo_);
+    const GLsizei step = static_cast<GLsizei>(stride * sizeof(CloudPoint));
+    glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, step, nullptr);
+    glVertexAttribPointer(1, 1, GL_FLOAT, GL_FALSE, step, reinterpret_cast<void*>(3 * sizeof(float)));
+    glDrawArrays(GL_POINTS, 0, static_cast<GLsizei>(cloud_size_ / static_cast<size_t>(stride)));
+  }
+  if (frame.legend && frame.show_cloud) DrawLegend(frame, width, height);
+  glBindVertexArray(0);
+  uploaded_bytes_ = 0;
+}
+
+void Renderer::DrawLegend(const Frame& frame, int width, int height) {
+  // a vertical bar at the right edge, 16 px wide, half the height, and its two end labels
+  scratch_.clear();
+  const float x0 = static_cast<float>(width) - 60.0f, x1 = x0 + 16.0f;
+  const float y0 = 0.25f * static_cast<float>(height), y1 = 0.75f * static_cast<float>(height);
+  scratch_.insert(scratch_.end(), {x0, y0, 0.0f, x1, y0, 0.0f, x1, y1, 1.0f, x0, y0, 0.0f, x1, y1, 1.0f, x0, y1, 1.0f});
+  const int bar_vertices = 6;
+  auto text = [&](const char* s, float x, float y_top) {
+    static char buffer[64000];
+    const int quads = stb_easy_font_print(0, 0, const_cast<char*>(s), nullptr, buffer, sizeof buffer);
+    const float scale = 1.5f;
+    for (int q = 0; q < quads; ++q) {
+      const float* v = reinterpret_cast<const float*>(buffer + q * 4 * 16);
+      auto corner = [&](int i) {
+        const float* c = reinterpret_cast<const float*>(reinterpret_cast<const char*>(v) + i * 16);
+        scratch_.insert(scratch_.end(), {x + scale * c[0], y_top - scale * c[1], -1.0f});
+      };
+      corner(0); corner(1); corner(2); corner(0); corner(2); corner(3);
+    }
+  };
+  char label[64];
+  const char* unit = frame.coloring == CloudColoring::kHeight ? "m (z)" : "m";
+  std::snprintf(label, sizeof label, "%.3f %s", frame.range[1], unit);
+  text(label, x0 - 40.0f, y1 + 18.0f);
+  std::snprintf(label, sizeof label, "%.3f", frame.range[0]);
+  text(label, x0 - 10.0f, y0 - 6.0f);
+  text(CloudColoringName(frame.coloring), x0 - 30.0f, y1 + 34.0f);
+  glDisable(GL_DEPTH_TEST);
+  glUseProgram(overlay_program_);
+  glUniform2f(glGetUniformLocation(overlay_program_, "u_viewport"), static_cast<float>(width), static_cast<float>(height));
+  glUniform4f(glGetUniformLocation(overlay_program_, "u_text_color"), 0.92f, 0.92f, 0.92f, 1.0f);
+  glBindVertexArray(overlay_vao_);
+  glBindBuffer(GL_ARRAY_BUFFER, overlay_vbo_);
+  glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(scratch_.size() * sizeof(float)), scratch_.data(), GL_STREAM_DRAW);
+  glDrawArrays(GL_TRIANGLES, 0, static_cast<GLsizei>(scratch_.size() / 3));
+  (void)bar_vertices;
+  glEnable(GL_DEPTH_TEST);
+}
+
+OffscreenTarget::OffscreenTarget(int width, int height) : width_(width), height_(height) {
+  glGenFramebuffers(1, &fbo_);
+  glGenRenderbuffers(1, &color_);
+  glGenRenderbuffers(1, &depth_);
+  glBindRenderbuffer(GL_RENDERBUFFER, color_);
+  glRenderbufferStorage(GL_RENDERBUFFER, GL_RGBA8, width, height);
+  glBindRenderbuffer(GL_RENDERBUFFER, depth_);
+  glRenderbufferStorage(GL_RENDERBUFFER, GL_DEPTH_COMPONENT24, width, height);
+  glBindFramebuffer(GL_FRAMEBUFFER, fbo_);
+  glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, color_);
+  glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, depth_);
+  if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) {
+    throw std::runtime_error("offscreen rendering: the framebuffer is not complete");
+  }
+}
+
+OffscreenTarget::~OffscreenTarget() {
+  glDeleteFramebuffers(1, &fbo_);
+  glDeleteRenderbuffers(1, &color_);
+  glDeleteRenderbuffers(1, &depth_);
+}
+
+void OffscreenTarget::Bind() { glBindFramebuffer(GL_FRAMEBUFFER, fbo_); }
+
+Image ReadFramebuffer(int width, int height) {
+  Image image;
+  image.width = width;
+  image.height = height;
+  image.rgba.resize(static_cast<size_t>(width) * height * 4);
+  glPixelStorei(GL_PACK_ALIGNMENT, 1);
+  glReadPixels(0, 0, width, height, GL_RGBA, GL_UNSIGNED_BYTE, image.rgba.data());
+  // GL's rows go bottom to top
+  const size_t row = static_cast<size_t>(width) * 4;
+  std::vector<uint8_t> tmp(row);
+  for (int y = 0; y < height / 2; ++y) {
+    uint8_t* a = &image.rgba[static_cast<size_t>(y) * row];
+    uint8_t* b = &image.rgba[static_cast<size_t>(height - 1 - y) * row];
+    std::copy(a, a + row, tmp.begin());
+    std::copy(b, b + row, a);
+    std::copy(tmp.begin(), tmp.end(), b);
+  }
+  return image;
+}
+
+Image OffscreenTarget::Read() const {
+  glBindFramebuffer(GL_FRAMEBUFFER, fbo_);
+  return ReadFramebuffer(width_, height_);
+}
+
+}  // namespace avt::render

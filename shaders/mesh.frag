@@ -1,0 +1,18 @@
+#version 330 core
+// Lambert with a headlight-like key light and ambient; `u_unlit` draws the exact colour (the state
+// indicator, marks), so that probe pixels read back the documented RGB.
+in vec3 v_normal_B;
+in vec3 v_position_B;
+uniform vec4 u_color;
+uniform bool u_unlit;
+uniform vec3 u_light_dir_B;   // towards the light, unit
+out vec4 frag_color;
+void main() {
+  if (u_unlit) {
+    frag_color = u_color;
+    return;
+  }
+  vec3 n = normalize(v_normal_B);
+  float lambert = abs(dot(n, u_light_dir_B));  // two-sided: open meshes (the door) light from both sides
+  frag_color = vec4(u_color.rgb * (0.35 + 0.65 * lambert), u_color.a);
+}
