@@ -1,0 +1,100 @@
+// The AV scene of the cell, offscreen through EGL: the state colours on the real end-effector,
+// goldens of the cell at fixed poses, the colormapped cloud of a misplaced door, the zoomed view,
+// and `avteleop snapshot` with no display.
+#include <cmath>
+#include <cstdlib>
+
+#include <doctest/doctest.h>
+
+#include "avt/app/scene.h"
+#include "avt/app/snapshot.h"
+#include "avt/config/cell_config.h"
+#include "avt/render/egl_context.h"
+#include "avt/safety/supervisor.h"
+#include "golden.h"
+#include "test_support.h"
+
+using namespace avt;
+
+namespace {
+
+const std::filesystem::path kGolden = avt::test::TestDataDir() / "app/golden";
+
+render::Image Shot(const app::SnapshotOptions& o, const std::string& name) {
+  const auto file = avt::test::ScratchDir("snapshot_" + name) / "shot.png";
+  app::Snapshot(o, file);
+  return render::ReadPng(file);
+}
+
+}  // namespace
+
+TEST_CASE("the indicator on the KR6's tool shows each state's exact colour") {
+  render::EglContext context;
+  render::Renderer renderer(true);
+  const auto cell = config::LoadCellConfig(avt::test::SourceDir() / "assets/cells/teleoperation.toml");
+  app::AvScene scene(cell, &renderer);
+  app::CellFrameState state;
+  state.q = cell.robot.home;
+  const int w = 320, h = 180;
+  render::OffscreenTarget target(w, h);
+  const render::Camera camera = render::Camera::Named("operator", scene.WorkpieceCentre());
+  kinematics::JointVector q(6);
+  for (int i = 0; i < 6; ++i) q[i] = cell.robot.home[static_cast<size_t>(i)];
+  const Eigen::Vector3d centre = scene.chain().ForwardKinematics(q) * Eigen::Vector3d(0, 0, -0.11);
+  const Eigen::Vector4f c = camera.ViewProjection(double(w) / h) * Eigen::Vector4f(float(centre.x()), float(centre.y()), float(centre.z()), 1.0f);
+  const int px = int(std::floor((c.x() / c.w() * 0.5f + 0.5f) * w)), py = int(std::floor((0.5f - c.y() / c.w() * 0.5f) * h));
+  for (int s = 0; s < safety::kNumStates; ++s) {
+    state.indicator = s;
+    target.Bind();
+    renderer.Render(scene.MakeFrame(state), camera, w, h);
+    const render::Image image = target.Read();
+    const safety::Rgb expected = safety::StateColor(static_cast<safety::State>(s));
+    const uint8_t* p = image.At(px, py);
+    CAPTURE(safety::StateName(static_cast<safety::State>(s)));
+    CHECK(int(p[0]) == int(expected.r));
+    CHECK(int(p[1]) == int(expected.g));
+    CHECK(int(p[2]) == int(expected.b));
+  }
+}
+
+TEST_CASE("goldens: the cell at fixed poses, the cloud of a misplaced door, the zoomed view") {
+  const auto scenarios = avt::test::SourceDir() / "assets/scenarios";
+  app::SnapshotOptions home;
+  home.width = 320;
+  home.height = 180;
+  home.cloud_points = 0;
+  avt::test::CheckGolden(Shot(home, "home"), kGolden / "cell_home.png");
+
+  app::SnapshotOptions engaged = home;
+  engaged.scenario = scenarios / "experiment1_three_points.toml";
+  engaged.time = 20.0;  // pressing the first goal: engaged, dark green
+  engaged.cloud_points = 30000;
+  avt::test::CheckGolden(Shot(engaged, "engaged"), kGolden / "experiment1_t20.png");
+
+  app::SnapshotOptions misplaced = home;
+  misplaced.scenario = scenarios / "misplaced_door_unregistered.toml";
+  misplaced.time = 20.0;  // held after the collision: red
+  misplaced.cloud_points = 30000;
+  misplaced.view = "door";
+  avt::test::CheckGolden(Shot(misplaced, "misplaced"), kGolden / "misplaced_door_t20.png");
+
+  app::SnapshotOptions zoomed = engaged;
+  zoomed.zoom = 2.5;
+  avt::test::CheckGolden(Shot(zoomed, "zoomed"), kGolden / "experiment1_t20_zoom.png");
+}
+
+TEST_CASE("avteleop snapshot renders with no display and no X server") {
+  const auto dir = avt::test::ScratchDir("snapshot_cli");
+  const std::string command = std::string("env -u DISPLAY -u WAYLAND_DISPLAY ") + AVT_EXECUTABLE +
+                              " snapshot --scenario " +
+                              (avt::test::SourceDir() / "assets/scenarios/faults.toml").string() +
+                              " --time 6.5 --size 400x240 --view side --out " + (dir / "s.png").string() + " 2>&1";
+  CHECK(std::system(command.c_str()) == 0);
+  const render::Image image = render::ReadPng(dir / "s.png");
+  CHECK(image.width == 400);
+  CHECK(image.height == 240);
+  // bad input: an unknown view is an error naming it
+  const std::string bad = std::string(AVT_EXECUTABLE) + " snapshot --view sideways --out " + (dir / "x.png").string() +
+                          " > " + (dir / "err.txt").string() + " 2>&1";
+  CHECK(std::system(bad.c_str()) != 0);
+}
