@@ -49,5 +49,6 @@ int BenchKinematics();
 int BenchController();
 int BenchDistance();
 int BenchHaptics();
+int BenchRender();
 
 }  // namespace avt::bench

@@ -9,6 +9,7 @@ int main(int argc, char** argv) {
   if (argc == 2 && std::strcmp(argv[1], "controller") == 0) return avt::bench::BenchController();
   if (argc == 2 && std::strcmp(argv[1], "distance") == 0) return avt::bench::BenchDistance();
   if (argc == 2 && std::strcmp(argv[1], "haptics") == 0) return avt::bench::BenchHaptics();
-  std::fprintf(stderr, "usage: avteleop-bench kinematics|controller|distance|haptics\n");
+  if (argc == 2 && std::strcmp(argv[1], "render") == 0) return avt::bench::BenchRender();
+  std::fprintf(stderr, "usage: avteleop-bench kinematics|controller|distance|haptics|render\n");
   return 2;
 }

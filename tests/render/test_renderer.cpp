@@ -127,7 +127,7 @@ TEST_CASE("the cloud buffer: grows only when the cloud does, uploads only what c
   std::vector<render::CloudPoint> big(1100000, render::CloudPoint{0, 0, 0, 0});
   software.SetCloud(big);
   CHECK(software.cloud_size() == 1100000);
-  CHECK(software.cloud_stride() == 8);  // 1.1 M points / 140 k drawn
+  CHECK(software.cloud_stride() == 16);  // 1.1 M points, at most 70 k drawn
   CHECK(software.uploaded_bytes() == 1100000 * sizeof(render::CloudPoint));
   render::Frame frame;
   software.Render(frame, TestCamera(), 64, 64);

@@ -80,7 +80,7 @@ class Renderer {
   // keeps the drawn cloud under max_software_points.
   void set_cloud_stride(int stride) { stride_ = stride < 1 ? 1 : stride; fixed_stride_ = true; }
   int cloud_stride() const;
-  static constexpr size_t kMaxSoftwarePoints = 140000;
+  static constexpr size_t kMaxSoftwarePoints = 70000;  // ~30 FPS at 1280x720 on llvmpipe, 2 cores (docs/BENCHMARKS.md)
 
   void Render(const Frame& frame, const Camera& camera, int width, int height);
   // Bytes uploaded to the GPU by the last SetCloud/UpdateCloud calls since the previous Render.
