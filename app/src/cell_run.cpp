@@ -80,6 +80,8 @@ struct OperatorSample {
 // The simulated hand behind avt.sim-operator/1: the script's target, mapped into the device.
 struct SimHand {
   ScriptedOperator* script = nullptr;
+  const LiveOperator* live = nullptr;
+  Eigen::Vector3d start = Eigen::Vector3d::Zero();
   const haptics::WorkspaceMapping* mapping = nullptr;
   const plugin_host::CellRuntime* runtime = nullptr;
   const std::vector<config::Fault>* faults = nullptr;
@@ -91,11 +93,16 @@ struct SimHand {
 
   static avt_status_t Callback(void* user, avt_sim_hand_t* hand) {
     auto* self = static_cast<SimHand*>(user);
-    if (!self->anchored || !self->script) return AVT_ERROR_NOT_READY;
+    if (!self->anchored || (!self->script && !self->live)) return AVT_ERROR_NOT_READY;
     const double t = self->runtime->time_s();
     Eigen::Vector3d target;
     bool deadman = false;
-    self->script->Sample(t, self->tool, &target, &deadman);
+    if (self->live) {
+      target = self->start + self->live->Offset();
+      deadman = self->live->deadman.load();
+    } else {
+      self->script->Sample(t, self->tool, &target, &deadman);
+    }
     if (Active(self->faults, config::Fault::Kind::kDeadmanReleased, t)) deadman = false;
     const Eigen::Vector3d p_D = self->mapping->ToDevice(target);
     Eigen::Vector3d v_D = Eigen::Vector3d::Zero();
@@ -145,7 +152,7 @@ CellRunSummary RunCell(const config::CellConfig& nominal_cell, const CellRunOpti
 
   // --- the operator's site: the stylus mapped into B, Eq. (10), the virtual workpiece
   const auto& teleop = cell.teleop;
-  const bool has_operator = options.operator_script != nullptr;
+  const bool has_operator = options.operator_script != nullptr || options.live != nullptr;
   const bool haptic = runtime.has_haptic() && has_operator;
   haptics::WorkspaceMapping mapping(
       kinematics::RotationFromRpy({teleop.device_rpy[0], teleop.device_rpy[1], teleop.device_rpy[2]}), teleop.scale);
@@ -170,6 +177,11 @@ CellRunSummary RunCell(const config::CellConfig& nominal_cell, const CellRunOpti
   sim_hand.mapping = &renderer.mapping();
   sim_hand.runtime = &runtime;
   sim_hand.faults = faults;
+  sim_hand.live = options.live;
+  if (options.live && !runtime.has_haptic()) {
+    throw ConfigError(cell.source.string(), "plugins", "the desktop stand-in drives a haptic device: the cell has none "
+                                                       "(assets/cells/teleoperation.toml has the simulated stylus)");
+  }
   if (haptic) runtime.SetSimOperator(&SimHand::Callback, &sim_hand);
 
   // --- the link between the sites: the stylus goes out, the tool comes back
@@ -239,8 +251,19 @@ CellRunSummary RunCell(const config::CellConfig& nominal_cell, const CellRunOpti
     if (options.realtime) {
       std::this_thread::sleep_until(wall_start + std::chrono::duration<double>(runtime.time_s()));
     }
+    if (options.live && options.live->stop.load()) break;
     runtime.BeginStep();
     const double t = runtime.time_s();
+    if (options.live) {
+      if (options.live->abort.exchange(false)) supervisor.Abort();
+      if (options.live->reset.exchange(false)) supervisor.Reset();
+      limiter.SetFactor(options.live->speed_factor.load());
+      const double zoom = options.live->zoom.load();
+      if (sim_hand.anchored && zoom != renderer.mapping().zoom() && runtime.haptic_valid()) {
+        const auto& hs = runtime.haptic_state();
+        renderer.mapping().SetZoom(zoom, Eigen::Vector3d(hs.stylus.position[0], hs.stylus.position[1], hs.stylus.position[2]));
+      }
+    }
 
     // the robot's state: the tool, its velocity and acceleration (for Eq. (10) on the other site)
     if (runtime.robot_state_valid()) {
@@ -272,11 +295,14 @@ CellRunSummary RunCell(const config::CellConfig& nominal_cell, const CellRunOpti
       continue;
     }
     sim_hand.tool = tool;
-    if (has_operator && !operator_script) {  // the stylus starts where the tool is
+    if (has_operator && !sim_hand.anchored) {  // the stylus starts where the tool is
       // the hand holds the stylus where the tool is (where a person would start); an ideal stylus
       // (no haptic device) starts there too
-      operator_script = std::make_unique<ScriptedOperator>(*options.operator_script, tool);
-      sim_hand.script = operator_script.get();
+      if (options.operator_script) {
+        operator_script = std::make_unique<ScriptedOperator>(*options.operator_script, tool);
+        sim_hand.script = operator_script.get();
+      }
+      sim_hand.start = tool;
       const Eigen::Vector3d anchor = teleop.has_anchor
                                          ? Eigen::Vector3d(teleop.anchor[0], teleop.anchor[1], teleop.anchor[2])
                                          : tool;
@@ -466,6 +492,12 @@ CellRunSummary RunCell(const config::CellConfig& nominal_cell, const CellRunOpti
       frame.indicator = static_cast<int>(sup.state);
       frame.has_stylus = has_operator && have_received;
       frame.stylus = received.stylus;
+      frame.d = d;
+      frame.phi_d = out.phi_d;
+      frame.force = have_force ? -contact_B.dot(normal) : 0.0;
+      frame.device_force = haptic_out.force;
+      frame.reason = sup.reason;
+      frame.holding = holding;
       options.on_period(frame);
     }
     if (holding) summary.holding_s += runtime.controller_period_s();

@@ -1,4 +1,5 @@
 // avteleop: the host application's command line.
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -9,6 +10,8 @@
 
 #include "avt/app/assets.h"
 #include "avt/app/cell_run.h"
+#include "avt/app/gui.h"
+#include "avt/app/platform.h"
 #include "avt/app/reach_study.h"
 #include "avt/app/report.h"
 #include "avt/app/snapshot.h"
@@ -30,7 +33,8 @@ commands:
       [--duration S] [--realtime]
                          the main job on a cell (default: the embedded simulated cell): its
                          plugins in closed loop, in simulated time, logged to DIR/log.csv
-                         (default 60 s). This build has no GUI: it always runs headless.
+                         (default 60 s). With a display and without --headless or a scenario it
+                         opens the GUI instead (see gui).
                          A scenario (docs/SCENARIOS.md) names its cell and duration and scripts the
                          operator. A cell without plugins runs the reach study instead.
                          --realtime paces the run to the wall clock. (default command)
@@ -46,6 +50,12 @@ commands:
                          EGL: no display or X server needed. Views: operator, front, side, top, door.
                          The cloud (N points, default 200000) is sampled from the real scene and
                          coloured by distance to the model (default), depth or height.
+  gui [--cell FILE] [--duration S] [--inject T:KEY[:up],...] [--screenshot F.png]
+      [--screenshot-at T] [--points N] [--size WxH] [--log FILE.csv] [--xr]
+                         the desktop GUI on a cell with a haptic device (default: the
+                         teleoperation cell), the simulated cell on the wall clock; the keyboard,
+                         mouse or gamepad stand in for the stylus (docs/GUI.md). --xr asks for a
+                         headset and falls back to the window, saying why, when there is none.
   fk [--cell FILE] Q1 .. QN
                          the tool pose p = [x y z roll pitch yaw] (m, rad) at joint values (rad)
   plugins                list the plugin files found (file, id, kind, ABI version)
@@ -121,6 +131,48 @@ int Snapshot(Args& args) {
   return 0;
 }
 
+int Gui(Args& args, const std::string& cell_default) {
+  avt::app::GuiOptions o;
+  o.cell = cell_default;
+  int width = 1280, height = 720;
+  bool xr = false;
+  while (!args.empty()) {
+    const std::string a = args.take();
+    if (a == "--cell") o.cell = TakeValue(args, a);
+    else if (a == "--duration") o.duration = TakeNumber(args, a, 0.1, 36000.0);
+    else if (a == "--inject") {
+      try {
+        o.inject = avt::app::ParseInjection(TakeValue(args, a));
+      } catch (const std::exception& e) {
+        UsageError(std::string("gui: ") + e.what());
+      }
+    } else if (a == "--screenshot") o.screenshot = TakeValue(args, a);
+    else if (a == "--screenshot-at") o.screenshot_at = TakeNumber(args, a, 0.0, 36000.0);
+    else if (a == "--points") o.cloud_points = static_cast<size_t>(TakeNumber(args, a, 0.0, 5e6));
+    else if (a == "--log") o.log = TakeValue(args, a);
+    else if (a == "--xr") xr = true;
+    else if (a == "--size") {
+      const std::string v = TakeValue(args, a);
+      if (std::sscanf(v.c_str(), "%dx%d", &width, &height) != 2 || width < 320 || height < 240) {
+        UsageError("gui: --size needs WIDTHxHEIGHT (at least 320x240), not '" + v + "'");
+      }
+    } else {
+      UsageError("gui: unknown option '" + a + "'");
+    }
+  }
+  if (xr) {
+    std::string why;
+    if (!avt::app::OpenXrAvailable(&why)) std::printf("[avteleop] --xr: %s: using the desktop window\n", why.c_str());
+  }
+  auto platform = avt::app::MakeGlfwPlatform(width, height, "avteleop");
+  const auto r = avt::app::RunGui(*platform, o);
+  std::printf("[avteleop] gui: %d frames in %.1f s (%.1f FPS) on %s; simulated %.2f s; state at the end: %s\n",
+              r.frames, r.seconds, r.frames / std::max(1e-3, r.seconds), r.platform.c_str(), r.simulated_s,
+              r.last_state.c_str());
+  if (!o.screenshot.empty()) std::printf("[avteleop] screenshot: %s\n", o.screenshot.c_str());
+  return 0;
+}
+
 int Reach(const std::string& cell_file, const std::string& out_dir) {
   const auto cell = avt::config::LoadCellConfig(cell_file);
   std::printf("[avteleop] cell '%s' (%s): reach study\n", cell.name.c_str(), cell_file.c_str());
@@ -137,9 +189,15 @@ int Run(Args& args, bool reach_only) {
   double duration = 60.0;
   std::string scenario_file, log_file;
   bool realtime = false;
+  bool headless = false;
+  bool cell_given = false;
   while (!args.empty()) {
     const std::string a = args.take();
-    if (a == "--headless" && !reach_only) continue;  // the only mode this build has
+    if (a == "--headless" && !reach_only) {
+      headless = true;
+      continue;
+    }
+    if (a == "--cell") cell_given = true;
     if (a == "--cell") cell_file = TakeValue(args, a);
     else if (a == "--scenario" && !reach_only) scenario_file = TakeValue(args, a);
     else if (a == "--log" && !reach_only) log_file = TakeValue(args, a);
@@ -158,8 +216,10 @@ int Run(Args& args, bool reach_only) {
   }
   if (reach_only) return Reach(cell_file, out_dir);
   const char* display = std::getenv("DISPLAY");
-  if (display && *display) {
-    std::printf("[avteleop] this build has no desktop GUI yet: running headless\n");
+  if (display && *display && !headless && scenario_file.empty()) {
+    std::printf("[avteleop] a display is there: the GUI (avteleop run --headless for the headless job)\n");
+    Args none;
+    return Gui(none, cell_given ? cell_file : std::string());
   }
   avt::app::CellRunOptions options;
   avt::config::ScenarioConfig scenario;
@@ -320,6 +380,7 @@ int main(int argc, char** argv) {
     if (command == "plugins") return Plugins(args);
     if (command == "report") return Report(args);
     if (command == "snapshot") return Snapshot(args);
+    if (command == "gui") return Gui(args, std::string());
     if (command == "version" || command == "--version") {
       std::printf("avteleop %s\n", AVT_VERSION_STRING);
       return 0;

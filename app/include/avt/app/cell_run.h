@@ -15,6 +15,7 @@
 
 #include <Eigen/Core>
 
+#include "avt/app/live_operator.h"
 #include "avt/config/cell_config.h"
 #include "avt/config/scenario_config.h"
 
@@ -28,6 +29,11 @@ struct CellFrameState {
   int indicator = 0;                     // safety::State
   bool has_stylus = false;
   Eigen::Vector3d stylus = Eigen::Vector3d::Zero();  // m, B: the operator's reference at the robot's site
+  double d = 0.0, phi_d = 0.0;            // m: {d, n}'s distance and the approach constraint
+  double force = 0.0;                     // N: the compensated pressing force (0 without F/T)
+  Eigen::Vector3d device_force = Eigen::Vector3d::Zero();  // N, D: what the stylus rendered
+  const char* reason = "";                // why the supervisor stopped the robot (static text)
+  bool holding = false;
 };
 
 struct CellRunOptions {
@@ -42,6 +48,8 @@ struct CellRunOptions {
   // called once per control period, after the row is logged (not on a real-time path: a run in
   // simulated time)
   std::function<void(const CellFrameState&)> on_period;
+  // a person at the desktop instead of a script (the GUI): the cell's haptic device is moved by it
+  LiveOperator* live = nullptr;
 };
 
 struct CellRunSummary {

@@ -1,0 +1,48 @@
+// The desktop GUI: the AV scene in a window with Dear ImGui panels (the state, device status and
+// rates, live plots of d, phi_d and the forces, the parameters, an abort button), the simulated
+// cell running on its own thread on the wall clock, and the keyboard / mouse / gamepad standing in
+// for the stylus (docs/GUI.md has the keys). Platform-free: it talks to a Platform.
+#pragma once
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "avt/app/platform.h"
+
+namespace avt::app {
+
+struct InjectedKey {
+  double t = 0.0;  // s after the start
+  Key key = Key::kDeadman;
+  bool down = true;
+};
+
+struct GuiOptions {
+  std::filesystem::path cell;       // empty: assets/cells/teleoperation.toml
+  double duration = 0.0;            // s; 0: until the window closes
+  std::vector<InjectedKey> inject;  // scripted key presses (tests, demos)
+  std::filesystem::path screenshot; // written at the end (or at screenshot_at)
+  double screenshot_at = -1.0;      // s; < 0: at the end
+  size_t cloud_points = 200000;
+  std::filesystem::path log;        // the run's log (empty: none)
+};
+
+struct GuiResult {
+  int frames = 0;
+  double seconds = 0.0;
+  double simulated_s = 0.0;
+  std::string last_state;  // the supervisor's state at the end
+  std::string platform;
+};
+
+// Parses "T:KEY[:up]" items separated by commas, e.g. "0.5:space,2:plus,3:space:up".
+std::vector<InjectedKey> ParseInjection(const std::string& text);
+
+GuiResult RunGui(Platform& platform, const GuiOptions& options);
+
+// OpenXR: whether a headset can be used. Returns false with the reason (one line) when not — on
+// these machines, always: Debian 12 ships the loader and no runtime.
+bool OpenXrAvailable(std::string* why);
+
+}  // namespace avt::app

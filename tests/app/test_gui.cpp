@@ -1,0 +1,86 @@
+// The desktop GUI under a virtual X server: it starts, renders frames, reacts to injected key
+// presses (the deadman engages, the zoom brings the tool closer), and its screenshot shows what
+// it should (the state colour on the tool, the abort button).
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+
+#include <doctest/doctest.h>
+
+#include "avt/render/image.h"
+#include "avt/safety/supervisor.h"
+#include "test_support.h"
+
+namespace {
+
+struct GuiRun {
+  int status = -1;
+  std::string output;
+  avt::render::Image shot;
+};
+
+GuiRun RunGui(const std::string& name, const std::string& arguments) {
+  const auto dir = avt::test::ScratchDir("gui_" + name);
+  const auto png = dir / "shot.png";
+  const std::string command = "xvfb-run -a -s '-screen 0 1280x800x24' " + std::string(AVT_EXECUTABLE) +
+                              " gui --points 60000 --screenshot " + png.string() + " " + arguments + " 2>&1";
+  GuiRun r;
+  FILE* pipe = popen(command.c_str(), "r");
+  REQUIRE(pipe);
+  char buffer[512];
+  while (fgets(buffer, sizeof buffer, pipe)) r.output += buffer;
+  r.status = pclose(pipe);
+  if (std::filesystem::exists(png)) r.shot = avt::render::ReadPng(png);
+  return r;
+}
+
+int Count(const avt::render::Image& image, uint8_t r, uint8_t g, uint8_t b) {
+  int n = 0;
+  for (int y = 0; y < image.height; ++y) {
+    for (int x = 0; x < image.width; ++x) {
+      const uint8_t* p = image.At(x, y);
+      n += p[0] == r && p[1] == g && p[2] == b;
+    }
+  }
+  return n;
+}
+
+}  // namespace
+
+TEST_CASE("the GUI under Xvfb: frames, injected keys, and a screenshot with the expected content") {
+  using avt::safety::State;
+  using avt::safety::StateColor;
+  const avt::safety::Rgb near = StateColor(State::kNear), engaged = StateColor(State::kEngaged);
+
+  // idle: the stylus on the tool, the deadman open: green
+  const GuiRun idle = RunGui("idle", "--duration 2.5");
+  INFO(idle.output);
+  REQUIRE(idle.status == 0);
+  CHECK(idle.output.find("state at the end: near") != std::string::npos);
+  REQUIRE(idle.shot.width == 1280);
+  const int idle_green = Count(idle.shot, near.r, near.g, near.b);
+  MESSAGE("idle: " << idle_green << " pixels of the near colour on the tool");
+  CHECK(idle_green > 200);
+  CHECK(Count(idle.shot, engaged.r, engaged.g, engaged.b) == 0);
+  CHECK(Count(idle.shot, 191, 20, 20) > 1000);  // the ABORT button (ImGui, 0.75/0.08/0.08)
+
+  // the deadman pressed at 0.8 s (space), zoomed in twice at 1.4 and 1.8 s (+): engaged, closer
+  const GuiRun drive = RunGui("drive", "--duration 3.0 --inject 0.8:space,1.4:plus,1.5:plus:up,1.8:plus,1.9:plus:up");
+  INFO(drive.output);
+  REQUIRE(drive.status == 0);
+  CHECK(drive.output.find("supervisor: near -> engaged") != std::string::npos);
+  CHECK(drive.output.find("state at the end: engaged") != std::string::npos);
+  const int drive_dark = Count(drive.shot, engaged.r, engaged.g, engaged.b);
+  MESSAGE("driving, zoomed 1.56x: " << drive_dark << " pixels of the engaged colour");
+  CHECK(drive_dark > 1.5 * idle_green);  // the zoomed view shows the indicator bigger
+  CHECK(Count(drive.shot, near.r, near.g, near.b) == 0);
+}
+
+TEST_CASE("--xr with no OpenXR runtime falls back to the window with one line saying why") {
+  const GuiRun r = RunGui("xr", "--duration 1.0 --xr");
+  INFO(r.output);
+  CHECK(r.status == 0);
+  CHECK(r.output.find("--xr: no OpenXR runtime installed (XR_ERROR_RUNTIME_UNAVAILABLE) (-51): using the desktop window") !=
+        std::string::npos);
+  CHECK(r.output.find("gui: ") != std::string::npos);
+}
