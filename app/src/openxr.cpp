@@ -2,6 +2,9 @@
 // here this always answers no, with the loader's reason, and the GUI uses the desktop window.
 #include <openxr/openxr.h>
 
+#include <fcntl.h>
+#include <unistd.h>
+
 #include <cstdio>
 #include <cstring>
 #include <string>
@@ -16,7 +19,16 @@ bool OpenXrAvailable(std::string* why) {
   std::snprintf(info.applicationInfo.applicationName, XR_MAX_APPLICATION_NAME_SIZE, "avteleop");
   info.applicationInfo.apiVersion = XR_CURRENT_API_VERSION;
   XrInstance instance = XR_NULL_HANDLE;
+  // the loader prints its search to stderr, five lines when there is no runtime: we say it in one
+  std::fflush(stderr);
+  const int saved = dup(2), null = open("/dev/null", O_WRONLY);
+  if (saved >= 0 && null >= 0) dup2(null, 2);
   const XrResult r = xrCreateInstance(&info, &instance);
+  if (saved >= 0) {
+    dup2(saved, 2);
+    close(saved);
+  }
+  if (null >= 0) close(null);
   if (XR_FAILED(r)) {
     char text[160];
     std::snprintf(text, sizeof text, "%s (%d)",
