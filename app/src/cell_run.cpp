@@ -487,7 +487,8 @@ CellRunSummary RunCell(const config::CellConfig& nominal_cell, const CellRunOpti
     if (options.on_period) {
       CellFrameState frame;
       frame.t = t;
-      frame.q.assign(q.data(), q.data() + n);
+      frame.joints = n;
+      for (int i = 0; i < n; ++i) frame.q[static_cast<size_t>(i)] = q[i];
       frame.tool = tool;
       frame.indicator = static_cast<int>(sup.state);
       frame.has_stylus = has_operator && have_received;

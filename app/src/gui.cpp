@@ -8,7 +8,6 @@
 #include <cmath>
 #include <cstdio>
 #include <deque>
-#include <mutex>
 #include <sstream>
 #include <stdexcept>
 #include <thread>
@@ -16,6 +15,7 @@
 #include "avt/app/cell_run.h"
 #include "avt/app/live_operator.h"
 #include "avt/app/scene.h"
+#include "avt/base/latest.h"
 #include "avt/config/cell_config.h"
 #include "avt/render/renderer.h"
 #include "avt/safety/supervisor.h"
@@ -48,8 +48,54 @@ std::vector<InjectedKey> ParseInjection(const std::string& text) {
 
 namespace {
 
+// What the cell thread hands the GUI thread each control period: plain words (avt::Latest).
+struct GuiFrame {
+  double t, q[7], tool[3], stylus[3], d, phi_d, force, device_force[3];
+  const char* reason;  // static text
+  int joints, indicator;
+  bool has_stylus, holding;
+};
+
+GuiFrame ToWire(const CellFrameState& s) {
+  GuiFrame w{};
+  w.t = s.t;
+  for (size_t i = 0; i < 7; ++i) w.q[i] = s.q[i];
+  for (int i = 0; i < 3; ++i) {
+    w.tool[i] = s.tool[i];
+    w.stylus[i] = s.stylus[i];
+    w.device_force[i] = s.device_force[i];
+  }
+  w.d = s.d;
+  w.phi_d = s.phi_d;
+  w.force = s.force;
+  w.reason = s.reason;
+  w.joints = s.joints;
+  w.indicator = s.indicator;
+  w.has_stylus = s.has_stylus;
+  w.holding = s.holding;
+  return w;
+}
+
+CellFrameState FromWire(const GuiFrame& w) {
+  CellFrameState s;
+  s.t = w.t;
+  for (size_t i = 0; i < 7; ++i) s.q[i] = w.q[i];
+  s.tool = Eigen::Vector3d(w.tool[0], w.tool[1], w.tool[2]);
+  s.stylus = Eigen::Vector3d(w.stylus[0], w.stylus[1], w.stylus[2]);
+  s.device_force = Eigen::Vector3d(w.device_force[0], w.device_force[1], w.device_force[2]);
+  s.d = w.d;
+  s.phi_d = w.phi_d;
+  s.force = w.force;
+  s.reason = w.reason ? w.reason : "";
+  s.joints = w.joints;
+  s.indicator = w.indicator;
+  s.has_stylus = w.has_stylus;
+  s.holding = w.holding;
+  return s;
+}
+
 struct History {
-  static constexpr size_t kLength = 600;  // 6 s of control periods
+  static constexpr size_t kLength = 400;  // the last ~6-15 s (one sample per frame at the display rate)
   std::deque<float> d, phi_d, force, device;
   void Push(const CellFrameState& s) {
     auto push = [](std::deque<float>& q, double v) {
@@ -75,24 +121,16 @@ void Plot(const char* label, const std::deque<float>& q, const char* unit) {
 GuiResult RunGui(Platform& platform, const GuiOptions& o) {
   const auto cell = config::LoadCellConfig(o.cell.empty() ? config::DefaultCellConfigPath().parent_path() / "teleoperation.toml" : o.cell);
   LiveOperator live;
-  std::mutex mutex;
-  CellFrameState latest;
-  bool have_state = false;
+  Latest<GuiFrame> latest;  // the cell thread writes, the GUI thread reads: no lock on the cell's loop
   History history;
-  uint64_t periods = 0;
+  uint64_t last_t_key = 0;
 
   // the cell on its own thread, on the wall clock
   CellRunOptions run;
   run.duration_s = o.duration > 0.0 ? o.duration + 1.0 : 3600.0;
   run.realtime = true;
   run.live = &live;
-  run.on_period = [&](const CellFrameState& s) {
-    std::lock_guard<std::mutex> lock(mutex);  // the GUI's copy; the cell's own loop takes no lock
-    latest = s;
-    have_state = true;
-    history.Push(s);
-    ++periods;
-  };
+  run.on_period = [&](const CellFrameState& s) { latest.Write(ToWire(s)); };
   std::string cell_error;
   std::thread cell_thread([&] {
     try {
@@ -164,15 +202,17 @@ GuiResult RunGui(Platform& platform, const GuiOptions& o) {
     live.speed_factor.store(speed);
 
     CellFrameState state;
-    uint64_t period_count;
-    bool ready;
-    {
-      std::lock_guard<std::mutex> lock(mutex);
-      state = latest;
-      ready = have_state;
-      period_count = periods;
+    GuiFrame wire;
+    const bool ready = latest.Read(&wire);
+    if (ready) {
+      state = FromWire(wire);
+      const uint64_t key = static_cast<uint64_t>(std::llround(state.t * 100.0));
+      if (key != last_t_key) history.Push(state);  // one sample per new control period seen
+      last_t_key = key;
+    } else {
+      state.SetJoints(cell.robot.home);
     }
-    if (!ready) state.q = cell.robot.home;
+    const uint64_t period_count = latest.writes();
     int width = 0, height = 0;
     platform.FramebufferSize(&width, &height);
     glBindFramebuffer(GL_FRAMEBUFFER, 0);
@@ -202,13 +242,10 @@ GuiResult RunGui(Platform& platform, const GuiOptions& o) {
     ImGui::BulletText("control periods logged: %.0f /s (100 nominal)", static_cast<double>(period_count) / elapsed);
     ImGui::BulletText("render: %.0f FPS (%d cloud stride)", result.frames / elapsed, renderer.cloud_stride());
     ImGui::Separator();
-    {
-      std::lock_guard<std::mutex> lock(mutex);
-      Plot("d", history.d, "mm");
-      Plot("phi_d", history.phi_d, "mm");
-      Plot("pressing force", history.force, "N");
-      Plot("stylus force", history.device, "N");
-    }
+    Plot("d", history.d, "mm");
+    Plot("phi_d", history.phi_d, "mm");
+    Plot("pressing force", history.force, "N");
+    Plot("stylus force", history.device, "N");
     ImGui::Separator();
     const char* colorings[] = {"depth", "height", "distance to the model"};
     ImGui::Combo("cloud colour", &coloring, colorings, 3);

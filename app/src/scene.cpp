@@ -137,7 +137,7 @@ void AvScene::SimulateCloud(const Eigen::Isometry3d& X_BW_actual, const Eigen::I
 render::Frame AvScene::MakeFrame(const CellFrameState& s) const {
   render::Frame f;
   kinematics::JointVector q(chain_.num_joints());
-  for (int i = 0; i < q.size(); ++i) q[i] = i < static_cast<int>(s.q.size()) ? s.q[static_cast<size_t>(i)] : 0.0;
+  for (int i = 0; i < q.size(); ++i) q[i] = i < s.joints ? s.q[static_cast<size_t>(i)] : 0.0;
   std::vector<Eigen::Isometry3d> X_BV;
   kinematics::VisualPoses(chain_, visuals_, q, &X_BV);
   for (size_t i = 0; i < visuals_.size(); ++i) {

@@ -24,7 +24,7 @@ SnapshotResult Snapshot(const SnapshotOptions& o, const std::filesystem::path& p
   }
   // the cell at time T: a run in simulated time up to T, keeping the last control period's state
   CellFrameState state;
-  state.q = cell.robot.home;
+  state.SetJoints(cell.robot.home);
   if (o.time > 0.0) {
     CellRunOptions run;
     run.duration_s = o.time;

@@ -45,7 +45,7 @@ int BenchRender() {
   const size_t points = 3 * 640 * 480 + 512 * 424;  // 1 138 688
   scene.SimulateCloud(scene.X_BW(), scene.X_BW(), points);
   app::CellFrameState state;
-  state.q = cell.robot.home;
+  state.SetJoints(cell.robot.home);
   state.indicator = 2;
   const render::Frame frame = scene.MakeFrame(state);
   const render::Camera camera = render::Camera::Named("operator", scene.WorkpieceCentre());

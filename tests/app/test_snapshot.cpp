@@ -34,7 +34,7 @@ TEST_CASE("the indicator on the KR6's tool shows each state's exact colour") {
   const auto cell = config::LoadCellConfig(avt::test::SourceDir() / "assets/cells/teleoperation.toml");
   app::AvScene scene(cell, &renderer);
   app::CellFrameState state;
-  state.q = cell.robot.home;
+  state.SetJoints(cell.robot.home);
   const int w = 320, h = 180;
   render::OffscreenTarget target(w, h);
   const render::Camera camera = render::Camera::Named("operator", scene.WorkpieceCentre());

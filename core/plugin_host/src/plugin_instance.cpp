@@ -1,6 +1,7 @@
 #include "avt/plugin_host/plugin_instance.h"
 
 #include <chrono>
+#include <ctime>
 #include <cstdio>
 #include <cstring>
 
@@ -24,6 +25,7 @@ std::unique_ptr<PluginInstance> PluginInstance::Create(std::shared_ptr<PluginLib
   self->desc_ = desc;
   self->name_ = name;
   self->kind_ = desc->kind;
+  self->clock_ = clock;
   self->host_ = std::make_unique<InstanceHost>(name + " (" + plugin_id + ")", std::move(params), clock,
                                                std::move(sink));
   auto fail = [&](const std::string& reason) { return ConfigError(file, name, plugin_id + ": " + reason); };
@@ -96,15 +98,23 @@ void PluginInstance::Deactivate() {
 
 bool PluginInstance::Update(const avt_update_context_t& context) {
   if (!running()) return false;
+  const bool simulated = clock_ && clock_->simulated();
+  timespec cpu0{}, cpu1{};
+  if (simulated) clock_gettime(CLOCK_THREAD_CPUTIME_ID, &cpu0);
   const auto t0 = std::chrono::steady_clock::now();
   avt_status_t status;
   {
     RealTimeScope rt;
     status = plugin_->update(plugin_, &context);
   }
-  const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  last_update_s_ = elapsed;
-  if (elapsed > max_update_s_) max_update_s_ = elapsed;
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  double elapsed = wall;
+  if (simulated) {
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &cpu1);
+    elapsed = static_cast<double>(cpu1.tv_sec - cpu0.tv_sec) + 1e-9 * static_cast<double>(cpu1.tv_nsec - cpu0.tv_nsec);
+  }
+  last_update_s_ = wall;
+  if (wall > max_update_s_) max_update_s_ = wall;
   if (status < 0) {
     std::snprintf(pending_reason_.data(), pending_reason_.size(), "update returned error %d at t = %.3f s",
                   static_cast<int>(status), context.time_s);

@@ -8,6 +8,8 @@
 // `automatic_path`) drives the tool, and without one the controller holds the robot.
 #pragma once
 
+#include <algorithm>
+#include <array>
 #include <filesystem>
 #include <functional>
 #include <string>
@@ -21,10 +23,16 @@
 
 namespace avt::app {
 
-// What the cell looks like at one control period (for the renderer and snapshots).
+// What the cell looks like at one control period (for the renderer and snapshots). Fixed size,
+// trivially copyable apart from Eigen's vectors: filling it allocates nothing.
 struct CellFrameState {
   double t = 0.0;
-  std::vector<double> q;                 // rad
+  std::array<double, 7> q{};             // rad, the first `joints`
+  int joints = 0;
+  void SetJoints(const std::vector<double>& values) {
+    joints = static_cast<int>(std::min<size_t>(values.size(), q.size()));
+    for (int i = 0; i < joints; ++i) q[static_cast<size_t>(i)] = values[static_cast<size_t>(i)];
+  }
   Eigen::Vector3d tool = Eigen::Vector3d::Zero();    // m, B
   int indicator = 0;                     // safety::State
   bool has_stylus = false;

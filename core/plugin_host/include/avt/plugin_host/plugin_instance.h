@@ -37,6 +37,10 @@ class PluginInstance {
   // Runs one update and times it. Returns false when the instance must stop (its update returned
   // an error or overran its period); the reason is kept, and FinishStop() acts on it. Allocates
   // nothing. [rt-thread]
+  // The budget is the period. On the wall clock it is measured in wall time; in simulated time in
+  // the update's own CPU time (CLOCK_THREAD_CPUTIME_ID), so that the host being preempted on a
+  // busy machine does not stop a plugin that did nothing wrong (measured: a 1 ms stylus update
+  // "overran" now and then while a build ran beside the simulation).
   bool Update(const avt_update_context_t& context);
   // Call on the main thread after Update returned false: deactivates, logs the reason naming the
   // plugin file, and leaves the instance stopped.
@@ -72,6 +76,7 @@ class PluginInstance {
   const avt_plugin_descriptor_t* desc_ = nullptr;
   std::string name_, kind_;
   std::unique_ptr<InstanceHost> host_;
+  const HostClock* clock_ = nullptr;
   const avt_plugin_t* plugin_ = nullptr;
   InstanceState state_ = InstanceState::kInitialized;
   double period_s_ = 0.0;
