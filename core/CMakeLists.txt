@@ -7,6 +7,7 @@
 #   base  <-  safety
 #   geometry  <-  haptics
 #   geometry  <-  render
+#   geometry  <-  vision
 add_subdirectory(base)
 add_subdirectory(abi)
 add_subdirectory(plugin_host)
@@ -17,4 +18,5 @@ add_subdirectory(control)
 add_subdirectory(safety)
 add_subdirectory(haptics)
 add_subdirectory(render)
+add_subdirectory(vision)
 add_subdirectory(plot)

@@ -1,0 +1,3 @@
+avt_add_test(test_vision
+  SOURCES test_depth_camera.cpp test_registration.cpp
+  DEPS avt::vision avt::render avt::geometry)
