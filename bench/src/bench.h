@@ -50,5 +50,6 @@ int BenchController();
 int BenchDistance();
 int BenchHaptics();
 int BenchRender();
+int BenchRegistration();
 
 }  // namespace avt::bench

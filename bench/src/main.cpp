@@ -10,6 +10,7 @@ int main(int argc, char** argv) {
   if (argc == 2 && std::strcmp(argv[1], "distance") == 0) return avt::bench::BenchDistance();
   if (argc == 2 && std::strcmp(argv[1], "haptics") == 0) return avt::bench::BenchHaptics();
   if (argc == 2 && std::strcmp(argv[1], "render") == 0) return avt::bench::BenchRender();
-  std::fprintf(stderr, "usage: avteleop-bench kinematics|controller|distance|haptics|render\n");
+  if (argc == 2 && std::strcmp(argv[1], "registration") == 0) return avt::bench::BenchRegistration();
+  std::fprintf(stderr, "usage: avteleop-bench kinematics|controller|distance|haptics|render|registration\n");
   return 2;
 }

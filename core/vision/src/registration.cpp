@@ -70,9 +70,12 @@ RegistrationResult RegisterWorkpiece(const std::vector<Eigen::Vector3d>& cloud_B
   Matrix6 last_H = Matrix6::Zero();
   for (int it = 0; it < p.max_iterations; ++it) {
     std::vector<Accumulator> acc(static_cast<size_t>(threads));
+    // coarse to fine: while the kernel is wide, a fifth of the points (in a fixed pattern) is enough
+    const bool coarse = scale > 2.0 * p.final_scale;
+    const size_t step = static_cast<size_t>(threads) * (coarse ? 5 : 1);
     auto work = [&](int k) {
       Accumulator& a = acc[static_cast<size_t>(k)];
-      for (size_t i = static_cast<size_t>(k); i < points.size(); i += static_cast<size_t>(threads)) {
+      for (size_t i = static_cast<size_t>(k); i < points.size(); i += step) {
         const Eigen::Vector3d q = T * points[i];
         const geometry::ClosestPoint c = surface.Query(q, hints[i]);
         hints[i] = c.triangle;
@@ -137,8 +140,8 @@ RegistrationResult RegisterWorkpiece(const std::vector<Eigen::Vector3d>& cloud_B
     result.inliers = total.inliers;
     edge_points = total.edge;
     result.rms_residual = std::sqrt(total.r2 / static_cast<double>(total.inliers));
-    const bool small = xi.head<3>().norm() < 2e-6 && xi.tail<3>().norm() < 1e-6;
-    if (scale <= p.final_scale * 1.0001 && small) {
+    const bool small = xi.head<3>().norm() < 1e-5 && xi.tail<3>().norm() < 5e-6;  // 5 um, 0.0006 deg
+    if (!coarse && scale <= p.final_scale * 1.0001 && small) {
       result.converged = true;
       break;
     }

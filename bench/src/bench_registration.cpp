@@ -1,0 +1,48 @@
+// Workpiece registration on the fused cloud of three simulated Kinect v1 (Kinect noise, an arm
+// and clutter in view), the door misplaced by up to 3 cm and 5 deg: time and error.
+#include <chrono>
+#include <cstdio>
+
+#include "../../tests/vision/vision_scene.h"
+#include "avt/vision/registration.h"
+#include "bench.h"
+
+namespace avt::bench {
+
+int BenchRegistration() {
+  test::VisionScene s;
+  std::printf("registration: the door in the fused cloud of three Kinect v1 (noise, an arm, clutter), %u threads\n",
+              std::thread::hardware_concurrency());
+  std::printf("GL for the depth images: %s\n", s.context.renderer().c_str());
+  const Eigen::Isometry3d nominal = test::DoorNominal();
+  const double deg = M_PI / 180.0;
+  struct Case {
+    Eigen::Vector3d offset, rpy;
+  };
+  const Case cases[] = {{{0.02, -0.01, 0.015}, {0.0, 0.0, 3.0 * deg}},
+                        {{-0.03, 0.02, -0.01}, {2.0 * deg, 0.0, -5.0 * deg}},
+                        {{0.01, 0.03, 0.02}, {0.0, 3.0 * deg, 4.0 * deg}},
+                        {{0.0, 0.0, 0.02}, {3.0 * deg, 0.0, 0.0}}};
+  uint32_t seed = 11;
+  for (const Case& c : cases) {
+    const Eigen::Isometry3d actual = test::Misplace(nominal, c.offset, c.rpy);
+    const auto cloud = s.Cloud(actual, true, seed++);
+    double best = 1e9;
+    vision::RegistrationResult r;
+    for (int k = 0; k < 3; ++k) {
+      const auto t0 = std::chrono::steady_clock::now();
+      r = vision::RegisterWorkpiece(cloud, s.door, nominal);
+      best = std::min(best, std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+    }
+    double before_m, before_rad, after_m, after_rad;
+    test::PoseError(s.door, nominal, actual, &before_m, &before_rad);
+    test::PoseError(s.door, r.X_BW, actual, &after_m, &after_rad);
+    std::printf("misplaced %5.1f mm / %4.2f deg (%zu cloud points): %6.1f ms, error %.3f mm / %.4f deg at the worst "
+                "vertex, %zu points used, %.0f %% inliers, %d iterations\n",
+                before_m * 1e3, before_rad / deg, cloud.size(), best, after_m * 1e3, after_rad / deg, r.points_used,
+                r.inlier_fraction * 100.0, r.iterations);
+  }
+  return 0;
+}
+
+}  // namespace avt::bench
