@@ -1,0 +1,116 @@
+// Non-modelled data: a Kinect v2 (the paper's fourth camera) sees the cell; the model is the
+// robot at its joint state, the door and the table. An arm entering the workspace raises the
+// intrusion warning; the modelled scene alone, frame after noisy frame, never does.
+#include <chrono>
+
+#include <doctest/doctest.h>
+
+#include "avt/kinematics/chain.h"
+#include "avt/kinematics/visuals.h"
+#include "avt/vision/non_modelled.h"
+#include "test_support.h"
+#include "vision_scene.h"
+
+using namespace avt;
+
+namespace {
+
+struct Cell {
+  test::VisionScene s;
+  vision::CameraIntrinsics k2 = vision::KinectV2();
+  std::unique_ptr<render::DepthRenderer> v2;
+  std::vector<render::DepthRenderer::Instance> modelled;  // what the model also has
+  vision::ModelDistance model;
+  int arm = -1;
+  Eigen::Isometry3d X_BC = vision::LookAt(Eigen::Vector3d(1.6, 0.9, 1.3), Eigen::Vector3d(0.45, 0.0, 0.35));
+
+  Cell() {
+    render::PinholeIntrinsics pk;
+    pk.width = k2.width;
+    pk.height = k2.height;
+    pk.fx = k2.fx;
+    pk.fy = k2.fy;
+    pk.cx = k2.cx;
+    pk.cy = k2.cy;
+    pk.near = 0.3;
+    pk.far = 5.0;
+    v2 = std::make_unique<render::DepthRenderer>(pk);
+    const auto urdf = avt::test::SourceDir() / "assets/robots/kr6r900sixx/kr6r900sixx.urdf";
+    const auto chain = kinematics::Chain::FromUrdfFile(urdf, "base_link", "polisher_tcp", 6);
+    const auto visuals = kinematics::LoadVisuals(urdf, chain);
+    kinematics::JointVector q(6);
+    q << 0.0, -1.5707963, 1.5707963, 0.0, 1.5707963, 0.0;
+    std::vector<Eigen::Isometry3d> X_BV;
+    kinematics::VisualPoses(chain, visuals, q, &X_BV);
+    for (size_t i = 0; i < visuals.size(); ++i) {
+      const geometry::Mesh mesh = geometry::LoadMesh(visuals[i].mesh);
+      modelled.push_back({v2->AddMesh(mesh), X_BV[i]});
+      model.Add(mesh, X_BV[i]);
+    }
+    const Eigen::Isometry3d door = test::DoorNominal();
+    modelled.push_back({v2->AddMesh(s.door), door});
+    model.Add(s.door, door);
+    const geometry::Mesh table = geometry::MakeBox(Eigen::Vector3d(1.2, 0.8, 0.04),
+                                                   Eigen::Isometry3d(Eigen::Translation3d(0.55, 0.0, 0.18)));
+    modelled.push_back({v2->AddMesh(table), Eigen::Isometry3d::Identity()});
+    model.Add(table);
+    arm = v2->AddMesh(geometry::MakeCylinder(Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(0.55, 0, 0), 0.045));
+  }
+
+  // One noisy frame; the arm (a forearm, 55 cm) reaching in from beyond the door's far side to
+  // `reach` m past the workspace's edge (< 0: not in view).
+  vision::Intrusion Frame(double reach, std::mt19937& rng) {
+    auto scene = modelled;
+    if (reach > -1.0) {
+      Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+      X.linear() = Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitZ()).toRotationMatrix();  // pointing -x
+      X.translation() = Eigen::Vector3d(1.1 - reach + 0.55, 0.1, 0.45);
+      scene.push_back({arm, X});
+    }
+    std::vector<float> depth;
+    v2->Render(scene, X_BC, &depth);
+    vision::ApplyDepthNoise(k2, vision::DepthNoise{}, rng, &depth);
+    std::vector<Eigen::Vector3d> cloud;
+    vision::BackProject(depth, k2, X_BC, 2, &cloud);
+    return vision::DetectIntrusion(vision::VoxelDownsample(cloud, 0.01), model, {});
+  }
+};
+
+}  // namespace
+
+TEST_CASE("an arm entering the workspace raises the intrusion warning; none before it enters") {
+  Cell cell;
+  std::mt19937 rng(5);
+  double first = -1.0;
+  for (double reach = -0.3; reach <= 0.4; reach += 0.05) {
+    const vision::Intrusion i = cell.Frame(reach < 0.0 ? -2.0 : reach, rng);
+    if (reach < 0.0) CHECK_FALSE(i.detected);
+    if (i.detected && first < 0.0) {
+      first = reach;
+      MESSAGE("detected with the arm " << reach * 100 << " cm into the workspace: " << i.largest_cluster
+                                       << " points at (" << i.centre.transpose() << ")");
+    }
+  }
+  CHECK(first >= 0.0);
+  CHECK(first <= 0.10);  // within 10 cm of entering
+}
+
+TEST_CASE("no false alarm: 60 s of noisy frames of the modelled cell alone") {
+  Cell cell;
+  std::mt19937 rng(9);
+  size_t worst = 0, unexplained = 0;
+  int alarms = 0;
+  const auto t0 = std::chrono::steady_clock::now();
+  // 60 s at 5 Hz (every sixth of the camera's 30 Hz frames, each with its own noise: the full rate
+  // would take the test suite two minutes here)
+  for (int frame = 0; frame < 300; ++frame) {
+    const vision::Intrusion i = cell.Frame(-2.0, rng);
+    alarms += i.detected;
+    worst = std::max(worst, i.largest_cluster);
+    unexplained = std::max(unexplained, i.unexplained);
+  }
+  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  MESSAGE("300 frames (" << s << " s): " << alarms << " alarms; largest unexplained cluster " << worst
+                         << " points (threshold 40), at most " << unexplained << " unexplained points in a frame");
+  CHECK(alarms == 0);
+}
