@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "avt/app/scripted_operator.h"
+#include "avt/app/workpiece_registration.h"
 #include "avt/base/error.h"
 #include "avt/control/task_priority_controller.h"
 #include "avt/geometry/mesh.h"
@@ -126,6 +127,7 @@ CellRunSummary RunCell(const config::CellConfig& nominal_cell, const CellRunOpti
   // where the workpiece really is (the simulated sensors see it there) and where vision thinks
   config::CellConfig cell = nominal_cell;
   Eigen::Isometry3d X_BW_vision = ToIsometry(nominal_cell.workpiece.X_BO);
+  double registration_error_m = -1.0;
   if (options.misplacement) {
     const auto& m = *options.misplacement;
     Eigen::Isometry3d X_BW = ToIsometry(nominal_cell.workpiece.X_BO);
@@ -134,7 +136,17 @@ CellRunSummary RunCell(const config::CellConfig& nominal_cell, const CellRunOpti
     const auto p = kinematics::PoseVector(X_BW);
     cell.workpiece.X_BO.xyz = {p[0], p[1], p[2]};
     cell.workpiece.X_BO.rpy = {p[3], p[4], p[5]};
-    if (m.registered) X_BW_vision = X_BW;
+    if (m.registered) {
+      // the vision system registers the door before the task: three simulated Kinects see it where it
+      // really is, and {d, n} uses what the registration found (not the truth)
+      const SimulatedRegistration reg = RegisterWithSimulatedCameras(nominal_cell, X_BW, X_BW_vision);
+      X_BW_vision = reg.X_BW;
+      registration_error_m = reg.error_m;
+      std::printf("[avteleop] registered the workpiece from three simulated Kinect v1 (%zu points, %.2f s): %.2f mm / "
+                  "%.3f deg from the truth; rms %.2f mm, %.0f %% inliers, confidence %.2f\n",
+                  reg.cloud_points, reg.seconds, reg.error_m * 1e3, reg.error_rad * 180.0 / M_PI,
+                  reg.result.rms_residual * 1e3, reg.result.inlier_fraction * 100.0, reg.result.confidence);
+    }
   }
   const auto wall_start = std::chrono::steady_clock::now();
   const auto chain = kinematics::Chain::FromUrdfFile(cell.robot.urdf, cell.robot.base_link, cell.robot.tip_link,
@@ -235,6 +247,7 @@ CellRunSummary RunCell(const config::CellConfig& nominal_cell, const CellRunOpti
 
   CellRunSummary summary;
   summary.log = log_file;
+  summary.registration_error_m = registration_error_m;
   summary.min_distance_m = std::numeric_limits<double>::infinity();
   kinematics::JointVector q(n);
   int32_t hint = -1;

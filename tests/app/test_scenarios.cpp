@@ -255,6 +255,13 @@ TEST_CASE("a door misplaced by 2 cm and 3 deg: why registration matters") {
   MESSAGE("registered: max pressing force " << registered << " N");
   CHECK(registered < 17.0);
   CHECK(output.find("register it") == std::string::npos);
+  // registered for real: three simulated Kinects and core/vision's registration, within 1.5 mm
+  CHECK(output.find("registered the workpiece from three simulated Kinect v1") != std::string::npos);
+  const auto at = output.find(" mm / ", output.find("registered the workpiece"));
+  REQUIRE(at != std::string::npos);
+  const double error_mm = std::stod(output.substr(output.rfind(':', at) + 1, at - output.rfind(':', at) - 1));
+  MESSAGE("registration error " << error_mm << " mm");
+  CHECK(error_mm < 1.5);
 }
 
 TEST_CASE("every fault stops the robot within its stated stop time (docs/SAFETY.md), and the operator re-engages") {

@@ -50,7 +50,7 @@ struct CellRunOptions {
   const config::OperatorScript* operator_script = nullptr;
   bool realtime = false;     // pace the run to the wall clock
   // the workpiece away from its nominal pose (the simulated devices see it there; the vision
-  // only if registered)
+  // only if registered: then three simulated Kinects and the registration of core/vision find it)
   const config::WorkpieceMisplacement* misplacement = nullptr;
   const std::vector<config::Fault>* faults = nullptr;  // injected into the streams the run feeds
   // called once per control period, after the row is logged (not on a real-time path: a run in
@@ -71,6 +71,7 @@ struct CellRunSummary {
   double max_haptic_n = 0.0;  // N, the largest haptic force component of Eq. (10) (0 without an operator)
   double max_wall_penetration_m = 0.0;  // m at the stylus, into the virtual workpiece
   int stops = 0;              // times the supervisor stopped the robot (collisions, watchdogs, abort)
+  double registration_error_m = -1.0;  // m from the truth, when the run registered the workpiece (else < 0)
   int collisions = 0;
   std::filesystem::path log;
 };
