@@ -248,6 +248,7 @@ CellRunSummary RunCell(const config::CellConfig& nominal_cell, const CellRunOpti
   CellRunSummary summary;
   summary.log = log_file;
   summary.registration_error_m = registration_error_m;
+  summary.X_BW_vision = X_BW_vision;
   summary.min_distance_m = std::numeric_limits<double>::infinity();
   kinematics::JointVector q(n);
   int32_t hint = -1;

@@ -65,6 +65,11 @@ AvScene::AvScene(const config::CellConfig& cell, render::Renderer* renderer)
   model_->SetPose(X_BW_);
 }
 
+void AvScene::SetWorkpiecePose(const Eigen::Isometry3d& X_BW) {
+  X_BW_ = X_BW;
+  model_->SetPose(X_BW_);
+}
+
 Eigen::Vector3d AvScene::WorkpieceCentre() const {
   const Eigen::AlignedBox3f box = workpiece_.Bounds();
   return X_BW_ * box.center().cast<double>();

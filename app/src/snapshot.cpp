@@ -25,6 +25,8 @@ SnapshotResult Snapshot(const SnapshotOptions& o, const std::filesystem::path& p
   // the cell at time T: a run in simulated time up to T, keeping the last control period's state
   CellFrameState state;
   state.SetJoints(cell.robot.home);
+  bool have_vision_pose = false;
+  Eigen::Isometry3d X_BW_vision = Eigen::Isometry3d::Identity();
   if (o.time > 0.0) {
     CellRunOptions run;
     run.duration_s = o.time;
@@ -32,25 +34,27 @@ SnapshotResult Snapshot(const SnapshotOptions& o, const std::filesystem::path& p
     if (scenario.misplaced) run.misplacement = &scenario.misplacement;
     if (!scenario.faults.empty()) run.faults = &scenario.faults;
     run.on_period = [&](const CellFrameState& s) { state = s; };
-    RunCell(cell, run, {});
+    X_BW_vision = RunCell(cell, run, {}).X_BW_vision;
+    have_vision_pose = true;
   }
   render::EglContext context;
   const std::string& name = context.renderer();
   const bool software = name.find("llvmpipe") != std::string::npos || name.find("softpipe") != std::string::npos;
   render::Renderer renderer(software);
   AvScene scene(cell, &renderer);
+  if (have_vision_pose) scene.SetWorkpiecePose(X_BW_vision);  // the model where vision put it
   if (scenario.has_operator) {
     kinematics::JointVector q(scene.chain().num_joints());
     for (int i = 0; i < q.size(); ++i) q[i] = i < static_cast<int>(cell.robot.home.size()) ? cell.robot.home[static_cast<size_t>(i)] : 0.0;
     scene.SetScript(scenario.operator_script, scene.chain().ForwardKinematics(q).translation());
   }
   if (o.cloud_points > 0) {
-    Eigen::Isometry3d actual = scene.X_BW(), model = scene.X_BW();
+    Eigen::Isometry3d actual = ToIsometry(cell.workpiece.X_BO);
+    const Eigen::Isometry3d model = scene.X_BW();  // nominal, or registered after a run
     if (scenario.misplaced) {
       const auto& m = scenario.misplacement;
       actual.translation() += Eigen::Vector3d(m.offset_xyz[0], m.offset_xyz[1], m.offset_xyz[2]);
       actual.linear() = actual.linear() * kinematics::RotationFromRpy({m.offset_rpy[0], m.offset_rpy[1], m.offset_rpy[2]});
-      if (m.registered) model = actual;
     }
     scene.SimulateCloud(actual, model, o.cloud_points);
   }

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 
 #include "avt/app/live_operator.h"
 #include "avt/config/cell_config.h"
@@ -72,6 +73,7 @@ struct CellRunSummary {
   double max_wall_penetration_m = 0.0;  // m at the stylus, into the virtual workpiece
   int stops = 0;              // times the supervisor stopped the robot (collisions, watchdogs, abort)
   double registration_error_m = -1.0;  // m from the truth, when the run registered the workpiece (else < 0)
+  Eigen::Isometry3d X_BW_vision = Eigen::Isometry3d::Identity();  // the workpiece pose {d, n} used
   int collisions = 0;
   std::filesystem::path log;
 };

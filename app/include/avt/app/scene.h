@@ -38,6 +38,10 @@ class AvScene {
   void SimulateCloud(const Eigen::Isometry3d& X_BW_actual, const Eigen::Isometry3d& X_BW_model, size_t points,
                      uint32_t seed = 1);
 
+  // Where the model of the workpiece is drawn (and the cloud's distances measured): the registered
+  // pose, once there is one.
+  void SetWorkpiecePose(const Eigen::Isometry3d& X_BW);
+
   render::Frame MakeFrame(const CellFrameState& state) const;
   const Eigen::Isometry3d& X_BW() const { return X_BW_; }
   Eigen::Vector3d WorkpieceCentre() const;
