@@ -1,2 +1,3 @@
 add_subdirectory(controller_task_priority)
 add_subdirectory(haptic_openhaptics)
+add_subdirectory(depth_sim)

@@ -18,11 +18,41 @@ CameraIntrinsics KinectV2() {
   return k;
 }
 
+namespace {
+
+// Fast draws for 300 k pixels at 30 Hz: standard normals from a table of 2^16 (made once from a
+// seeded generator), picked by a xorshift generator seeded from the caller's rng for each image.
+struct FastRandom {
+  static const std::vector<double>& Normals() {
+    static const std::vector<double> table = [] {
+      std::mt19937 g(20121213);
+      std::normal_distribution<double> d(0.0, 1.0);
+      std::vector<double> t(1 << 16);
+      for (auto& x : t) x = d(g);
+      return t;
+    }();
+    return table;
+  }
+  explicit FastRandom(std::mt19937& rng) : state((static_cast<uint64_t>(rng()) << 32) | rng() | 1u) {}
+  uint64_t Next() {
+    state ^= state << 13;
+    state ^= state >> 7;
+    state ^= state << 17;
+    return state;
+  }
+  double Gauss() { return Normals()[Next() & 0xFFFF]; }
+  double Uniform() { return static_cast<double>(Next() >> 11) * (1.0 / 9007199254740992.0); }
+  uint64_t state;
+};
+
+}  // namespace
+
 void ApplyDepthNoise(const CameraIntrinsics& k, const DepthNoise& n, std::mt19937& rng, std::vector<float>* depth) {
   const int w = k.width, h = k.height;
   const std::vector<float> ideal = *depth;
-  std::normal_distribution<double> gauss(0.0, 1.0);
-  std::uniform_real_distribution<double> u(0.0, 1.0);
+  FastRandom fast(rng);
+  auto gauss = [&](std::mt19937&) { return fast.Gauss(); };
+  auto u = [&](std::mt19937&) { return fast.Uniform(); };
   const double cos_max = std::cos(n.max_incidence_deg * M_PI / 180.0);
   auto at = [&](int x, int y) { return ideal[static_cast<size_t>(y) * w + x]; };
   auto point = [&](int x, int y) {

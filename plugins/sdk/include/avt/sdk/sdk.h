@@ -271,6 +271,46 @@ class HapticPlugin : public Plugin {
   }
 };
 
+// A depth camera (avt.depth/1).
+class DepthPlugin : public Plugin {
+ public:
+  using Plugin::Plugin;
+  virtual void Intrinsics(avt_depth_intrinsics_t* intrinsics) = 0;  // [main-thread]
+  virtual void Extrinsics(avt_pose_t* X_BC) = 0;                     // [main-thread]
+  virtual avt_status_t AcquireFrame(avt_depth_frame_t* frame) = 0;   // [rt-thread]
+  virtual void ReleaseFrame(const avt_depth_frame_t* /*frame*/) {}   // [rt-thread]
+
+  const void* GetExtension(std::string_view id) override {
+    static const avt_plugin_depth_t table = {
+        [](const avt_plugin_t* p, avt_depth_intrinsics_t* k) {
+          try {
+            if (k) Self<DepthPlugin>(p)->Intrinsics(k);
+          } catch (...) {
+          }
+        },
+        [](const avt_plugin_t* p, avt_pose_t* X) {
+          try {
+            if (X) Self<DepthPlugin>(p)->Extrinsics(X);
+          } catch (...) {
+          }
+        },
+        [](const avt_plugin_t* p, avt_depth_frame_t* f) {
+          try {
+            return f ? Self<DepthPlugin>(p)->AcquireFrame(f) : AVT_ERROR_BAD_ARGUMENT;
+          } catch (...) {
+            return AVT_ERROR_GENERIC;
+          }
+        },
+        [](const avt_plugin_t* p, const avt_depth_frame_t* f) {
+          try {
+            Self<DepthPlugin>(p)->ReleaseFrame(f);
+          } catch (...) {
+          }
+        }};
+    return id == AVT_EXT_DEPTH ? &table : nullptr;
+  }
+};
+
 // One row of AVT_SDK_DEFINE_ENTRY.
 struct PluginEntry {
   const avt_plugin_descriptor_t* descriptor;

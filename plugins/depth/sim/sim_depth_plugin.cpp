@@ -1,0 +1,212 @@
+// The simulated depth camera: a Kinect v1 or v2 at a calibrated pose, rendering depth images of
+// the actual scene offscreen (EGL) every period (33 ms: 30 Hz) — the workpiece where it really is
+// (avt.cell-state/1), the robot at its current joint state (its URDF visuals), optionally the
+// table — with the Kinect's measured noise and invalid pixels (core/vision). README.md has the
+// parameters.
+#include <memory>
+#include <optional>
+#include <random>
+#include <vector>
+
+#include "avt/geometry/mesh.h"
+#include "avt/kinematics/visuals.h"
+#include "avt/plugins/chain_params.h"
+#include "avt/render/depth_renderer.h"
+#include "avt/render/egl_context.h"
+#include "avt/sdk/sdk.h"
+#include "avt/vision/depth_camera.h"
+
+namespace {
+
+Eigen::Isometry3d PoseFrom(const avt_pose_t& pose) {
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  X.linear() = Eigen::Quaterniond(pose.orientation[0], pose.orientation[1], pose.orientation[2], pose.orientation[3])
+                   .normalized()
+                   .toRotationMatrix();
+  X.translation() = Eigen::Vector3d(pose.position[0], pose.position[1], pose.position[2]);
+  return X;
+}
+
+class SimDepth final : public avt::sdk::DepthPlugin {
+ public:
+  using DepthPlugin::DepthPlugin;
+
+  bool Init() override {
+    const std::string model = host().String("model", "kinect_v1");
+    if (model == "kinect_v1") k_ = avt::vision::KinectV1();
+    else if (model == "kinect_v2") k_ = avt::vision::KinectV2();
+    else return host().Reject("model", "must be kinect_v1 or kinect_v2"), false;
+    const auto eye = host().Numbers("eye", {});
+    const auto target = host().Numbers("target", {});
+    if (eye.size() != 3) return host().Reject("eye", "needs x, y, z (m, B): where the camera is"), false;
+    if (target.size() != 3) return host().Reject("target", "needs x, y, z (m, B): what it looks at"), false;
+    X_BC_ = avt::vision::LookAt({eye[0], eye[1], eye[2]}, {target[0], target[1], target[2]});
+    noise_ = host().Bool("noise", true);
+    rng_.seed(static_cast<uint32_t>(host().Integer("seed", 1)));
+    cell_ = static_cast<const avt_host_cell_state_t*>(host().raw()->get_extension(host().raw(), AVT_EXT_CELL_STATE));
+    if (!cell_) {
+      host().Log(AVT_LOG_ERROR, "the host has no avt.cell-state/1: a simulated camera needs the scene");
+      return false;
+    }
+    char path[4096];
+    avt_pose_t pose{};
+    const int64_t length = cell_->workpiece(host().raw(), &pose, path, sizeof path);
+    if (length < 0 || length >= static_cast<int64_t>(sizeof path)) {
+      host().Log(AVT_LOG_ERROR, "the cell has no workpiece to see");
+      return false;
+    }
+    try {
+      workpiece_ = avt::geometry::LoadMesh(path);
+    } catch (const std::exception& e) {
+      host().Log(AVT_LOG_ERROR, e.what());
+      return false;
+    }
+    X_BW_ = PoseFrom(pose);
+    // the robot, when the parameters name its URDF chain
+    const std::string urdf = host().Path("urdf", "");
+    if (!urdf.empty()) {
+      chain_ = avt::plugins::ChainFromParams(host(), "tip_link");
+      if (!chain_) return false;
+      try {
+        visuals_ = avt::kinematics::LoadVisuals(urdf, *chain_);
+        for (const auto& v : visuals_) visual_meshes_.push_back(avt::geometry::LoadMesh(v.mesh));
+      } catch (const std::exception& e) {
+        host().Reject("urdf", e.what());
+        return false;
+      }
+    }
+    const std::string table = host().Path("table", "");
+    if (!table.empty()) {
+      const auto xyz = host().Numbers("table_xyz", {0, 0, 0});
+      if (xyz.size() != 3) return host().Reject("table_xyz", "needs 3 numbers"), false;
+      try {
+        table_ = avt::geometry::LoadMesh(table);
+      } catch (const std::exception& e) {
+        host().Reject("table", e.what());
+        return false;
+      }
+      X_BT_ = Eigen::Isometry3d(Eigen::Translation3d(xyz[0], xyz[1], xyz[2]));
+    }
+    return true;
+  }
+
+  bool Activate(double /*period_s*/) override {
+    try {
+      context_ = std::make_unique<avt::render::EglContext>();
+      avt::render::PinholeIntrinsics pk;
+      pk.width = k_.width;
+      pk.height = k_.height;
+      pk.fx = k_.fx;
+      pk.fy = k_.fy;
+      pk.cx = k_.cx;
+      pk.cy = k_.cy;
+      renderer_ = std::make_unique<avt::render::DepthRenderer>(pk);
+    } catch (const std::exception& e) {
+      host().Log(AVT_LOG_ERROR, e.what());
+      return false;
+    }
+    scene_.clear();
+    scene_.push_back({renderer_->AddMesh(workpiece_), X_BW_});
+    if (table_) scene_.push_back({renderer_->AddMesh(*table_), X_BT_});
+    first_visual_ = scene_.size();
+    for (const auto& m : visual_meshes_) scene_.push_back({renderer_->AddMesh(m), Eigen::Isometry3d::Identity()});
+    if (chain_) q_.resize(chain_->num_joints());
+    frame_.assign(static_cast<size_t>(k_.width) * k_.height, 0.0f);
+    fresh_ = false;
+    sequence_ = 0;
+    return true;
+  }
+
+  void Deactivate() override {
+    renderer_.reset();
+    context_.reset();
+  }
+
+  avt_status_t Update(const avt_update_context_t& context) override {
+    context_->MakeCurrent();
+    if (chain_) {
+      avt_joint_state_t state;
+      if (cell_->robot_state(host().raw(), &state) == AVT_OK && static_cast<int>(state.joint_count) == q_.size()) {
+        for (int i = 0; i < q_.size(); ++i) q_[i] = state.q[i];
+        avt::kinematics::VisualPoses(*chain_, visuals_, q_, &X_BV_);
+        for (size_t i = 0; i < X_BV_.size(); ++i) scene_[first_visual_ + i].X_B = X_BV_[i];
+      }
+    }
+    renderer_->Render(scene_, X_BC_, &frame_);
+    if (noise_) avt::vision::ApplyDepthNoise(k_, {}, rng_, &frame_);
+    stamp_s_ = context.time_s;
+    ++sequence_;
+    fresh_ = true;
+    return AVT_OK;
+  }
+
+  void Intrinsics(avt_depth_intrinsics_t* k) override {
+    k->struct_size = sizeof *k;
+    k->width = static_cast<uint32_t>(k_.width);
+    k->height = static_cast<uint32_t>(k_.height);
+    k->fx = k_.fx;
+    k->fy = k_.fy;
+    k->cx = k_.cx;
+    k->cy = k_.cy;
+    k->min_depth_m = k_.min_depth;
+    k->max_depth_m = k_.max_depth;
+  }
+
+  void Extrinsics(avt_pose_t* X) override {
+    const Eigen::Quaterniond q(X_BC_.linear());
+    for (int i = 0; i < 3; ++i) X->position[i] = X_BC_.translation()[i];
+    X->orientation[0] = q.w();
+    X->orientation[1] = q.x();
+    X->orientation[2] = q.y();
+    X->orientation[3] = q.z();
+  }
+
+  avt_status_t AcquireFrame(avt_depth_frame_t* f) override {
+    if (!fresh_) return AVT_ERROR_NOT_READY;
+    fresh_ = false;
+    f->struct_size = sizeof *f;
+    f->width = static_cast<uint32_t>(k_.width);
+    f->height = static_cast<uint32_t>(k_.height);
+    f->stamp_s = stamp_s_;
+    f->sequence = sequence_;
+    f->depth_m = frame_.data();
+    return AVT_OK;
+  }
+
+ private:
+  avt::vision::CameraIntrinsics k_;
+  Eigen::Isometry3d X_BC_ = Eigen::Isometry3d::Identity(), X_BW_ = Eigen::Isometry3d::Identity(),
+                    X_BT_ = Eigen::Isometry3d::Identity();
+  bool noise_ = true;
+  std::mt19937 rng_;
+  const avt_host_cell_state_t* cell_ = nullptr;
+  avt::geometry::Mesh workpiece_;
+  std::optional<avt::geometry::Mesh> table_;
+  std::optional<avt::kinematics::Chain> chain_;
+  std::vector<avt::kinematics::LinkVisual> visuals_;
+  std::vector<avt::geometry::Mesh> visual_meshes_;
+  std::vector<Eigen::Isometry3d> X_BV_;
+  avt::kinematics::JointVector q_;
+  std::unique_ptr<avt::render::EglContext> context_;
+  std::unique_ptr<avt::render::DepthRenderer> renderer_;
+  std::vector<avt::render::DepthRenderer::Instance> scene_;
+  size_t first_visual_ = 0;
+  std::vector<float> frame_;
+  double stamp_s_ = 0.0;
+  uint64_t sequence_ = 0;
+  bool fresh_ = false;
+};
+
+const avt_plugin_descriptor_t kSimDepth = {
+    AVT_ABI_VERSION_INIT,
+    "org.avteleop.sim.depth",
+    "Simulated depth camera (Kinect v1 / v2, rendered offscreen, Kinect noise)",
+    "avteleop",
+    "1.0.0",
+    "Depth images of the simulated cell: the workpiece where it really is, the robot at its joints, the table.",
+    AVT_PLUGIN_KIND_DEPTH,
+};
+
+}  // namespace
+
+AVT_SDK_DEFINE_ENTRY({&kSimDepth, &avt::sdk::Create<SimDepth>});
