@@ -17,14 +17,7 @@ SimulatedRegistration RegisterWithSimulatedCameras(const config::CellConfig& cel
   const auto t0 = std::chrono::steady_clock::now();
   render::EglContext context;
   const vision::CameraIntrinsics k = vision::KinectV1();
-  render::PinholeIntrinsics pk;
-  pk.width = k.width;
-  pk.height = k.height;
-  pk.fx = k.fx;
-  pk.fy = k.fy;
-  pk.cx = k.cx;
-  pk.cy = k.cy;
-  render::DepthRenderer renderer(pk);
+  render::DepthRenderer renderer(k);
   const geometry::Mesh workpiece = geometry::LoadMesh(cell.workpiece.mesh);
   std::vector<render::DepthRenderer::Instance> scene = {{renderer.AddMesh(workpiece), X_BW_actual}};
   if (cell.table) scene.push_back({renderer.AddMesh(geometry::LoadMesh(cell.table->mesh)), ToIsometry(cell.table->X_BO)});

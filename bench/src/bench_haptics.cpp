@@ -12,35 +12,16 @@
 #include "avt/geometry/door_panel.h"
 #include "avt/geometry/mesh_distance.h"
 #include "avt/haptics/haptic_loop.h"
-#include "avt/haptics/simulated_stylus.h"
 #include "bench.h"
 
 namespace avt::bench {
 
 namespace {
 
-class HandOnStylus final : public haptics::HapticDevice {
- public:
-  bool Update(double now_s, double period_s) override {
-    // the hand circles 2 cm over the door and presses into it every other second
-    const Eigen::Vector3d hand(0.02 * std::cos(now_s), 0.02 * std::sin(now_s), std::fmod(now_s, 2.0) < 1.0 ? 0.002 : -0.004);
-    stylus_.Step(hand, Eigen::Vector3d::Zero(), period_s);
-    stamp_ = now_s;
-    return true;
-  }
-  bool Read(Eigen::Vector3d* p, Eigen::Vector3d* v, uint32_t* buttons, double* stamp_s) override {
-    *p = stylus_.position();
-    *v = stylus_.velocity();
-    *buttons = 1u;
-    *stamp_s = stamp_;
-    return true;
-  }
-  void Write(const Eigen::Vector3d& force) override { stylus_.SetForce(force); }
-
- private:
-  haptics::SimulatedStylus stylus_;
-  double stamp_ = 0.0;
-};
+// the hand circles 2 cm over the door and presses into it every other second
+Eigen::Vector3d CirclingHand(double t) {
+  return {0.02 * std::cos(t), 0.02 * std::sin(t), std::fmod(t, 2.0) < 1.0 ? 0.002 : -0.004};
+}
 
 struct Result {
   double p50_ms, p99_ms, max_ms, overrun_percent;
@@ -55,7 +36,7 @@ Result RunOnce(bool realtime, double seconds) {
   haptics::WorkspaceMapping mapping(Eigen::Matrix3d::Identity(), 4.0);
   mapping.Anchor(Eigen::Vector3d::Zero(), Eigen::Vector3d(0.0, 0.0, door.Height(0, 0)));
   haptics::HapticRenderer renderer({}, mapping, &surface);
-  HandOnStylus device;
+  haptics::SimulatedStylusDevice device(&CirclingHand);
   haptics::HapticLoop loop(&renderer, &device, 0.001);
 
   std::atomic<bool> stop{false};

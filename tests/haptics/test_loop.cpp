@@ -8,7 +8,6 @@
 
 #include "avt/base/latest.h"
 #include "avt/haptics/haptic_loop.h"
-#include "avt/haptics/simulated_stylus.h"
 
 using namespace avt;
 
@@ -16,27 +15,6 @@ namespace {
 
 struct Block {
   uint64_t words[9];  // a torn read would mix two writes
-};
-
-class StylusDevice final : public haptics::HapticDevice {
- public:
-  bool Update(double now_s, double period_s) override {
-    stylus_.Step(Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), period_s);  // the hand holds it at 0
-    stamp_ = now_s;
-    return true;
-  }
-  bool Read(Eigen::Vector3d* p, Eigen::Vector3d* v, uint32_t* buttons, double* stamp_s) override {
-    *p = stylus_.position();
-    *v = stylus_.velocity();
-    *buttons = 1u;
-    *stamp_s = stamp_;
-    return true;
-  }
-  void Write(const Eigen::Vector3d& force) override { stylus_.SetForce(force); }
-
- private:
-  haptics::SimulatedStylus stylus_;
-  double stamp_ = 0.0;
 };
 
 }  // namespace
@@ -75,7 +53,7 @@ TEST_CASE("Latest<T>: a reader never sees a torn value while a writer writes as 
 TEST_CASE("the haptic loop runs on its own thread, renders Eq. (10) towards the tool, and stops cleanly") {
   haptics::WorkspaceMapping mapping(Eigen::Matrix3d::Identity(), 1.0);
   haptics::HapticRenderer renderer({}, mapping, nullptr);
-  StylusDevice device;
+  haptics::SimulatedStylusDevice device;  // the hand holds it at the origin, the deadman held
   haptics::HapticLoop loop(&renderer, &device, 0.001);
   loop.Start(false, 1000);
   // the tool 5 mm along +x: with feedback on the stylus is pulled that way (2.25 N saturates at 1 N)

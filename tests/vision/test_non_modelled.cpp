@@ -25,16 +25,7 @@ struct Cell {
   Eigen::Isometry3d X_BC = vision::LookAt(Eigen::Vector3d(1.6, 0.9, 1.3), Eigen::Vector3d(0.45, 0.0, 0.35));
 
   Cell() {
-    render::PinholeIntrinsics pk;
-    pk.width = k2.width;
-    pk.height = k2.height;
-    pk.fx = k2.fx;
-    pk.fy = k2.fy;
-    pk.cx = k2.cx;
-    pk.cy = k2.cy;
-    pk.near = 0.3;
-    pk.far = 5.0;
-    v2 = std::make_unique<render::DepthRenderer>(pk);
+    v2 = std::make_unique<render::DepthRenderer>(k2);
     const auto urdf = avt::test::SourceDir() / "assets/robots/kr6r900sixx/kr6r900sixx.urdf";
     const auto chain = kinematics::Chain::FromUrdfFile(urdf, "base_link", "polisher_tcp", 6);
     const auto visuals = kinematics::LoadVisuals(urdf, chain);

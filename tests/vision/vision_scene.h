@@ -41,14 +41,7 @@ struct VisionScene {
   vision::CameraIntrinsics k = vision::KinectV1();
 
   VisionScene() {
-    render::PinholeIntrinsics pk;
-    pk.width = k.width;
-    pk.height = k.height;
-    pk.fx = k.fx;
-    pk.fy = k.fy;
-    pk.cx = k.cx;
-    pk.cy = k.cy;
-    renderer = std::make_unique<render::DepthRenderer>(pk);
+    renderer = std::make_unique<render::DepthRenderer>(k);
     door_mesh = renderer->AddMesh(door);
     table_mesh = renderer->AddMesh(geometry::MakeBox(Eigen::Vector3d(1.2, 0.8, 0.04),
                                                      Eigen::Isometry3d(Eigen::Translation3d(0.55, 0.0, 0.18))));

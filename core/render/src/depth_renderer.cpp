@@ -6,39 +6,12 @@
 #include <string>
 
 #include "avt/render/shaders.h"
+#include "gl_program.h"
 
 namespace avt::render {
 
-namespace {
-
-unsigned CompileShader(GLenum type, const char* source, const char* name) {
-  const unsigned s = glCreateShader(type);
-  glShaderSource(s, 1, &source, nullptr);
-  glCompileShader(s);
-  GLint ok = 0;
-  glGetShaderiv(s, GL_COMPILE_STATUS, &ok);
-  if (!ok) {
-    char log[2048];
-    glGetShaderInfoLog(s, sizeof log, nullptr, log);
-    throw std::runtime_error(std::string("shaders/") + name + " does not compile: " + log);
-  }
-  return s;
-}
-
-}  // namespace
-
 DepthRenderer::DepthRenderer(const PinholeIntrinsics& k) : k_(k) {
-  const unsigned v = CompileShader(GL_VERTEX_SHADER, shaders::k_depth_vert, "depth.vert");
-  const unsigned f = CompileShader(GL_FRAGMENT_SHADER, shaders::k_depth_frag, "depth.frag");
-  program_ = glCreateProgram();
-  glAttachShader(program_, v);
-  glAttachShader(program_, f);
-  glLinkProgram(program_);
-  glDeleteShader(v);
-  glDeleteShader(f);
-  GLint ok = 0;
-  glGetProgramiv(program_, GL_LINK_STATUS, &ok);
-  if (!ok) throw std::runtime_error("shaders depth.vert + depth.frag do not link");
+  program_ = detail::LinkProgram("depth.vert", shaders::k_depth_vert, "depth.frag", shaders::k_depth_frag);
   glGenFramebuffers(1, &fbo_);
   glGenRenderbuffers(1, &color_);
   glGenRenderbuffers(1, &depth_rb_);
@@ -99,7 +72,7 @@ void DepthRenderer::Render(const std::vector<Instance>& instances, const Eigen::
   glDisable(GL_BLEND);
   glUseProgram(program_);
   // the pinhole as a GL projection (eye space z backward, y up; pixel rows from the top)
-  const double n = k_.near, f = k_.far;
+  const double n = k_.min_depth, f = k_.max_depth;
   Eigen::Matrix4d P = Eigen::Matrix4d::Zero();
   P(0, 0) = 2.0 * k_.fx / w;
   P(0, 2) = 1.0 - 2.0 * (k_.cx + 0.5) / w;

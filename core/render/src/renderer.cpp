@@ -8,50 +8,17 @@
 #include <stdexcept>
 
 #include "avt/render/shaders.h"
+#include "gl_program.h"
 
 namespace avt::render {
 
 namespace {
-
-unsigned Compile(GLenum type, const char* name, const std::string& source) {
-  const unsigned shader = glCreateShader(type);
-  const char* text = source.c_str();
-  glShaderSource(shader, 1, &text, nullptr);
-  glCompileShader(shader);
-  GLint ok = 0;
-  glGetShaderiv(shader, GL_COMPILE_STATUS, &ok);
-  if (!ok) {
-    char log[2048];
-    glGetShaderInfoLog(shader, sizeof log, nullptr, log);
-    throw std::runtime_error(std::string("shaders/") + name + " does not compile: " + log);
-  }
-  return shader;
-}
 
 // The version line stays first; the colormap function goes right after it.
 std::string WithColormap(const char* source) {
   std::string s(source);
   const size_t line = s.find('\n');
   return s.substr(0, line + 1) + shaders::k_colormap_glsl + s.substr(line + 1);
-}
-
-unsigned Link(const char* vert_name, const std::string& vert, const char* frag_name, const std::string& frag) {
-  const unsigned v = Compile(GL_VERTEX_SHADER, vert_name, vert);
-  const unsigned f = Compile(GL_FRAGMENT_SHADER, frag_name, frag);
-  const unsigned program = glCreateProgram();
-  glAttachShader(program, v);
-  glAttachShader(program, f);
-  glLinkProgram(program);
-  glDeleteShader(v);
-  glDeleteShader(f);
-  GLint ok = 0;
-  glGetProgramiv(program, GL_LINK_STATUS, &ok);
-  if (!ok) {
-    char log[2048];
-    glGetProgramInfoLog(program, sizeof log, nullptr, log);
-    throw std::runtime_error(std::string("shaders ") + vert_name + " + " + frag_name + " do not link: " + log);
-  }
-  return program;
 }
 
 geometry::Mesh UnitSphere() {
@@ -84,10 +51,10 @@ void SetMatrix(unsigned program, const char* name, const Eigen::Matrix4f& m) {
 }  // namespace
 
 Renderer::Renderer(bool software) : software_(software) {
-  mesh_program_ = Link("mesh.vert", shaders::k_mesh_vert, "mesh.frag", shaders::k_mesh_frag);
-  points_program_ = Link("points.vert", shaders::k_points_vert, "points.frag", WithColormap(shaders::k_points_frag));
+  mesh_program_ = detail::LinkProgram("mesh.vert", shaders::k_mesh_vert, "mesh.frag", shaders::k_mesh_frag);
+  points_program_ = detail::LinkProgram("points.vert", shaders::k_points_vert, "points.frag", WithColormap(shaders::k_points_frag));
   overlay_program_ =
-      Link("overlay.vert", shaders::k_overlay_vert, "overlay.frag", WithColormap(shaders::k_overlay_frag));
+      detail::LinkProgram("overlay.vert", shaders::k_overlay_vert, "overlay.frag", WithColormap(shaders::k_overlay_frag));
   sphere_ = AddMesh(UnitSphere());
   glGenVertexArrays(1, &cloud_vao_);
   glGenBuffers(1, &cloud_vbo_);

@@ -93,14 +93,7 @@ class SimDepth final : public avt::sdk::DepthPlugin {
   bool Activate(double /*period_s*/) override {
     try {
       context_ = std::make_unique<avt::render::EglContext>();
-      avt::render::PinholeIntrinsics pk;
-      pk.width = k_.width;
-      pk.height = k_.height;
-      pk.fx = k_.fx;
-      pk.fy = k_.fy;
-      pk.cx = k_.cx;
-      pk.cy = k_.cy;
-      renderer_ = std::make_unique<avt::render::DepthRenderer>(pk);
+      renderer_ = std::make_unique<avt::render::DepthRenderer>(k_);
     } catch (const std::exception& e) {
       host().Log(AVT_LOG_ERROR, e.what());
       return false;

@@ -17,6 +17,7 @@
 
 #include "avt/base/latest.h"
 #include "avt/haptics/haptic_renderer.h"
+#include "avt/haptics/simulated_stylus.h"
 
 namespace avt::haptics {
 
@@ -29,6 +30,34 @@ class HapticDevice {
   // The stylus in D (m, m/s), its buttons (AVT_HAPTIC_BUTTON_*) and stamp; false: no fresh state.
   virtual bool Read(Eigen::Vector3d* p, Eigen::Vector3d* v, uint32_t* buttons, double* stamp_s) = 0;
   virtual void Write(const Eigen::Vector3d& force) = 0;
+};
+
+// A simulated stylus as the loop's device: the SimulatedStylus model, the hand at `hand(t)`
+// (nullptr: the hand holds the stylus at the device's origin), `buttons` held.
+class SimulatedStylusDevice final : public HapticDevice {
+ public:
+  using Hand = Eigen::Vector3d (*)(double t);
+  explicit SimulatedStylusDevice(Hand hand = nullptr, uint32_t buttons = 1u, const StylusModel& model = {})
+      : stylus_(model), hand_(hand), buttons_(buttons) {}
+  bool Update(double now_s, double period_s) override {
+    stylus_.Step(hand_ ? hand_(now_s) : Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), period_s);
+    stamp_ = now_s;
+    return true;
+  }
+  bool Read(Eigen::Vector3d* p, Eigen::Vector3d* v, uint32_t* buttons, double* stamp_s) override {
+    *p = stylus_.position();
+    *v = stylus_.velocity();
+    *buttons = buttons_;
+    *stamp_s = stamp_;
+    return true;
+  }
+  void Write(const Eigen::Vector3d& force) override { stylus_.SetForce(force); }
+
+ private:
+  SimulatedStylus stylus_;
+  Hand hand_;
+  uint32_t buttons_;
+  double stamp_ = 0.0;
 };
 
 // What the loop publishes every period.

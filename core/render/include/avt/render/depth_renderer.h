@@ -8,14 +8,12 @@
 #include <Eigen/Geometry>
 
 #include "avt/geometry/mesh.h"
+#include "avt/geometry/pinhole.h"
 
 namespace avt::render {
 
-struct PinholeIntrinsics {
-  int width = 640, height = 480;  // px
-  double fx = 594.2, fy = 591.0, cx = 339.5, cy = 242.7;  // px
-  double near = 0.4, far = 4.0;  // m
-};
+// Pixels outside [min_depth, max_depth] read 0.
+using PinholeIntrinsics = geometry::PinholeCamera;
 
 class DepthRenderer {
  public:

@@ -13,13 +13,11 @@
 
 #include <Eigen/Geometry>
 
+#include "avt/geometry/pinhole.h"
+
 namespace avt::vision {
 
-struct CameraIntrinsics {
-  int width = 640, height = 480;
-  double fx = 594.2, fy = 591.0, cx = 339.5, cy = 242.7;  // px
-  double min_depth = 0.4, max_depth = 4.0;                 // m
-};
+using CameraIntrinsics = geometry::PinholeCamera;
 CameraIntrinsics KinectV1();  // 640 x 480, fx 594.2, fy 591.0 (Smisek et al. 2011 calibration)
 CameraIntrinsics KinectV2();  // 512 x 424, fx 365.5, fy 365.5, range 0.5-4.5 m
 
