@@ -421,6 +421,7 @@ CellRunSummary RunCell(const config::CellConfig& nominal_cell, const CellRunOpti
       if (sup.state == safety::State::kCollision) ++summary.collisions;
       previous_state = sup.state;
     }
+    if (operator_script) limiter.SetFactor(teleop.speed_factor * operator_script->SpeedFactor(t));
     if (has_operator) {
       if (sup.engaged) {
         runtime.SetReference(limiter.Update(sup.p_ref, dt).data(), true);

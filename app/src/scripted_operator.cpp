@@ -58,12 +58,24 @@ ScriptedOperator::ScriptedOperator(const config::OperatorScript& script, const E
         at = segments_.back().to;
         break;
       }
+      case config::OperatorStep::Action::kSlow:
+        speed_factors_.emplace_back(t, step.factor);
+        break;
       case config::OperatorStep::Action::kWait:
         segments_.push_back({t, t + step.time, at, at, deadman});
         t += step.time;
         break;
     }
   }
+}
+
+double ScriptedOperator::SpeedFactor(double t) const {
+  double factor = 1.0;
+  for (const auto& [from, f] : speed_factors_) {
+    if (t < from) break;
+    factor = f;
+  }
+  return factor;
 }
 
 void ScriptedOperator::Capture(size_t i, const Eigen::Vector3d& tool) {

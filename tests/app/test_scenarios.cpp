@@ -353,3 +353,31 @@ TEST_CASE("measured: Eq. (10)'s A_h read per cm (2 N s^2/m) is not stable in the
   CHECK(per_cm > 0.3);
   CHECK(shipped < 0.05);
 }
+
+TEST_CASE("the velocity reduction (a `slow` step) bounds the tool's speed; without it the tool is faster") {
+  const auto dir = avt::test::ScratchDir("slow_scenarios");
+  const auto cell = (avt::test::SourceDir() / "assets/cells/teleoperation.toml").string();
+  auto write = [&](const std::string& name, bool slow) {
+    std::ofstream f(dir / (name + ".toml"));
+    f << "cell = \"" << cell << "\"\nduration = 12.0\n[operator]\nspeed = 0.1\n"
+      << "[[operator.step]]\naction = \"wait\"\ntime = 1.0\n[[operator.step]]\naction = \"engage\"\n";
+    if (slow) f << "[[operator.step]]\naction = \"slow\"\nfactor = 0.2\n";  // 20 % of 0.25 m/s
+    f << "[[operator.step]]\naction = \"move\"\nto = [0.45, 0.25, 0.55]\n";
+    return dir / (name + ".toml");
+  };
+  auto max_speed_and_end = [](const std::vector<std::vector<std::string>>& rows, Eigen::Vector3d* end) {
+    double v = 0.0;
+    for (const auto& cells : rows) v = std::max(v, std::stod(cells[kToolSpeed]));
+    *end = Column3(rows.back(), 7);
+    return v;
+  };
+  Eigen::Vector3d end_slow, end_fast;
+  const double slow = max_speed_and_end(RunScenarioFile(write("slow", true), "slow_run"), &end_slow);
+  const double fast = max_speed_and_end(RunScenarioFile(write("fast", false), "fast_run"), &end_fast);
+  MESSAGE("tool speed at most " << slow << " m/s with the reduction to 0.05 m/s, " << fast << " m/s without");
+  CHECK(slow < 0.05 * 1.1);
+  CHECK(fast > 0.1);
+  const Eigen::Vector3d target(0.45, 0.25, 0.55);
+  CHECK((end_slow - target).norm() < 0.015);  // slower, but it gets there
+  CHECK((end_fast - target).norm() < 0.015);
+}

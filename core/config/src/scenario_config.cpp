@@ -51,12 +51,16 @@ ScenarioConfig LoadScenarioConfig(const std::filesystem::path& file) {
         step.action = OperatorStep::Action::kReturn;
         step.time = step_table.GetDouble("time", 1.5);
         if (!(step.time > 0.0)) step_table.Fail("time", "must be > 0 s");
+      } else if (action == "slow") {
+        step.action = OperatorStep::Action::kSlow;
+        step.factor = step_table.RequireDouble("factor");
+        if (!(step.factor > 0.0 && step.factor <= 1.0)) step_table.Fail("factor", "must be in (0, 1]");
       } else if (action == "wait") {
         step.action = OperatorStep::Action::kWait;
         step.time = step_table.RequireDouble("time");
         if (!(step.time >= 0.0)) step_table.Fail("time", "must be >= 0 s");
       } else {
-        step_table.Fail("action", "unknown action '" + action + "' (engage, release, move, press, path, wait, return)");
+        step_table.Fail("action", "unknown action '" + action + "' (engage, release, move, press, path, wait, return, slow)");
       }
       if (step.speed < 0.0 || step.speed > 1.0) step_table.Fail("speed", "must be in [0, 1] m/s");
       step.at = step_table.GetDouble("at", -1.0);

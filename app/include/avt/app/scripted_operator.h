@@ -29,6 +29,8 @@ class ScriptedOperator {
   // `tool` (m, B; for `return` steps). Call with non-decreasing t. Allocates nothing.
   void Sample(double t, const Eigen::Vector3d& tool, Eigen::Vector3d* stylus, bool* deadman);
   double duration() const { return segments_.empty() ? 0.0 : segments_.back().t1; }
+  // The velocity reduction (paper Section 3.2) the operator has set by time t: 1 until a `slow`.
+  double SpeedFactor(double t) const;
 
  private:
   struct Segment {
@@ -46,6 +48,7 @@ class ScriptedOperator {
     std::vector<double> length;           // cumulative arc length at each point
   };
   Eigen::Vector3d OnPath(const Path& path, double s) const;
+  std::vector<std::pair<double, double>> speed_factors_;  // (from time, factor), in order
   std::vector<Path> paths_;
   std::vector<Segment> segments_;
   Eigen::Vector3d start_;

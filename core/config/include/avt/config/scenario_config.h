@@ -11,7 +11,7 @@ namespace avt::config {
 
 // One step of the scripted operator standing in for the haptic stylus.
 struct OperatorStep {
-  enum class Action { kEngage, kRelease, kMove, kPress, kWait, kPath, kReturn };
+  enum class Action { kEngage, kRelease, kMove, kPress, kWait, kPath, kReturn, kSlow };
   Action action = Action::kWait;
   std::array<double, 3> to{};  // m, B: kMove's target of the stylus (the tool-position reference)
   double speed = 0.0;          // m/s: kMove, kPress; 0 = the operator's default speed
@@ -20,6 +20,7 @@ struct OperatorStep {
   std::vector<std::array<double, 3>> points;  // m, B: kPath, followed in order from where the stylus is
   int line = 0;
   double at = -1.0;            // s: the step starts no earlier than this (< 0: right after the previous)
+  double factor = 1.0;         // kSlow: the velocity reduction from now on, (0, 1]
 };
 
 struct OperatorScript {
