@@ -258,6 +258,7 @@ CellRunSummary RunCell(const config::CellConfig& nominal_cell, const CellRunOpti
   const auto ticks = static_cast<uint64_t>(std::llround(options.duration_s / dt));
   Eigen::Vector3d tool = Eigen::Vector3d::Zero(), tool_v = Eigen::Vector3d::Zero(), tool_a = Eigen::Vector3d::Zero();
   double tool_stamp = -1.0;
+  Eigen::Isometry3d X_BT = Eigen::Isometry3d::Identity();  // the tool at the latest robot state
   bool have_tool = false;
   haptics::HapticOutput haptic_out;
   safety::State previous_state = safety::State::kFar;
@@ -289,9 +290,10 @@ CellRunSummary RunCell(const config::CellConfig& nominal_cell, const CellRunOpti
       }
       supervisor.Feed(safety::Stream::kRobotState, t, rs.stamp_s, true);
       for (int i = 0; i < n; ++i) q[i] = rs.q[i];
-      if (rs.stamp_s > tool_stamp) {
-        const Eigen::Vector3d p = chain.ForwardKinematics(q).translation();
-        if (have_tool && rs.stamp_s > tool_stamp) {
+      if (rs.stamp_s > tool_stamp) {  // a new state: the tool moves (the same stamp, the same q)
+        X_BT = chain.ForwardKinematics(q);
+        const Eigen::Vector3d p = X_BT.translation();
+        if (have_tool) {
           const double h = rs.stamp_s - tool_stamp;
           const Eigen::Vector3d v = (p - tool) / h;
           tool_a += (1.0 - std::exp(-2.0 * M_PI * 10.0 * h)) * ((v - tool_v) / h - tool_a);  // 10 Hz
@@ -328,7 +330,6 @@ CellRunSummary RunCell(const config::CellConfig& nominal_cell, const CellRunOpti
     }
 
     // vision: {d, n} of the tool from the workpiece model at its (registered) pose
-    const Eigen::Isometry3d X_BT = chain.ForwardKinematics(q);
     vision.Measure(X_BT.translation(), &d, &normal, &hint);
     const bool vision_nan = Active(faults, config::Fault::Kind::kVisionNaN, t);
     if (vision_nan) {

@@ -158,7 +158,6 @@ GuiResult RunGui(Platform& platform, const GuiOptions& o) {
   const double start = platform.Time();
   double last = start;
   bool shot_taken = false;
-  bool aborted_by_button = false;
 
   while (!platform.ShouldClose()) {
     const double now = platform.Time() - start;
@@ -252,10 +251,7 @@ GuiResult RunGui(Platform& platform, const GuiOptions& o) {
     float speed_f = static_cast<float>(speed);
     if (ImGui::SliderFloat("velocity reduction", &speed_f, 0.1f, 1.0f)) speed = speed_f;
     ImGui::PushStyleColor(ImGuiCol_Button, ImVec4(0.75f, 0.08f, 0.08f, 1.0f));
-    if (ImGui::Button("ABORT [esc]", ImVec2(150, 40))) {
-      live.abort.store(true);
-      aborted_by_button = true;
-    }
+    if (ImGui::Button("ABORT [esc]", ImVec2(150, 40))) live.abort.store(true);
     ImGui::PopStyleColor();
     ImGui::SameLine();
     if (ImGui::Button("reset [backspace]", ImVec2(150, 40))) live.reset.store(true);
@@ -284,7 +280,6 @@ GuiResult RunGui(Platform& platform, const GuiOptions& o) {
   cell_thread.join();
   ImGui_ImplOpenGL3_Shutdown();
   result.seconds = platform.Time() - start;
-  (void)aborted_by_button;
   if (!cell_error.empty()) throw std::runtime_error(cell_error);
   return result;
 }

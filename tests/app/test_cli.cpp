@@ -56,11 +56,7 @@ TEST_CASE("the main job runs the default cell in closed loop and logs every cont
   std::string line;
   while (std::getline(log, line)) {
     ++rows;
-    std::vector<std::string> cells;
-    std::stringstream stream(line);
-    std::string cell;
-    while (std::getline(stream, cell, ',')) cells.push_back(cell);
-    if (!line.empty() && line.back() == ',') cells.emplace_back();
+    std::vector<std::string> cells = avt::test::SplitCsvLine(line);
     REQUIRE(cells.size() == 44);
     min_d = std::min(min_d, std::stod(cells[18]));
     if (cells[34] == "automatic") ++automatic;

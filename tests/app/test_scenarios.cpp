@@ -69,11 +69,7 @@ std::vector<std::vector<std::string>> RunScenarioFile(const std::filesystem::pat
   std::getline(log, line);
   std::vector<std::vector<std::string>> rows;
   while (std::getline(log, line)) {
-    std::vector<std::string> cells;
-    std::stringstream stream(line);
-    std::string cell;
-    while (std::getline(stream, cell, ',')) cells.push_back(cell);
-    if (!line.empty() && line.back() == ',') cells.emplace_back();
+    std::vector<std::string> cells = avt::test::SplitCsvLine(line);
     REQUIRE(cells.size() == 44);
     rows.push_back(std::move(cells));
   }

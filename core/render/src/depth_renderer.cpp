@@ -12,19 +12,8 @@ namespace avt::render {
 
 DepthRenderer::DepthRenderer(const PinholeIntrinsics& k) : k_(k) {
   program_ = detail::LinkProgram("depth.vert", shaders::k_depth_vert, "depth.frag", shaders::k_depth_frag);
-  glGenFramebuffers(1, &fbo_);
-  glGenRenderbuffers(1, &color_);
-  glGenRenderbuffers(1, &depth_rb_);
-  glBindRenderbuffer(GL_RENDERBUFFER, color_);
-  glRenderbufferStorage(GL_RENDERBUFFER, GL_R32F, k_.width, k_.height);
-  glBindRenderbuffer(GL_RENDERBUFFER, depth_rb_);
-  glRenderbufferStorage(GL_RENDERBUFFER, GL_DEPTH_COMPONENT32F, k_.width, k_.height);
-  glBindFramebuffer(GL_FRAMEBUFFER, fbo_);
-  glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, color_);
-  glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, depth_rb_);
-  if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) {
-    throw std::runtime_error("depth rendering: the R32F framebuffer is not complete");
-  }
+  detail::MakeFramebuffer(k_.width, k_.height, GL_R32F, GL_DEPTH_COMPONENT32F,
+                          "depth rendering: the R32F framebuffer is not complete", &fbo_, &color_, &depth_rb_);
 }
 
 DepthRenderer::~DepthRenderer() {

@@ -42,4 +42,21 @@ inline unsigned LinkProgram(const char* vert_name, const std::string& vert, cons
   return program;
 }
 
+// A framebuffer of renderbuffers (colour + depth) of the given formats; throws `what` when GL says
+// it is not complete. The names go into fbo, color, depth.
+inline void MakeFramebuffer(int width, int height, GLenum color_format, GLenum depth_format, const char* what,
+                            unsigned* fbo, unsigned* color, unsigned* depth) {
+  glGenFramebuffers(1, fbo);
+  glGenRenderbuffers(1, color);
+  glGenRenderbuffers(1, depth);
+  glBindRenderbuffer(GL_RENDERBUFFER, *color);
+  glRenderbufferStorage(GL_RENDERBUFFER, color_format, width, height);
+  glBindRenderbuffer(GL_RENDERBUFFER, *depth);
+  glRenderbufferStorage(GL_RENDERBUFFER, depth_format, width, height);
+  glBindFramebuffer(GL_FRAMEBUFFER, *fbo);
+  glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, *color);
+  glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, *depth);
+  if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) throw std::runtime_error(what);
+}
+
 }  // namespace avt::render::detail

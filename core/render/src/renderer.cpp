@@ -230,7 +230,6 @@ void Renderer::DrawLegend(const Frame& frame, int width, int height) {
   const float x0 = static_cast<float>(width) - 60.0f, x1 = x0 + 16.0f;
   const float y0 = 0.25f * static_cast<float>(height), y1 = 0.75f * static_cast<float>(height);
   scratch_.insert(scratch_.end(), {x0, y0, 0.0f, x1, y0, 0.0f, x1, y1, 1.0f, x0, y0, 0.0f, x1, y1, 1.0f, x0, y1, 1.0f});
-  const int bar_vertices = 6;
   auto text = [&](const char* s, float x, float y_top) {
     static char buffer[64000];
     const int quads = stb_easy_font_print(0, 0, const_cast<char*>(s), nullptr, buffer, sizeof buffer);
@@ -259,24 +258,12 @@ void Renderer::DrawLegend(const Frame& frame, int width, int height) {
   glBindBuffer(GL_ARRAY_BUFFER, overlay_vbo_);
   glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(scratch_.size() * sizeof(float)), scratch_.data(), GL_STREAM_DRAW);
   glDrawArrays(GL_TRIANGLES, 0, static_cast<GLsizei>(scratch_.size() / 3));
-  (void)bar_vertices;
   glEnable(GL_DEPTH_TEST);
 }
 
 OffscreenTarget::OffscreenTarget(int width, int height) : width_(width), height_(height) {
-  glGenFramebuffers(1, &fbo_);
-  glGenRenderbuffers(1, &color_);
-  glGenRenderbuffers(1, &depth_);
-  glBindRenderbuffer(GL_RENDERBUFFER, color_);
-  glRenderbufferStorage(GL_RENDERBUFFER, GL_RGBA8, width, height);
-  glBindRenderbuffer(GL_RENDERBUFFER, depth_);
-  glRenderbufferStorage(GL_RENDERBUFFER, GL_DEPTH_COMPONENT24, width, height);
-  glBindFramebuffer(GL_FRAMEBUFFER, fbo_);
-  glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, color_);
-  glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, depth_);
-  if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) {
-    throw std::runtime_error("offscreen rendering: the framebuffer is not complete");
-  }
+  detail::MakeFramebuffer(width, height, GL_RGBA8, GL_DEPTH_COMPONENT24,
+                          "offscreen rendering: the framebuffer is not complete", &fbo_, &color_, &depth_);
 }
 
 OffscreenTarget::~OffscreenTarget() {
