@@ -105,6 +105,9 @@ class SimDepth final : public avt::sdk::DepthPlugin {
     for (const auto& m : visual_meshes_) scene_.push_back({renderer_->AddMesh(m), Eigen::Isometry3d::Identity()});
     if (chain_) q_.resize(chain_->num_joints());
     frame_.assign(static_cast<size_t>(k_.width) * k_.height, 0.0f);
+    // one frame now, off the real-time path: llvmpipe compiles the shaders at the first draw (tens
+    // of ms of CPU), which would otherwise land in the first update's 33 ms budget
+    renderer_->Render(scene_, X_BC_, &frame_);
     fresh_ = false;
     sequence_ = 0;
     return true;
