@@ -11,7 +11,6 @@
 #include <vector>
 
 #include "avt/app/scripted_operator.h"
-#include "avt/app/workpiece_registration.h"
 #include "avt/base/error.h"
 #include "avt/control/task_priority_controller.h"
 #include "avt/geometry/mesh.h"
@@ -21,6 +20,7 @@
 #include "avt/kinematics/rpy.h"
 #include "avt/plugin_host/cell_runtime.h"
 #include "avt/safety/supervisor.h"
+#include "live_vision.h"
 #include "placement.h"
 
 namespace avt::app {
@@ -122,42 +122,51 @@ struct SimHand {
 
 }  // namespace
 
+void ApplyScenario(const config::ScenarioConfig& scenario, CellRunOptions* options) {
+  options->duration_s = scenario.duration;
+  if (scenario.has_operator) options->operator_script = &scenario.operator_script;
+  if (!scenario.faults.empty()) options->faults = &scenario.faults;
+  if (scenario.misplaced) options->misplacement = &scenario.misplacement;
+  if (!scenario.workpiece_moves.empty()) options->workpiece_moves = &scenario.workpiece_moves;
+  if (!scenario.objects.empty()) options->objects = &scenario.objects;
+}
+
 CellRunSummary RunCell(const config::CellConfig& nominal_cell, const CellRunOptions& options,
                        const std::filesystem::path& log_file) {
-  // where the workpiece really is (the simulated sensors see it there) and where vision thinks
+  // where the workpiece really is (the simulated sensors see it there): the cell's plugins get the
+  // real pose through avt.cell-state/1 and, as it changes, avt.sim-scene/1; vision starts from the
+  // nominal pose and finds the real one through the cameras, if the cell has any
   config::CellConfig cell = nominal_cell;
-  Eigen::Isometry3d X_BW_vision = ToIsometry(nominal_cell.workpiece.X_BO);
-  double registration_error_m = -1.0;
+  const Eigen::Isometry3d X_BW_nominal = ToIsometry(nominal_cell.workpiece.X_BO);
+  Eigen::Isometry3d X_BW_actual = X_BW_nominal;
+  bool register_at_start = cell.vision.register_at_start;
   if (options.misplacement) {
     const auto& m = *options.misplacement;
-    Eigen::Isometry3d X_BW = ToIsometry(nominal_cell.workpiece.X_BO);
-    X_BW.translation() += Eigen::Vector3d(m.offset_xyz[0], m.offset_xyz[1], m.offset_xyz[2]);
-    X_BW.linear() = X_BW.linear() * kinematics::RotationFromRpy({m.offset_rpy[0], m.offset_rpy[1], m.offset_rpy[2]});
-    const auto p = kinematics::PoseVector(X_BW);
+    X_BW_actual.translation() += Eigen::Vector3d(m.offset_xyz[0], m.offset_xyz[1], m.offset_xyz[2]);
+    X_BW_actual.linear() = X_BW_actual.linear() * kinematics::RotationFromRpy({m.offset_rpy[0], m.offset_rpy[1], m.offset_rpy[2]});
+    const auto p = kinematics::PoseVector(X_BW_actual);
     cell.workpiece.X_BO.xyz = {p[0], p[1], p[2]};
     cell.workpiece.X_BO.rpy = {p[3], p[4], p[5]};
-    if (m.registered) {
-      // the vision system registers the door before the task: three simulated Kinects see it where it
-      // really is, and {d, n} uses what the registration found (not the truth)
-      const SimulatedRegistration reg = RegisterWithSimulatedCameras(nominal_cell, X_BW, X_BW_vision);
-      X_BW_vision = reg.X_BW;
-      registration_error_m = reg.error_m;
-      std::printf("[avteleop] registered the workpiece from three simulated Kinect v1 (%zu points, %.2f s): %.2f mm / "
-                  "%.3f deg from the truth; rms %.2f mm, %.0f %% inliers, confidence %.2f\n",
-                  reg.cloud_points, reg.seconds, reg.error_m * 1e3, reg.error_rad * 180.0 / M_PI,
-                  reg.result.rms_residual * 1e3, reg.result.inlier_fraction * 100.0, reg.result.confidence);
-    }
+    register_at_start = m.registered;
   }
+  ScenarioScene scene(X_BW_actual, X_BW_nominal, options.workpiece_moves, options.objects);
   const auto wall_start = std::chrono::steady_clock::now();
   const auto chain = kinematics::Chain::FromUrdfFile(cell.robot.urdf, cell.robot.base_link, cell.robot.tip_link,
                                                       cell.robot.joints);
   geometry::MeshDistance vision(geometry::LoadMesh(cell.workpiece.mesh));
-  vision.SetPose(X_BW_vision);
+  vision.SetPose(X_BW_nominal);
 
   const plugin_host::PluginRegistry registry;
-  plugin_host::CellRuntime runtime(cell, registry);
+  plugin_host::CellRuntime runtime(cell, registry, plugin_host::StderrLogSink, &scene);
+  scene.SetClock(&runtime);
   if (!runtime.has_controller() || !runtime.has_robot()) {
     throw ConfigError(cell.source.string(), "plugins", "a closed-loop run needs a robot and a controller plugin");
+  }
+  LiveVision live_vision(cell, runtime, chain, X_BW_nominal, register_at_start);
+  if (options.misplacement && options.misplacement->registered && !live_vision.enabled()) {
+    throw ConfigError(cell.source.string(), "plugins",
+                      "the scenario's workpiece.registered = true needs depth cameras in the cell (avt.depth/1 plugins, "
+                      "e.g. assets/cells/vision.toml) to register the workpiece from");
   }
   const double dt = runtime.base_period_s();
   const std::vector<config::Fault>* faults = options.faults;
@@ -232,7 +241,7 @@ CellRunSummary RunCell(const config::CellConfig& nominal_cell, const CellRunOpti
   for (int i = 0; i < n; ++i) log << ",q" << (i + 1);
   log << ",x,y,z,roll,pitch,yaw,x_ref,y_ref,z_ref,roll_ref,pitch_ref,d,nx,ny,nz,phi_d,approach_active,fx,fy,fz,"
          "force_normal,haptic_fx,haptic_fy,haptic_fz,qdd_level1,qdd_level2,qdd_level3,state,indicator,tool_speed,"
-         "stylus_x,stylus_y,stylus_z,device_fx,device_fy,device_fz,wall_penetration\n";
+         "stylus_x,stylus_y,stylus_z,device_fx,device_fy,device_fz,wall_penetration,intrusion,fit_median\n";
 
   // F/T compensation: the tool's weight from the cell's [tool], the bias estimated while the robot
   // is still at the start (out of contact), both subtracted from every reading
@@ -247,8 +256,6 @@ CellRunSummary RunCell(const config::CellConfig& nominal_cell, const CellRunOpti
 
   CellRunSummary summary;
   summary.log = log_file;
-  summary.registration_error_m = registration_error_m;
-  summary.X_BW_vision = X_BW_vision;
   summary.min_distance_m = std::numeric_limits<double>::infinity();
   kinematics::JointVector q(n);
   int32_t hint = -1;
@@ -270,6 +277,7 @@ CellRunSummary RunCell(const config::CellConfig& nominal_cell, const CellRunOpti
     runtime.BeginStep();
     const double t = runtime.time_s();
     if (options.live) {
+      if (options.live->reregister.exchange(false)) live_vision.RequestRegistration();
       if (options.live->abort.exchange(false)) supervisor.Abort();
       if (options.live->reset.exchange(false)) supervisor.Reset();
       limiter.SetFactor(options.live->speed_factor.load());
@@ -310,6 +318,9 @@ CellRunSummary RunCell(const config::CellConfig& nominal_cell, const CellRunOpti
       runtime.EndStep();
       continue;
     }
+    // the cameras' new frames: registration, the fit, the non-modelled data; a new registered
+    // pose moves the model {d, n} (and the virtual workpiece at the stylus) is measured on
+    if (live_vision.Update(t, q)) vision.SetPose(live_vision.X_BW());
     sim_hand.tool = tool;
     if (has_operator && !sim_hand.anchored) {  // the stylus starts where the tool is
       // the hand holds the stylus where the tool is (where a person would start); an ideal stylus
@@ -414,6 +425,7 @@ CellRunSummary RunCell(const config::CellConfig& nominal_cell, const CellRunOpti
     in.deadman = have_received && received.deadman;
     in.force = contact_B;
     in.force_valid = have_force;
+    in.vision_stop = live_vision.stop_reason();
     const safety::SupervisorOutput& sup = supervisor.Step(in);
     if (sup.state != previous_state) {
       std::fprintf(stderr, "[%8.3f s] supervisor: %s -> %s%s%s%s\n", t, safety::StateName(previous_state),
@@ -492,11 +504,17 @@ CellRunSummary RunCell(const config::CellConfig& nominal_cell, const CellRunOpti
     }
     log << line;
     if (haptic) {
-      std::snprintf(line, sizeof line, "%.4f,%.4f,%.4f,%.6f\n", haptic_out.force.x(), haptic_out.force.y(),
+      std::snprintf(line, sizeof line, "%.4f,%.4f,%.4f,%.6f,", haptic_out.force.x(), haptic_out.force.y(),
                     haptic_out.force.z(), haptic_out.penetration);
       summary.max_wall_penetration_m = std::max(summary.max_wall_penetration_m, haptic_out.penetration);
     } else {
-      std::snprintf(line, sizeof line, ",,,\n");
+      std::snprintf(line, sizeof line, ",,,,");
+    }
+    log << line;
+    if (live_vision.enabled()) {
+      std::snprintf(line, sizeof line, "%d,%.5f\n", live_vision.intrusion() ? 1 : 0, live_vision.stats().last_fit.median_m);
+    } else {
+      std::snprintf(line, sizeof line, ",\n");
     }
     log << line;
     ++summary.rows;
@@ -515,6 +533,7 @@ CellRunSummary RunCell(const config::CellConfig& nominal_cell, const CellRunOpti
       frame.device_force = haptic_out.force;
       frame.reason = sup.reason;
       frame.holding = holding;
+      frame.intrusion = live_vision.intrusion();
       options.on_period(frame);
     }
     if (holding) summary.holding_s += runtime.controller_period_s();
@@ -522,6 +541,29 @@ CellRunSummary RunCell(const config::CellConfig& nominal_cell, const CellRunOpti
   }
   runtime.Deactivate();
   summary.simulated_s = runtime.time_s();
+  summary.X_BW_vision = live_vision.enabled() ? live_vision.X_BW() : X_BW_nominal;
+  if (live_vision.enabled()) {
+    const LiveVisionStats& vs = live_vision.stats();
+    summary.registrations = vs.registrations;
+    summary.first_registration_s = vs.first_registration_s;
+    summary.registration_wall_s = vs.last_registration_wall_s;
+    summary.degraded_fit_checks = vs.degraded_checks;
+    summary.first_degraded_s = vs.first_degraded_s;
+    summary.intrusion_frames = vs.intrusion_frames;
+    summary.checked_frames = vs.checked_frames;
+    summary.first_intrusion_s = vs.first_intrusion_s;
+    summary.largest_unexplained_cluster = vs.largest_cluster;
+    summary.max_check_wall_s = vs.max_check_wall_s;
+    if (vs.registrations > 0) {  // against the truth (the simulation knows it)
+      const Eigen::Isometry3d truth = scene.WorkpieceAt(summary.simulated_s);
+      double worst = 0.0;
+      for (const auto& v : live_vision.cell_vision().workpiece().positions) {
+        worst = std::max(worst, (summary.X_BW_vision * v.cast<double>() - truth * v.cast<double>()).norm());
+      }
+      summary.registration_error_m = worst;
+      summary.registration_error_rad = Eigen::AngleAxisd(summary.X_BW_vision.linear().transpose() * truth.linear()).angle();
+    }
+  }
   summary.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
   return summary;
 }

@@ -227,16 +227,14 @@ int Run(Args& args, bool reach_only) {
     scenario = avt::config::LoadScenarioConfig(scenario_file);
     cell_file = scenario.cell.string();
     duration = scenario.duration;
-    if (scenario.has_operator) options.operator_script = &scenario.operator_script;
-    if (!scenario.faults.empty()) options.faults = &scenario.faults;
+    ApplyScenario(scenario, &options);
     if (scenario.misplaced) {
-      options.misplacement = &scenario.misplacement;
       std::printf("[avteleop] the workpiece is misplaced by [%.3f %.3f %.3f] m, [%.2f %.2f %.2f] deg; %s\n",
                   scenario.misplacement.offset_xyz[0], scenario.misplacement.offset_xyz[1],
                   scenario.misplacement.offset_xyz[2], scenario.misplacement.offset_rpy[0] * 57.29578,
                   scenario.misplacement.offset_rpy[1] * 57.29578, scenario.misplacement.offset_rpy[2] * 57.29578,
-                  scenario.misplacement.registered ? "vision uses its registered pose"
-                                                   : "vision still uses the nominal model (not registered)");
+                  scenario.misplacement.registered ? "vision registers it before the task"
+                                                   : "vision starts from the nominal model (not registered)");
     }
     std::printf("[avteleop] scenario '%s' (%s)\n", scenario.name.c_str(), scenario_file.c_str());
   }
@@ -261,6 +259,17 @@ int Run(Args& args, bool reach_only) {
   if (summary.max_force_n > 17.0) {
     std::printf("[avteleop] warning: the tool pressed %.1f N, above the 17 N an expert applies: a collision, or "
                 "the workpiece is not where the model says (register it)\n", summary.max_force_n);
+  }
+  if (summary.registrations > 0) {
+    std::printf("[avteleop] vision registered the workpiece %d time(s) (the last took %.2f s): at the end %.2f mm / "
+                "%.3f deg from where it really is\n", summary.registrations, summary.registration_wall_s,
+                summary.registration_error_m * 1e3, summary.registration_error_rad * 180.0 / M_PI);
+  }
+  if (summary.checked_frames > 0) {
+    std::printf("[avteleop] vision checked %d frame sets for intrusions: %d with one (first at %.2f s), largest "
+                "unexplained cluster %zu points; the slowest check took %.0f ms\n", summary.checked_frames,
+                summary.intrusion_frames, summary.first_intrusion_s, summary.largest_unexplained_cluster,
+                summary.max_check_wall_s * 1e3);
   }
   std::printf("[avteleop] outputs: %s\n", summary.log.c_str());
   return 0;

@@ -29,10 +29,8 @@ SnapshotResult Snapshot(const SnapshotOptions& o, const std::filesystem::path& p
   Eigen::Isometry3d X_BW_vision = Eigen::Isometry3d::Identity();
   if (o.time > 0.0) {
     CellRunOptions run;
+    ApplyScenario(scenario, &run);
     run.duration_s = o.time;
-    if (scenario.has_operator) run.operator_script = &scenario.operator_script;
-    if (scenario.misplaced) run.misplacement = &scenario.misplacement;
-    if (!scenario.faults.empty()) run.faults = &scenario.faults;
     run.on_period = [&](const CellFrameState& s) { state = s; };
     X_BW_vision = RunCell(cell, run, {}).X_BW_vision;
     have_vision_pose = true;

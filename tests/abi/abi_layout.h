@@ -75,5 +75,9 @@ AVT_PIN_SIZE(avt_host_cell_state_t, 16);
 AVT_PIN_SIZE(avt_sim_hand_t, 56);
 AVT_PIN_OFFSET(avt_sim_hand_t, position, 8);
 AVT_PIN_SIZE(avt_host_sim_operator_t, 8);
+AVT_PIN_SIZE(avt_sim_object_t, 96);
+AVT_PIN_OFFSET(avt_sim_object_t, size, 16);
+AVT_PIN_OFFSET(avt_sim_object_t, X_B, 40);
+AVT_PIN_SIZE(avt_host_sim_scene_t, 24);
 
 #endif

@@ -57,7 +57,7 @@ TEST_CASE("the main job runs the default cell in closed loop and logs every cont
   while (std::getline(log, line)) {
     ++rows;
     std::vector<std::string> cells = avt::test::SplitCsvLine(line);
-    REQUIRE(cells.size() == 44);
+    REQUIRE(cells.size() == 46);
     min_d = std::min(min_d, std::stod(cells[18]));
     if (cells[34] == "automatic") ++automatic;
     last_z = std::stod(cells[9]);

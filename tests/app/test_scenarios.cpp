@@ -70,7 +70,7 @@ std::vector<std::vector<std::string>> RunScenarioFile(const std::filesystem::pat
   std::vector<std::vector<std::string>> rows;
   while (std::getline(log, line)) {
     std::vector<std::string> cells = avt::test::SplitCsvLine(line);
-    REQUIRE(cells.size() == 44);
+    REQUIRE(cells.size() == 46);
     rows.push_back(std::move(cells));
   }
   return rows;
@@ -81,7 +81,8 @@ std::vector<std::vector<std::string>> RunScenario(const std::string& name, std::
 }
 
 // Log columns (app/src/cell_run.cpp): 34 state, 35 indicator, 36 tool_speed, 40..42 the device force.
-constexpr size_t kIndicator = 35, kToolSpeed = 36, kDeviceForce = 40;
+// 27 force_normal; 44 intrusion, 45 fit_median (with depth cameras).
+constexpr size_t kIndicator = 35, kToolSpeed = 36, kDeviceForce = 40, kIntrusion = 44;
 
 // The supervisor's transitions the run printed: (time, from, to, reason).
 struct Transition {
@@ -106,6 +107,22 @@ std::vector<Transition> Transitions(const std::string& output) {
     out.push_back(tr);
   }
   return out;
+}
+
+// "at the end X mm / Y deg from where it really is" in the run's summary; -1 when absent.
+double RegistrationErrorMm(const std::string& output) {
+  const auto end = output.find(" mm / ", output.find("vision registered the workpiece"));
+  if (output.find("vision registered the workpiece") == std::string::npos || end == std::string::npos) return -1.0;
+  const auto start = output.rfind("at the end ", end);
+  return std::stod(output.substr(start + 11, end - start - 11));
+}
+
+// The number after `key` in `output` (the first occurrence after `after`).
+double NumberAfter(const std::string& output, const std::string& key, const std::string& after = "") {
+  const auto from = after.empty() ? 0 : output.find(after);
+  const auto at = output.find(key, from == std::string::npos ? 0 : from);
+  REQUIRE(at != std::string::npos);
+  return std::stod(output.substr(at + key.size()));
 }
 
 Eigen::Vector3d Column3(const std::vector<std::string>& cells, int first) {
@@ -251,12 +268,11 @@ TEST_CASE("a door misplaced by 2 cm and 3 deg: why registration matters") {
   MESSAGE("registered: max pressing force " << registered << " N");
   CHECK(registered < 17.0);
   CHECK(output.find("register it") == std::string::npos);
-  // registered for real: three simulated Kinects and core/vision's registration, within 1.5 mm
-  CHECK(output.find("registered the workpiece from three simulated Kinect v1") != std::string::npos);
-  const auto at = output.find(" mm / ", output.find("registered the workpiece"));
-  REQUIRE(at != std::string::npos);
-  const double error_mm = std::stod(output.substr(output.rfind(':', at) + 1, at - output.rfind(':', at) - 1));
-  MESSAGE("registration error " << error_mm << " mm");
+  // registered for real: the cell's three simulated Kinect v1 (plugins) and core/vision's registration
+  CHECK(output.find("vision: registration accepted") != std::string::npos);
+  const double error_mm = RegistrationErrorMm(output);
+  MESSAGE("registration error " << error_mm << " mm (against the truth)");
+  CHECK(error_mm >= 0.0);
   CHECK(error_mm < 1.5);
 }
 
@@ -376,4 +392,94 @@ TEST_CASE("the velocity reduction (a `slow` step) bounds the tool's speed; witho
   const Eigen::Vector3d target(0.45, 0.25, 0.55);
   CHECK((end_slow - target).norm() < 0.015);  // slower, but it gets there
   CHECK((end_fast - target).norm() < 0.015);
+}
+
+TEST_CASE("vision: an arm reaching into the workspace stops the robot; it resumes once the arm is gone") {
+  std::string output;
+  const auto rows = RunScenario("arm_intrusion", &output);
+  // the forearm's tip crosses into the workspace (y < 0.9 m) at 5.97 s; the Kinect v2 runs at 10 Hz
+  const auto transitions = Transitions(output);
+  double stop_t = -1.0, resumed_t = -1.0;
+  for (const auto& tr : transitions) {
+    if (tr.to == "stopped" && tr.reason.find("intrusion stop") != std::string::npos && stop_t < 0) stop_t = tr.t;
+    if (stop_t > 0 && tr.from == "near" && tr.to == "engaged") resumed_t = tr.t;
+  }
+  MESSAGE("intrusion stop at " << stop_t << " s (the arm's tip entered at 5.97 s); engaged again at " << resumed_t << " s");
+  CHECK(stop_t > 5.97);
+  CHECK(stop_t < 5.97 + 0.3);  // within three frames of entering
+  CHECK(resumed_t > 10.0 + 1.0);  // not before the arm left (10 s) and the stop cleared (1 s)
+  // the robot at rest within the stop time of a controlled stop (docs/SAFETY.md: 0.2 s), and no
+  // motion while the arm is in the workspace
+  double at_rest = -1.0, max_speed_in = 0.0;
+  bool engaged_during = false;
+  for (const auto& cells : rows) {
+    const double t = std::stod(cells[0]);
+    const double speed = std::stod(cells[kToolSpeed]);
+    if (t > stop_t && t < 10.0) {
+      if (cells[kIndicator] == "engaged") engaged_during = true;
+      if (cells[kIntrusion] != "1" && t < 9.9) FAIL_CHECK("no intrusion flagged at " << t << " s");
+      if (at_rest < 0 && speed < 1e-3) at_rest = t;
+      if (t > stop_t + 0.2) max_speed_in = std::max(max_speed_in, speed);
+    }
+    if (t < 5.9) CHECK(cells[kIntrusion] == "0");
+  }
+  MESSAGE("at rest " << at_rest - stop_t << " s after the stop; fastest later " << max_speed_in << " m/s");
+  CHECK_FALSE(engaged_during);
+  CHECK(at_rest - stop_t < 0.2);
+  CHECK(max_speed_in < 1e-3);
+}
+
+TEST_CASE("vision: 60 s of the modelled cell alone raise no intrusion and no refit") {
+  std::string output;
+  const auto rows = RunScenario("vision_no_intrusion", &output);
+  const double checked = NumberAfter(output, "vision checked ");
+  const double with_one = NumberAfter(output, "frame sets for intrusions: ");
+  const double largest = NumberAfter(output, "largest unexplained cluster ");
+  MESSAGE(checked << " frame sets checked over 60 s, " << with_one << " with an intrusion, largest unexplained cluster "
+                  << largest << " points (40 make an intrusion)");
+  CHECK(checked >= 600);
+  CHECK(with_one == 0);
+  CHECK(largest < 40);
+  CHECK(output.find("fit degraded") == std::string::npos);
+  for (const auto& cells : rows) CHECK(cells[kIntrusion] == "0");
+  // the robot did its work: pressed at both goals
+  double max_force = 0.0;
+  for (const auto& cells : rows) {
+    if (!cells[27].empty()) max_force = std::max(max_force, std::stod(cells[27]));
+  }
+  CHECK(max_force > 3.0);
+  CHECK(max_force < 17.0);
+}
+
+TEST_CASE("vision: a door bumped during the task is noticed, re-registered, and treated as before") {
+  std::string output;
+  const auto rows = RunScenario("door_bumped", &output);
+  const auto transitions = Transitions(output);
+  double stop_t = -1.0, resume_t = -1.0;
+  for (const auto& tr : transitions) {
+    if (tr.to == "stopped" && tr.reason.find("re-registering") != std::string::npos && stop_t < 0) stop_t = tr.t;
+    if (stop_t > 0 && tr.from == "stopped" && resume_t < 0) resume_t = tr.t;
+  }
+  MESSAGE("bumped at 24 s: stopped at " << stop_t << " s, re-registered (stop cleared) at " << resume_t << " s");
+  CHECK(stop_t >= 24.0);
+  CHECK(stop_t <= 24.0 + 2 * 0.5 + 1e-6);  // two degraded checks at 2 Hz
+  CHECK(resume_t > stop_t);
+  CHECK(resume_t <= stop_t + 1.0 + 1e-6);
+  const double error_mm = RegistrationErrorMm(output);
+  MESSAGE("the re-registered door: " << error_mm << " mm from where it really is");
+  CHECK(error_mm >= 0.0);
+  CHECK(error_mm < 1.5);
+  // pressing before and after the bump alike; never the F/T's collision
+  double before = 0.0, after = 0.0;
+  for (const auto& cells : rows) {
+    if (cells[27].empty()) continue;
+    const double t = std::stod(cells[0]), f = std::stod(cells[27]);
+    (t < 24.0 ? before : after) = std::max(t < 24.0 ? before : after, f);
+  }
+  MESSAGE("pressing force: " << before << " N before the bump, " << after << " N after");
+  CHECK(before > 3.0);
+  CHECK(after > 3.0);
+  CHECK(after < 17.0);
+  CHECK(std::abs(after - before) < 2.0);
+  for (const auto& tr : transitions) CHECK(tr.to != "collision");
 }

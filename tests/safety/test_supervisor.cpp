@@ -203,6 +203,37 @@ TEST_CASE("the abort always wins, holds the robot by the host, and stays until r
   CHECK(sup.output().stop == StopKind::kHold);
 }
 
+TEST_CASE("vision's stop (an intrusion, a workpiece being re-registered) stops while it lasts and needs a re-arm") {
+  Script s;
+  s.in.stylus = s.in.tool;
+  s.in.deadman = false;
+  s.Run(1);
+  s.in.deadman = true;
+  CHECK(s.Run(1) == State::kEngaged);
+  s.in.vision_stop = "intrusion: something unmodelled in the robot's workspace";
+  CHECK(s.Run(1) == State::kStopped);
+  CHECK(s.sup.output().stop == StopKind::kControlled);
+  CHECK(!s.sup.output().engaged);
+  CHECK(std::string(s.sup.output().reason) == s.in.vision_stop);
+  CHECK(s.Run(50) == State::kStopped);
+  // the cause goes away with the deadman still held: near, not engaged, until released and pressed
+  s.in.vision_stop = nullptr;
+  CHECK(s.Run(1) == State::kNear);
+  CHECK(s.Run(10) == State::kNear);
+  s.in.deadman = false;
+  s.Run(1);
+  s.in.deadman = true;
+  CHECK(s.Run(1) == State::kEngaged);
+  // a watchdog fault's reason wins over vision's (the more basic cause)
+  s.in.vision_stop = "re-registering the workpiece";
+  s.t += 0.05;  // the stylus stream goes late
+  s.in.time_s = s.t;
+  s.sup.Feed(Stream::kWrench, s.t, s.t, true);
+  CHECK(s.sup.Step(s.in).state == State::kStopped);
+  CHECK(s.sup.output().fault != StreamFault::kNone);
+  CHECK(std::string(s.sup.output().reason) != s.in.vision_stop);
+}
+
 #include "avt/alloc_counter.h"
 
 TEST_CASE("a supervisor period allocates nothing") {

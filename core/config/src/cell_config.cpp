@@ -1,5 +1,6 @@
 #include "avt/config/cell_config.h"
 
+#include <algorithm>
 #include <cstdlib>
 
 #include "avt/config/document.h"
@@ -109,6 +110,26 @@ CellConfig LoadCellConfig(const std::filesystem::path& file) {
     if (!(s.operator_link_period > 0.0 && s.operator_link_period <= 1.0)) safety->Fail("operator_link_period", "must be in (0, 1] s");
   }
 
+  if (auto vision = root.OptionalTable("vision")) {
+    VisionConfig& v = cell.vision;
+    v.line = root.LineOf("vision");
+    v.registration_cameras = vision->GetStrings("registration_cameras", {});
+    v.register_at_start = vision->GetBool("register_at_start", v.register_at_start);
+    v.refit_rms = vision->GetDouble("refit_rms", v.refit_rms);
+    if (!(v.refit_rms > 0.0 && v.refit_rms <= 0.05)) vision->Fail("refit_rms", "must be in (0, 0.05] m");
+    v.refit_frames = static_cast<int>(vision->GetInt("refit_frames", v.refit_frames));
+    if (!(v.refit_frames >= 1 && v.refit_frames <= 100)) vision->Fail("refit_frames", "must be in [1, 100]");
+    v.explained_distance = vision->GetDouble("explained_distance", v.explained_distance);
+    if (!(v.explained_distance > 0.0 && v.explained_distance <= 0.5)) vision->Fail("explained_distance", "must be in (0, 0.5] m");
+    v.intrusion_points = static_cast<int>(vision->GetInt("intrusion_points", v.intrusion_points));
+    if (!(v.intrusion_points >= 1)) vision->Fail("intrusion_points", "must be >= 1");
+    v.cloud_stride = static_cast<int>(vision->GetInt("cloud_stride", v.cloud_stride));
+    if (!(v.cloud_stride >= 1 && v.cloud_stride <= 16)) vision->Fail("cloud_stride", "must be in [1, 16] px");
+    v.intrusion_stop = vision->GetBool("intrusion_stop", v.intrusion_stop);
+    v.intrusion_clear_s = vision->GetDouble("intrusion_clear_s", v.intrusion_clear_s);
+    if (!(v.intrusion_clear_s >= 0.0 && v.intrusion_clear_s <= 60.0)) vision->Fail("intrusion_clear_s", "must be in [0, 60] s");
+  }
+
   if (auto plugins = root.OptionalTable("plugins")) {
     for (const std::string& name : plugins->TableKeys()) {
       const Table table = plugins->RequireTable(name);
@@ -125,6 +146,12 @@ CellConfig LoadCellConfig(const std::filesystem::path& file) {
     }
   }
 
+  // the registration cameras must be depth plugins of this cell (their kind is known once loaded:
+  // the runtime checks it; here, that the names exist)
+  for (const std::string& name : cell.vision.registration_cameras) {
+    const bool found = std::any_of(cell.plugins.begin(), cell.plugins.end(), [&](const PluginConfig& p) { return p.name == name; });
+    if (!found) root.RequireTable("vision").Fail("registration_cameras", "names '" + name + "', which is not a [plugins.*] instance of this cell");
+  }
   doc->RejectUnknownKeys();
   return cell;
 }

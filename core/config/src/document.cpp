@@ -150,6 +150,20 @@ std::vector<double> Table::RequireNumbers(std::string_view key) const {
   return out;
 }
 
+std::vector<std::string> Table::GetStrings(std::string_view key, std::vector<std::string> fallback) const {
+  if (!Has(key)) return fallback;
+  const toml::node& node = Require(key);
+  const toml::array* array = node.as_array();
+  if (!array) Fail(key, "expected an array of strings, found " + TypeName(node));
+  std::vector<std::string> out;
+  for (size_t i = 0; i < array->size(); ++i) {
+    const toml::node& element = *array->get(i);
+    if (!element.is_string()) Fail(key, "element " + std::to_string(i) + " is not a string");
+    out.push_back(*element.value<std::string>());
+  }
+  return out;
+}
+
 std::array<double, 3> Table::RequireVec3(std::string_view key) const {
   const std::vector<double> values = RequireNumbers(key);
   if (values.size() != 3) Fail(key, "expected an array of 3 numbers");

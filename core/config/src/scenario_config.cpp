@@ -69,10 +69,50 @@ ScenarioConfig LoadScenarioConfig(const std::filesystem::path& file) {
     }
   }
   if (auto workpiece = root.OptionalTable("workpiece")) {
-    scenario.misplaced = true;
+    // misplaced from the start only when it says so; a table with moves alone is a well-placed door
+    scenario.misplaced = workpiece->Has("offset_xyz") || workpiece->Has("offset_rpy") || workpiece->Has("registered");
     scenario.misplacement.offset_xyz = workpiece->GetVec3("offset_xyz", {0, 0, 0});
     scenario.misplacement.offset_rpy = workpiece->GetVec3("offset_rpy", {0, 0, 0});
     scenario.misplacement.registered = workpiece->GetBool("registered", false);
+    double last = -1.0;
+    for (const Table& move : workpiece->ArrayOfTables("move")) {
+      WorkpieceMove m;
+      m.line = move.LineOf("at");
+      m.at = move.RequireDouble("at");
+      if (!(m.at > last)) move.Fail("at", "must be > 0 s and after the previous move");
+      last = m.at;
+      m.offset_xyz = move.GetVec3("offset_xyz", {0, 0, 0});
+      m.offset_rpy = move.GetVec3("offset_rpy", {0, 0, 0});
+      scenario.workpiece_moves.push_back(m);
+    }
+  }
+  for (const Table& object_table : root.ArrayOfTables("object")) {
+    SceneObject o;
+    o.line = object_table.LineOf("shape");
+    o.name = object_table.GetString("name", "object " + std::to_string(scenario.objects.size() + 1));
+    const std::string shape = object_table.RequireString("shape");
+    if (shape == "box") {
+      o.shape = SceneObject::Shape::kBox;
+      o.size = object_table.RequireVec3("size");
+      if (!(o.size[0] > 0 && o.size[1] > 0 && o.size[2] > 0)) object_table.Fail("size", "a box's extents must be > 0 m");
+    } else if (shape == "cylinder") {
+      o.shape = SceneObject::Shape::kCylinder;
+      const std::vector<double> size = object_table.RequireNumbers("size");
+      if (size.size() != 2 || !(size[0] > 0 && size[1] > 0)) object_table.Fail("size", "a cylinder's size is [radius, length] > 0 m");
+      o.size = {size[0], size[1], 0.0};
+    } else {
+      object_table.Fail("shape", "unknown shape '" + shape + "' (box, cylinder)");
+    }
+    o.xyz = object_table.RequireVec3("xyz");
+    o.rpy = object_table.GetVec3("rpy", {0, 0, 0});
+    o.to = object_table.GetVec3("to", o.xyz);
+    o.start = object_table.GetDouble("start", 0.0);
+    o.end = object_table.GetDouble("end", o.start);
+    if (!(o.start >= 0.0 && o.end >= o.start)) object_table.Fail("end", "needs 0 <= start <= end (s)");
+    o.appear = object_table.GetDouble("appear", 0.0);
+    o.vanish = object_table.GetDouble("vanish", 1e9);
+    if (!(o.appear >= 0.0 && o.vanish > o.appear)) object_table.Fail("vanish", "needs 0 <= appear < vanish (s)");
+    scenario.objects.push_back(o);
   }
   for (const Table& fault_table : root.ArrayOfTables("fault")) {
     Fault fault;

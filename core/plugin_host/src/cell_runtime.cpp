@@ -19,7 +19,8 @@ int Rank(const std::string& kind) { return kind == AVT_PLUGIN_KIND_CONTROLLER ? 
 
 }  // namespace
 
-CellRuntime::CellRuntime(const config::CellConfig& cell, const PluginRegistry& registry, LogSink sink)
+CellRuntime::CellRuntime(const config::CellConfig& cell, const PluginRegistry& registry, LogSink sink,
+                         const SimScene* sim_scene)
     : sink_(std::move(sink)) {
   clock_.SetSimulated(true);
   const std::string file = cell.source.string();
@@ -44,6 +45,7 @@ CellRuntime::CellRuntime(const config::CellConfig& cell, const PluginRegistry& r
                                            [&](InstanceHost& host) {
                                              host.SetCellState(&last_valid_state_, &have_valid_state_);
                                              host.SetWorkpiece(workpiece_pose, cell.workpiece.mesh.string());
+                                             host.SetSimScene(sim_scene);
                                            });
     if (instance->kind() == AVT_PLUGIN_KIND_ROBOT) {
       if (robot_) throw ConfigError(file, "plugins." + pc.name, "a cell has one robot; '" + robot_->name() + "' is one already", pc.line);
@@ -57,6 +59,22 @@ CellRuntime::CellRuntime(const config::CellConfig& cell, const PluginRegistry& r
     if (instance->kind() == AVT_PLUGIN_KIND_HAPTIC) {
       if (haptic_) throw ConfigError(file, "plugins." + pc.name, "a cell has one haptic device; '" + haptic_->name() + "' is one already", pc.line);
       haptic_ = instance.get();
+    }
+    if (instance->kind() == AVT_PLUGIN_KIND_DEPTH) {
+      DepthCamera camera;
+      camera.instance = instance.get();
+      camera.intrinsics.struct_size = sizeof camera.intrinsics;
+      instance->depth()->get_intrinsics(instance->plugin(), &camera.intrinsics);
+      instance->depth()->get_extrinsics(instance->plugin(), &camera.X_BC);
+      const auto& k = camera.intrinsics;
+      const bool pose_finite = Finite(camera.X_BC.position, 3) && Finite(camera.X_BC.orientation, 4);
+      if (k.width == 0 || k.height == 0 || k.width > 8192 || k.height > 8192 || !(k.fx > 0.0) || !(k.fy > 0.0) ||
+          !std::isfinite(k.cx) || !std::isfinite(k.cy) || !(k.max_depth_m > k.min_depth_m) || !pose_finite) {
+        throw ConfigError(file, "plugins." + pc.name,
+                          "the depth camera reports an unusable calibration (size, focal lengths, depth range or pose)",
+                          pc.line);
+      }
+      depth_.push_back(camera);
     }
     instances_.push_back(std::move(instance));
   }
@@ -181,6 +199,33 @@ void CellRuntime::ReadWrench() {
   wrench_valid_ = true;
 }
 
+void CellRuntime::ReadDepth() {
+  for (auto& camera : depth_) {
+    camera.fresh = false;
+    if (!camera.instance->running()) continue;
+    camera.frame.struct_size = sizeof camera.frame;
+    if (camera.instance->depth()->acquire_frame(camera.instance->plugin(), &camera.frame) != AVT_OK) continue;
+    if (camera.frame.width != camera.intrinsics.width || camera.frame.height != camera.intrinsics.height ||
+        !camera.frame.depth_m || !std::isfinite(camera.frame.stamp_s)) {
+      ++camera.rejected;
+      if (camera.instance->depth()->release_frame) camera.instance->depth()->release_frame(camera.instance->plugin(), &camera.frame);
+      continue;
+    }
+    camera.fresh = true;
+    ++camera.frames;
+  }
+}
+
+void CellRuntime::ReleaseDepth() {
+  for (auto& camera : depth_) {
+    if (!camera.fresh) continue;
+    camera.fresh = false;
+    if (camera.instance->running() && camera.instance->depth()->release_frame) {
+      camera.instance->depth()->release_frame(camera.instance->plugin(), &camera.frame);
+    }
+  }
+}
+
 void CellRuntime::ReadHaptic() {
   haptic_valid_ = false;
   if (!haptic_ || !haptic_->running()) return;
@@ -276,11 +321,13 @@ void CellRuntime::BeginStep() {
   ReadRobot();
   ReadWrench();
   ReadHaptic();
+  ReadDepth();
 }
 
 void CellRuntime::EndStep() {
   if (controller_) UpdateInstance(*controller_, controller_ratio_);
   StepController();
+  ReleaseDepth();
   ++tick_;
 }
 

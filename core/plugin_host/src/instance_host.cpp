@@ -79,7 +79,32 @@ const void* InstanceHost::GetExtension(const avt_host_t* host, const char* id) {
   if (std::strcmp(id, AVT_EXT_CELL_STATE) == 0) return &cell_state;
   static const avt_host_sim_operator_t sim_operator = {&InstanceHost::SimHandCallback};
   if (std::strcmp(id, AVT_EXT_SIM_OPERATOR) == 0) return &sim_operator;
+  static const avt_host_sim_scene_t sim_scene = {&InstanceHost::SimWorkpieceCallback,
+                                                 &InstanceHost::SimObjectCountCallback,
+                                                 &InstanceHost::SimObjectCallback};
+  if (std::strcmp(id, AVT_EXT_SIM_SCENE) == 0) return Self(host)->sim_scene_ ? &sim_scene : nullptr;
   return nullptr;
+}
+
+avt_status_t InstanceHost::SimWorkpieceCallback(const avt_host_t* host, avt_pose_t* X_BW) {
+  InstanceHost* self = Self(host);
+  if (!X_BW) return AVT_ERROR_BAD_ARGUMENT;
+  if (!self->sim_scene_ || !self->sim_scene_->WorkpiecePose(X_BW)) return AVT_ERROR_NOT_READY;
+  return AVT_OK;
+}
+
+uint32_t InstanceHost::SimObjectCountCallback(const avt_host_t* host) {
+  InstanceHost* self = Self(host);
+  return self->sim_scene_ ? self->sim_scene_->ObjectCount() : 0u;
+}
+
+avt_status_t InstanceHost::SimObjectCallback(const avt_host_t* host, uint32_t index, avt_sim_object_t* object) {
+  InstanceHost* self = Self(host);
+  if (!object || object->struct_size < sizeof(avt_sim_object_t) || !self->sim_scene_ ||
+      index >= self->sim_scene_->ObjectCount()) {
+    return AVT_ERROR_BAD_ARGUMENT;
+  }
+  return self->sim_scene_->Object(index, object) ? AVT_OK : AVT_ERROR_BAD_ARGUMENT;
 }
 
 avt_status_t InstanceHost::SimHandCallback(const avt_host_t* host, avt_sim_hand_t* hand) {

@@ -107,12 +107,14 @@ const SupervisorOutput& Supervisor::Step(const SupervisorInput& in) {
       out_.fault_stream = static_cast<Stream>(s);
     }
   }
-  if (aborted_ || out_.fault != StreamFault::kNone) {
+  if (aborted_ || out_.fault != StreamFault::kNone || in.vision_stop) {
     Enter(State::kStopped, now);
     rearm_ = rearm_ || in.deadman;
     if (aborted_) {
       out_.stop = StopKind::kHold;
       out_.reason = "abort";
+    } else if (out_.fault == StreamFault::kNone) {
+      out_.reason = in.vision_stop;
     } else {
       // without a robot state the controller cannot brake: the host holds the last position
       out_.stop = out_.fault_stream == Stream::kRobotState ? StopKind::kHold : StopKind::kControlled;

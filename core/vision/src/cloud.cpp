@@ -5,7 +5,7 @@
 
 namespace avt::vision {
 
-void BackProject(const std::vector<float>& depth, const CameraIntrinsics& k, const Eigen::Isometry3d& X_BC, int stride,
+void BackProject(const float* depth, const CameraIntrinsics& k, const Eigen::Isometry3d& X_BC, int stride,
                  std::vector<Eigen::Vector3d>* points_B) {
   for (int y = 0; y < k.height; y += stride) {
     for (int x = 0; x < k.width; x += stride) {

@@ -62,6 +62,29 @@ class SimDepth final : public avt::sdk::DepthPlugin {
       return false;
     }
     X_BW_ = PoseFrom(pose);
+    // the simulation's truth, when the host has one: the workpiece where it really is now and the
+    // scenario's non-modelled objects (an arm reaching in, a cable)
+    scene_truth_ = static_cast<const avt_host_sim_scene_t*>(host().raw()->get_extension(host().raw(), AVT_EXT_SIM_SCENE));
+    if (scene_truth_) {
+      const uint32_t count = scene_truth_->object_count(host().raw());
+      for (uint32_t i = 0; i < count; ++i) {
+        avt_sim_object_t o{};
+        o.struct_size = sizeof o;
+        if (scene_truth_->object(host().raw(), i, &o) != AVT_OK) {
+          host().Log(AVT_LOG_ERROR, "the host's avt.sim-scene/1 refused object " + std::to_string(i));
+          return false;
+        }
+        if (o.shape == AVT_SIM_SHAPE_BOX) {
+          object_meshes_.push_back(avt::geometry::MakeBox(Eigen::Vector3d(o.size[0], o.size[1], o.size[2])));
+        } else if (o.shape == AVT_SIM_SHAPE_CYLINDER) {
+          object_meshes_.push_back(avt::geometry::MakeCylinder(Eigen::Vector3d(0, 0, -0.5 * o.size[1]),
+                                                               Eigen::Vector3d(0, 0, 0.5 * o.size[1]), o.size[0]));
+        } else {
+          host().Log(AVT_LOG_ERROR, "object " + std::to_string(i) + " has an unknown shape " + std::to_string(o.shape));
+          return false;
+        }
+      }
+    }
     // the robot, when the parameters name its URDF chain
     const std::string urdf = host().Path("urdf", "");
     if (!urdf.empty()) {
@@ -102,7 +125,12 @@ class SimDepth final : public avt::sdk::DepthPlugin {
     scene_.push_back({renderer_->AddMesh(workpiece_), X_BW_});
     if (table_) scene_.push_back({renderer_->AddMesh(*table_), X_BT_});
     first_visual_ = scene_.size();
-    for (const auto& m : visual_meshes_) scene_.push_back({renderer_->AddMesh(m), Eigen::Isometry3d::Identity()});
+    visual_ids_.clear();
+    object_ids_.clear();
+    for (const auto& m : visual_meshes_) visual_ids_.push_back(renderer_->AddMesh(m));
+    for (const auto& m : object_meshes_) object_ids_.push_back(renderer_->AddMesh(m));
+    scene_.reserve(first_visual_ + visual_ids_.size() + object_ids_.size());
+    have_robot_ = false;
     if (chain_) q_.resize(chain_->num_joints());
     frame_.assign(static_cast<size_t>(k_.width) * k_.height, 0.0f);
     // one frame now, off the real-time path: llvmpipe compiles the shaders at the first draw (tens
@@ -120,12 +148,29 @@ class SimDepth final : public avt::sdk::DepthPlugin {
 
   avt_status_t Update(const avt_update_context_t& context) override {
     context_->MakeCurrent();
-    if (chain_) {
+    scene_.resize(first_visual_);  // the workpiece and the table
+    if (scene_truth_) {  // the workpiece where it is now
+      avt_pose_t pose;
+      if (scene_truth_->workpiece_pose(host().raw(), &pose) == AVT_OK) scene_[0].X_B = PoseFrom(pose);
+    }
+    if (chain_) {  // the robot at its joints, once the host has a state (not at the origin before)
       avt_joint_state_t state;
       if (cell_->robot_state(host().raw(), &state) == AVT_OK && static_cast<int>(state.joint_count) == q_.size()) {
         for (int i = 0; i < q_.size(); ++i) q_[i] = state.q[i];
         avt::kinematics::VisualPoses(*chain_, visuals_, q_, &X_BV_);
-        for (size_t i = 0; i < X_BV_.size(); ++i) scene_[first_visual_ + i].X_B = X_BV_[i];
+        have_robot_ = true;
+      }
+      if (have_robot_) {
+        for (size_t i = 0; i < X_BV_.size(); ++i) scene_.push_back({visual_ids_[i], X_BV_[i]});
+      }
+    }
+    if (scene_truth_) {  // the scenario's objects that are in the scene now
+      for (uint32_t i = 0; i < object_ids_.size(); ++i) {
+        avt_sim_object_t o{};
+        o.struct_size = sizeof o;
+        if (scene_truth_->object(host().raw(), i, &o) == AVT_OK && o.visible) {
+          scene_.push_back({object_ids_[i], PoseFrom(o.X_B)});
+        }
       }
     }
     renderer_->Render(scene_, X_BC_, &frame_);
@@ -176,6 +221,10 @@ class SimDepth final : public avt::sdk::DepthPlugin {
   bool noise_ = true;
   std::mt19937 rng_;
   const avt_host_cell_state_t* cell_ = nullptr;
+  const avt_host_sim_scene_t* scene_truth_ = nullptr;
+  std::vector<avt::geometry::Mesh> object_meshes_;
+  std::vector<int> visual_ids_, object_ids_;
+  bool have_robot_ = false;
   avt::geometry::Mesh workpiece_;
   std::optional<avt::geometry::Mesh> table_;
   std::optional<avt::kinematics::Chain> chain_;

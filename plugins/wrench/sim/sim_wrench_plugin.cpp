@@ -69,6 +69,10 @@ class SimWrench final : public avt::sdk::WrenchPlugin {
       X_BW.translation() = Eigen::Vector3d(xyz[0], xyz[1], xyz[2]);
     }
     distance_->SetPose(X_BW);
+    // a simulation's truth: the workpiece where it is now (a scenario may bump it during the run)
+    if (from_cell) {
+      scene_truth_ = static_cast<const avt_host_sim_scene_t*>(host().raw()->get_extension(host().raw(), AVT_EXT_SIM_SCENE));
+    }
     pad_ = host().Number("pad_thickness", 0.003);
     stiffness_ = host().Number("stiffness", 4700.0);
     damping_ = host().Number("damping", 30.0);
@@ -106,6 +110,16 @@ class SimWrench final : public avt::sdk::WrenchPlugin {
     if (cell_->robot_state(host().raw(), &state) != AVT_OK) return AVT_OK;  // no robot yet: no sample
     if (static_cast<int>(state.joint_count) != tcp_chain_->num_joints()) return AVT_ERROR_BAD_ARGUMENT;
     for (int i = 0; i < q_.size(); ++i) q_[i] = state.q[i];
+    if (scene_truth_) {
+      avt_pose_t pose;
+      if (scene_truth_->workpiece_pose(host().raw(), &pose) == AVT_OK) {
+        Eigen::Isometry3d X_BW = Eigen::Isometry3d::Identity();
+        const auto& o = pose.orientation;
+        X_BW.linear() = Eigen::Quaterniond(o[0], o[1], o[2], o[3]).normalized().toRotationMatrix();
+        X_BW.translation() = Eigen::Vector3d(pose.position[0], pose.position[1], pose.position[2]);
+        distance_->SetPose(X_BW);
+      }
+    }
     const Eigen::Isometry3d X_BT = tcp_chain_->ForwardKinematics(q_);
     const Eigen::Isometry3d X_BS = sensor_chain_->ForwardKinematics(q_);
     // signed distance: a TCP pushed through the surface is behind it, and the pad only more compressed
@@ -159,6 +173,7 @@ class SimWrench final : public avt::sdk::WrenchPlugin {
   std::optional<avt::kinematics::Chain> tcp_chain_, sensor_chain_;
   std::optional<avt::geometry::MeshDistance> distance_;
   const avt_host_cell_state_t* cell_ = nullptr;
+  const avt_host_sim_scene_t* scene_truth_ = nullptr;
   avt::kinematics::JointVector q_;
   int32_t hint_ = -1;
   double pad_ = 0.003, stiffness_ = 4700.0, damping_ = 30.0, friction_ = 0.3, mass_ = 1.2, noise_ = 0.05;

@@ -1,10 +1,12 @@
 // The main job on a cell with plugins: the robot, the controller and the vision query run in closed
 // loop in simulated time, headless, and every control period goes into a CSV log.
 //
-// Vision: until the depth-camera plugins exist, {d, n} comes from the workpiece mesh at its
-// configured pose (geometry::MeshDistance, the query the real system runs once registration has
-// placed the mesh), computed from the robot's measured joints every base period. The operator is
-// a script (scenario files) or absent: then the controller's automatic mode (its
+// Vision: {d, n} comes from the workpiece mesh at the pose vision uses (geometry::MeshDistance),
+// computed from the robot's measured joints every base period. In a cell with depth cameras
+// (avt.depth/1 plugins, e.g. assets/cells/vision.toml) that pose is the registered one: the
+// cameras' frames are registered before the task and whenever the fit degrades, and every frame
+// is checked for intrusions (app/src/live_vision.h); without cameras it is the configured pose.
+// The operator is a script (scenario files) or absent: then the controller's automatic mode (its
 // `automatic_path`) drives the tool, and without one the controller holds the robot.
 #pragma once
 
@@ -43,6 +45,7 @@ struct CellFrameState {
   Eigen::Vector3d device_force = Eigen::Vector3d::Zero();  // N, D: what the stylus rendered
   const char* reason = "";                // why the supervisor stopped the robot (static text)
   bool holding = false;
+  bool intrusion = false;                 // vision sees something unmodelled in the workspace
 };
 
 struct CellRunOptions {
@@ -50,9 +53,11 @@ struct CellRunOptions {
   // the scripted operator at the stylus; none: no operator (the automatic mode, if any, drives)
   const config::OperatorScript* operator_script = nullptr;
   bool realtime = false;     // pace the run to the wall clock
-  // the workpiece away from its nominal pose (the simulated devices see it there; the vision
-  // only if registered: then three simulated Kinects and the registration of core/vision find it)
+  // the workpiece away from its nominal pose (the simulated devices see it there; vision only
+  // through the cell's depth cameras, when it registers it)
   const config::WorkpieceMisplacement* misplacement = nullptr;
+  const std::vector<config::WorkpieceMove>* workpiece_moves = nullptr;  // the workpiece bumped during the run
+  const std::vector<config::SceneObject>* objects = nullptr;  // non-modelled things the cameras see
   const std::vector<config::Fault>* faults = nullptr;  // injected into the streams the run feeds
   // called once per control period, after the row is logged (not on a real-time path: a run in
   // simulated time)
@@ -72,11 +77,26 @@ struct CellRunSummary {
   double max_haptic_n = 0.0;  // N, the largest haptic force component of Eq. (10) (0 without an operator)
   double max_wall_penetration_m = 0.0;  // m at the stylus, into the virtual workpiece
   int stops = 0;              // times the supervisor stopped the robot (collisions, watchdogs, abort)
-  double registration_error_m = -1.0;  // m from the truth, when the run registered the workpiece (else < 0)
-  Eigen::Isometry3d X_BW_vision = Eigen::Isometry3d::Identity();  // the workpiece pose {d, n} used
+  double registration_error_m = -1.0;  // m from the truth at the end, when the run registered the workpiece (else < 0)
+  double registration_error_rad = -1.0;
+  Eigen::Isometry3d X_BW_vision = Eigen::Isometry3d::Identity();  // the workpiece pose {d, n} used at the end
+  // the vision system on the cell's depth cameras (zeros/negatives without cameras)
+  int registrations = 0;               // accepted
+  double first_registration_s = -1.0;  // simulated s
+  double registration_wall_s = 0.0;    // the last registration's wall time
+  int degraded_fit_checks = 0;
+  double first_degraded_s = -1.0;
+  int intrusion_frames = 0, checked_frames = 0;
+  double first_intrusion_s = -1.0;
+  size_t largest_unexplained_cluster = 0;
+  double max_check_wall_s = 0.0;       // the slowest intrusion check
   int collisions = 0;
   std::filesystem::path log;
 };
+
+// Points `options` at what `scenario` says (the operator, the faults, the workpiece's placement
+// and moves, the non-modelled objects); `scenario` must outlive the run.
+void ApplyScenario(const config::ScenarioConfig& scenario, CellRunOptions* options);
 
 CellRunSummary RunCell(const config::CellConfig& cell, const CellRunOptions& options,
                        const std::filesystem::path& log_file);

@@ -20,6 +20,7 @@ struct LiveOperator {
   std::atomic<bool> abort{false};         // latched by the GUI's abort button
   std::atomic<bool> reset{false};         // the operator acknowledges an abort
   std::atomic<bool> stop{false};          // end the run (the window closed)
+  std::atomic<bool> reregister{false};    // register the workpiece again (the GUI's button)
 
   Eigen::Vector3d Offset() const { return {dx.load(), dy.load(), dz.load()}; }
 };

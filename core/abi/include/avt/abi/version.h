@@ -6,6 +6,8 @@
  * Function tables are never changed in place: a change ships as a new extension id "name/N".
  *
  * API changes, newest first:
+ *   1.2.0 (2026-12-14)  host service avt.sim-scene/1 (the simulated cell's truth: the workpiece's
+ *                       real pose, non-modelled objects, for simulated sensors).
  *   1.1.0 (2026-12-14)  host service avt.sim-operator/1 (the simulated operator's hand, for
  *                       simulated haptic devices).
  *   1.0.0 (2026-12-14)  first release: entry, factory, instance; host services avt.log/1,
@@ -24,7 +26,7 @@ extern "C" {
 #endif
 
 #define AVT_ABI_VERSION_MAJOR 1
-#define AVT_ABI_VERSION_MINOR 1
+#define AVT_ABI_VERSION_MINOR 2
 #define AVT_ABI_VERSION_REVISION 0
 
 typedef struct avt_version {

@@ -76,6 +76,24 @@ struct SafetyConfig {
   int line = 0;
 };
 
+// The vision system on the cell's depth cameras (core/vision, docs/VISION.md). `[vision]`.
+struct VisionConfig {
+  // the depth-camera instances whose fused cloud registers the workpiece (empty: all of them)
+  std::vector<std::string> registration_cameras;
+  bool register_at_start = true;   // register before the task (the robot holds until then)
+  // the fit monitor: the RMS distance (m) of the cloud's points near the registered model beyond
+  // which the fit has degraded (the workpiece moved): the robot holds and vision re-registers
+  double refit_rms = 0.003;
+  int refit_frames = 2;            // consecutive degraded frames before re-registering
+  // the intrusion check (vision::IntrusionParams): unexplained points and the cluster size
+  double explained_distance = 0.025;  // m
+  int intrusion_points = 40;
+  int cloud_stride = 2;            // pixels: every stride-th row and column goes into the check
+  bool intrusion_stop = false;     // a detected intrusion also stops the robot (held until clear)
+  double intrusion_clear_s = 1.0;  // s without an intrusion before the stop may be re-armed
+  int line = 0;
+};
+
 // One plugin instance of the cell: `[plugins.<name>]`.
 struct PluginConfig {
   std::string name;       // the table's key: how logs and routes name the instance
@@ -95,6 +113,7 @@ struct CellConfig {
   std::optional<ToolConfig> tool;
   TeleopConfig teleop;
   SafetyConfig safety;
+  VisionConfig vision;
 };
 
 // Reads and validates a cell config; throws avt::ConfigError naming the file, line and key.

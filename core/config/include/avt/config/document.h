@@ -48,6 +48,7 @@ class Table {
   bool RequireBool(std::string_view key) const;
   std::array<double, 3> RequireVec3(std::string_view key) const;
   std::vector<double> RequireNumbers(std::string_view key) const;  // an array of finite numbers
+  std::vector<std::string> GetStrings(std::string_view key, std::vector<std::string> fallback) const;
 
   std::string GetString(std::string_view key, std::string fallback) const;
   double GetDouble(std::string_view key, double fallback) const;

@@ -38,6 +38,31 @@ struct WorkpieceMisplacement {
   bool registered = false;
 };
 
+// The workpiece bumped during the run: from `at` on it really is at the nominal pose plus this
+// offset (vision has to notice and re-register it). `[[workpiece.move]]`.
+struct WorkpieceMove {
+  double at = 0.0;                     // s
+  std::array<double, 3> offset_xyz{};  // m, from the nominal pose (like WorkpieceMisplacement)
+  std::array<double, 3> offset_rpy{};  // rad
+  int line = 0;
+};
+
+// Something the cell's model does not have, seen by the simulated depth cameras only (the
+// simulated robot and F/T sensor do not touch it): a person's forearm, a cable, a box.
+// `[[object]]`: it moves in a straight line from `xyz` to `to` between `start` and `end`, is in
+// the scene from `appear` to `vanish`.
+struct SceneObject {
+  enum class Shape { kBox, kCylinder };
+  Shape shape = Shape::kBox;
+  std::string name;
+  std::array<double, 3> size{};  // box: extents (m); cylinder: radius, length (along its z)
+  std::array<double, 3> xyz{}, rpy{};  // m, rad, B: the pose at `start`
+  std::array<double, 3> to{};          // m, B: the position at `end` (default: xyz)
+  double start = 0.0, end = 0.0;       // s
+  double appear = 0.0, vanish = 1e9;   // s
+  int line = 0;
+};
+
 // A fault injected into a run: a stream that stops, or starts sending NaN, for a while.
 struct Fault {
   enum class Kind {
@@ -64,6 +89,8 @@ struct ScenarioConfig {
   bool misplaced = false;
   WorkpieceMisplacement misplacement;
   std::vector<Fault> faults;
+  std::vector<WorkpieceMove> workpiece_moves;  // in time order
+  std::vector<SceneObject> objects;
 };
 
 // Reads and validates a scenario; throws avt::ConfigError naming the file, line and key.

@@ -22,7 +22,10 @@ class CellRuntime {
   // Creates and initialises every [plugins.*] instance of `cell`. Throws avt::ConfigError naming
   // the config file, the instance and the reason (unknown id, two robots, a period that is not a
   // multiple of the shortest one, init failed, ...).
-  CellRuntime(const config::CellConfig& cell, const PluginRegistry& registry, LogSink sink = StderrLogSink);
+  // `sim_scene`: the simulated cell's truth offered to plugins as avt.sim-scene/1 (null: not
+  // offered); it must outlive the runtime.
+  CellRuntime(const config::CellConfig& cell, const PluginRegistry& registry, LogSink sink = StderrLogSink,
+              const SimScene* sim_scene = nullptr);
   ~CellRuntime();
 
   // Activates every instance at its period. [main-thread]
@@ -86,6 +89,18 @@ class CellRuntime {
   bool holding() const { return holding_; }
   const std::string& hold_reason() const { return hold_reason_; }
 
+  // The depth cameras (avt.depth/1), in the cell file's order: calibration read at creation, the
+  // frame acquired this period (fresh) — valid until EndStep, which releases it.
+  struct DepthCamera {
+    PluginInstance* instance = nullptr;
+    avt_depth_intrinsics_t intrinsics{};
+    avt_pose_t X_BC{};
+    avt_depth_frame_t frame{};
+    bool fresh = false;
+    uint64_t frames = 0, rejected = 0;  // acquired; refused (wrong size, null data)
+  };
+  const std::vector<DepthCamera>& depth_cameras() const { return depth_; }
+
   const std::vector<std::unique_ptr<PluginInstance>>& instances() const { return instances_; }
   PluginInstance* Find(const std::string& name) const;
 
@@ -94,6 +109,8 @@ class CellRuntime {
   void ReadRobot();
   void ReadWrench();
   void ReadHaptic();
+  void ReadDepth();
+  void ReleaseDepth();
   void StepController();
   void Hold(const char* reason);
 
@@ -105,6 +122,7 @@ class CellRuntime {
   PluginInstance* controller_ = nullptr;
   PluginInstance* wrench_sensor_ = nullptr;
   PluginInstance* haptic_ = nullptr;
+  std::vector<DepthCamera> depth_;
   avt_haptic_state_t haptic_state_{};
   avt_haptic_limits_t haptic_limits_{};
   bool haptic_valid_ = false;

@@ -45,6 +45,16 @@ class RealTimeScope {
   static bool active();
 };
 
+// The simulated cell's truth behind avt.sim-scene/1 (the host's simulation implements it). Called
+// on the real-time thread: implementations allocate nothing and take no locks.
+class SimScene {
+ public:
+  virtual ~SimScene() = default;
+  virtual bool WorkpiecePose(avt_pose_t* X_BW) const = 0;
+  virtual uint32_t ObjectCount() const = 0;
+  virtual bool Object(uint32_t index, avt_sim_object_t* object) const = 0;  // at the host's time
+};
+
 class InstanceHost {
  public:
   // `params` may be empty. `source` names the instance in logs ("robot (org.x.robot)").
@@ -81,6 +91,10 @@ class InstanceHost {
     sim_hand_user_ = user;
   }
 
+  // Where avt.sim-scene/1 gets the simulated cell's truth; null (the default): the extension is
+  // not offered (a cell without a simulation behind it).
+  void SetSimScene(const SimScene* scene) { sim_scene_ = scene; }
+
   // Logs on behalf of the host itself, as this instance's source.
   void Log(avt_log_severity_t severity, const std::string& message) const;
 
@@ -105,6 +119,9 @@ class InstanceHost {
   static int64_t WorkpieceCallback(const avt_host_t* host, avt_pose_t* X_BW, char* mesh_path, size_t capacity);
   static bool IsRtThread(const avt_host_t* host);
   static avt_status_t SimHandCallback(const avt_host_t* host, avt_sim_hand_t* hand);
+  static avt_status_t SimWorkpieceCallback(const avt_host_t* host, avt_pose_t* X_BW);
+  static uint32_t SimObjectCountCallback(const avt_host_t* host);
+  static avt_status_t SimObjectCallback(const avt_host_t* host, uint32_t index, avt_sim_object_t* object);
 
   struct RtMessage {
     avt_log_severity_t severity;
@@ -113,6 +130,7 @@ class InstanceHost {
   static constexpr size_t kRtQueue = 64;
 
   SimHandFn sim_hand_fn_ = nullptr;
+  const SimScene* sim_scene_ = nullptr;
   void* sim_hand_user_ = nullptr;
   avt_host_t host_{};
   std::string source_;

@@ -8,8 +8,9 @@
 //   kCollision red     the compensated F/T force went above the threshold: the robot stops
 //   kRetreat   orange  after a collision, the operator moves the tool away; motion towards the
 //                      collision is removed from the reference
-//   kStopped   purple  a watchdog fired or the operator aborted (our addition: the paper has no
-//                      colour for it); the robot stops and stays stopped until the cause is gone
+//   kStopped   purple  a watchdog fired, the operator aborted, or vision stopped the robot (an
+//                      intrusion, a workpiece being re-registered) — our addition: the paper has no
+//                      colour for it; the robot stops and stays stopped until the cause is gone
 //                      and the deadman has been released
 //
 // Choices where the paper is silent (stated in docs/SAFETY.md):
@@ -71,6 +72,10 @@ struct SupervisorInput {
   Eigen::Vector3d tool = Eigen::Vector3d::Zero();    // m, B: measured
   Eigen::Vector3d force = Eigen::Vector3d::Zero();   // N, B: compensated force of the surroundings on the tool
   bool force_valid = false;  // false: no F/T sensor in the cell, or no compensated reading yet
+  // Vision's stop (static text, null when none): an intrusion in the workspace when the cell config
+  // asks for the stop, or a workpiece not (yet, or no longer) registered. kStopped with a
+  // controlled stop while it lasts; the deadman must be released before engaging again.
+  const char* vision_stop = nullptr;
 };
 
 struct SupervisorOutput {

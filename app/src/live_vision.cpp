@@ -1,0 +1,235 @@
+#include "live_vision.h"
+
+#include <chrono>
+#include <cstdio>
+
+#include "avt/base/error.h"
+#include "avt/geometry/mesh.h"
+#include "avt/kinematics/rpy.h"
+#include "placement.h"
+
+namespace avt::app {
+
+namespace {
+
+Eigen::Isometry3d PoseOf(const avt_pose_t& pose) {
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  X.linear() = Eigen::Quaterniond(pose.orientation[0], pose.orientation[1], pose.orientation[2], pose.orientation[3])
+                   .normalized()
+                   .toRotationMatrix();
+  X.translation() = Eigen::Vector3d(pose.position[0], pose.position[1], pose.position[2]);
+  return X;
+}
+
+void ToPose(const Eigen::Isometry3d& X, avt_pose_t* pose) {
+  const Eigen::Quaterniond q(X.linear());
+  for (int i = 0; i < 3; ++i) pose->position[i] = X.translation()[i];
+  pose->orientation[0] = q.w();
+  pose->orientation[1] = q.x();
+  pose->orientation[2] = q.y();
+  pose->orientation[3] = q.z();
+}
+
+Eigen::Isometry3d Offset(const Eigen::Isometry3d& nominal, const std::array<double, 3>& xyz, const std::array<double, 3>& rpy) {
+  Eigen::Isometry3d X = nominal;
+  X.translation() += Eigen::Vector3d(xyz[0], xyz[1], xyz[2]);
+  X.linear() = nominal.linear() * kinematics::RotationFromRpy({rpy[0], rpy[1], rpy[2]});
+  return X;
+}
+
+constexpr const char* kNotRegistered = "vision: registering the workpiece before the task";
+constexpr const char* kRefitting = "vision: the workpiece moved (its fit degraded): re-registering it";
+constexpr const char* kIntrusion = "vision: something unmodelled in the robot's workspace (intrusion stop)";
+
+}  // namespace
+
+ScenarioScene::ScenarioScene(const Eigen::Isometry3d& X_BW_initial, const Eigen::Isometry3d& X_BW_nominal,
+                             const std::vector<config::WorkpieceMove>* moves,
+                             const std::vector<config::SceneObject>* objects)
+    : initial_(X_BW_initial), nominal_(X_BW_nominal) {
+  if (moves) {
+    for (const auto& m : *moves) moves_.emplace_back(m.at, Offset(nominal_, m.offset_xyz, m.offset_rpy));
+  }
+  if (objects) objects_ = *objects;
+}
+
+Eigen::Isometry3d ScenarioScene::WorkpieceAt(double t) const {
+  Eigen::Isometry3d X = initial_;
+  for (const auto& [at, pose] : moves_) {
+    if (t + 1e-9 >= at) X = pose;
+  }
+  return X;
+}
+
+bool ScenarioScene::WorkpiecePose(avt_pose_t* X_BW) const {
+  ToPose(WorkpieceAt(now()), X_BW);
+  return true;
+}
+
+bool ScenarioScene::Object(uint32_t index, avt_sim_object_t* object) const {
+  if (index >= objects_.size()) return false;
+  const config::SceneObject& o = objects_[index];
+  const double t = now();
+  object->shape = o.shape == config::SceneObject::Shape::kBox ? AVT_SIM_SHAPE_BOX : AVT_SIM_SHAPE_CYLINDER;
+  object->visible = t >= o.appear && t < o.vanish ? 1u : 0u;
+  for (int i = 0; i < 3; ++i) object->size[i] = o.size[static_cast<size_t>(i)];
+  const double s = o.end > o.start ? std::clamp((t - o.start) / (o.end - o.start), 0.0, 1.0) : (t >= o.start ? 1.0 : 0.0);
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  X.linear() = kinematics::RotationFromRpy({o.rpy[0], o.rpy[1], o.rpy[2]});
+  X.translation() = (1.0 - s) * Eigen::Vector3d(o.xyz[0], o.xyz[1], o.xyz[2]) + s * Eigen::Vector3d(o.to[0], o.to[1], o.to[2]);
+  ToPose(X, &object->X_B);
+  return true;
+}
+
+LiveVision::LiveVision(const config::CellConfig& cell, const plugin_host::CellRuntime& runtime,
+                       const kinematics::Chain& chain, const Eigen::Isometry3d& X_BW_nominal, bool register_at_start)
+    : config_(cell.vision), runtime_(runtime), chain_(chain) {
+  const auto& cameras = runtime.depth_cameras();
+  if (cameras.empty()) return;
+  vision::CellVisionParams p;
+  p.refit_distance = config_.refit_rms;
+  p.cloud_stride = config_.cloud_stride;
+  p.intrusion.explained = config_.explained_distance;
+  p.intrusion.min_cluster_points = config_.intrusion_points;
+  vision_ = std::make_unique<vision::CellVision>(p, geometry::LoadMesh(cell.workpiece.mesh), X_BW_nominal);
+  if (cell.table) vision_->AddModelled(geometry::LoadMesh(cell.table->mesh), ToIsometry(cell.table->X_BO));
+  visuals_ = kinematics::LoadVisuals(cell.robot.urdf, chain);
+  for (const auto& v : visuals_) visual_objects_.push_back(vision_->AddModelled(geometry::LoadMesh(v.mesh)));
+  for (size_t i = 0; i < cameras.size(); ++i) {
+    const auto& c = cameras[i];
+    vision::CameraIntrinsics k;
+    k.width = static_cast<int>(c.intrinsics.width);
+    k.height = static_cast<int>(c.intrinsics.height);
+    k.fx = c.intrinsics.fx;
+    k.fy = c.intrinsics.fy;
+    k.cx = c.intrinsics.cx;
+    k.cy = c.intrinsics.cy;
+    k.min_depth = c.intrinsics.min_depth_m;
+    k.max_depth = c.intrinsics.max_depth_m;
+    intrinsics_.push_back(k);
+    X_BC_.push_back(PoseOf(c.X_BC));
+    all_cameras_.push_back(i);
+  }
+  const std::string file = cell.source.string();
+  if (config_.registration_cameras.empty()) {
+    registration_cameras_ = all_cameras_;
+  } else {
+    for (const std::string& name : config_.registration_cameras) {
+      size_t found = cameras.size();
+      for (size_t i = 0; i < cameras.size(); ++i) {
+        if (cameras[i].instance->name() == name) found = i;
+      }
+      if (found == cameras.size()) {
+        throw ConfigError(file, "vision.registration_cameras", "'" + name + "' is not a depth camera (avt.depth/1)", config_.line);
+      }
+      registration_cameras_.push_back(found);
+    }
+  }
+  const double period = cameras[registration_cameras_.front()].instance->period_s();
+  for (size_t i : registration_cameras_) {
+    if (std::abs(cameras[i].instance->period_s() - period) > 1e-9) {
+      throw ConfigError(file, "vision.registration_cameras",
+                        "the registration cameras must share one period (their frames are fused together)", config_.line);
+    }
+  }
+  need_registration_ = register_at_start;
+}
+
+std::vector<vision::DepthView> LiveVision::Views(const std::vector<size_t>& cameras) const {
+  std::vector<vision::DepthView> views;
+  const auto& all = runtime_.depth_cameras();
+  for (size_t i : cameras) {
+    if (!all[i].fresh) continue;
+    views.push_back({all[i].frame.depth_m, intrinsics_[i], X_BC_[i]});
+  }
+  return views;
+}
+
+bool LiveVision::Update(double t, const kinematics::JointVector& q) {
+  if (!enabled()) return false;
+  now_ = t;
+  bool changed = false;
+  const auto& all = runtime_.depth_cameras();
+  bool registration_set = true, any = false;
+  for (size_t i : registration_cameras_) registration_set = registration_set && all[i].fresh;
+  for (size_t i : all_cameras_) any = any || all[i].fresh;
+  if (!any) return false;
+
+  // the workpiece: register when asked (before the task, after a degraded fit, on demand), else
+  // watch the fit
+  if (registration_set) {
+    const auto views = Views(registration_cameras_);
+    if (need_registration_) {
+      const auto t0 = std::chrono::steady_clock::now();
+      bool accepted = false;
+      stats_.last_result = vision_->Register(views, &accepted);
+      stats_.last_registration_wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      const auto& r = stats_.last_result;
+      std::fprintf(stderr,
+                   "[%8.3f s] vision: registration %s (%.2f s, %zu points used, %d iterations%s): rms %.2f mm, %.0f %% "
+                   "inliers, conditioning %.4f, confidence %.2f\n",
+                   t, accepted ? "accepted" : "refused (confidence too low; retrying)", stats_.last_registration_wall_s,
+                   r.points_used, r.iterations, r.converged ? ", converged" : ", not converged", r.rms_residual * 1e3,
+                   r.inlier_fraction * 100.0, r.conditioning, r.confidence);
+      if (accepted) {
+        ++stats_.registrations;
+        if (stats_.first_registration_s < 0.0) stats_.first_registration_s = t;
+        stats_.last_registration_s = t;
+        need_registration_ = false;
+        registered_ = true;
+        degraded_in_a_row_ = 0;
+        changed = true;
+      } else {
+        ++stats_.refused;
+      }
+    } else {
+      stats_.last_fit = vision_->CheckFit(views);
+      if (stats_.last_fit.degraded) {
+        ++stats_.degraded_checks;
+        if (stats_.first_degraded_s < 0.0) stats_.first_degraded_s = t;
+        if (++degraded_in_a_row_ >= config_.refit_frames) {
+          std::fprintf(stderr, "[%8.3f s] vision: the workpiece's fit degraded (median %.1f mm, %.0f %% near the model): "
+                       "re-registering\n", t, stats_.last_fit.median_m * 1e3, stats_.last_fit.fraction * 100.0);
+          need_registration_ = true;
+        }
+      } else {
+        degraded_in_a_row_ = 0;
+      }
+    }
+  }
+
+  // the non-modelled data on every camera's new frame, the robot where it is
+  kinematics::VisualPoses(chain_, visuals_, q, &X_BV_);
+  for (size_t i = 0; i < X_BV_.size(); ++i) vision_->SetModelledPose(visual_objects_[i], X_BV_[i]);
+  const auto t0 = std::chrono::steady_clock::now();
+  const vision::Intrusion& intrusion = vision_->CheckIntrusion(Views(all_cameras_));
+  stats_.max_check_wall_s =
+      std::max(stats_.max_check_wall_s, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+  ++stats_.checked_frames;
+  stats_.largest_cluster = std::max(stats_.largest_cluster, intrusion.largest_cluster);
+  if (intrusion.detected != intrusion_now_) {
+    if (intrusion.detected) {
+      std::fprintf(stderr, "[%8.3f s] vision: intrusion: %zu unexplained points together at (%.2f, %.2f, %.2f) m%s\n", t,
+                   intrusion.largest_cluster, intrusion.centre.x(), intrusion.centre.y(), intrusion.centre.z(),
+                   config_.intrusion_stop ? ": stopping the robot" : " (warning only: [vision] intrusion_stop = false)");
+    } else {
+      std::fprintf(stderr, "[%8.3f s] vision: the workspace is clear again\n", t);
+    }
+  }
+  intrusion_now_ = intrusion.detected;
+  if (intrusion.detected) {
+    ++stats_.intrusion_frames;
+    if (stats_.first_intrusion_s < 0.0) stats_.first_intrusion_s = t;
+    last_intrusion_s_ = t;
+  }
+  return changed;
+}
+
+const char* LiveVision::stop_reason() const {
+  if (!enabled()) return nullptr;
+  if (need_registration_) return registered_ ? kRefitting : kNotRegistered;
+  if (config_.intrusion_stop && (intrusion_now_ || now_ - last_intrusion_s_ < config_.intrusion_clear_s)) return kIntrusion;
+  return nullptr;
+}
+
+}  // namespace avt::app

@@ -1,0 +1,111 @@
+// The vision system of a simulated or real cell at run time (docs/VISION.md), between the cell
+// runtime's depth cameras and the controller's {d, n} query:
+//
+// - before the task, the registration cameras' fused cloud registers the workpiece (the robot is
+//   stopped by the supervisor until it is registered);
+// - on every later set of registration frames the fit of the registered model is checked; after
+//   `refit_frames` degraded checks in a row (the workpiece was bumped) the robot is stopped again
+//   and vision re-registers; RequestRegistration() does the same on demand (the GUI's button);
+// - on every frame of every camera the non-modelled data: each point's distance to the model
+//   (the robot's links at the measured joints, the workpiece at its registered pose, the table)
+//   and the intrusion verdict, a warning — and a stop when the cell config says so.
+//
+// Also the simulated cell's truth behind avt.sim-scene/1 (ScenarioScene): where the workpiece
+// really is over the scenario and the scenario's non-modelled objects.
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <Eigen/Geometry>
+
+#include "avt/config/cell_config.h"
+#include "avt/config/scenario_config.h"
+#include "avt/kinematics/chain.h"
+#include "avt/kinematics/visuals.h"
+#include "avt/plugin_host/cell_runtime.h"
+#include "avt/vision/cell_vision.h"
+
+namespace avt::app {
+
+// The scenario's world for simulated sensors. Allocates nothing after construction.
+class ScenarioScene final : public plugin_host::SimScene {
+ public:
+  ScenarioScene(const Eigen::Isometry3d& X_BW_initial, const Eigen::Isometry3d& X_BW_nominal,
+                const std::vector<config::WorkpieceMove>* moves, const std::vector<config::SceneObject>* objects);
+  void SetClock(const plugin_host::CellRuntime* runtime) { runtime_ = runtime; }
+  // where the workpiece really is at `t`
+  Eigen::Isometry3d WorkpieceAt(double t) const;
+
+  bool WorkpiecePose(avt_pose_t* X_BW) const override;
+  uint32_t ObjectCount() const override { return static_cast<uint32_t>(objects_.size()); }
+  bool Object(uint32_t index, avt_sim_object_t* object) const override;
+
+ private:
+  double now() const { return runtime_ ? runtime_->time_s() : 0.0; }
+  Eigen::Isometry3d initial_, nominal_;
+  std::vector<std::pair<double, Eigen::Isometry3d>> moves_;
+  std::vector<config::SceneObject> objects_;
+  const plugin_host::CellRuntime* runtime_ = nullptr;
+};
+
+struct LiveVisionStats {
+  int registrations = 0, refused = 0;     // accepted / refused (low confidence) registrations
+  double first_registration_s = -1.0;     // simulated time the first registration was accepted
+  double last_registration_s = -1.0;
+  vision::RegistrationResult last_result;
+  double last_registration_wall_s = 0.0;  // wall time of the last registration
+  size_t last_registration_points = 0;
+  vision::FitCheck last_fit;
+  int degraded_checks = 0;                // fit checks found degraded (all of them)
+  double first_degraded_s = -1.0;
+  int intrusion_frames = 0, checked_frames = 0;  // frame sets with an intrusion / checked
+  double first_intrusion_s = -1.0;
+  size_t largest_cluster = 0;             // over the run
+  double max_check_wall_s = 0.0;          // the slowest intrusion check (wall)
+};
+
+class LiveVision {
+ public:
+  // `register_at_start`: register before the task (else the nominal pose is used until the fit
+  // monitor finds it degraded).
+  LiveVision(const config::CellConfig& cell, const plugin_host::CellRuntime& runtime, const kinematics::Chain& chain,
+             const Eigen::Isometry3d& X_BW_nominal, bool register_at_start);
+
+  bool enabled() const { return !runtime_.depth_cameras().empty(); }
+  // Processes the frames the cameras delivered this period (after CellRuntime::BeginStep). Returns
+  // true when the workpiece pose in use changed (a registration was accepted).
+  bool Update(double t, const kinematics::JointVector& q);
+  void RequestRegistration() { need_registration_ = true; }
+
+  // Why vision stops the robot now (static text), or null.
+  const char* stop_reason() const;
+  bool intrusion() const { return intrusion_now_; }
+  const Eigen::Isometry3d& X_BW() const { return vision_->X_BW(); }
+  const LiveVisionStats& stats() const { return stats_; }
+  const vision::CellVision& cell_vision() const { return *vision_; }
+  bool registered() const { return registered_; }
+
+ private:
+  std::vector<vision::DepthView> Views(const std::vector<size_t>& cameras) const;
+
+  const config::VisionConfig& config_;
+  const plugin_host::CellRuntime& runtime_;
+  const kinematics::Chain& chain_;
+  std::unique_ptr<vision::CellVision> vision_;
+  std::vector<vision::CameraIntrinsics> intrinsics_;
+  std::vector<Eigen::Isometry3d> X_BC_;
+  std::vector<size_t> registration_cameras_, all_cameras_;
+  std::vector<kinematics::LinkVisual> visuals_;
+  std::vector<int> visual_objects_;
+  std::vector<Eigen::Isometry3d> X_BV_;
+  bool need_registration_ = false, registered_ = false;
+  int degraded_in_a_row_ = 0;
+  bool intrusion_now_ = false;
+  double last_intrusion_s_ = -1e9;
+  double now_ = 0.0;
+  LiveVisionStats stats_;
+};
+
+}  // namespace avt::app
