@@ -6,7 +6,20 @@ add_library(avt::alloc_counter ALIAS avt_alloc_counter)
 target_include_directories(avt_alloc_counter PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/alloc_counter/include)
 avt_set_warnings(avt_alloc_counter)
 
-add_executable(avteleop-bench src/main.cpp src/bench_kinematics.cpp src/bench_controller.cpp src/bench_distance.cpp src/bench_haptics.cpp src/bench_render.cpp src/bench_registration.cpp)
+add_executable(avteleop-bench src/main.cpp src/bench_kinematics.cpp src/bench_controller.cpp src/bench_distance.cpp src/bench_haptics.cpp src/bench_render.cpp src/bench_registration.cpp pcl/pcl_peers.cpp)
+# PCL (Debian's libpcl-dev, installed by scripts/setup) for the registration peers: one translation
+# unit includes it (pcl/pcl_peers.cpp); without it the benchmark runs ours alone and says so.
+find_package(PCL 1.10 QUIET COMPONENTS common kdtree search features registration)
+if(PCL_FOUND)
+  # GCC 12 warns inside PCL's and Eigen's own templates (-Warray-bounds on an SSE load): not ours
+  set_source_files_properties(pcl/pcl_peers.cpp PROPERTIES COMPILE_DEFINITIONS AVT_HAVE_PCL=1
+                              COMPILE_OPTIONS "-Wno-array-bounds")
+  target_include_directories(avteleop-bench SYSTEM PRIVATE ${PCL_INCLUDE_DIRS})
+  target_link_libraries(avteleop-bench PRIVATE ${PCL_LIBRARIES})
+  message(STATUS "avteleop-bench: PCL ${PCL_VERSION} found, the registration benchmark runs PCL's ICP beside ours")
+else()
+  message(STATUS "avteleop-bench: PCL not found (libpcl-dev): the registration benchmark runs ours alone")
+endif()
 target_link_libraries(avteleop-bench PRIVATE avt::kinematics avt::control avt::geometry avt::config avt::haptics avt::app avt::vision avt::alloc_counter)
 target_compile_definitions(avteleop-bench PRIVATE AVT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 avt_set_warnings(avteleop-bench)

@@ -1,11 +1,15 @@
 // Workpiece registration on the fused cloud of three simulated Kinect v1 (Kinect noise, an arm
-// and clutter in view), the door misplaced by up to 3 cm and 5 deg: time and error.
+// and clutter in view), the door misplaced by up to 3 cm and 5 deg: time and error, ours and PCL's
+// ICP and point-to-plane ICP side by side on the same points (the crop and 3 mm voxels ours uses,
+// so that the comparison is about the registration itself; the peers' target is the model's surface
+// sampled every 2 mm).
 #include <chrono>
 #include <cstdio>
 
 #include "../../tests/vision/vision_scene.h"
 #include "avt/vision/registration.h"
 #include "bench.h"
+#include "../pcl/pcl_peers.h"
 
 namespace avt::bench {
 
@@ -37,11 +41,22 @@ int BenchRegistration() {
     double before_m, before_rad, after_m, after_rad;
     test::PoseError(s.door, nominal, actual, &before_m, &before_rad);
     test::PoseError(s.door, r.X_BW, actual, &after_m, &after_rad);
-    std::printf("misplaced %5.1f mm / %4.2f deg (%zu cloud points): %6.1f ms, error %.3f mm / %.4f deg at the worst "
+    std::printf("misplaced %5.1f mm / %4.2f deg (%zu cloud points): ours %6.1f ms, error %.3f mm / %.4f deg at the worst "
                 "vertex, %zu points used, %.0f %% inliers, %d iterations\n",
                 before_m * 1e3, before_rad / deg, cloud.size(), best, after_m * 1e3, after_rad / deg, r.points_used,
                 r.inlier_fraction * 100.0, r.iterations);
+    if (!HavePcl()) continue;
+    std::vector<Eigen::Vector3d> prepared = vision::PrepareRegistrationCloud(cloud, s.door, nominal);
+    for (auto& p : prepared) p = nominal * p;  // back into B
+    for (const PeerResult& peer : PclPeers(prepared, s.door, nominal, 0.002)) {
+      double m, rad;
+      test::PoseError(s.door, peer.X_BW, actual, &m, &rad);
+      std::printf("    %-26s %8.1f ms, error %7.3f mm / %.4f deg%s (%zu scene points, %zu model points)\n",
+                  peer.name.c_str(), peer.ms, m * 1e3, rad / deg, peer.converged ? "" : ", not converged",
+                  peer.source_points, peer.target_points);
+    }
   }
+  if (!HavePcl()) std::printf("(PCL not found at configure time: the PCL peers are not built)\n");
   return 0;
 }
 

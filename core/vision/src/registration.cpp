@@ -34,10 +34,9 @@ struct Accumulator {
 
 }  // namespace
 
-RegistrationResult RegisterWorkpiece(const std::vector<Eigen::Vector3d>& cloud_B, const geometry::Mesh& model,
-                                     const Eigen::Isometry3d& X_BW_nominal, const RegistrationParams& p) {
-  RegistrationResult result;
-  result.X_BW = X_BW_nominal;
+std::vector<Eigen::Vector3d> PrepareRegistrationCloud(const std::vector<Eigen::Vector3d>& cloud_B,
+                                                      const geometry::Mesh& model, const Eigen::Isometry3d& X_BW_nominal,
+                                                      const RegistrationParams& p) {
   // crop to the model's bounds in its own frame, widened by the misplacement expected
   Eigen::AlignedBox3d box = model.Bounds().cast<double>();
   box.min() -= Eigen::Vector3d::Constant(p.max_offset);
@@ -56,6 +55,14 @@ RegistrationResult RegisterWorkpiece(const std::vector<Eigen::Vector3d>& cloud_B
     for (size_t i = 0; i < points.size(); i += stride) kept.push_back(points[i]);
     points.swap(kept);
   }
+  return points;
+}
+
+RegistrationResult RegisterWorkpiece(const std::vector<Eigen::Vector3d>& cloud_B, const geometry::Mesh& model,
+                                     const Eigen::Isometry3d& X_BW_nominal, const RegistrationParams& p) {
+  RegistrationResult result;
+  result.X_BW = X_BW_nominal;
+  std::vector<Eigen::Vector3d> points = PrepareRegistrationCloud(cloud_B, model, X_BW_nominal, p);
   result.points_used = points.size();
   if (points.size() < 50) return result;
 

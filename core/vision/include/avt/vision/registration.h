@@ -46,6 +46,13 @@ struct RegistrationResult {
   double confidence = 0.0;       // [0, 1]
 };
 
+// The points registration works on: `cloud_B` cropped to the model's bounds at its nominal pose
+// (widened by max_offset), evened on the voxel grid, thinned to max_points; in the nominal model
+// frame (X_BW_nominal^-1 applied). Exposed so that benchmarks can hand peers the same points.
+std::vector<Eigen::Vector3d> PrepareRegistrationCloud(const std::vector<Eigen::Vector3d>& cloud_B,
+                                                      const geometry::Mesh& model, const Eigen::Isometry3d& X_BW_nominal,
+                                                      const RegistrationParams& params = {});
+
 RegistrationResult RegisterWorkpiece(const std::vector<Eigen::Vector3d>& cloud_B, const geometry::Mesh& model,
                                      const Eigen::Isometry3d& X_BW_nominal, const RegistrationParams& params = {});
 
