@@ -6,10 +6,21 @@ target_include_directories(avt_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(avt_app PUBLIC avt::config avt::kinematics avt::geometry avt::plugin_host avt::control avt::plot avt::safety avt::haptics avt::render avt::vision
   PRIVATE avt::third_party::glfw3 avt::third_party::imgui avt::third_party::openxr)
 avt_set_warnings(avt_app)
+# the recorder of depth frames (PCD, avt::pcd) where PCL's I/O is there
+if(TARGET avt_pcd)
+  target_link_libraries(avt_app PRIVATE avt::pcd)
+  target_compile_definitions(avt_app PRIVATE AVT_HAVE_PCD=1)
+endif()
 
 add_executable(avteleop src/main.cpp)
 target_link_libraries(avteleop PRIVATE avt::app)
 avt_set_warnings(avteleop)
 # the plugins the build makes are part of what `avteleop` runs with
-add_dependencies(avteleop avt_template_robot avt_controller_task_priority avt_robot_sim avt_wrench_sim)
+add_dependencies(avteleop avt_template_robot avt_controller_task_priority avt_robot_sim avt_wrench_sim avt_haptic_sim
+  avt_depth_sim)
+foreach(optional avt_depth_pcd avt_depth_freenect)
+  if(TARGET ${optional})
+    add_dependencies(avteleop ${optional})
+  endif()
+endforeach()
 install(TARGETS avteleop RUNTIME DESTINATION bin)

@@ -8,6 +8,7 @@
 #   geometry  <-  haptics
 #   geometry  <-  render
 #   geometry  <-  vision
+#   vision  <-  pcd (PCL I/O inside, optional)
 add_subdirectory(base)
 add_subdirectory(abi)
 add_subdirectory(plugin_host)
@@ -19,4 +20,5 @@ add_subdirectory(safety)
 add_subdirectory(haptics)
 add_subdirectory(render)
 add_subdirectory(vision)
+add_subdirectory(pcd)
 add_subdirectory(plot)

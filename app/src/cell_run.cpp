@@ -20,6 +20,9 @@
 #include "avt/kinematics/rpy.h"
 #include "avt/plugin_host/cell_runtime.h"
 #include "avt/safety/supervisor.h"
+#ifdef AVT_HAVE_PCD
+#include "avt/pcd/pcd_io.h"
+#endif
 #include "live_vision.h"
 #include "placement.h"
 
@@ -163,6 +166,11 @@ CellRunSummary RunCell(const config::CellConfig& nominal_cell, const CellRunOpti
     throw ConfigError(cell.source.string(), "plugins", "a closed-loop run needs a robot and a controller plugin");
   }
   LiveVision live_vision(cell, runtime, chain, X_BW_nominal, register_at_start);
+#ifndef AVT_HAVE_PCD
+  if (!options.record_dir.empty()) {
+    throw ConfigError(options.record_dir.string(), "", "this build has no PCL I/O (libpcl-dev): it cannot record clouds");
+  }
+#endif
   if (options.misplacement && options.misplacement->registered && !live_vision.enabled()) {
     throw ConfigError(cell.source.string(), "plugins",
                       "the scenario's workpiece.registered = true needs depth cameras in the cell (avt.depth/1 plugins, "
@@ -321,6 +329,29 @@ CellRunSummary RunCell(const config::CellConfig& nominal_cell, const CellRunOpti
     // the cameras' new frames: registration, the fit, the non-modelled data; a new registered
     // pose moves the model {d, n} (and the virtual workpiece at the stylus) is measured on
     if (live_vision.Update(t, q)) vision.SetPose(live_vision.X_BW());
+#ifdef AVT_HAVE_PCD
+    if (!options.record_dir.empty()) {  // what the cameras saw, as they saw it (not a real-time path: simulated time)
+      for (const auto& camera : runtime.depth_cameras()) {
+        if (!camera.fresh) continue;
+        const auto& ki = camera.intrinsics;
+        vision::CameraIntrinsics kc;
+        kc.width = static_cast<int>(ki.width);
+        kc.height = static_cast<int>(ki.height);
+        kc.fx = ki.fx;
+        kc.fy = ki.fy;
+        kc.cx = ki.cx;
+        kc.cy = ki.cy;
+        Eigen::Isometry3d X_BC = Eigen::Isometry3d::Identity();
+        const auto& o = camera.X_BC.orientation;
+        X_BC.linear() = Eigen::Quaterniond(o[0], o[1], o[2], o[3]).normalized().toRotationMatrix();
+        X_BC.translation() = Eigen::Vector3d(camera.X_BC.position[0], camera.X_BC.position[1], camera.X_BC.position[2]);
+        char name[32];
+        std::snprintf(name, sizeof name, "%06llu.pcd", static_cast<unsigned long long>(camera.frame.sequence));
+        pcd::WriteDepthFrame(options.record_dir / camera.instance->name() / name, camera.frame.depth_m, kc, X_BC);
+        ++summary.recorded_frames;
+      }
+    }
+#endif
     sim_hand.tool = tool;
     if (has_operator && !sim_hand.anchored) {  // the stylus starts where the tool is
       // the hand holds the stylus where the tool is (where a person would start); an ideal stylus

@@ -30,14 +30,17 @@ constexpr const char* kUsage = R"(usage: avteleop [COMMAND] [OPTIONS]
 
 commands:
   run [--headless] [--cell FILE | --scenario FILE] [--out DIR] [--log FILE.csv]
-      [--duration S] [--realtime]
+      [--duration S] [--realtime] [--record-clouds DIR]
                          the main job on a cell (default: the embedded simulated cell): its
                          plugins in closed loop, in simulated time, logged to DIR/log.csv
                          (default 60 s). With a display and without --headless or a scenario it
                          opens the GUI instead (see gui).
-                         A scenario (docs/SCENARIOS.md) names its cell and duration and scripts the
-                         operator. A cell without plugins runs the reach study instead.
-                         --realtime paces the run to the wall clock. (default command)
+                         A scenario (docs/SCENARIOS.md) names its cell and duration (--duration
+                         overrides it) and scripts the operator. A cell without plugins runs
+                         the reach study instead.
+                         --realtime paces the run to the wall clock. --record-clouds writes
+                         every depth camera's frames to DIR/<camera>/<n>.pcd (org.avteleop.pcd
+                         replays them). (default command)
   reach [--cell FILE] [--out DIR]
                          the reach study: can the tool be put perpendicular on every part of the
                          workpiece within the joint limits?
@@ -187,7 +190,8 @@ int Run(Args& args, bool reach_only) {
   std::string cell_file = avt::config::DefaultCellConfigPath().string();
   std::string out_dir = reach_only ? "avteleop-out/reach" : "avteleop-out/headless-demo";
   double duration = 60.0;
-  std::string scenario_file, log_file;
+  bool duration_given = false;
+  std::string scenario_file, log_file, record_dir;
   bool realtime = false;
   bool headless = false;
   bool cell_given = false;
@@ -202,11 +206,13 @@ int Run(Args& args, bool reach_only) {
     else if (a == "--scenario" && !reach_only) scenario_file = TakeValue(args, a);
     else if (a == "--log" && !reach_only) log_file = TakeValue(args, a);
     else if (a == "--realtime" && !reach_only) realtime = true;
+    else if (a == "--record-clouds" && !reach_only) record_dir = TakeValue(args, a);
     else if (a == "--out") out_dir = TakeValue(args, a);
     else if (a == "--duration" && !reach_only) {
       const std::string value = TakeValue(args, a);
       char* end = nullptr;
       duration = std::strtod(value.c_str(), &end);
+      duration_given = true;
       if (end == value.c_str() || *end != '\0' || !(duration > 0.0) || duration > 3600.0) {
         UsageError("run: --duration needs a number of seconds in (0, 3600]");
       }
@@ -226,7 +232,7 @@ int Run(Args& args, bool reach_only) {
   if (!scenario_file.empty()) {
     scenario = avt::config::LoadScenarioConfig(scenario_file);
     cell_file = scenario.cell.string();
-    duration = scenario.duration;
+    if (!duration_given) duration = scenario.duration;  // --duration shortens (or lengthens) a scenario
     ApplyScenario(scenario, &options);
     if (scenario.misplaced) {
       std::printf("[avteleop] the workpiece is misplaced by [%.3f %.3f %.3f] m, [%.2f %.2f %.2f] deg; %s\n",
@@ -244,6 +250,7 @@ int Run(Args& args, bool reach_only) {
               cell_file.c_str(), cell.plugins.size(), duration);
   options.duration_s = duration;
   options.realtime = realtime;
+  options.record_dir = record_dir;
   const std::filesystem::path log =
       log_file.empty() ? std::filesystem::path(out_dir) / "log.csv" : std::filesystem::path(log_file);
   const auto summary = avt::app::RunCell(cell, options, log);
@@ -270,6 +277,9 @@ int Run(Args& args, bool reach_only) {
                 "unexplained cluster %zu points; the slowest check took %.0f ms\n", summary.checked_frames,
                 summary.intrusion_frames, summary.first_intrusion_s, summary.largest_unexplained_cluster,
                 summary.max_check_wall_s * 1e3);
+  }
+  if (summary.recorded_frames > 0) {
+    std::printf("[avteleop] recorded %d depth frames to %s (PCD)\n", summary.recorded_frames, record_dir.c_str());
   }
   std::printf("[avteleop] outputs: %s\n", summary.log.c_str());
   return 0;

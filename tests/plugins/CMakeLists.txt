@@ -1,3 +1,5 @@
 add_subdirectory(controller_task_priority)
 add_subdirectory(haptic_openhaptics)
 add_subdirectory(depth_sim)
+add_subdirectory(depth_freenect)
+add_subdirectory(depth_pcd)

@@ -64,6 +64,10 @@ struct CellRunOptions {
   std::function<void(const CellFrameState&)> on_period;
   // a person at the desktop instead of a script (the GUI): the cell's haptic device is moved by it
   LiveOperator* live = nullptr;
+  // non-empty: every depth camera's frames are recorded to <record_dir>/<instance>/<sequence>.pcd
+  // (organized PCD with the camera's pose, avt::pcd; org.avteleop.pcd replays them). Throws
+  // avt::ConfigError when the build has no PCL I/O.
+  std::filesystem::path record_dir;
 };
 
 struct CellRunSummary {
@@ -90,6 +94,7 @@ struct CellRunSummary {
   double first_intrusion_s = -1.0;
   size_t largest_unexplained_cluster = 0;
   double max_check_wall_s = 0.0;       // the slowest intrusion check
+  int recorded_frames = 0;             // depth frames written to options.record_dir
   int collisions = 0;
   std::filesystem::path log;
 };

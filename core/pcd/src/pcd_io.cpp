@@ -1,0 +1,189 @@
+#include "avt/pcd/pcd_io.h"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <limits>
+#include <map>
+#include <sstream>
+#include <stdexcept>
+
+#include <pcl/io/pcd_io.h>
+#include <pcl/point_cloud.h>
+#include <pcl/point_types.h>
+
+#include "avt/base/error.h"
+
+namespace avt::pcd {
+
+namespace {
+
+void Save(const std::filesystem::path& file, const pcl::PointCloud<pcl::PointXYZ>& cloud) {
+  if (!file.parent_path().empty()) std::filesystem::create_directories(file.parent_path());
+  if (pcl::io::savePCDFileBinaryCompressed(file.string(), cloud) != 0) {
+    throw std::runtime_error(file.string() + ": cannot write the PCD file");
+  }
+}
+
+// PCL's reader trusts the header (a garbage file crashed pcl::PCDReader::read in PCL 1.13 here):
+// the header is checked first, every key PCD v0.7 requires, and the data's size against it.
+void CheckHeader(const std::filesystem::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw ConfigError(file.string(), "", "cannot open the PCD file");
+  std::map<std::string, std::vector<std::string>> header;
+  std::string line;
+  std::streamoff data_at = -1;
+  for (int n = 0; n < 64 && std::getline(in, line); ++n) {
+    if (line.empty() || line[0] == '#') continue;
+    std::istringstream words(line);
+    std::string key;
+    words >> key;
+    std::vector<std::string> values;
+    for (std::string v; words >> v;) values.push_back(v);
+    static const char* kKeys[] = {"VERSION", "FIELDS", "SIZE", "TYPE", "COUNT", "WIDTH", "HEIGHT", "VIEWPOINT", "POINTS", "DATA"};
+    if (std::find(std::begin(kKeys), std::end(kKeys), key) == std::end(kKeys)) {
+      throw ConfigError(file.string(), "", "not a PCD file (line '" + line.substr(0, 40) + "' is not a PCD header key)");
+    }
+    header[key] = values;
+    if (key == "DATA") {
+      data_at = in.tellg();
+      break;
+    }
+  }
+  for (const char* key : {"FIELDS", "SIZE", "TYPE", "WIDTH", "HEIGHT", "POINTS", "DATA"}) {
+    if (!header.count(key) || header[key].empty()) throw ConfigError(file.string(), key, "missing from the PCD header");
+  }
+  const size_t fields = header["FIELDS"].size();
+  if (header["SIZE"].size() != fields || header["TYPE"].size() != fields ||
+      (header.count("COUNT") && header["COUNT"].size() != fields)) {
+    throw ConfigError(file.string(), "SIZE", "SIZE, TYPE and COUNT must have one entry per field");
+  }
+  auto number = [&](const char* key) {
+    try {
+      return std::stoull(header[key][0]);
+    } catch (...) {
+      throw ConfigError(file.string(), key, "is not a number");
+    }
+  };
+  const unsigned long long width = number("WIDTH"), height = number("HEIGHT"), points = number("POINTS");
+  if (width * height != points || points > 100000000ull) {
+    throw ConfigError(file.string(), "POINTS", "must be WIDTH x HEIGHT (and at most 1e8)");
+  }
+  unsigned long long point_bytes = 0;
+  for (size_t i = 0; i < fields; ++i) {
+    unsigned long long size = 0, count = 1;
+    try {
+      size = std::stoull(header["SIZE"][i]);
+      if (header.count("COUNT")) count = std::stoull(header["COUNT"][i]);
+    } catch (...) {
+      throw ConfigError(file.string(), "SIZE", "is not a number");
+    }
+    if (size != 1 && size != 2 && size != 4 && size != 8) throw ConfigError(file.string(), "SIZE", "must be 1, 2, 4 or 8 bytes");
+    point_bytes += size * count;
+  }
+  const std::string& data = header["DATA"][0];
+  const auto file_size = static_cast<unsigned long long>(std::filesystem::file_size(file));
+  if (data == "binary") {
+    if (file_size < static_cast<unsigned long long>(data_at) + points * point_bytes) {
+      throw ConfigError(file.string(), "DATA", "the file is shorter than its header says (truncated?)");
+    }
+  } else if (data == "binary_compressed") {
+    if (file_size < static_cast<unsigned long long>(data_at) + 8) throw ConfigError(file.string(), "DATA", "no compressed data");
+  } else if (data != "ascii") {
+    throw ConfigError(file.string(), "DATA", "must be ascii, binary or binary_compressed");
+  }
+}
+
+pcl::PointCloud<pcl::PointXYZ> Load(const std::filesystem::path& file) {
+  if (!std::filesystem::exists(file)) throw ConfigError(file.string(), "", "no such PCD file");
+  CheckHeader(file);
+  pcl::PointCloud<pcl::PointXYZ> cloud;
+  pcl::PCDReader reader;
+  pcl::PCLPointCloud2 blob;
+  Eigen::Vector4f origin;
+  Eigen::Quaternionf orientation;
+  int version = 0;
+  if (reader.read(file.string(), blob, origin, orientation, version) != 0) {
+    throw ConfigError(file.string(), "", "not a readable PCD file");
+  }
+  bool x = false, y = false, z = false;
+  for (const auto& f : blob.fields) {
+    x = x || f.name == "x";
+    y = y || f.name == "y";
+    z = z || f.name == "z";
+  }
+  if (!(x && y && z)) throw ConfigError(file.string(), "FIELDS", "has no x, y, z");
+  pcl::fromPCLPointCloud2(blob, cloud);
+  cloud.sensor_origin_ = origin;
+  cloud.sensor_orientation_ = orientation;
+  return cloud;
+}
+
+}  // namespace
+
+void WriteDepthFrame(const std::filesystem::path& file, const float* depth, const vision::CameraIntrinsics& k,
+                     const Eigen::Isometry3d& X_BC) {
+  pcl::PointCloud<pcl::PointXYZ> cloud(static_cast<uint32_t>(k.width), static_cast<uint32_t>(k.height));
+  cloud.is_dense = false;
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  for (int v = 0; v < k.height; ++v) {
+    for (int u = 0; u < k.width; ++u) {
+      const float z = depth[static_cast<size_t>(v) * k.width + u];
+      pcl::PointXYZ& p = cloud.at(u, v);
+      if (!(z > 0.0f) || !std::isfinite(z)) {
+        p.x = p.y = p.z = nan;
+        continue;
+      }
+      p.x = static_cast<float>((u - k.cx) * z / k.fx);
+      p.y = static_cast<float>((v - k.cy) * z / k.fy);
+      p.z = z;
+    }
+  }
+  const Eigen::Vector3d t = X_BC.translation();
+  cloud.sensor_origin_ = Eigen::Vector4f(static_cast<float>(t.x()), static_cast<float>(t.y()), static_cast<float>(t.z()), 0.0f);
+  cloud.sensor_orientation_ = Eigen::Quaternionf(Eigen::Quaterniond(X_BC.linear()).cast<float>());
+  Save(file, cloud);
+}
+
+DepthFrameFile ReadDepthFrame(const std::filesystem::path& file) {
+  const pcl::PointCloud<pcl::PointXYZ> cloud = Load(file);
+  if (cloud.height <= 1) throw ConfigError(file.string(), "HEIGHT", "is not an organized cloud (a depth frame has one point per pixel)");
+  DepthFrameFile out;
+  out.width = static_cast<int>(cloud.width);
+  out.height = static_cast<int>(cloud.height);
+  out.depth.resize(cloud.size());
+  for (size_t i = 0; i < cloud.size(); ++i) {
+    const float z = cloud[i].z;
+    out.depth[i] = std::isfinite(z) && z > 0.0f ? z : 0.0f;
+  }
+  const Eigen::Vector4f& o = cloud.sensor_origin_;
+  const Eigen::Quaternionf& q = cloud.sensor_orientation_;
+  if (!o.allFinite() || !q.coeffs().allFinite() || std::abs(q.norm() - 1.0f) > 1e-3f) {
+    throw ConfigError(file.string(), "VIEWPOINT", "is not a finite pose with a unit quaternion");
+  }
+  out.X_BC = Eigen::Isometry3d::Identity();
+  out.X_BC.linear() = q.cast<double>().normalized().toRotationMatrix();
+  out.X_BC.translation() = o.head<3>().cast<double>();
+  return out;
+}
+
+void WriteCloud(const std::filesystem::path& file, const std::vector<Eigen::Vector3d>& points_B) {
+  pcl::PointCloud<pcl::PointXYZ> cloud;
+  cloud.reserve(points_B.size());
+  for (const auto& p : points_B) {
+    cloud.push_back(pcl::PointXYZ(static_cast<float>(p.x()), static_cast<float>(p.y()), static_cast<float>(p.z())));
+  }
+  Save(file, cloud);
+}
+
+std::vector<Eigen::Vector3d> ReadCloud(const std::filesystem::path& file) {
+  const pcl::PointCloud<pcl::PointXYZ> cloud = Load(file);
+  std::vector<Eigen::Vector3d> out;
+  out.reserve(cloud.size());
+  for (const auto& p : cloud) {
+    if (std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z)) out.emplace_back(p.x, p.y, p.z);
+  }
+  return out;
+}
+
+}  // namespace avt::pcd

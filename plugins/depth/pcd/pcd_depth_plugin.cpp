@@ -1,0 +1,134 @@
+// org.avteleop.pcd: a depth camera that replays recorded frames — organized PCD files as
+// `avteleop run --record-clouds` writes them (avt::pcd: one point per pixel in the optical frame,
+// the camera's pose as the VIEWPOINT) — one per update, in file-name order. For re-running vision
+// on what a real cell saw, and for tests. Every file is read and checked at init (the update only
+// hands out the next frame: no I/O, no allocation on the real-time path).
+#include <algorithm>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "avt/pcd/pcd_io.h"
+#include "avt/sdk/sdk.h"
+#include "avt/vision/depth_camera.h"
+
+namespace {
+
+class PcdDepth final : public avt::sdk::DepthPlugin {
+ public:
+  using DepthPlugin::DepthPlugin;
+
+  bool Init() override {
+    const std::string model = host().String("model", "kinect_v1");
+    if (model == "kinect_v1") k_ = avt::vision::KinectV1();
+    else if (model == "kinect_v2") k_ = avt::vision::KinectV2();
+    else return host().Reject("model", "must be kinect_v1 or kinect_v2 (the intrinsics of the recorded camera)"), false;
+    const std::string folder = host().Path("folder", "");
+    if (folder.empty() || !std::filesystem::is_directory(folder)) {
+      return host().Reject("folder", "must name a folder of .pcd frames (avteleop run --record-clouds DIR writes DIR/<camera>/)"), false;
+    }
+    std::vector<std::filesystem::path> files;
+    for (const auto& entry : std::filesystem::directory_iterator(folder)) {
+      if (entry.path().extension() == ".pcd") files.push_back(entry.path());
+    }
+    std::sort(files.begin(), files.end());
+    if (files.empty()) return host().Reject("folder", ("has no .pcd files: " + folder).c_str()), false;
+    loop_ = host().Bool("loop", false);
+    try {
+      for (const auto& file : files) {
+        avt::pcd::DepthFrameFile frame = avt::pcd::ReadDepthFrame(file);
+        if (frame.width != k_.width || frame.height != k_.height) {
+          host().Log(AVT_LOG_ERROR, file.string() + ": " + std::to_string(frame.width) + "x" + std::to_string(frame.height) +
+                                        " points, the " + model + " has " + std::to_string(k_.width) + "x" +
+                                        std::to_string(k_.height) + " pixels");
+          return false;
+        }
+        if (frames_.empty()) X_BC_ = frame.X_BC;
+        frames_.push_back(std::move(frame.depth));
+      }
+    } catch (const std::exception& e) {
+      host().Log(AVT_LOG_ERROR, e.what());
+      return false;
+    }
+    return true;
+  }
+
+  bool Activate(double /*period_s*/) override {
+    next_ = 0;
+    fresh_ = false;
+    sequence_ = 0;
+    return true;
+  }
+
+  avt_status_t Update(const avt_update_context_t& context) override {
+    if (next_ >= frames_.size()) {
+      if (!loop_) {
+        if (!ended_) host().Log(AVT_LOG_ERROR, "the recording ended (set loop = true to replay it again)");
+        ended_ = true;
+        return AVT_ERROR_DEVICE;
+      }
+      next_ = 0;
+    }
+    current_ = next_++;
+    stamp_s_ = context.time_s;
+    ++sequence_;
+    fresh_ = true;
+    return AVT_OK;
+  }
+
+  void Intrinsics(avt_depth_intrinsics_t* k) override {
+    k->struct_size = sizeof *k;
+    k->width = static_cast<uint32_t>(k_.width);
+    k->height = static_cast<uint32_t>(k_.height);
+    k->fx = k_.fx;
+    k->fy = k_.fy;
+    k->cx = k_.cx;
+    k->cy = k_.cy;
+    k->min_depth_m = k_.min_depth;
+    k->max_depth_m = k_.max_depth;
+  }
+
+  void Extrinsics(avt_pose_t* X) override {
+    const Eigen::Quaterniond q(X_BC_.linear());
+    for (int i = 0; i < 3; ++i) X->position[i] = X_BC_.translation()[i];
+    X->orientation[0] = q.w();
+    X->orientation[1] = q.x();
+    X->orientation[2] = q.y();
+    X->orientation[3] = q.z();
+  }
+
+  avt_status_t AcquireFrame(avt_depth_frame_t* f) override {
+    if (!fresh_) return AVT_ERROR_NOT_READY;
+    fresh_ = false;
+    f->struct_size = sizeof *f;
+    f->width = static_cast<uint32_t>(k_.width);
+    f->height = static_cast<uint32_t>(k_.height);
+    f->stamp_s = stamp_s_;
+    f->sequence = sequence_;
+    f->depth_m = frames_[current_].data();
+    return AVT_OK;
+  }
+
+ private:
+  avt::vision::CameraIntrinsics k_;
+  Eigen::Isometry3d X_BC_ = Eigen::Isometry3d::Identity();
+  std::vector<std::vector<float>> frames_;
+  size_t next_ = 0, current_ = 0;
+  bool loop_ = false, ended_ = false, fresh_ = false;
+  double stamp_s_ = 0.0;
+  uint64_t sequence_ = 0;
+};
+
+const avt_plugin_descriptor_t kPcd = {
+    AVT_ABI_VERSION_INIT,
+    "org.avteleop.pcd",
+    "Recorded depth frames (PCD) as a depth camera",
+    "avteleop",
+    "1.0.0",
+    "Replays organized PCD frames (avteleop run --record-clouds) one per update.",
+    AVT_PLUGIN_KIND_DEPTH,
+};
+
+}  // namespace
+
+AVT_SDK_DEFINE_ENTRY({&kPcd, &avt::sdk::Create<PcdDepth>});

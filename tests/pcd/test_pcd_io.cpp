@@ -1,0 +1,69 @@
+// avt::pcd: depth frames and clouds through PCL's PCD I/O and back, exactly; bad files name the file.
+#include <cmath>
+#include <fstream>
+#include <random>
+
+#include <doctest/doctest.h>
+
+#include "avt/base/error.h"
+#include "avt/pcd/pcd_io.h"
+#include "avt/vision/cloud.h"
+#include "test_support.h"
+
+using namespace avt;
+
+TEST_CASE("a depth frame goes to an organized PCD with its camera pose, and comes back exactly") {
+  const vision::CameraIntrinsics k = vision::KinectV2();
+  std::vector<float> depth(static_cast<size_t>(k.width) * k.height);
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<float> z(0.5f, 4.0f);
+  size_t invalid = 0;
+  for (size_t i = 0; i < depth.size(); ++i) {
+    depth[i] = i % 7 == 0 ? 0.0f : (i % 11 == 0 ? std::nanf("") : z(rng));
+    invalid += !(depth[i] > 0.0f);
+  }
+  const Eigen::Isometry3d X_BC = vision::LookAt(Eigen::Vector3d(1.6, 0.9, 1.3), Eigen::Vector3d(0.45, 0.0, 0.35));
+  const auto file = test::ScratchDir("pcd_io") / "frame.pcd";
+  pcd::WriteDepthFrame(file, depth.data(), k, X_BC);
+  const pcd::DepthFrameFile back = pcd::ReadDepthFrame(file);
+  CHECK(back.width == k.width);
+  CHECK(back.height == k.height);
+  size_t differ = 0, zeros = 0;
+  for (size_t i = 0; i < depth.size(); ++i) {
+    const float expected = depth[i] > 0.0f ? depth[i] : 0.0f;
+    differ += back.depth[i] != expected;
+    zeros += back.depth[i] == 0.0f;
+  }
+  CHECK(differ == 0);
+  CHECK(zeros == invalid);
+  CHECK((back.X_BC.translation() - X_BC.translation()).norm() < 1e-6);
+  // PCD writes the VIEWPOINT in single precision: the rotation comes back within ~2e-6 rad
+  CHECK(Eigen::AngleAxisd(back.X_BC.linear().transpose() * X_BC.linear()).angle() < 1e-5);
+  MESSAGE(depth.size() << " pixels, " << std::filesystem::file_size(file) << " bytes on disk (binary compressed)");
+}
+
+TEST_CASE("an unorganized cloud round-trips; bad files are errors that name them") {
+  std::vector<Eigen::Vector3d> cloud = {{0.1, 0.2, 0.3}, {-1.0, 2.0, 0.5}, {0.0, 0.0, 1e-3}};
+  const auto dir = test::ScratchDir("pcd_io_bad");
+  pcd::WriteCloud(dir / "cloud.pcd", cloud);
+  const auto back = pcd::ReadCloud(dir / "cloud.pcd");
+  REQUIRE(back.size() == cloud.size());
+  for (size_t i = 0; i < cloud.size(); ++i) CHECK((back[i] - cloud[i]).norm() < 1e-6);
+  // an unorganized cloud is not a depth frame
+  CHECK_THROWS_WITH_AS(pcd::ReadDepthFrame(dir / "cloud.pcd"), doctest::Contains("not an organized cloud"), ConfigError);
+  // garbage, and a missing file
+  std::ofstream(dir / "garbage.pcd") << "this is not a point cloud\n";
+  CHECK_THROWS_WITH_AS(pcd::ReadCloud(dir / "garbage.pcd"), doctest::Contains("garbage.pcd"), ConfigError);
+  CHECK_THROWS_WITH_AS(pcd::ReadCloud(dir / "missing.pcd"), doctest::Contains("missing.pcd"), ConfigError);
+  // a truncated recording (a binary PCD cut short) and a header that does not add up
+  {
+    std::ofstream f(dir / "truncated.pcd", std::ios::binary);
+    f << "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 100\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\n"
+         "POINTS 100\nDATA binary\n";
+    const float some[6] = {1, 2, 3, 4, 5, 6};
+    f.write(reinterpret_cast<const char*>(some), sizeof some);
+  }
+  CHECK_THROWS_WITH_AS(pcd::ReadCloud(dir / "truncated.pcd"), doctest::Contains("shorter than its header"), ConfigError);
+  std::ofstream(dir / "inconsistent.pcd") << "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 10\nHEIGHT 2\nPOINTS 7\nDATA ascii\n";
+  CHECK_THROWS_WITH_AS(pcd::ReadCloud(dir / "inconsistent.pcd"), doctest::Contains("POINTS"), ConfigError);
+}
