@@ -18,6 +18,7 @@ function(avt_add_test name)
   add_test(NAME ${name} COMMAND ${name})
 endfunction()
 
+add_subdirectory(base)
 add_subdirectory(abi)
 add_subdirectory(config)
 add_subdirectory(kinematics)

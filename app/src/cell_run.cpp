@@ -165,7 +165,7 @@ CellRunSummary RunCell(const config::CellConfig& nominal_cell, const CellRunOpti
   if (!runtime.has_controller() || !runtime.has_robot()) {
     throw ConfigError(cell.source.string(), "plugins", "a closed-loop run needs a robot and a controller plugin");
   }
-  LiveVision live_vision(cell, runtime, chain, X_BW_nominal, register_at_start);
+  LiveVision live_vision(cell, runtime, chain, X_BW_nominal, register_at_start, options.realtime, options.cloud_out);
 #ifndef AVT_HAVE_PCD
   if (!options.record_dir.empty()) {
     throw ConfigError(options.record_dir.string(), "", "this build has no PCL I/O (libpcl-dev): it cannot record clouds");
@@ -570,8 +570,10 @@ CellRunSummary RunCell(const config::CellConfig& nominal_cell, const CellRunOpti
     if (holding) summary.holding_s += runtime.controller_period_s();
     if (!holding && out.automatic) summary.automatic_s += runtime.controller_period_s();
   }
+  live_vision.Finish();
   runtime.Deactivate();
   summary.simulated_s = runtime.time_s();
+  summary.dropped_frame_sets = live_vision.dropped_frame_sets();
   summary.X_BW_vision = live_vision.enabled() ? live_vision.X_BW() : X_BW_nominal;
   if (live_vision.enabled()) {
     const LiveVisionStats& vs = live_vision.stats();

@@ -53,7 +53,7 @@ struct GuiFrame {
   double t, q[7], tool[3], stylus[3], d, phi_d, force, device_force[3];
   const char* reason;  // static text
   int joints, indicator;
-  bool has_stylus, holding;
+  bool has_stylus, holding, intrusion;
 };
 
 GuiFrame ToWire(const CellFrameState& s) {
@@ -73,6 +73,7 @@ GuiFrame ToWire(const CellFrameState& s) {
   w.indicator = s.indicator;
   w.has_stylus = s.has_stylus;
   w.holding = s.holding;
+  w.intrusion = s.intrusion;
   return w;
 }
 
@@ -91,6 +92,7 @@ CellFrameState FromWire(const GuiFrame& w) {
   s.indicator = w.indicator;
   s.has_stylus = w.has_stylus;
   s.holding = w.holding;
+  s.intrusion = w.intrusion;
   return s;
 }
 
@@ -131,6 +133,13 @@ GuiResult RunGui(Platform& platform, const GuiOptions& o) {
   run.realtime = true;
   run.live = &live;
   run.on_period = [&](const CellFrameState& s) { latest.Write(ToWire(s)); };
+  // a cell with a vision system ([vision], depth cameras): the cloud is what its cameras see, each
+  // point coloured by its distance to the model, handed over from the vision thread
+  CloudExchange camera_cloud;
+  const bool has_vision = cell.vision.line > 0;
+  if (has_vision) run.cloud_out = &camera_cloud;
+  size_t camera_cloud_points = 0;
+  int camera_clouds = 0;
   std::string cell_error;
   std::thread cell_thread([&] {
     try {
@@ -145,7 +154,8 @@ GuiResult RunGui(Platform& platform, const GuiOptions& o) {
   const std::string gl = reinterpret_cast<const char*>(glGetString(GL_RENDERER));
   render::Renderer renderer(gl.find("llvmpipe") != std::string::npos || gl.find("softpipe") != std::string::npos);
   AvScene scene(cell, &renderer);
-  if (o.cloud_points > 0) scene.SimulateCloud(scene.X_BW(), scene.X_BW(), o.cloud_points);
+  // without cameras the cloud is sampled from the scene (docs/GUI.md)
+  if (o.cloud_points > 0 && !has_vision) scene.SimulateCloud(scene.X_BW(), scene.X_BW(), o.cloud_points);
   ImGui_ImplOpenGL3_Init("#version 330");
   const std::vector<std::string> views = render::Camera::Names();
   size_t view = 0;
@@ -212,6 +222,11 @@ GuiResult RunGui(Platform& platform, const GuiOptions& o) {
       state.SetJoints(cell.robot.home);
     }
     const uint64_t period_count = latest.writes();
+    if (camera_cloud.Take()) {
+      renderer.SetCloud(camera_cloud.Read());
+      camera_cloud_points = camera_cloud.Read().size();
+      ++camera_clouds;
+    }
     int width = 0, height = 0;
     platform.FramebufferSize(&width, &height);
     glBindFramebuffer(GL_FRAMEBUFFER, 0);
@@ -229,6 +244,7 @@ GuiResult RunGui(Platform& platform, const GuiOptions& o) {
     ImGui::Begin("avteleop", nullptr, ImGuiWindowFlags_AlwaysAutoResize);
     ImGui::TextColored(ImVec4(c.r / 255.0f, c.g / 255.0f, c.b / 255.0f, 1.0f), "state: %s", safety::StateName(state_enum));
     if (state.reason && state.reason[0]) ImGui::Text("stopped: %s", state.reason);
+    if (state.intrusion) ImGui::TextColored(ImVec4(0.9f, 0.1f, 0.1f, 1.0f), "INTRUSION: something unmodelled in the workspace");
     ImGui::Text("t %.2f s   d %.1f mm   phi_d %.1f mm   force %.1f N", state.t, 1e3 * state.d, 1e3 * state.phi_d, state.force);
     ImGui::Text("deadman [space] %s   zoom [+/-] %.2f   speed [1/2/3] %.0f %%", live.deadman.load() ? "held" : "open",
                 zoom, 100.0 * speed);
@@ -240,6 +256,7 @@ GuiResult RunGui(Platform& platform, const GuiOptions& o) {
     }
     ImGui::BulletText("control periods logged: %.0f /s (100 nominal)", static_cast<double>(period_count) / elapsed);
     ImGui::BulletText("render: %.0f FPS (%d cloud stride)", result.frames / elapsed, renderer.cloud_stride());
+    if (has_vision) ImGui::BulletText("cameras' cloud: %zu points (%d clouds)", camera_cloud_points, camera_clouds);
     ImGui::Separator();
     Plot("d", history.d, "mm");
     Plot("phi_d", history.phi_d, "mm");
@@ -255,6 +272,10 @@ GuiResult RunGui(Platform& platform, const GuiOptions& o) {
     ImGui::PopStyleColor();
     ImGui::SameLine();
     if (ImGui::Button("reset [backspace]", ImVec2(150, 40))) live.reset.store(true);
+    if (has_vision) {
+      ImGui::SameLine();
+      if (ImGui::Button("re-register", ImVec2(110, 40))) live.reregister.store(true);
+    }
     ImGui::TextDisabled("keys: w/s a/d r/f move, v view, right-drag orbit, wheel zoom");
     ImGui::End();
     ImGui::Render();
@@ -278,6 +299,7 @@ GuiResult RunGui(Platform& platform, const GuiOptions& o) {
   }
   live.stop.store(true);
   cell_thread.join();
+  result.camera_clouds = camera_clouds;
   ImGui_ImplOpenGL3_Shutdown();
   result.seconds = platform.Time() - start;
   if (!cell_error.empty()) throw std::runtime_error(cell_error);

@@ -82,8 +82,9 @@ bool ScenarioScene::Object(uint32_t index, avt_sim_object_t* object) const {
 }
 
 LiveVision::LiveVision(const config::CellConfig& cell, const plugin_host::CellRuntime& runtime,
-                       const kinematics::Chain& chain, const Eigen::Isometry3d& X_BW_nominal, bool register_at_start)
-    : config_(cell.vision), runtime_(runtime), chain_(chain) {
+                       const kinematics::Chain& chain, const Eigen::Isometry3d& X_BW_nominal, bool register_at_start,
+                       bool threaded, CloudExchange* cloud_out)
+    : config_(cell.vision), runtime_(runtime), chain_(chain), cloud_out_(cloud_out), X_BW_(X_BW_nominal) {
   const auto& cameras = runtime.depth_cameras();
   if (cameras.empty()) return;
   vision::CellVisionParams p;
@@ -132,15 +133,41 @@ LiveVision::LiveVision(const config::CellConfig& cell, const plugin_host::CellRu
                         "the registration cameras must share one period (their frames are fused together)", config_.line);
     }
   }
-  need_registration_ = register_at_start;
+  need_registration_.store(register_at_start);
+  direct_.depth.assign(cameras.size(), nullptr);
+  threaded_ = threaded;
+  if (threaded_) {  // the copies the vision thread works on, allocated once
+    job_.depth.assign(cameras.size(), nullptr);
+    job_.storage.resize(cameras.size());
+    for (size_t i = 0; i < cameras.size(); ++i) {
+      job_.storage[i].assign(static_cast<size_t>(intrinsics_[i].width) * intrinsics_[i].height, 0.0f);
+    }
+    thread_ = std::thread([this] {
+      while (!quit_.load(std::memory_order_acquire)) {
+        if (busy_.load(std::memory_order_acquire)) {
+          Process(job_);
+          busy_.store(false, std::memory_order_release);
+        } else {
+          std::this_thread::sleep_for(std::chrono::milliseconds(2));
+        }
+      }
+    });
+  }
 }
 
-std::vector<vision::DepthView> LiveVision::Views(const std::vector<size_t>& cameras) const {
+LiveVision::~LiveVision() { Finish(); }
+
+void LiveVision::Finish() {
+  if (!thread_.joinable()) return;
+  while (busy_.load(std::memory_order_acquire)) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  quit_.store(true, std::memory_order_release);
+  thread_.join();
+}
+
+std::vector<vision::DepthView> LiveVision::Views(const Job& job, const std::vector<size_t>& cameras) const {
   std::vector<vision::DepthView> views;
-  const auto& all = runtime_.depth_cameras();
   for (size_t i : cameras) {
-    if (!all[i].fresh) continue;
-    views.push_back({all[i].frame.depth_m, intrinsics_[i], X_BC_[i]});
+    if (job.depth[i]) views.push_back({job.depth[i], intrinsics_[i], X_BC_[i]});
   }
   return views;
 }
@@ -148,18 +175,50 @@ std::vector<vision::DepthView> LiveVision::Views(const std::vector<size_t>& came
 bool LiveVision::Update(double t, const kinematics::JointVector& q) {
   if (!enabled()) return false;
   now_ = t;
-  bool changed = false;
   const auto& all = runtime_.depth_cameras();
-  bool registration_set = true, any = false;
-  for (size_t i : registration_cameras_) registration_set = registration_set && all[i].fresh;
+  bool any = false;
   for (size_t i : all_cameras_) any = any || all[i].fresh;
-  if (!any) return false;
+  if (any) {
+    if (!threaded_) {
+      for (size_t i : all_cameras_) direct_.depth[i] = all[i].fresh ? all[i].frame.depth_m : nullptr;
+      direct_.q = q;
+      direct_.t = t;
+      Process(direct_);
+    } else if (!busy_.load(std::memory_order_acquire)) {
+      // copy the frames over (no allocation: the buffers are the cameras' size) and hand them on
+      for (size_t i : all_cameras_) {
+        job_.depth[i] = nullptr;
+        if (!all[i].fresh) continue;
+        std::copy(all[i].frame.depth_m, all[i].frame.depth_m + job_.storage[i].size(), job_.storage[i].begin());
+        job_.depth[i] = job_.storage[i].data();
+      }
+      job_.q = q;
+      job_.t = t;
+      busy_.store(true, std::memory_order_release);
+    } else {
+      dropped_.fetch_add(1);
+    }
+  }
+  // a new registered pose (from this call, or from the vision thread since the last)
+  const uint64_t version = pose_version_.load(std::memory_order_acquire);
+  if (version == seen_version_) return false;
+  PoseWire wire;
+  if (!pose_.Read(&wire)) return false;
+  seen_version_ = version;
+  X_BW_.matrix() = Eigen::Map<const Eigen::Matrix4d>(wire.m);
+  return true;
+}
+
+void LiveVision::Process(const Job& job) {
+  const double t = job.t;
+  bool registration_set = true;
+  for (size_t i : registration_cameras_) registration_set = registration_set && job.depth[i];
 
   // the workpiece: register when asked (before the task, after a degraded fit, on demand), else
   // watch the fit
   if (registration_set) {
-    const auto views = Views(registration_cameras_);
-    if (need_registration_) {
+    const auto views = Views(job, registration_cameras_);
+    if (need_registration_.load()) {
       const auto t0 = std::chrono::steady_clock::now();
       bool accepted = false;
       stats_.last_result = vision_->Register(views, &accepted);
@@ -175,10 +234,13 @@ bool LiveVision::Update(double t, const kinematics::JointVector& q) {
         ++stats_.registrations;
         if (stats_.first_registration_s < 0.0) stats_.first_registration_s = t;
         stats_.last_registration_s = t;
-        need_registration_ = false;
-        registered_ = true;
         degraded_in_a_row_ = 0;
-        changed = true;
+        PoseWire wire;
+        Eigen::Map<Eigen::Matrix4d>(wire.m) = vision_->X_BW().matrix();
+        pose_.Write(wire);
+        pose_version_.fetch_add(1, std::memory_order_release);
+        registered_.store(true);
+        need_registration_.store(false);
       } else {
         ++stats_.refused;
       }
@@ -190,7 +252,7 @@ bool LiveVision::Update(double t, const kinematics::JointVector& q) {
         if (++degraded_in_a_row_ >= config_.refit_frames) {
           std::fprintf(stderr, "[%8.3f s] vision: the workpiece's fit degraded (median %.1f mm, %.0f %% near the model): "
                        "re-registering\n", t, stats_.last_fit.median_m * 1e3, stats_.last_fit.fraction * 100.0);
-          need_registration_ = true;
+          need_registration_.store(true);
         }
       } else {
         degraded_in_a_row_ = 0;
@@ -198,16 +260,16 @@ bool LiveVision::Update(double t, const kinematics::JointVector& q) {
     }
   }
 
-  // the non-modelled data on every camera's new frame, the robot where it is
-  kinematics::VisualPoses(chain_, visuals_, q, &X_BV_);
+  // the non-modelled data on every camera's new frame, the robot where it was then
+  kinematics::VisualPoses(chain_, visuals_, job.q, &X_BV_);
   for (size_t i = 0; i < X_BV_.size(); ++i) vision_->SetModelledPose(visual_objects_[i], X_BV_[i]);
   const auto t0 = std::chrono::steady_clock::now();
-  const vision::Intrusion& intrusion = vision_->CheckIntrusion(Views(all_cameras_));
+  const vision::Intrusion& intrusion = vision_->CheckIntrusion(Views(job, all_cameras_));
   stats_.max_check_wall_s =
       std::max(stats_.max_check_wall_s, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
   ++stats_.checked_frames;
   stats_.largest_cluster = std::max(stats_.largest_cluster, intrusion.largest_cluster);
-  if (intrusion.detected != intrusion_now_) {
+  if (intrusion.detected != intrusion_now_.load()) {
     if (intrusion.detected) {
       std::fprintf(stderr, "[%8.3f s] vision: intrusion: %zu unexplained points together at (%.2f, %.2f, %.2f) m%s\n", t,
                    intrusion.largest_cluster, intrusion.centre.x(), intrusion.centre.y(), intrusion.centre.z(),
@@ -216,19 +278,30 @@ bool LiveVision::Update(double t, const kinematics::JointVector& q) {
       std::fprintf(stderr, "[%8.3f s] vision: the workspace is clear again\n", t);
     }
   }
-  intrusion_now_ = intrusion.detected;
   if (intrusion.detected) {
     ++stats_.intrusion_frames;
     if (stats_.first_intrusion_s < 0.0) stats_.first_intrusion_s = t;
-    last_intrusion_s_ = t;
+    last_intrusion_s_.store(t);
   }
-  return changed;
+  intrusion_now_.store(intrusion.detected);
+  if (cloud_out_) {  // what the operator sees: the checked cloud, coloured by its distance to the model
+    auto& out = cloud_out_->WriteBuffer();
+    const auto& cloud = vision_->cloud();
+    const auto& d = vision_->distances();
+    out.resize(cloud.size());
+    for (size_t i = 0; i < cloud.size(); ++i) {
+      out[i] = {static_cast<float>(cloud[i].x()), static_cast<float>(cloud[i].y()), static_cast<float>(cloud[i].z()), d[i]};
+    }
+    cloud_out_->Publish();
+  }
 }
 
 const char* LiveVision::stop_reason() const {
   if (!enabled()) return nullptr;
-  if (need_registration_) return registered_ ? kRefitting : kNotRegistered;
-  if (config_.intrusion_stop && (intrusion_now_ || now_ - last_intrusion_s_ < config_.intrusion_clear_s)) return kIntrusion;
+  if (need_registration_.load()) return registered_.load() ? kRefitting : kNotRegistered;
+  if (config_.intrusion_stop && (intrusion_now_.load() || now_ - last_intrusion_s_.load() < config_.intrusion_clear_s)) {
+    return kIntrusion;
+  }
   return nullptr;
 }
 

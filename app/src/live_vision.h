@@ -14,17 +14,23 @@
 // really is over the scenario and the scenario's non-modelled objects.
 #pragma once
 
+#include <atomic>
 #include <memory>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include <Eigen/Geometry>
 
+#include "avt/app/cell_run.h"
+#include "avt/base/latest.h"
+#include "avt/base/triple_buffer.h"
 #include "avt/config/cell_config.h"
 #include "avt/config/scenario_config.h"
 #include "avt/kinematics/chain.h"
 #include "avt/kinematics/visuals.h"
 #include "avt/plugin_host/cell_runtime.h"
+#include "avt/render/renderer.h"
 #include "avt/vision/cell_vision.h"
 
 namespace avt::app {
@@ -69,26 +75,45 @@ struct LiveVisionStats {
 class LiveVision {
  public:
   // `register_at_start`: register before the task (else the nominal pose is used until the fit
-  // monitor finds it degraded).
+  // monitor finds it degraded). `threaded`: vision runs on its own thread and the cell's thread
+  // only copies the frames over (the wall clock: the GUI); otherwise it runs inside Update (in
+  // simulated time, deterministic). `cloud_out`: where each checked cloud goes (may be null).
   LiveVision(const config::CellConfig& cell, const plugin_host::CellRuntime& runtime, const kinematics::Chain& chain,
-             const Eigen::Isometry3d& X_BW_nominal, bool register_at_start);
+             const Eigen::Isometry3d& X_BW_nominal, bool register_at_start, bool threaded = false,
+             CloudExchange* cloud_out = nullptr);
+  ~LiveVision();
 
   bool enabled() const { return !runtime_.depth_cameras().empty(); }
-  // Processes the frames the cameras delivered this period (after CellRuntime::BeginStep). Returns
-  // true when the workpiece pose in use changed (a registration was accepted).
+  // The frames the cameras delivered this period (after CellRuntime::BeginStep): processed now, or
+  // copied to the vision thread when it is idle (dropped when it is still busy: counted). Returns
+  // true when the workpiece pose in use changed (a registration was accepted). [the cell's thread]
   bool Update(double t, const kinematics::JointVector& q);
-  void RequestRegistration() { need_registration_ = true; }
+  void RequestRegistration() { need_registration_.store(true); }
+  // Waits for the vision thread to finish its work and stops it; stats() is complete after it.
+  void Finish();
 
-  // Why vision stops the robot now (static text), or null.
+  // Why vision stops the robot now (static text), or null. [the cell's thread]
   const char* stop_reason() const;
-  bool intrusion() const { return intrusion_now_; }
-  const Eigen::Isometry3d& X_BW() const { return vision_->X_BW(); }
-  const LiveVisionStats& stats() const { return stats_; }
+  bool intrusion() const { return intrusion_now_.load(); }
+  const Eigen::Isometry3d& X_BW() const { return X_BW_; }
+  const LiveVisionStats& stats() const { return stats_; }  // after Finish() when threaded
   const vision::CellVision& cell_vision() const { return *vision_; }
-  bool registered() const { return registered_; }
+  bool registered() const { return registered_.load(); }
+  uint64_t dropped_frame_sets() const { return dropped_.load(); }
 
  private:
-  std::vector<vision::DepthView> Views(const std::vector<size_t>& cameras) const;
+  struct PoseWire {
+    double m[16];
+  };
+  // One set of frames: each camera's depth (when fresh) and the joints they were seen at.
+  struct Job {
+    std::vector<const float*> depth;           // per camera, null when not fresh
+    std::vector<std::vector<float>> storage;   // the copies handed to the vision thread
+    kinematics::JointVector q;
+    double t = 0.0;
+  };
+  std::vector<vision::DepthView> Views(const Job& job, const std::vector<size_t>& cameras) const;
+  void Process(const Job& job);  // the vision work (the vision thread, or Update)
 
   const config::VisionConfig& config_;
   const plugin_host::CellRuntime& runtime_;
@@ -100,12 +125,25 @@ class LiveVision {
   std::vector<kinematics::LinkVisual> visuals_;
   std::vector<int> visual_objects_;
   std::vector<Eigen::Isometry3d> X_BV_;
-  bool need_registration_ = false, registered_ = false;
+  CloudExchange* cloud_out_ = nullptr;
+  // shared between the cell's thread and the vision thread
+  std::atomic<bool> need_registration_{false}, registered_{false}, intrusion_now_{false};
+  std::atomic<double> last_intrusion_s_{-1e9};
+  std::atomic<uint64_t> pose_version_{0}, dropped_{0};
+  Latest<PoseWire> pose_;
+  // the vision thread's (or Update's) own
   int degraded_in_a_row_ = 0;
-  bool intrusion_now_ = false;
-  double last_intrusion_s_ = -1e9;
-  double now_ = 0.0;
   LiveVisionStats stats_;
+  // the cell's thread's own
+  Eigen::Isometry3d X_BW_ = Eigen::Isometry3d::Identity();
+  uint64_t seen_version_ = 0;
+  double now_ = 0.0;
+  Job direct_;  // the synchronous mode's job: pointers into the runtime's frames
+  // the hand-over to the vision thread
+  bool threaded_ = false;
+  Job job_;
+  std::atomic<bool> busy_{false}, quit_{false};
+  std::thread thread_;
 };
 
 }  // namespace avt::app

@@ -172,6 +172,7 @@ int Gui(Args& args, const std::string& cell_default) {
   std::printf("[avteleop] gui: %d frames in %.1f s (%.1f FPS) on %s; simulated %.2f s; state at the end: %s\n",
               r.frames, r.seconds, r.frames / std::max(1e-3, r.seconds), r.platform.c_str(), r.simulated_s,
               r.last_state.c_str());
+  if (r.camera_clouds > 0) std::printf("[avteleop] gui: %d clouds from the cell's cameras shown\n", r.camera_clouds);
   if (!o.screenshot.empty()) std::printf("[avteleop] screenshot: %s\n", o.screenshot.c_str());
   return 0;
 }

@@ -84,3 +84,30 @@ TEST_CASE("--xr with no OpenXR runtime falls back to the window with one line sa
         std::string::npos);
   CHECK(r.output.find("gui: ") != std::string::npos);
 }
+
+TEST_CASE("the GUI on the vision cell: the cloud is the cameras' own, registered before the robot may move") {
+  // four simulated Kinects render in the cell; vision registers the door on its own thread and
+  // hands each checked cloud (1 cm voxels, coloured by the distance to the model) to the window
+  const GuiRun run = RunGui("vision", "--duration 6 --cell " + (avt::test::SourceDir() / "assets/cells/vision.toml").string());
+  INFO(run.output);
+  REQUIRE(run.status == 0);
+  CHECK(run.output.find("stopped (vision: registering the workpiece before the task)") != std::string::npos);
+  CHECK(run.output.find("vision: registration accepted") != std::string::npos);
+  CHECK(run.output.find("state at the end: near") != std::string::npos);
+  const auto at = run.output.find("clouds from the cell's cameras shown");
+  REQUIRE(at != std::string::npos);
+  const int clouds = std::stoi(run.output.substr(run.output.rfind("gui: ", at) + 5));
+  MESSAGE(clouds << " camera clouds shown in 6 s (the Kinect v2 at 10 Hz)");
+  CHECK(clouds >= 20);
+  // the explained points are the colormap's low end (dark blue) over the door, the table, the robot
+  REQUIRE(run.shot.width == 1280);
+  int blue = 0;
+  for (int y = 0; y < run.shot.height; ++y) {
+    for (int x = 460; x < 1150; ++x) {  // the 3D view, right of the panel, left of the legend
+      const uint8_t* p = run.shot.At(x, y);
+      blue += p[2] > 150 && p[0] < 60 && p[1] < 120;
+    }
+  }
+  MESSAGE(blue << " cloud pixels (the colormap's low end) in the 3D view");
+  CHECK(blue > 1000);
+}

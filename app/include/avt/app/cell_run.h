@@ -21,8 +21,10 @@
 #include <Eigen/Geometry>
 
 #include "avt/app/live_operator.h"
+#include "avt/base/triple_buffer.h"
 #include "avt/config/cell_config.h"
 #include "avt/config/scenario_config.h"
+#include "avt/render/renderer.h"
 
 namespace avt::app {
 
@@ -48,6 +50,10 @@ struct CellFrameState {
   bool intrusion = false;                 // vision sees something unmodelled in the workspace
 };
 
+// The cloud the operator sees: vision's last checked cloud (B) with each point's distance to the
+// model, handed from the vision thread to the GUI without a lock.
+using CloudExchange = TripleBuffer<std::vector<render::CloudPoint>>;
+
 struct CellRunOptions {
   double duration_s = 60.0;  // simulated seconds
   // the scripted operator at the stylus; none: no operator (the automatic mode, if any, drives)
@@ -68,6 +74,9 @@ struct CellRunOptions {
   // (organized PCD with the camera's pose, avt::pcd; org.avteleop.pcd replays them). Throws
   // avt::ConfigError when the build has no PCL I/O.
   std::filesystem::path record_dir;
+  // where vision's checked clouds go (the GUI's cloud; null: nowhere). With `realtime`, vision runs
+  // on its own thread (the cell's loop only copies the frames over).
+  CloudExchange* cloud_out = nullptr;
 };
 
 struct CellRunSummary {
@@ -95,6 +104,7 @@ struct CellRunSummary {
   size_t largest_unexplained_cluster = 0;
   double max_check_wall_s = 0.0;       // the slowest intrusion check
   int recorded_frames = 0;             // depth frames written to options.record_dir
+  uint64_t dropped_frame_sets = 0;     // frames that arrived while the vision thread was busy (realtime)
   int collisions = 0;
   std::filesystem::path log;
 };

@@ -34,6 +34,7 @@ struct GuiResult {
   double simulated_s = 0.0;
   std::string last_state;  // the supervisor's state at the end
   std::string platform;
+  int camera_clouds = 0;   // clouds from the cell's cameras shown (a cell with [vision])
 };
 
 // Parses "T:KEY[:up]" items separated by commas, e.g. "0.5:space,2:plus,3:space:up".
