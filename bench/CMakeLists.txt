@@ -6,7 +6,8 @@ add_library(avt::alloc_counter ALIAS avt_alloc_counter)
 target_include_directories(avt_alloc_counter PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/alloc_counter/include)
 avt_set_warnings(avt_alloc_counter)
 
-add_executable(avteleop-bench src/main.cpp src/bench_kinematics.cpp src/bench_controller.cpp src/bench_distance.cpp src/bench_haptics.cpp src/bench_render.cpp src/bench_registration.cpp pcl/pcl_peers.cpp)
+add_executable(avteleop-bench src/main.cpp src/bench_kinematics.cpp src/bench_controller.cpp src/bench_distance.cpp src/bench_haptics.cpp src/bench_render.cpp src/bench_registration.cpp pcl/pcl_peers.cpp
+  open3d/open3d_peers.cpp)
 # PCL (Debian's libpcl-dev, installed by scripts/setup) for the registration peers: one translation
 # unit includes it (pcl/pcl_peers.cpp); without it the benchmark runs ours alone and says so.
 find_package(PCL 1.10 QUIET COMPONENTS common kdtree search features registration)
@@ -18,7 +19,17 @@ if(PCL_FOUND)
   target_link_libraries(avteleop-bench PRIVATE ${PCL_LIBRARIES})
   message(STATUS "avteleop-bench: PCL ${PCL_VERSION} found, the registration benchmark runs PCL's ICP beside ours")
 else()
-  message(STATUS "avteleop-bench: PCL not found (libpcl-dev): the registration benchmark runs ours alone")
+  message(STATUS "avteleop-bench: PCL not found (libpcl-dev): the registration benchmark runs without PCL's ICP")
+endif()
+# Open3D (Debian's libopen3d-dev) as the second peer, in its own translation unit
+find_package(Open3D QUIET)
+if(Open3D_FOUND)
+  set_source_files_properties(open3d/open3d_peers.cpp PROPERTIES COMPILE_DEFINITIONS AVT_HAVE_OPEN3D=1
+                              COMPILE_OPTIONS "-Wno-array-bounds")
+  target_link_libraries(avteleop-bench PRIVATE Open3D::Open3D)
+  message(STATUS "avteleop-bench: Open3D ${Open3D_VERSION} found, the registration benchmark runs Open3D's ICP too")
+else()
+  message(STATUS "avteleop-bench: Open3D not found (libopen3d-dev): the registration benchmark runs without it")
 endif()
 target_link_libraries(avteleop-bench PRIVATE avt::kinematics avt::control avt::geometry avt::config avt::haptics avt::app avt::vision avt::alloc_counter)
 target_compile_definitions(avteleop-bench PRIVATE AVT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

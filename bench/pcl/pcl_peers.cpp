@@ -1,7 +1,8 @@
 #include "pcl_peers.h"
 
+#include "../src/surface_samples.h"
+
 #include <chrono>
-#include <random>
 
 #ifdef AVT_HAVE_PCL
 #include <pcl/features/normal_3d.h>
@@ -27,39 +28,19 @@ bool HavePcl() { return true; }
 
 namespace {
 
-// The model's surface as points with normals: each triangle sampled on a grid of `spacing`
-// (deterministic), in B at the nominal pose.
 pcl::PointCloud<pcl::PointNormal>::Ptr SampleModel(const geometry::Mesh& mesh, const Eigen::Isometry3d& X, double spacing) {
+  std::vector<Eigen::Vector3d> points, normals;
+  SampleSurface(mesh, X, spacing, &points, &normals);
   auto out = std::make_shared<pcl::PointCloud<pcl::PointNormal>>();
-  std::mt19937 rng(7);
-  std::uniform_real_distribution<double> u(0.0, 1.0);
-  for (const auto& t : mesh.triangles) {
-    const Eigen::Vector3d a = X * mesh.positions[t[0]].cast<double>(), b = X * mesh.positions[t[1]].cast<double>(),
-                          c = X * mesh.positions[t[2]].cast<double>();
-    const Eigen::Vector3d cross = (b - a).cross(c - a);
-    const double area = 0.5 * cross.norm();
-    if (area <= 0.0) continue;
-    const Eigen::Vector3d n = cross.normalized();
-    // expected samples = area / spacing^2, the fraction drawn at random so small triangles count
-    const double expected = area / (spacing * spacing);
-    int count = static_cast<int>(expected);
-    if (u(rng) < expected - count) ++count;
-    for (int i = 0; i < count; ++i) {
-      double r1 = u(rng), r2 = u(rng);
-      if (r1 + r2 > 1.0) {
-        r1 = 1.0 - r1;
-        r2 = 1.0 - r2;
-      }
-      const Eigen::Vector3d p = a + r1 * (b - a) + r2 * (c - a);
-      pcl::PointNormal q;
-      q.x = static_cast<float>(p.x());
-      q.y = static_cast<float>(p.y());
-      q.z = static_cast<float>(p.z());
-      q.normal_x = static_cast<float>(n.x());
-      q.normal_y = static_cast<float>(n.y());
-      q.normal_z = static_cast<float>(n.z());
-      out->push_back(q);
-    }
+  for (size_t i = 0; i < points.size(); ++i) {
+    pcl::PointNormal q;
+    q.x = static_cast<float>(points[i].x());
+    q.y = static_cast<float>(points[i].y());
+    q.z = static_cast<float>(points[i].z());
+    q.normal_x = static_cast<float>(normals[i].x());
+    q.normal_y = static_cast<float>(normals[i].y());
+    q.normal_z = static_cast<float>(normals[i].z());
+    out->push_back(q);
   }
   return out;
 }

@@ -50,6 +50,6 @@ int BenchController();
 int BenchDistance();
 int BenchHaptics();
 int BenchRender();
-int BenchRegistration();
+int BenchRegistration(bool peers);  // peers: PCL's and Open3D's ICP too (minutes)
 
 }  // namespace avt::bench

@@ -9,11 +9,12 @@
 #include "../../tests/vision/vision_scene.h"
 #include "avt/vision/registration.h"
 #include "bench.h"
+#include "../open3d/open3d_peers.h"
 #include "../pcl/pcl_peers.h"
 
 namespace avt::bench {
 
-int BenchRegistration() {
+int BenchRegistration(bool with_peers) {
   test::VisionScene s;
   std::printf("registration: the door in the fused cloud of three Kinect v1 (noise, an arm, clutter), %u threads\n",
               std::thread::hardware_concurrency());
@@ -31,8 +32,13 @@ int BenchRegistration() {
   for (const Case& c : cases) {
     const Eigen::Isometry3d actual = test::Misplace(nominal, c.offset, c.rpy);
     const auto cloud = s.Cloud(actual, true, seed++);
-    double best = 1e9;
+    double best = 1e9, prepare = 1e9;
     vision::RegistrationResult r;
+    for (int k = 0; k < 3; ++k) {  // the crop and voxel grid alone
+      const auto t0 = std::chrono::steady_clock::now();
+      const auto prepared = vision::PrepareRegistrationCloud(cloud, s.door, nominal);
+      prepare = std::min(prepare, std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+    }
     for (int k = 0; k < 3; ++k) {
       const auto t0 = std::chrono::steady_clock::now();
       r = vision::RegisterWorkpiece(cloud, s.door, nominal);
@@ -42,13 +48,15 @@ int BenchRegistration() {
     test::PoseError(s.door, nominal, actual, &before_m, &before_rad);
     test::PoseError(s.door, r.X_BW, actual, &after_m, &after_rad);
     std::printf("misplaced %5.1f mm / %4.2f deg (%zu cloud points): ours %6.1f ms, error %.3f mm / %.4f deg at the worst "
-                "vertex, %zu points used, %.0f %% inliers, %d iterations\n",
+                "vertex, %zu points used, %.0f %% inliers, %d iterations (crop + voxels %.0f ms of it)\n",
                 before_m * 1e3, before_rad / deg, cloud.size(), best, after_m * 1e3, after_rad / deg, r.points_used,
-                r.inlier_fraction * 100.0, r.iterations);
-    if (!HavePcl()) continue;
+                r.inlier_fraction * 100.0, r.iterations, prepare);
+    if (!with_peers || (!HavePcl() && !HaveOpen3d())) continue;
     std::vector<Eigen::Vector3d> prepared = vision::PrepareRegistrationCloud(cloud, s.door, nominal);
     for (auto& p : prepared) p = nominal * p;  // back into B
-    for (const PeerResult& peer : PclPeers(prepared, s.door, nominal, 0.002)) {
+    std::vector<PeerResult> peers = PclPeers(prepared, s.door, nominal, 0.002);
+    for (auto& peer : Open3dPeers(prepared, s.door, nominal, 0.002)) peers.push_back(peer);
+    for (const PeerResult& peer : peers) {
       double m, rad;
       test::PoseError(s.door, peer.X_BW, actual, &m, &rad);
       std::printf("    %-26s %8.1f ms, error %7.3f mm / %.4f deg%s (%zu scene points, %zu model points)\n",
@@ -57,6 +65,7 @@ int BenchRegistration() {
     }
   }
   if (!HavePcl()) std::printf("(PCL not found at configure time: the PCL peers are not built)\n");
+  if (!HaveOpen3d()) std::printf("(Open3D not found at configure time: the Open3D peers are not built)\n");
   return 0;
 }
 

@@ -10,7 +10,10 @@ int main(int argc, char** argv) {
   if (argc == 2 && std::strcmp(argv[1], "distance") == 0) return avt::bench::BenchDistance();
   if (argc == 2 && std::strcmp(argv[1], "haptics") == 0) return avt::bench::BenchHaptics();
   if (argc == 2 && std::strcmp(argv[1], "render") == 0) return avt::bench::BenchRender();
-  if (argc == 2 && std::strcmp(argv[1], "registration") == 0) return avt::bench::BenchRegistration();
-  std::fprintf(stderr, "usage: avteleop-bench kinematics|controller|distance|haptics|render|registration\n");
+  if (argc == 2 && std::strcmp(argv[1], "registration") == 0) return avt::bench::BenchRegistration(true);
+  if (argc == 3 && std::strcmp(argv[1], "registration") == 0 && std::strcmp(argv[2], "--ours") == 0) {
+    return avt::bench::BenchRegistration(false);
+  }
+  std::fprintf(stderr, "usage: avteleop-bench kinematics|controller|distance|haptics|render|registration [--ours]\n");
   return 2;
 }

@@ -147,7 +147,7 @@ RegistrationResult RegisterWorkpiece(const std::vector<Eigen::Vector3d>& cloud_B
     result.inliers = total.inliers;
     edge_points = total.edge;
     result.rms_residual = std::sqrt(total.r2 / static_cast<double>(total.inliers));
-    const bool small = xi.head<3>().norm() < 1e-5 && xi.tail<3>().norm() < 5e-6;  // 5 um, 0.0006 deg
+    const bool small = xi.head<3>().norm() < 4e-5 && xi.tail<3>().norm() < 2e-5;  // 20 um, 0.0023 deg
     if (!coarse && scale <= p.final_scale * 1.0001 && small) {
       result.converged = true;
       break;
