@@ -543,7 +543,7 @@ CellRunSummary RunCell(const config::CellConfig& nominal_cell, const CellRunOpti
     }
     log << line;
     if (live_vision.enabled()) {
-      std::snprintf(line, sizeof line, "%d,%.5f\n", live_vision.intrusion() ? 1 : 0, live_vision.stats().last_fit.median_m);
+      std::snprintf(line, sizeof line, "%d,%.5f\n", live_vision.intrusion() ? 1 : 0, live_vision.fit_median());
     } else {
       std::snprintf(line, sizeof line, ",\n");
     }

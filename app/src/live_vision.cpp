@@ -246,6 +246,7 @@ void LiveVision::Process(const Job& job) {
       }
     } else {
       stats_.last_fit = vision_->CheckFit(views);
+      fit_median_.store(stats_.last_fit.median_m);
       if (stats_.last_fit.degraded) {
         ++stats_.degraded_checks;
         if (stats_.first_degraded_s < 0.0) stats_.first_degraded_s = t;

@@ -95,6 +95,8 @@ class LiveVision {
   // Why vision stops the robot now (static text), or null. [the cell's thread]
   const char* stop_reason() const;
   bool intrusion() const { return intrusion_now_.load(); }
+  // the last fit check's median distance (m) of the workpiece's points to the model [any thread]
+  double fit_median() const { return fit_median_.load(); }
   const Eigen::Isometry3d& X_BW() const { return X_BW_; }
   const LiveVisionStats& stats() const { return stats_; }  // after Finish() when threaded
   const vision::CellVision& cell_vision() const { return *vision_; }
@@ -128,7 +130,7 @@ class LiveVision {
   CloudExchange* cloud_out_ = nullptr;
   // shared between the cell's thread and the vision thread
   std::atomic<bool> need_registration_{false}, registered_{false}, intrusion_now_{false};
-  std::atomic<double> last_intrusion_s_{-1e9};
+  std::atomic<double> last_intrusion_s_{-1e9}, fit_median_{0.0};
   std::atomic<uint64_t> pose_version_{0}, dropped_{0};
   Latest<PoseWire> pose_;
   // the vision thread's (or Update's) own

@@ -14,6 +14,7 @@
 
 #include <libfreenect.h>
 
+#include "avt/plugins/depth_calibration.h"
 #include "avt/sdk/sdk.h"
 #include "avt/vision/depth_camera.h"
 #include "kinect_raw.h"
@@ -112,26 +113,9 @@ class FreenectDepth final : public avt::sdk::DepthPlugin {
     return AVT_OK;
   }
 
-  void Intrinsics(avt_depth_intrinsics_t* k) override {
-    k->struct_size = sizeof *k;
-    k->width = kWidth;
-    k->height = kHeight;
-    k->fx = k_.fx;
-    k->fy = k_.fy;
-    k->cx = k_.cx;
-    k->cy = k_.cy;
-    k->min_depth_m = k_.min_depth;
-    k->max_depth_m = k_.max_depth;
-  }
+  void Intrinsics(avt_depth_intrinsics_t* k) override { avt::plugins::FillIntrinsics(k_, k); }
 
-  void Extrinsics(avt_pose_t* X) override {
-    const Eigen::Quaterniond q(X_BC_.linear());
-    for (int i = 0; i < 3; ++i) X->position[i] = X_BC_.translation()[i];
-    X->orientation[0] = q.w();
-    X->orientation[1] = q.x();
-    X->orientation[2] = q.y();
-    X->orientation[3] = q.z();
-  }
+  void Extrinsics(avt_pose_t* X) override { avt::plugins::FillPose(X_BC_, X); }
 
   avt_status_t AcquireFrame(avt_depth_frame_t* f) override {
     if (!fresh_) return AVT_ERROR_NOT_READY;

@@ -11,6 +11,7 @@
 #include "avt/geometry/mesh.h"
 #include "avt/kinematics/visuals.h"
 #include "avt/plugins/chain_params.h"
+#include "avt/plugins/depth_calibration.h"
 #include "avt/render/depth_renderer.h"
 #include "avt/render/egl_context.h"
 #include "avt/sdk/sdk.h"
@@ -18,14 +19,7 @@
 
 namespace {
 
-Eigen::Isometry3d PoseFrom(const avt_pose_t& pose) {
-  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
-  X.linear() = Eigen::Quaterniond(pose.orientation[0], pose.orientation[1], pose.orientation[2], pose.orientation[3])
-                   .normalized()
-                   .toRotationMatrix();
-  X.translation() = Eigen::Vector3d(pose.position[0], pose.position[1], pose.position[2]);
-  return X;
-}
+using avt::plugins::PoseFrom;
 
 class SimDepth final : public avt::sdk::DepthPlugin {
  public:
@@ -181,26 +175,9 @@ class SimDepth final : public avt::sdk::DepthPlugin {
     return AVT_OK;
   }
 
-  void Intrinsics(avt_depth_intrinsics_t* k) override {
-    k->struct_size = sizeof *k;
-    k->width = static_cast<uint32_t>(k_.width);
-    k->height = static_cast<uint32_t>(k_.height);
-    k->fx = k_.fx;
-    k->fy = k_.fy;
-    k->cx = k_.cx;
-    k->cy = k_.cy;
-    k->min_depth_m = k_.min_depth;
-    k->max_depth_m = k_.max_depth;
-  }
+  void Intrinsics(avt_depth_intrinsics_t* k) override { avt::plugins::FillIntrinsics(k_, k); }
 
-  void Extrinsics(avt_pose_t* X) override {
-    const Eigen::Quaterniond q(X_BC_.linear());
-    for (int i = 0; i < 3; ++i) X->position[i] = X_BC_.translation()[i];
-    X->orientation[0] = q.w();
-    X->orientation[1] = q.x();
-    X->orientation[2] = q.y();
-    X->orientation[3] = q.z();
-  }
+  void Extrinsics(avt_pose_t* X) override { avt::plugins::FillPose(X_BC_, X); }
 
   avt_status_t AcquireFrame(avt_depth_frame_t* f) override {
     if (!fresh_) return AVT_ERROR_NOT_READY;
