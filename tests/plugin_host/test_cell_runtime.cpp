@@ -66,17 +66,22 @@ TEST_CASE("each instance runs at its own period; state goes to the controller, i
   CHECK(log.lines.empty());
 }
 
-TEST_CASE("a robot whose update overruns its period is stopped, named, and the host keeps running") {
+TEST_CASE("a robot whose update overruns its period three times in a row is stopped, named, and the host keeps running") {
   avt::test::CapturedLog log;
   const auto registry = Registry("overrun");
   CellRuntime cell(Cell("overrun", Plugins("overrun")), registry, log.sink());
   cell.Activate();
-  cell.RunFor(0.5);
+  // one update three periods long (tick 5): jitter, counted, tolerated
+  cell.RunFor(0.03);
   const auto* arm = cell.Find("arm");
   REQUIRE(arm);
+  CHECK(arm->running());
+  CHECK(arm->overruns() == 1);
+  // three in a row (ticks 20-22): stopped
+  cell.RunFor(0.47);
   CHECK(arm->state() == avt::plugin_host::InstanceState::kStopped);
   INFO(log.All());
-  CHECK(arm->stop_reason().find("over its period of 2.000 ms") != std::string::npos);
+  CHECK(arm->stop_reason().find("over its period of 2.000 ms (3 in a row") != std::string::npos);
   CHECK(log.Contains("test_plugin_overrun.so"));
   CHECK(cell.holding());
   CHECK(cell.Find("brain")->running());  // the rest of the cell still runs

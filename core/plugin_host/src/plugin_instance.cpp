@@ -120,10 +120,16 @@ bool PluginInstance::Update(const avt_update_context_t& context) {
                   static_cast<int>(status), context.time_s);
     stop_pending_ = true;
   } else if (elapsed > context.period_s) {
-    std::snprintf(pending_reason_.data(), pending_reason_.size(),
-                  "update took %.3f ms, over its period of %.3f ms (t = %.3f s)", elapsed * 1e3,
-                  context.period_s * 1e3, context.time_s);
-    stop_pending_ = true;
+    ++overruns_;
+    ++overruns_in_a_row_;
+    if (overruns_in_a_row_ >= kOverrunsInARow || elapsed > kOverrunFactor * context.period_s) {
+      std::snprintf(pending_reason_.data(), pending_reason_.size(),
+                    "update took %.3f ms, over its period of %.3f ms (%d in a row; t = %.3f s)", elapsed * 1e3,
+                    context.period_s * 1e3, overruns_in_a_row_, context.time_s);
+      stop_pending_ = true;
+    }
+  } else {
+    overruns_in_a_row_ = 0;
   }
   return !stop_pending_;
 }

@@ -90,13 +90,16 @@ static avt_status_t plugin_update(const avt_plugin_t* p, const avt_update_contex
   /* the faults are the robot's; the controller of a faulty file behaves */
   if (strcmp(p->desc->kind, AVT_PLUGIN_KIND_ROBOT) != 0) return AVT_OK;
 #ifdef AVT_TEST_FAULT_OVERRUN
-  if (context->tick == 5) { /* busy for three periods */
+  /* busy for three periods once (tick 5: tolerated, counted), then for 1.5 periods three updates in
+   * a row (ticks 20-22: stopped) */
+  if (context->tick == 5 || (context->tick >= 20 && context->tick <= 22)) {
+    const double busy = context->tick == 5 ? 3.0 : 1.5;
     struct timespec start, now;
     clock_gettime(CLOCK_MONOTONIC, &start);
     do {
       clock_gettime(CLOCK_MONOTONIC, &now);
     } while ((double)(now.tv_sec - start.tv_sec) + 1e-9 * (double)(now.tv_nsec - start.tv_nsec) <
-             3.0 * context->period_s);
+             busy * context->period_s);
   }
 #endif
 #ifdef AVT_TEST_FAULT_UPDATE_ERROR

@@ -37,6 +37,11 @@ class PluginInstance {
   // Runs one update and times it. Returns false when the instance must stop (its update returned
   // an error or overran its period); the reason is kept, and FinishStop() acts on it. Allocates
   // nothing. [rt-thread]
+  // The budget is the period: an update over it is counted (overruns()); the instance stops after
+  // kOverrunsInARow overruns in a row, or one update longer than kOverrunFactor periods (a plugin that
+  // hangs). A single late update is jitter — measured here: the simulated robot's 2 ms update once
+  // "took" 3.6 ms of thread CPU time on this virtual machine, a plugin that does microseconds of work —
+  // and the watchdogs of the streams it feeds already handle late data.
   // The budget is the period. On the wall clock it is measured in wall time; in simulated time in
   // the update's own CPU time (CLOCK_THREAD_CPUTIME_ID), so that the host being preempted on a
   // busy machine does not stop a plugin that did nothing wrong (measured: a 1 ms stylus update
@@ -60,6 +65,9 @@ class PluginInstance {
   double period_s() const { return period_s_; }
   double last_update_s() const { return last_update_s_; }
   double max_update_s() const { return max_update_s_; }
+  uint64_t overruns() const { return overruns_; }  // updates over their period, in all
+  static constexpr int kOverrunsInARow = 3;
+  static constexpr double kOverrunFactor = 10.0;
 
   // The extension tables, validated at creation; null when the kind does not have them.
   const avt_plugin_robot_t* robot() const { return robot_; }
@@ -82,6 +90,8 @@ class PluginInstance {
   double period_s_ = 0.0;
   double last_update_s_ = 0.0, max_update_s_ = 0.0;
   bool stop_pending_ = false;
+  int overruns_in_a_row_ = 0;
+  uint64_t overruns_ = 0;
   std::array<char, 160> pending_reason_{};
   std::string stop_reason_;
   const avt_plugin_robot_t* robot_ = nullptr;
