@@ -72,6 +72,14 @@ RegistrationResult RegisterWorkpiece(const std::vector<Eigen::Vector3d>& cloud_B
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
   const int threads = std::max(1, p.threads);
   std::vector<int32_t> hints(points.size(), -1);
+  // Points far from the surface (the arm, the table, clutter) are the most expensive to query and
+  // contribute nothing: each keeps the distance of its last query and the path length `moved` had
+  // then; a point cannot have come closer than that distance minus what the estimate moved since
+  // (a bound on how far any point moved), so while that stays beyond the gate it is not queried.
+  std::vector<float> last_distance(points.size(), 0.0f), moved_at(points.size(), 0.0f);
+  double reach = 0.0;  // the farthest point from the model frame's origin: a rotation's lever
+  for (const auto& x : points) reach = std::max(reach, x.norm());
+  double moved = 0.0;
   double scale = p.initial_scale;
   size_t edge_points = 0;
   Matrix6 last_H = Matrix6::Zero();
@@ -83,9 +91,12 @@ RegistrationResult RegisterWorkpiece(const std::vector<Eigen::Vector3d>& cloud_B
     auto work = [&](int k) {
       Accumulator& a = acc[static_cast<size_t>(k)];
       for (size_t i = static_cast<size_t>(k); i < points.size(); i += step) {
+        if (last_distance[i] - (moved - moved_at[i]) > 2.0 * scale) continue;  // still beyond the gate
         const Eigen::Vector3d q = T * points[i];
         const geometry::ClosestPoint c = surface.Query(q, hints[i]);
         hints[i] = c.triangle;
+        last_distance[i] = static_cast<float>(c.distance);
+        moved_at[i] = static_cast<float>(moved);
         if (c.distance > 2.0 * scale) continue;  // not the workpiece (or not yet)
         const Eigen::Vector3d& n = c.normal;
         const Eigen::Vector3d e = q - c.point;
@@ -144,6 +155,9 @@ RegistrationResult RegisterWorkpiece(const std::vector<Eigen::Vector3d>& cloud_B
     const double limit = std::max(rot / (M_PI / 180.0), trans / 0.01);
     if (limit > 1.0) xi /= limit;
     T = Exp(xi) * T;
+    // no point moved farther than the step's translation plus its rotation times the lever (with
+    // margin for the step's coupling and float rounding)
+    moved += 1.01 * (xi.tail<3>().norm() + xi.head<3>().norm() * (reach + T.translation().norm())) + 1e-6;
     result.inliers = total.inliers;
     edge_points = total.edge;
     result.rms_residual = std::sqrt(total.r2 / static_cast<double>(total.inliers));
