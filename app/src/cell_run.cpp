@@ -21,7 +21,9 @@
 #include "avt/plugin_host/cell_runtime.h"
 #include "avt/safety/supervisor.h"
 #ifdef AVT_HAVE_PCD
+#include "avt/geometry/abi_pose.h"
 #include "avt/pcd/pcd_io.h"
+#include "avt/vision/abi_camera.h"
 #endif
 #include "live_vision.h"
 #include "placement.h"
@@ -166,7 +168,15 @@ CellRunSummary RunCell(const config::CellConfig& nominal_cell, const CellRunOpti
     throw ConfigError(cell.source.string(), "plugins", "a closed-loop run needs a robot and a controller plugin");
   }
   LiveVision live_vision(cell, runtime, chain, X_BW_nominal, register_at_start, options.realtime, options.cloud_out);
-#ifndef AVT_HAVE_PCD
+#ifdef AVT_HAVE_PCD
+  // the cameras' calibration, as the recorder writes it with every frame
+  std::vector<vision::CameraIntrinsics> record_k;
+  std::vector<Eigen::Isometry3d> record_X_BC;
+  for (const auto& camera : runtime.depth_cameras()) {
+    record_k.push_back(vision::FromAbiIntrinsics(camera.intrinsics));
+    record_X_BC.push_back(geometry::FromAbiPose(camera.X_BC));
+  }
+#else
   if (!options.record_dir.empty()) {
     throw ConfigError(options.record_dir.string(), "", "this build has no PCL I/O (libpcl-dev): it cannot record clouds");
   }
@@ -331,23 +341,13 @@ CellRunSummary RunCell(const config::CellConfig& nominal_cell, const CellRunOpti
     if (live_vision.Update(t, q)) vision.SetPose(live_vision.X_BW());
 #ifdef AVT_HAVE_PCD
     if (!options.record_dir.empty()) {  // what the cameras saw, as they saw it (not a real-time path: simulated time)
-      for (const auto& camera : runtime.depth_cameras()) {
-        if (!camera.fresh) continue;
-        const auto& ki = camera.intrinsics;
-        vision::CameraIntrinsics kc;
-        kc.width = static_cast<int>(ki.width);
-        kc.height = static_cast<int>(ki.height);
-        kc.fx = ki.fx;
-        kc.fy = ki.fy;
-        kc.cx = ki.cx;
-        kc.cy = ki.cy;
-        Eigen::Isometry3d X_BC = Eigen::Isometry3d::Identity();
-        const auto& o = camera.X_BC.orientation;
-        X_BC.linear() = Eigen::Quaterniond(o[0], o[1], o[2], o[3]).normalized().toRotationMatrix();
-        X_BC.translation() = Eigen::Vector3d(camera.X_BC.position[0], camera.X_BC.position[1], camera.X_BC.position[2]);
+      const auto& cameras = runtime.depth_cameras();
+      for (size_t i = 0; i < cameras.size(); ++i) {
+        if (!cameras[i].fresh) continue;
         char name[32];
-        std::snprintf(name, sizeof name, "%06llu.pcd", static_cast<unsigned long long>(camera.frame.sequence));
-        pcd::WriteDepthFrame(options.record_dir / camera.instance->name() / name, camera.frame.depth_m, kc, X_BC);
+        std::snprintf(name, sizeof name, "%06llu.pcd", static_cast<unsigned long long>(cameras[i].frame.sequence));
+        pcd::WriteDepthFrame(options.record_dir / cameras[i].instance->name() / name, cameras[i].frame.depth_m,
+                             record_k[i], record_X_BC[i]);
         ++summary.recorded_frames;
       }
     }

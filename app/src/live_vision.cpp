@@ -4,31 +4,15 @@
 #include <cstdio>
 
 #include "avt/base/error.h"
+#include "avt/geometry/abi_pose.h"
 #include "avt/geometry/mesh.h"
 #include "avt/kinematics/rpy.h"
+#include "avt/vision/abi_camera.h"
 #include "placement.h"
 
 namespace avt::app {
 
 namespace {
-
-Eigen::Isometry3d PoseOf(const avt_pose_t& pose) {
-  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
-  X.linear() = Eigen::Quaterniond(pose.orientation[0], pose.orientation[1], pose.orientation[2], pose.orientation[3])
-                   .normalized()
-                   .toRotationMatrix();
-  X.translation() = Eigen::Vector3d(pose.position[0], pose.position[1], pose.position[2]);
-  return X;
-}
-
-void ToPose(const Eigen::Isometry3d& X, avt_pose_t* pose) {
-  const Eigen::Quaterniond q(X.linear());
-  for (int i = 0; i < 3; ++i) pose->position[i] = X.translation()[i];
-  pose->orientation[0] = q.w();
-  pose->orientation[1] = q.x();
-  pose->orientation[2] = q.y();
-  pose->orientation[3] = q.z();
-}
 
 Eigen::Isometry3d Offset(const Eigen::Isometry3d& nominal, const std::array<double, 3>& xyz, const std::array<double, 3>& rpy) {
   Eigen::Isometry3d X = nominal;
@@ -62,7 +46,7 @@ Eigen::Isometry3d ScenarioScene::WorkpieceAt(double t) const {
 }
 
 bool ScenarioScene::WorkpiecePose(avt_pose_t* X_BW) const {
-  ToPose(WorkpieceAt(now()), X_BW);
+  *X_BW = geometry::ToAbiPose(WorkpieceAt(now()));
   return true;
 }
 
@@ -77,7 +61,7 @@ bool ScenarioScene::Object(uint32_t index, avt_sim_object_t* object) const {
   Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
   X.linear() = kinematics::RotationFromRpy({o.rpy[0], o.rpy[1], o.rpy[2]});
   X.translation() = (1.0 - s) * Eigen::Vector3d(o.xyz[0], o.xyz[1], o.xyz[2]) + s * Eigen::Vector3d(o.to[0], o.to[1], o.to[2]);
-  ToPose(X, &object->X_B);
+  object->X_B = geometry::ToAbiPose(X);
   return true;
 }
 
@@ -97,18 +81,8 @@ LiveVision::LiveVision(const config::CellConfig& cell, const plugin_host::CellRu
   visuals_ = kinematics::LoadVisuals(cell.robot.urdf, chain);
   for (const auto& v : visuals_) visual_objects_.push_back(vision_->AddModelled(geometry::LoadMesh(v.mesh)));
   for (size_t i = 0; i < cameras.size(); ++i) {
-    const auto& c = cameras[i];
-    vision::CameraIntrinsics k;
-    k.width = static_cast<int>(c.intrinsics.width);
-    k.height = static_cast<int>(c.intrinsics.height);
-    k.fx = c.intrinsics.fx;
-    k.fy = c.intrinsics.fy;
-    k.cx = c.intrinsics.cx;
-    k.cy = c.intrinsics.cy;
-    k.min_depth = c.intrinsics.min_depth_m;
-    k.max_depth = c.intrinsics.max_depth_m;
-    intrinsics_.push_back(k);
-    X_BC_.push_back(PoseOf(c.X_BC));
+    intrinsics_.push_back(vision::FromAbiIntrinsics(cameras[i].intrinsics));
+    X_BC_.push_back(geometry::FromAbiPose(cameras[i].X_BC));
     all_cameras_.push_back(i);
   }
   const std::string file = cell.source.string();
@@ -233,7 +207,6 @@ void LiveVision::Process(const Job& job) {
       if (accepted) {
         ++stats_.registrations;
         if (stats_.first_registration_s < 0.0) stats_.first_registration_s = t;
-        stats_.last_registration_s = t;
         degraded_in_a_row_ = 0;
         PoseWire wire;
         Eigen::Map<Eigen::Matrix4d>(wire.m) = vision_->X_BW().matrix();
@@ -241,8 +214,6 @@ void LiveVision::Process(const Job& job) {
         pose_version_.fetch_add(1, std::memory_order_release);
         registered_.store(true);
         need_registration_.store(false);
-      } else {
-        ++stats_.refused;
       }
     } else {
       stats_.last_fit = vision_->CheckFit(views);

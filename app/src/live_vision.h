@@ -24,13 +24,11 @@
 
 #include "avt/app/cell_run.h"
 #include "avt/base/latest.h"
-#include "avt/base/triple_buffer.h"
 #include "avt/config/cell_config.h"
 #include "avt/config/scenario_config.h"
 #include "avt/kinematics/chain.h"
 #include "avt/kinematics/visuals.h"
 #include "avt/plugin_host/cell_runtime.h"
-#include "avt/render/renderer.h"
 #include "avt/vision/cell_vision.h"
 
 namespace avt::app {
@@ -57,12 +55,10 @@ class ScenarioScene final : public plugin_host::SimScene {
 };
 
 struct LiveVisionStats {
-  int registrations = 0, refused = 0;     // accepted / refused (low confidence) registrations
+  int registrations = 0;                  // accepted (a refused one is logged and retried)
   double first_registration_s = -1.0;     // simulated time the first registration was accepted
-  double last_registration_s = -1.0;
   vision::RegistrationResult last_result;
   double last_registration_wall_s = 0.0;  // wall time of the last registration
-  size_t last_registration_points = 0;
   vision::FitCheck last_fit;
   int degraded_checks = 0;                // fit checks found degraded (all of them)
   double first_degraded_s = -1.0;
@@ -100,7 +96,6 @@ class LiveVision {
   const Eigen::Isometry3d& X_BW() const { return X_BW_; }
   const LiveVisionStats& stats() const { return stats_; }  // after Finish() when threaded
   const vision::CellVision& cell_vision() const { return *vision_; }
-  bool registered() const { return registered_.load(); }
   uint64_t dropped_frame_sets() const { return dropped_.load(); }
 
  private:

@@ -269,15 +269,24 @@ int Run(Args& args, bool reach_only) {
                 "the workpiece is not where the model says (register it)\n", summary.max_force_n);
   }
   if (summary.registrations > 0) {
-    std::printf("[avteleop] vision registered the workpiece %d time(s) (the last took %.2f s): at the end %.2f mm / "
-                "%.3f deg from where it really is\n", summary.registrations, summary.registration_wall_s,
-                summary.registration_error_m * 1e3, summary.registration_error_rad * 180.0 / M_PI);
+    std::printf("[avteleop] vision registered the workpiece %d time(s) (first at %.2f s, the last took %.2f s): at the "
+                "end %.2f mm / %.3f deg from where it really is\n", summary.registrations, summary.first_registration_s,
+                summary.registration_wall_s, summary.registration_error_m * 1e3,
+                summary.registration_error_rad * 180.0 / M_PI);
   }
   if (summary.checked_frames > 0) {
     std::printf("[avteleop] vision checked %d frame sets for intrusions: %d with one (first at %.2f s), largest "
                 "unexplained cluster %zu points; the slowest check took %.0f ms\n", summary.checked_frames,
                 summary.intrusion_frames, summary.first_intrusion_s, summary.largest_unexplained_cluster,
                 summary.max_check_wall_s * 1e3);
+  }
+  if (summary.degraded_fit_checks > 0) {
+    std::printf("[avteleop] vision found the workpiece's fit degraded in %d check(s), first at %.2f s\n",
+                summary.degraded_fit_checks, summary.first_degraded_s);
+  }
+  if (summary.dropped_frame_sets > 0) {
+    std::printf("[avteleop] %llu camera frame sets arrived while the vision thread was busy (dropped)\n",
+                static_cast<unsigned long long>(summary.dropped_frame_sets));
   }
   if (summary.recorded_frames > 0) {
     std::printf("[avteleop] recorded %d depth frames to %s (PCD)\n", summary.recorded_frames, record_dir.c_str());

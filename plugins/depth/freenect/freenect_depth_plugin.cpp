@@ -14,18 +14,16 @@
 
 #include <libfreenect.h>
 
-#include "avt/plugins/depth_calibration.h"
+#include "avt/plugins/depth_camera_plugin.h"
 #include "avt/sdk/sdk.h"
 #include "avt/vision/depth_camera.h"
 #include "kinect_raw.h"
 
 namespace {
 
-constexpr int kWidth = 640, kHeight = 480;
-
-class FreenectDepth final : public avt::sdk::DepthPlugin {
+class FreenectDepth final : public avt::plugins::DepthCameraPlugin {
  public:
-  using DepthPlugin::DepthPlugin;
+  using DepthCameraPlugin::DepthCameraPlugin;
 
   bool Init() override {
     k_ = avt::vision::KinectV1();
@@ -48,7 +46,7 @@ class FreenectDepth final : public avt::sdk::DepthPlugin {
       }
       replay_ = true;
     }
-    for (auto& b : buffers_) b.assign(static_cast<size_t>(kWidth) * kHeight, 0.0f);
+    for (auto& b : buffers_) b.assign(static_cast<size_t>(k_.width) * k_.height, 0.0f);  // 640 x 480: the 11-bit mode
     return true;
   }
 
@@ -79,8 +77,7 @@ class FreenectDepth final : public avt::sdk::DepthPlugin {
     shared_.store(1);
     write_ = 0;
     read_ = 2;
-    sequence_ = 0;
-    fresh_ = false;
+    ResetFrames();
     thread_ = std::thread([this] {
       while (running_.load()) {
         if (freenect_process_events(context_) < 0) {  // unplugged, or the end of a replayed dump
@@ -102,30 +99,12 @@ class FreenectDepth final : public avt::sdk::DepthPlugin {
     // the newest finished frame, if the capture thread finished one since the last update
     if (shared_.load(std::memory_order_acquire) & kNew) {
       read_ = shared_.exchange(read_, std::memory_order_acq_rel) & kIndex;
-      stamp_s_ = context.time_s;
-      ++sequence_;
-      fresh_ = true;
+      Publish(buffers_[static_cast<size_t>(read_)].data(), context.time_s);
     } else if (failed_.load()) {
       host().Log(AVT_LOG_ERROR, replay_ ? "the replayed dump ended (fakenect has no more frames)"
                                         : "the Kinect stopped delivering (freenect_process_events failed: unplugged?)");
       return AVT_ERROR_DEVICE;
     }
-    return AVT_OK;
-  }
-
-  void Intrinsics(avt_depth_intrinsics_t* k) override { avt::plugins::FillIntrinsics(k_, k); }
-
-  void Extrinsics(avt_pose_t* X) override { avt::plugins::FillPose(X_BC_, X); }
-
-  avt_status_t AcquireFrame(avt_depth_frame_t* f) override {
-    if (!fresh_) return AVT_ERROR_NOT_READY;
-    fresh_ = false;
-    f->struct_size = sizeof *f;
-    f->width = kWidth;
-    f->height = kHeight;
-    f->stamp_s = stamp_s_;
-    f->sequence = sequence_;
-    f->depth_m = buffers_[static_cast<size_t>(read_)].data();
     return AVT_OK;
   }
 
@@ -156,8 +135,6 @@ class FreenectDepth final : public avt::sdk::DepthPlugin {
     }
   }
 
-  avt::vision::CameraIntrinsics k_;
-  Eigen::Isometry3d X_BC_ = Eigen::Isometry3d::Identity();
   int device_index_ = 0;
   bool replay_ = false;
   freenect_context* context_ = nullptr;
@@ -169,9 +146,6 @@ class FreenectDepth final : public avt::sdk::DepthPlugin {
   std::vector<float> buffers_[3];
   std::atomic<int> shared_{1};
   int write_ = 0, read_ = 2;
-  double stamp_s_ = 0.0;
-  uint64_t sequence_ = 0;
-  bool fresh_ = false;
 };
 
 const avt_plugin_descriptor_t kFreenect = {

@@ -9,15 +9,15 @@
 #include <vector>
 
 #include "avt/pcd/pcd_io.h"
-#include "avt/plugins/depth_calibration.h"
+#include "avt/plugins/depth_camera_plugin.h"
 #include "avt/sdk/sdk.h"
 #include "avt/vision/depth_camera.h"
 
 namespace {
 
-class PcdDepth final : public avt::sdk::DepthPlugin {
+class PcdDepth final : public avt::plugins::DepthCameraPlugin {
  public:
-  using DepthPlugin::DepthPlugin;
+  using DepthCameraPlugin::DepthCameraPlugin;
 
   bool Init() override {
     const std::string model = host().String("model", "kinect_v1");
@@ -56,8 +56,7 @@ class PcdDepth final : public avt::sdk::DepthPlugin {
 
   bool Activate(double /*period_s*/) override {
     next_ = 0;
-    fresh_ = false;
-    sequence_ = 0;
+    ResetFrames();
     return true;
   }
 
@@ -70,37 +69,14 @@ class PcdDepth final : public avt::sdk::DepthPlugin {
       }
       next_ = 0;
     }
-    current_ = next_++;
-    stamp_s_ = context.time_s;
-    ++sequence_;
-    fresh_ = true;
-    return AVT_OK;
-  }
-
-  void Intrinsics(avt_depth_intrinsics_t* k) override { avt::plugins::FillIntrinsics(k_, k); }
-
-  void Extrinsics(avt_pose_t* X) override { avt::plugins::FillPose(X_BC_, X); }
-
-  avt_status_t AcquireFrame(avt_depth_frame_t* f) override {
-    if (!fresh_) return AVT_ERROR_NOT_READY;
-    fresh_ = false;
-    f->struct_size = sizeof *f;
-    f->width = static_cast<uint32_t>(k_.width);
-    f->height = static_cast<uint32_t>(k_.height);
-    f->stamp_s = stamp_s_;
-    f->sequence = sequence_;
-    f->depth_m = frames_[current_].data();
+    Publish(frames_[next_++].data(), context.time_s);
     return AVT_OK;
   }
 
  private:
-  avt::vision::CameraIntrinsics k_;
-  Eigen::Isometry3d X_BC_ = Eigen::Isometry3d::Identity();
   std::vector<std::vector<float>> frames_;
-  size_t next_ = 0, current_ = 0;
-  bool loop_ = false, ended_ = false, fresh_ = false;
-  double stamp_s_ = 0.0;
-  uint64_t sequence_ = 0;
+  size_t next_ = 0;
+  bool loop_ = false, ended_ = false;
 };
 
 const avt_plugin_descriptor_t kPcd = {

@@ -11,7 +11,7 @@
 #include "avt/geometry/mesh.h"
 #include "avt/kinematics/visuals.h"
 #include "avt/plugins/chain_params.h"
-#include "avt/plugins/depth_calibration.h"
+#include "avt/plugins/depth_camera_plugin.h"
 #include "avt/render/depth_renderer.h"
 #include "avt/render/egl_context.h"
 #include "avt/sdk/sdk.h"
@@ -19,11 +19,11 @@
 
 namespace {
 
-using avt::plugins::PoseFrom;
+using avt::geometry::FromAbiPose;
 
-class SimDepth final : public avt::sdk::DepthPlugin {
+class SimDepth final : public avt::plugins::DepthCameraPlugin {
  public:
-  using DepthPlugin::DepthPlugin;
+  using DepthCameraPlugin::DepthCameraPlugin;
 
   bool Init() override {
     const std::string model = host().String("model", "kinect_v1");
@@ -55,7 +55,7 @@ class SimDepth final : public avt::sdk::DepthPlugin {
       host().Log(AVT_LOG_ERROR, e.what());
       return false;
     }
-    X_BW_ = PoseFrom(pose);
+    X_BW_ = FromAbiPose(pose);
     // the simulation's truth, when the host has one: the workpiece where it really is now and the
     // scenario's non-modelled objects (an arm reaching in, a cable)
     scene_truth_ = static_cast<const avt_host_sim_scene_t*>(host().raw()->get_extension(host().raw(), AVT_EXT_SIM_SCENE));
@@ -130,8 +130,7 @@ class SimDepth final : public avt::sdk::DepthPlugin {
     // one frame now, off the real-time path: llvmpipe compiles the shaders at the first draw (tens
     // of ms of CPU), which would otherwise land in the first update's 33 ms budget
     renderer_->Render(scene_, X_BC_, &frame_);
-    fresh_ = false;
-    sequence_ = 0;
+    ResetFrames();
     return true;
   }
 
@@ -145,7 +144,7 @@ class SimDepth final : public avt::sdk::DepthPlugin {
     scene_.resize(first_visual_);  // the workpiece and the table
     if (scene_truth_) {  // the workpiece where it is now
       avt_pose_t pose;
-      if (scene_truth_->workpiece_pose(host().raw(), &pose) == AVT_OK) scene_[0].X_B = PoseFrom(pose);
+      if (scene_truth_->workpiece_pose(host().raw(), &pose) == AVT_OK) scene_[0].X_B = FromAbiPose(pose);
     }
     if (chain_) {  // the robot at its joints, once the host has a state (not at the origin before)
       avt_joint_state_t state;
@@ -163,37 +162,18 @@ class SimDepth final : public avt::sdk::DepthPlugin {
         avt_sim_object_t o{};
         o.struct_size = sizeof o;
         if (scene_truth_->object(host().raw(), i, &o) == AVT_OK && o.visible) {
-          scene_.push_back({object_ids_[i], PoseFrom(o.X_B)});
+          scene_.push_back({object_ids_[i], FromAbiPose(o.X_B)});
         }
       }
     }
     renderer_->Render(scene_, X_BC_, &frame_);
     if (noise_) avt::vision::ApplyDepthNoise(k_, {}, rng_, &frame_);
-    stamp_s_ = context.time_s;
-    ++sequence_;
-    fresh_ = true;
-    return AVT_OK;
-  }
-
-  void Intrinsics(avt_depth_intrinsics_t* k) override { avt::plugins::FillIntrinsics(k_, k); }
-
-  void Extrinsics(avt_pose_t* X) override { avt::plugins::FillPose(X_BC_, X); }
-
-  avt_status_t AcquireFrame(avt_depth_frame_t* f) override {
-    if (!fresh_) return AVT_ERROR_NOT_READY;
-    fresh_ = false;
-    f->struct_size = sizeof *f;
-    f->width = static_cast<uint32_t>(k_.width);
-    f->height = static_cast<uint32_t>(k_.height);
-    f->stamp_s = stamp_s_;
-    f->sequence = sequence_;
-    f->depth_m = frame_.data();
+    Publish(frame_.data(), context.time_s);
     return AVT_OK;
   }
 
  private:
-  avt::vision::CameraIntrinsics k_;
-  Eigen::Isometry3d X_BC_ = Eigen::Isometry3d::Identity(), X_BW_ = Eigen::Isometry3d::Identity(),
+  Eigen::Isometry3d X_BW_ = Eigen::Isometry3d::Identity(),
                     X_BT_ = Eigen::Isometry3d::Identity();
   bool noise_ = true;
   std::mt19937 rng_;
@@ -214,9 +194,6 @@ class SimDepth final : public avt::sdk::DepthPlugin {
   std::vector<avt::render::DepthRenderer::Instance> scene_;
   size_t first_visual_ = 0;
   std::vector<float> frame_;
-  double stamp_s_ = 0.0;
-  uint64_t sequence_ = 0;
-  bool fresh_ = false;
 };
 
 const avt_plugin_descriptor_t kSimDepth = {

@@ -12,6 +12,7 @@
 #include <optional>
 #include <random>
 
+#include "avt/geometry/abi_pose.h"
 #include "avt/geometry/mesh.h"
 #include "avt/geometry/mesh_distance.h"
 #include "avt/kinematics/chain.h"
@@ -55,9 +56,7 @@ class SimWrench final : public avt::sdk::WrenchPlugin {
     }
     Eigen::Isometry3d X_BW = Eigen::Isometry3d::Identity();
     if (from_cell) {
-      const auto& o = cell_pose.orientation;
-      X_BW.linear() = Eigen::Quaterniond(o[0], o[1], o[2], o[3]).normalized().toRotationMatrix();
-      X_BW.translation() = Eigen::Vector3d(cell_pose.position[0], cell_pose.position[1], cell_pose.position[2]);
+      X_BW = avt::geometry::FromAbiPose(cell_pose);
     } else {  // a workpiece of its own (tests, a sensor that sees another object)
       const auto xyz = host().Numbers("workpiece_xyz", {0, 0, 0});
       const auto rpy = host().Numbers("workpiece_rpy", {0, 0, 0});
@@ -112,13 +111,7 @@ class SimWrench final : public avt::sdk::WrenchPlugin {
     for (int i = 0; i < q_.size(); ++i) q_[i] = state.q[i];
     if (scene_truth_) {
       avt_pose_t pose;
-      if (scene_truth_->workpiece_pose(host().raw(), &pose) == AVT_OK) {
-        Eigen::Isometry3d X_BW = Eigen::Isometry3d::Identity();
-        const auto& o = pose.orientation;
-        X_BW.linear() = Eigen::Quaterniond(o[0], o[1], o[2], o[3]).normalized().toRotationMatrix();
-        X_BW.translation() = Eigen::Vector3d(pose.position[0], pose.position[1], pose.position[2]);
-        distance_->SetPose(X_BW);
-      }
+      if (scene_truth_->workpiece_pose(host().raw(), &pose) == AVT_OK) distance_->SetPose(avt::geometry::FromAbiPose(pose));
     }
     const Eigen::Isometry3d X_BT = tcp_chain_->ForwardKinematics(q_);
     const Eigen::Isometry3d X_BS = sensor_chain_->ForwardKinematics(q_);

@@ -6,6 +6,7 @@
 
 #include "avt/base/error.h"
 #include "avt/config/document.h"
+#include "avt/geometry/abi_pose.h"
 #include "avt/geometry/mesh.h"
 #include "avt/geometry/mesh_distance.h"
 #include "avt/plugin_host/plugin_instance.h"
@@ -79,9 +80,7 @@ TEST_CASE("the simulated Kinect sees the door where it really is") {
   // back-projected, the frame lies on the real door (or the robot): count how much is within 1 cm
   const std::vector<float> pixels(frame.depth_m, frame.depth_m + static_cast<size_t>(frame.width) * frame.height);
   vision::CameraIntrinsics ck = vision::KinectV1();
-  Eigen::Isometry3d X_BC = Eigen::Isometry3d::Identity();
-  X_BC.linear() = Eigen::Quaterniond(X.orientation[0], X.orientation[1], X.orientation[2], X.orientation[3]).toRotationMatrix();
-  X_BC.translation() = Eigen::Vector3d(X.position[0], X.position[1], X.position[2]);
+  const Eigen::Isometry3d X_BC = geometry::FromAbiPose(X);
   std::vector<Eigen::Vector3d> cloud;
   vision::BackProject(pixels, ck, X_BC, 2, &cloud);
   geometry::MeshDistance real(geometry::LoadMesh(avt::test::SourceDir() / "assets/workpieces/door_panel.obj"));
