@@ -28,32 +28,45 @@ int BenchRegistration(bool with_peers) {
                         {{-0.03, 0.02, -0.01}, {2.0 * deg, 0.0, -5.0 * deg}},
                         {{0.01, 0.03, 0.02}, {0.0, 3.0 * deg, 4.0 * deg}},
                         {{0.0, 0.0, 0.02}, {3.0 * deg, 0.0, 0.0}}};
+  const auto t_setup = std::chrono::steady_clock::now();
+  vision::WorkpieceRegistration registration(s.door);
+  std::printf("the model's hierarchy and boundary (%zu segments), once per workpiece: %.1f ms\n", registration.boundary_segments(),
+              std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t_setup).count());
   uint32_t seed = 11;
   for (const Case& c : cases) {
     const Eigen::Isometry3d actual = test::Misplace(nominal, c.offset, c.rpy);
-    const auto cloud = s.Cloud(actual, true, seed++);
+    const auto views = s.Views(actual, true, seed++);
+    size_t pixels = 0;
+    for (const auto& v : views)
+      for (int i = 0; i < v.k.width * v.k.height; ++i) pixels += v.depth[i] > 0.0f;
     double best = 1e9, prepare = 1e9;
     vision::RegistrationResult r;
-    for (int k = 0; k < 3; ++k) {  // the crop and voxel grid alone
-      const auto t0 = std::chrono::steady_clock::now();
-      const auto prepared = vision::PrepareRegistrationCloud(cloud, s.door, nominal);
-      prepare = std::min(prepare, std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
-    }
     for (int k = 0; k < 3; ++k) {
       const auto t0 = std::chrono::steady_clock::now();
-      r = vision::RegisterWorkpiece(cloud, s.door, nominal);
-      best = std::min(best, std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count());
+      r = registration.Register(views, getenv("AVT_DBG") ? actual : nominal);
+      const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+      if (ms < best) {
+        best = ms;
+        prepare = r.prepare_s * 1e3;
+      }
     }
     double before_m, before_rad, after_m, after_rad;
     test::PoseError(s.door, nominal, actual, &before_m, &before_rad);
     test::PoseError(s.door, r.X_BW, actual, &after_m, &after_rad);
-    std::printf("misplaced %5.1f mm / %4.2f deg (%zu cloud points): ours %6.1f ms, error %.3f mm / %.4f deg at the worst "
-                "vertex, %zu points used, %.0f %% inliers, %d iterations (crop + voxels %.0f ms of it)\n",
-                before_m * 1e3, before_rad / deg, cloud.size(), best, after_m * 1e3, after_rad / deg, r.points_used,
-                r.inlier_fraction * 100.0, r.iterations, prepare);
+    std::printf("misplaced %5.1f mm / %4.2f deg (%zu valid pixels): ours %6.1f ms, error %.3f mm / %.4f deg at the worst "
+                "vertex, %zu points used, %.0f %% inliers, %zu of %zu silhouette pairs on the edge, %d iterations "
+                "(back-projection, crop, voxels %.0f ms of it)\n",
+                before_m * 1e3, before_rad / deg, pixels, best, after_m * 1e3, after_rad / deg, r.points_used,
+                r.inlier_fraction * 100.0, r.silhouette_inliers, r.silhouette_pairs, r.iterations, prepare);
+    {  // the error in the door's own frame (x along its length, y its height, z its normal)
+      const Eigen::Isometry3d d = actual.inverse() * r.X_BW;
+      const Eigen::AngleAxisd aa(d.linear());
+      const Eigen::Vector3d w = aa.axis() * aa.angle() / deg;
+      std::printf("    in the door's frame: translation %+.3f %+.3f %+.3f mm, rotation %+.4f %+.4f %+.4f deg\n",
+                  d.translation().x() * 1e3, d.translation().y() * 1e3, d.translation().z() * 1e3, w.x(), w.y(), w.z());
+    }
     if (!with_peers || (!HavePcl() && !HaveOpen3d())) continue;
-    std::vector<Eigen::Vector3d> prepared = vision::PrepareRegistrationCloud(cloud, s.door, nominal);
-    for (auto& p : prepared) p = nominal * p;  // back into B
+    const std::vector<Eigen::Vector3d> prepared = registration.PointsInB();
     std::vector<PeerResult> peers = PclPeers(prepared, s.door, nominal, 0.002);
     for (auto& peer : Open3dPeers(prepared, s.door, nominal, 0.002)) peers.push_back(peer);
     for (const PeerResult& peer : peers) {

@@ -22,12 +22,12 @@ TEST_CASE("registration of the door misplaced by up to 3 cm and 5 deg, with an a
       {{0.0, 0.0, 0.02}, {3.0 * deg, 0.0, 0.0}},  // the scenarios' misplaced door
   };
   uint32_t seed = 1;
+  vision::WorkpieceRegistration registration(s.door);
   for (const Case& c : cases) {
     const Eigen::Isometry3d actual = test::Misplace(nominal, c.offset, c.rpy);
-    const auto cloud = s.Cloud(actual, true, seed++);
-    const vision::RegistrationParams params;
+    const auto views = s.Views(actual, true, seed++);
     const auto t0 = std::chrono::steady_clock::now();
-    const vision::RegistrationResult r = vision::RegisterWorkpiece(cloud, s.door, nominal, params);
+    const vision::RegistrationResult r = registration.Register(views, nominal);
     const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     MESSAGE("time " << ms << " ms");
     double before_m, before_rad, after_m, after_rad;
@@ -36,7 +36,8 @@ TEST_CASE("registration of the door misplaced by up to 3 cm and 5 deg, with an a
     MESSAGE("misplaced " << before_m * 1e3 << " mm / " << before_rad / deg << " deg -> error " << after_m * 1e3
                          << " mm / " << after_rad / deg << " deg; " << r.points_used << " points, "
                          << r.inlier_fraction * 100 << " % inliers, rms " << r.rms_residual * 1e3 << " mm, "
-                         << r.iterations << " iterations, conditioning " << r.conditioning << ", confidence "
+                         << r.iterations << " iterations, " << r.silhouette_inliers << " of " << r.silhouette_pairs
+                         << " silhouette pairs on the edge, conditioning " << r.conditioning << ", confidence "
                          << r.confidence);
     // measured on this machine (docs/VISION.md): 0.27-1.1 mm at the worst vertex, under 0.035 deg.
     // The issue's goal is 0.3 mm and 0.05 deg; the paper reports about 1 mm.
@@ -51,8 +52,9 @@ TEST_CASE("the arm and the clutter do not pull the registration") {
   test::VisionScene s;
   const Eigen::Isometry3d nominal = test::DoorNominal();
   const Eigen::Isometry3d actual = test::Misplace(nominal, {0.015, -0.02, 0.01}, {0.0, 0.0, 2.0 * M_PI / 180.0});
-  const auto clear = vision::RegisterWorkpiece(s.Cloud(actual, false, 7), s.door, nominal);
-  const auto busy = vision::RegisterWorkpiece(s.Cloud(actual, true, 7), s.door, nominal);
+  vision::WorkpieceRegistration registration(s.door);
+  const auto clear = registration.Register(s.Views(actual, false, 7), nominal);
+  const auto busy = registration.Register(s.Views(actual, true, 7), nominal);
   double clear_m, clear_rad, busy_m, busy_rad;
   test::PoseError(s.door, clear.X_BW, actual, &clear_m, &clear_rad);
   test::PoseError(s.door, busy.X_BW, actual, &busy_m, &busy_rad);

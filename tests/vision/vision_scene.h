@@ -54,8 +54,9 @@ struct VisionScene {
                vision::LookAt(Eigen::Vector3d(0.05, 0.0, 1.15), centre)};
   }
 
-  // The fused cloud (B) of the three cameras with Kinect noise; `arm`: the arm and clutter in view.
-  std::vector<Eigen::Vector3d> Cloud(const Eigen::Isometry3d& X_BW_actual, bool arm, uint32_t seed) {
+  // The three cameras' depth images (Kinect noise) of the door at X_BW_actual; `arm`: the arm and
+  // clutter in view. The views point into this scene's buffers: valid until the next call.
+  std::vector<vision::DepthView> Views(const Eigen::Isometry3d& X_BW_actual, bool arm, uint32_t seed) {
     std::vector<render::DepthRenderer::Instance> scene = {{door_mesh, X_BW_actual},
                                                           {table_mesh, Eigen::Isometry3d::Identity()}};
     if (arm) {
@@ -63,15 +64,16 @@ struct VisionScene {
       scene.push_back({box_mesh, Eigen::Isometry3d::Identity()});
     }
     std::mt19937 rng(seed);
-    std::vector<Eigen::Vector3d> cloud;
-    std::vector<float> depth;
-    for (const auto& X_BC : cameras) {
-      renderer->Render(scene, X_BC, &depth);
-      vision::ApplyDepthNoise(k, vision::DepthNoise{}, rng, &depth);
-      vision::BackProject(depth, k, X_BC, 1, &cloud);
+    depths.resize(cameras.size());
+    std::vector<vision::DepthView> views;
+    for (size_t i = 0; i < cameras.size(); ++i) {
+      renderer->Render(scene, cameras[i], &depths[i]);
+      vision::ApplyDepthNoise(k, vision::DepthNoise{}, rng, &depths[i]);
+      views.push_back({depths[i].data(), k, cameras[i]});
     }
-    return cloud;
+    return views;
   }
+  std::vector<std::vector<float>> depths;
 };
 
 // The largest displacement between two placements of the door over its vertices (m), and the

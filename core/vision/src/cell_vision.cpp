@@ -7,7 +7,8 @@
 namespace avt::vision {
 
 CellVision::CellVision(const CellVisionParams& params, geometry::Mesh workpiece, const Eigen::Isometry3d& X_BW_nominal)
-    : params_(params), workpiece_(std::move(workpiece)), X_BW_(X_BW_nominal), workpiece_distance_(workpiece_) {
+    : params_(params), workpiece_(std::move(workpiece)), X_BW_(X_BW_nominal), workpiece_distance_(workpiece_),
+      registration_(workpiece_, params.registration) {
   workpiece_distance_.SetPose(X_BW_);
   workpiece_object_ = model_.Add(workpiece_, X_BW_);
 }
@@ -23,9 +24,7 @@ void CellVision::SetWorkpiecePose(const Eigen::Isometry3d& X_BW) {
 }
 
 RegistrationResult CellVision::Register(const std::vector<DepthView>& views, bool* accepted) {
-  scratch_.clear();
-  for (const DepthView& v : views) BackProject(v.depth, v.k, v.X_BC, 1, &scratch_);
-  RegistrationResult result = RegisterWorkpiece(scratch_, workpiece_, X_BW_, params_.registration);
+  RegistrationResult result = registration_.Register(views, X_BW_);
   const bool ok = result.confidence >= params_.min_confidence;
   if (ok) SetWorkpiecePose(result.X_BW);
   if (accepted) *accepted = ok;

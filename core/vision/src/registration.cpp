@@ -1,12 +1,17 @@
 #include "avt/vision/registration.h"
 
 #include <algorithm>
+#include <array>
+#include <chrono>
 #include <cmath>
+#include <limits>
+#include <map>
 #include <thread>
+#include <cstdio>
+#include <cstdlib>
 
 #include <Eigen/Eigenvalues>
 
-#include "avt/geometry/mesh_distance.h"
 #include "avt/vision/cloud.h"
 
 namespace avt::vision {
@@ -29,104 +34,277 @@ struct Accumulator {
   Matrix6 H = Matrix6::Zero();
   Vector6 g = Vector6::Zero();
   double r2 = 0.0;
-  size_t inliers = 0, edge = 0;
+  size_t inliers = 0, edge = 0, silhouette = 0;
+  void Add(const Vector6& J, double r, double w) {
+    H += w * J * J.transpose();
+    g += w * J * r;
+  }
 };
+
+uint64_t CellKey(const Eigen::Vector3d& p, double cell) {
+  const auto ix = static_cast<int64_t>(std::floor(p.x() / cell)), iy = static_cast<int64_t>(std::floor(p.y() / cell)),
+             iz = static_cast<int64_t>(std::floor(p.z() / cell));
+  return (static_cast<uint64_t>(ix & 0x1FFFFF) << 42) | (static_cast<uint64_t>(iy & 0x1FFFFF) << 21) |
+         static_cast<uint64_t>(iz & 0x1FFFFF);
+}
+
+Eigen::Vector3d ClosestOnSegment(const Eigen::Vector3d& p, const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+  const Eigen::Vector3d d = b - a;
+  const double len2 = d.squaredNorm();
+  const double t = len2 > 0.0 ? std::clamp((p - a).dot(d) / len2, 0.0, 1.0) : 0.0;
+  return a + t * d;
+}
 
 }  // namespace
 
-std::vector<Eigen::Vector3d> PrepareRegistrationCloud(const std::vector<Eigen::Vector3d>& cloud_B,
-                                                      const geometry::Mesh& model, const Eigen::Isometry3d& X_BW_nominal,
-                                                      const RegistrationParams& p) {
-  // crop to the model's bounds in its own frame, widened by the misplacement expected
-  Eigen::AlignedBox3d box = model.Bounds().cast<double>();
-  box.min() -= Eigen::Vector3d::Constant(p.max_offset);
-  box.max() += Eigen::Vector3d::Constant(p.max_offset);
-  const Eigen::Isometry3d X_WB = X_BW_nominal.inverse();
-  std::vector<Eigen::Vector3d> cropped;  // in the nominal model frame
-  cropped.reserve(cloud_B.size() / 4);
-  for (const auto& x : cloud_B) {
-    const Eigen::Vector3d q = X_WB * x;
-    if (box.contains(q)) cropped.push_back(q);
+WorkpieceRegistration::WorkpieceRegistration(const geometry::Mesh& model, const RegistrationParams& params)
+    : params_(params), surface_(model), bounds_(model.Bounds().cast<double>()) {
+  length_ = std::max(0.1, 0.5 * bounds_.sizes().norm());
+  // The boundary: edges of one triangle only, vertices welded by position first (a mesh loaded from
+  // STL has every triangle's own copies)
+  std::map<std::array<int64_t, 3>, uint32_t> weld;
+  std::vector<uint32_t> id(model.positions.size());
+  for (size_t i = 0; i < model.positions.size(); ++i) {
+    const Eigen::Vector3f& v = model.positions[i];
+    const std::array<int64_t, 3> key = {std::llround(v.x() * 1e6), std::llround(v.y() * 1e6), std::llround(v.z() * 1e6)};
+    id[i] = weld.emplace(key, static_cast<uint32_t>(i)).first->second;
   }
-  std::vector<Eigen::Vector3d> points = VoxelDownsample(cropped, p.voxel);
-  if (points.size() > p.max_points) {
-    const size_t stride = (points.size() + p.max_points - 1) / p.max_points;
-    std::vector<Eigen::Vector3d> kept;
-    for (size_t i = 0; i < points.size(); i += stride) kept.push_back(points[i]);
-    points.swap(kept);
+  struct EdgeUse {
+    int count = 0;
+    uint32_t a = 0, b = 0, opposite = 0;
+  };
+  std::map<std::pair<uint32_t, uint32_t>, EdgeUse> edges;
+  for (const auto& t : model.triangles) {
+    for (int e = 0; e < 3; ++e) {
+      const uint32_t a = id[t[e]], b = id[t[(e + 1) % 3]], c = id[t[(e + 2) % 3]];
+      if (a == b) continue;
+      EdgeUse& use = edges[{std::min(a, b), std::max(a, b)}];
+      ++use.count;
+      use.a = a;
+      use.b = b;
+      use.opposite = c;
+    }
   }
-  return points;
+  auto at = [&](uint32_t i) { return model.positions[i].cast<double>(); };
+  for (const auto& [key, use] : edges) {
+    if (use.count != 1) continue;
+    const Eigen::Vector3d a = at(use.a), b = at(use.b), c = at(use.opposite);
+    const Eigen::Vector3d normal = (b - a).cross(c - a);
+    Eigen::Vector3d out = (b - a).cross(normal);
+    if (out.norm() < 1e-15) continue;
+    out.normalize();
+    if (out.dot(c - a) > 0.0) out = -out;
+    segments_.push_back({a, b, out});
+  }
+  // each segment listed in every cell within one cell of it: a point's own cell lists every
+  // segment closer than a cell
+  cell_ = 2.0 * params_.initial_scale;
+  for (size_t i = 0; i < segments_.size(); ++i) {
+    Eigen::AlignedBox3d box;
+    box.extend(segments_[i].a);
+    box.extend(segments_[i].b);
+    const Eigen::Array3d lo = (box.min().array() / cell_).floor() - 1.0, hi = (box.max().array() / cell_).floor() + 1.0;
+    for (double x = lo.x(); x <= hi.x(); ++x)
+      for (double y = lo.y(); y <= hi.y(); ++y)
+        for (double z = lo.z(); z <= hi.z(); ++z)
+          grid_[CellKey(Eigen::Vector3d((x + 0.5) * cell_, (y + 0.5) * cell_, (z + 0.5) * cell_), cell_)].push_back(
+              static_cast<int32_t>(i));
+  }
 }
 
-RegistrationResult RegisterWorkpiece(const std::vector<Eigen::Vector3d>& cloud_B, const geometry::Mesh& model,
-                                     const Eigen::Isometry3d& X_BW_nominal, const RegistrationParams& p) {
-  RegistrationResult result;
-  result.X_BW = X_BW_nominal;
-  std::vector<Eigen::Vector3d> points = PrepareRegistrationCloud(cloud_B, model, X_BW_nominal, p);
-  result.points_used = points.size();
-  if (points.size() < 50) return result;
+int32_t WorkpieceRegistration::NearestSegment(const Eigen::Vector3d& p, Eigen::Vector3d* closest) const {
+  const auto found = grid_.find(CellKey(p, cell_));
+  if (found == grid_.end()) return -1;
+  int32_t best = -1;
+  double best_d2 = cell_ * cell_;
+  for (const int32_t i : found->second) {
+    const Eigen::Vector3d c = ClosestOnSegment(p, segments_[i].a, segments_[i].b);
+    const double d2 = (p - c).squaredNorm();
+    if (d2 < best_d2) {
+      best_d2 = d2;
+      best = i;
+      *closest = c;
+    }
+  }
+  return best;
+}
 
-  geometry::MeshDistance surface(model);  // the model in its own frame
-  const double length = std::max(0.1, 0.5 * model.Bounds().sizes().cast<double>().norm());  // rotation scale
-  // T maps the cloud (in the nominal model frame) onto the model: the estimate of X_WB_actual * X_BW_nominal
+void WorkpieceRegistration::Prepare(const std::vector<DepthView>& views) {
+  // crop to the model's bounds in its own frame, widened by the misplacement expected
+  Eigen::AlignedBox3d box = bounds_;
+  box.min() -= Eigen::Vector3d::Constant(params_.max_offset);
+  box.max() += Eigen::Vector3d::Constant(params_.max_offset);
+  const Eigen::Isometry3d X_WB = X_BW_start_.inverse();
+  cropped_.clear();
+  pairs_.clear();
+  for (const DepthView& v : views) {
+    if (v.depth == nullptr) continue;
+    const Eigen::Isometry3d X_WC = X_WB * v.X_BC;
+    const Eigen::Matrix3d R = X_WC.linear();
+    const Eigen::Vector3d eye = X_WC.translation();
+    const int w = v.k.width, h = v.k.height;
+    const double ifx = 1.0 / v.k.fx, ify = 1.0 / v.k.fy;
+    auto valid = [](float z) { return z > 0.0f && std::isfinite(z); };
+    for (int y = 0; y < h; ++y) {
+      const float* row = v.depth + static_cast<size_t>(y) * w;
+      const double ry = (y - v.k.cy) * ify;
+      for (int x = 0; x < w; ++x) {
+        const float z = row[x];
+        if (!valid(z)) continue;
+        const Eigen::Vector3d ray((x - v.k.cx) * ifx, ry, 1.0);
+        const Eigen::Vector3d p = R * (ray * static_cast<double>(z)) + eye;
+        if (!box.contains(p)) continue;
+        cropped_.push_back(p);
+        // silhouette candidates: a 4-neighbour deeper than this pixel, or the first of three with no
+        // depth at all (nothing within range beyond the edge; one invalid pixel is a dropout). The
+        // ICP keeps those whose neighbour lies behind the model's surface plane.
+        static constexpr int kDx[4] = {1, -1, 0, 0}, kDy[4] = {0, 0, 1, -1};
+        for (int j = 0; j < 4; ++j) {
+          const int bx = x + kDx[j], by = y + kDy[j], ex = x + 3 * kDx[j], ey = y + 3 * kDy[j];
+          if (bx < 0 || by < 0 || bx >= w || by >= h) continue;
+          auto depth_at = [&](int px, int py) { return v.depth[static_cast<size_t>(py) * w + px]; };
+          const float zb = depth_at(bx, by);
+          double range_b = 0.0;
+          const Eigen::Vector3d ray_b = R * Eigen::Vector3d((bx - v.k.cx) * ifx, (by - v.k.cy) * ify, 1.0);
+          if (valid(zb)) {
+            // deeper by the jump than this pixel, and than the surface continued at its slope
+            const float jump = static_cast<float>(params_.silhouette_jump);
+            const int px = x - kDx[j], py = y - kDy[j];
+            const float zp = px >= 0 && py >= 0 && px < w && py < h ? depth_at(px, py) : 0.0f;
+            if (zb < z + jump || (valid(zp) && zb < 2.0f * z - zp + jump)) continue;
+            range_b = ray_b.norm() * zb;
+          } else {
+            if (ex < 0 || ey < 0 || ex >= w || ey >= h || valid(depth_at(x + 2 * kDx[j], y + 2 * kDy[j])) || valid(depth_at(ex, ey)))
+              continue;
+            range_b = std::numeric_limits<double>::infinity();
+          }
+          pairs_.push_back({p, eye, ray_b / ray_b.norm(), range_b});
+        }
+      }
+    }
+  }
+  points_ = VoxelDownsample(cropped_, params_.voxel);
+  if (points_.size() > params_.max_points) {
+    const size_t stride = (points_.size() + params_.max_points - 1) / params_.max_points;
+    size_t kept = 0;
+    for (size_t i = 0; i < points_.size(); i += stride) points_[kept++] = points_[i];
+    points_.resize(kept);
+  }
+}
+
+std::vector<Eigen::Vector3d> WorkpieceRegistration::PointsInB() const {
+  std::vector<Eigen::Vector3d> out;
+  out.reserve(points_.size());
+  for (const auto& p : points_) out.push_back(X_BW_start_ * p);
+  return out;
+}
+
+RegistrationResult WorkpieceRegistration::Register(const std::vector<DepthView>& views, const Eigen::Isometry3d& X_BW_start) {
+  const RegistrationParams& p = params_;
+  X_BW_start_ = X_BW_start;
+  RegistrationResult result;
+  result.X_BW = X_BW_start;
+  const auto t0 = std::chrono::steady_clock::now();
+  Prepare(views);
+  result.prepare_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  result.points_used = points_.size();
+  result.silhouette_pairs = pairs_.size();
+  if (points_.size() < 50) return result;
+
+  // T maps the points (in the start model frame) onto the model: the estimate of X_WB_actual * X_BW_start
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
   const int threads = std::max(1, p.threads);
-  std::vector<int32_t> hints(points.size(), -1);
+  hints_.assign(points_.size(), -1);
+  pair_hints_.assign(pairs_.size(), -1);
+  // The silhouette gives the in-plane position; without it (no background seen beyond any edge)
+  // points beyond the model's boundary are pulled point-to-point onto it instead: the real part
+  // reaches further than the model is placed (biased by the noise: only the points pushed outward
+  // pull, docs/VISION.md)
+  const bool silhouette = pairs_.size() >= 20;
   // Points far from the surface (the arm, the table, clutter) are the most expensive to query and
   // contribute nothing: each keeps the distance of its last query and the path length `moved` had
   // then; a point cannot have come closer than that distance minus what the estimate moved since
   // (a bound on how far any point moved), so while that stays beyond the gate it is not queried.
-  std::vector<float> last_distance(points.size(), 0.0f), moved_at(points.size(), 0.0f);
+  last_distance_.assign(points_.size(), 0.0f);
+  moved_at_.assign(points_.size(), 0.0f);
   double reach = 0.0;  // the farthest point from the model frame's origin: a rotation's lever
-  for (const auto& x : points) reach = std::max(reach, x.norm());
+  for (const auto& x : points_) reach = std::max(reach, x.norm());
   double moved = 0.0;
   double scale = p.initial_scale;
   size_t edge_points = 0;
   Matrix6 last_H = Matrix6::Zero();
+  std::vector<Accumulator> acc(static_cast<size_t>(threads));
   for (int it = 0; it < p.max_iterations; ++it) {
-    std::vector<Accumulator> acc(static_cast<size_t>(threads));
+    std::fill(acc.begin(), acc.end(), Accumulator{});
     // coarse to fine: while the kernel is wide, a fifth of the points (in a fixed pattern) is enough
     const bool coarse = scale > 2.0 * p.final_scale;
     const size_t step = static_cast<size_t>(threads) * (coarse ? 5 : 1);
+    const double gate = 2.0 * scale;
+    // the silhouette once the surface points have the estimate within millimetres: its test that
+    // the neighbour lies behind the surface needs the surface's plane where it really is
+    const bool fine_silhouette = silhouette && !coarse;
+    auto cauchy = [scale](double d) { return 1.0 / (1.0 + (d / scale) * (d / scale)); };
     auto work = [&](int k) {
       Accumulator& a = acc[static_cast<size_t>(k)];
-      for (size_t i = static_cast<size_t>(k); i < points.size(); i += step) {
-        if (last_distance[i] - (moved - moved_at[i]) > 2.0 * scale) continue;  // still beyond the gate
-        const Eigen::Vector3d q = T * points[i];
-        const geometry::ClosestPoint c = surface.Query(q, hints[i]);
-        hints[i] = c.triangle;
-        last_distance[i] = static_cast<float>(c.distance);
-        moved_at[i] = static_cast<float>(moved);
-        if (c.distance > 2.0 * scale) continue;  // not the workpiece (or not yet)
+      for (size_t i = static_cast<size_t>(k); i < points_.size(); i += step) {
+        if (last_distance_[i] - (moved - moved_at_[i]) > gate) continue;  // still beyond the gate
+        const Eigen::Vector3d q = T * points_[i];
+        const geometry::ClosestPoint c = surface_.Query(q, hints_[i]);
+        hints_[i] = c.triangle;
+        last_distance_[i] = static_cast<float>(c.distance);
+        moved_at_[i] = static_cast<float>(moved);
+        if (c.distance > gate) continue;  // not the workpiece (or not yet)
         const Eigen::Vector3d& n = c.normal;
         const Eigen::Vector3d e = q - c.point;
         const double r = e.dot(n);
         const double tangential = (e - r * n).norm();
-        const double w = 1.0 / (1.0 + (c.distance / scale) * (c.distance / scale));  // Cauchy
+        const double w = cauchy(c.distance);
         if (tangential < 2e-4 + 0.05 * c.distance) {
           // over the surface: point-to-plane
           Vector6 J;
-          J.head<3>() = q.cross(n) / length;  // rotation scaled by the model's size: balanced units
+          J.head<3>() = q.cross(n) / length_;  // rotation scaled by the model's size: balanced units
           J.tail<3>() = n;
-          a.H += w * J * J.transpose();
-          a.g += w * J * r;
+          a.Add(J, r, w);
           a.r2 += r * r;
           ++a.inliers;
-        } else {
-          // beyond the model's boundary: the real part reaches further than the model is placed;
-          // point-to-point to its edge pulls the model that way (the only in-plane information a
-          // smooth sheet gives)
-          for (int axis = 0; axis < 3; ++axis) {
-            const Eigen::Vector3d u = Eigen::Vector3d::Unit(axis);
-            Vector6 J;
-            J.head<3>() = q.cross(u) / length;
-            J.tail<3>() = u;
-            a.H += w * J * J.transpose();
-            a.g += w * J * e[axis];
-          }
-          a.r2 += c.distance * c.distance;
-          ++a.edge;
+          continue;
         }
+        ++a.edge;  // beyond the model's boundary
+        if (fine_silhouette) continue;
+        for (int axis = 0; axis < 3; ++axis) {
+          const Eigen::Vector3d u = Eigen::Vector3d::Unit(axis);
+          Vector6 J;
+          J.head<3>() = q.cross(u) / length_;
+          J.tail<3>() = u;
+          a.Add(J, e[axis], w);
+        }
+      }
+      if (!fine_silhouette) return;
+      for (size_t i = static_cast<size_t>(k); i < pairs_.size(); i += static_cast<size_t>(threads)) {
+        const SilhouettePair& s = pairs_[i];
+        const Eigen::Vector3d q = T * s.point;
+        const geometry::ClosestPoint c = surface_.Query(q, pair_hints_[i]);
+        pair_hints_[i] = c.triangle;
+        if (c.distance > gate) continue;  // this pixel does not see the workpiece
+        // both rays onto the surface's plane at the workpiece pixel: the edge lies between them
+        const Eigen::Vector3d eye = T * s.eye, ray_a = q - eye, ray_b = T.linear() * s.ray;
+        const Eigen::Vector3d& n = c.normal;
+        const double den_a = n.dot(ray_a), den_b = n.dot(ray_b);
+        if (std::abs(den_a) < 0.2 * ray_a.norm() || std::abs(den_b) < 0.2) continue;  // grazing
+        const double h = n.dot(c.point - eye);
+        if (s.range - h / den_b < p.silhouette_jump) continue;  // the neighbour sees the surface, not behind it
+        const Eigen::Vector3d m = eye + 0.5 * (ray_a * (h / den_a) + ray_b * (h / den_b));
+        Eigen::Vector3d on_edge;
+        const int32_t seg = NearestSegment(m, &on_edge);
+        if (seg < 0) continue;
+        const Eigen::Vector3d& o = segments_[static_cast<size_t>(seg)].outward;
+        const double r = (m - on_edge).dot(o);  // > 0: the real edge is beyond the model's
+        if (std::abs(r) > gate) continue;
+        Vector6 J;
+        J.head<3>() = m.cross(o) / length_;
+        J.tail<3>() = o;
+        a.Add(J, r, cauchy(r));
+        ++a.silhouette;
       }
     };
     std::vector<std::thread> pool;
@@ -140,6 +318,7 @@ RegistrationResult RegisterWorkpiece(const std::vector<Eigen::Vector3d>& cloud_B
       total.r2 += a.r2;
       total.inliers += a.inliers;
       total.edge += a.edge;
+      total.silhouette += a.silhouette;
     }
     result.iterations = it + 1;
     if (total.inliers < 20) break;
@@ -150,7 +329,7 @@ RegistrationResult RegisterWorkpiece(const std::vector<Eigen::Vector3d>& cloud_B
     A.diagonal() *= 1.0 + 1e-3;
     A.diagonal().array() += 1e-9 * std::max(1.0, total.H.diagonal().maxCoeff());
     Vector6 xi = -A.ldlt().solve(total.g);
-    xi.head<3>() /= length;
+    xi.head<3>() /= length_;
     const double rot = xi.head<3>().norm(), trans = xi.tail<3>().norm();
     const double limit = std::max(rot / (M_PI / 180.0), trans / 0.01);
     if (limit > 1.0) xi /= limit;
@@ -159,6 +338,7 @@ RegistrationResult RegisterWorkpiece(const std::vector<Eigen::Vector3d>& cloud_B
     // margin for the step's coupling and float rounding)
     moved += 1.01 * (xi.tail<3>().norm() + xi.head<3>().norm() * (reach + T.translation().norm())) + 1e-6;
     result.inliers = total.inliers;
+    result.silhouette_inliers = total.silhouette;
     edge_points = total.edge;
     result.rms_residual = std::sqrt(total.r2 / static_cast<double>(total.inliers));
     const bool small = xi.head<3>().norm() < 4e-5 && xi.tail<3>().norm() < 2e-5;  // 20 um, 0.0023 deg
@@ -168,14 +348,15 @@ RegistrationResult RegisterWorkpiece(const std::vector<Eigen::Vector3d>& cloud_B
     }
     scale = std::max(p.final_scale, 0.8 * scale);
   }
-  // the cloud, moved by T, lies on the model placed at X_BW_nominal: the real model pose is X_BW_nominal T^-1
-  result.X_BW = X_BW_nominal * T.inverse();
-  result.inlier_fraction = static_cast<double>(result.inliers + edge_points) / static_cast<double>(points.size());
+  // the points, moved by T, lie on the model placed at X_BW_start: the real model pose is X_BW_start T^-1
+  result.X_BW = X_BW_start * T.inverse();
+  result.inlier_fraction = static_cast<double>(result.inliers + edge_points) / static_cast<double>(points_.size());
   const Eigen::SelfAdjointEigenSolver<Matrix6> eig(last_H);
   const double largest = eig.eigenvalues().maxCoeff();
   result.conditioning = largest > 0.0 ? eig.eigenvalues().minCoeff() / largest : 0.0;
   result.confidence = std::clamp(result.inlier_fraction, 0.0, 1.0) * std::clamp(result.conditioning / 0.01, 0.0, 1.0) *
                       (result.converged ? 1.0 : 0.5);
+  result.total_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return result;
 }
 

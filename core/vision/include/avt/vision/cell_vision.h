@@ -20,13 +20,6 @@
 
 namespace avt::vision {
 
-// One camera's frame: row-major depths (m, 0/NaN invalid) with the camera's calibration.
-struct DepthView {
-  const float* depth = nullptr;
-  CameraIntrinsics k;
-  Eigen::Isometry3d X_BC = Eigen::Isometry3d::Identity();
-};
-
 struct CellVisionParams {
   RegistrationParams registration;
   // a registration below it is refused (the previous pose is kept). The door seen by three Kinect v1
@@ -83,6 +76,7 @@ class CellVision {
   geometry::Mesh workpiece_;
   Eigen::Isometry3d X_BW_;
   geometry::MeshDistance workpiece_distance_;
+  WorkpieceRegistration registration_;
   ModelDistance model_;
   int workpiece_object_ = -1;
   std::vector<Eigen::Vector3d> scratch_, cloud_;

@@ -21,6 +21,13 @@ using CameraIntrinsics = geometry::PinholeCamera;
 CameraIntrinsics KinectV1();  // 640 x 480, fx 594.2, fy 591.0 (Smisek et al. 2011 calibration)
 CameraIntrinsics KinectV2();  // 512 x 424, fx 365.5, fy 365.5, range 0.5-4.5 m
 
+// One camera's frame: row-major depths (m, 0/NaN invalid) with the camera's calibration.
+struct DepthView {
+  const float* depth = nullptr;
+  CameraIntrinsics k;
+  Eigen::Isometry3d X_BC = Eigen::Isometry3d::Identity();
+};
+
 struct DepthNoise {
   double axial_a = 0.0012, axial_b = 0.0019, axial_z0 = 0.4;  // m, m/m^2, m
   double lateral_px = 0.8;
