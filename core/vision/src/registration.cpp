@@ -7,8 +7,6 @@
 #include <limits>
 #include <map>
 #include <thread>
-#include <cstdio>
-#include <cstdlib>
 
 #include <Eigen/Eigenvalues>
 
@@ -155,29 +153,43 @@ void WorkpieceRegistration::Prepare(const std::vector<DepthView>& views) {
         const Eigen::Vector3d p = R * (ray * static_cast<double>(z)) + eye;
         if (!box.contains(p)) continue;
         cropped_.push_back(p);
-        // silhouette candidates: a 4-neighbour deeper than this pixel, or the first of three with no
-        // depth at all (nothing within range beyond the edge; one invalid pixel is a dropout). The
-        // ICP keeps those whose neighbour lies behind the model's surface plane.
+        // Silhouette candidates, along each image axis from this pixel: the first valid pixel within
+        // kMaxGap + 1 that is deeper by the jump than this one and than the surface continued at
+        // its slope (the background), or none at all (nothing within range). Depth cameras leave a
+        // band of invalid pixels at a depth edge (the simulated Kinect one on each side, where the
+        // local normal is lost): the edge lies between this pixel and the first one beyond the
+        // band. The ICP keeps the pairs whose background lies behind the model's surface plane.
         static constexpr int kDx[4] = {1, -1, 0, 0}, kDy[4] = {0, 0, 1, -1};
+        constexpr int kMaxGap = 3;
+        auto inside = [&](int px, int py) { return px >= 0 && py >= 0 && px < w && py < h; };
+        auto depth_at = [&](int px, int py) { return v.depth[static_cast<size_t>(py) * w + px]; };
+        const float jump = static_cast<float>(params_.silhouette_jump);
         for (int j = 0; j < 4; ++j) {
-          const int bx = x + kDx[j], by = y + kDy[j], ex = x + 3 * kDx[j], ey = y + 3 * kDy[j];
-          if (bx < 0 || by < 0 || bx >= w || by >= h) continue;
-          auto depth_at = [&](int px, int py) { return v.depth[static_cast<size_t>(py) * w + px]; };
-          const float zb = depth_at(bx, by);
-          double range_b = 0.0;
-          const Eigen::Vector3d ray_b = R * Eigen::Vector3d((bx - v.k.cx) * ifx, (by - v.k.cy) * ify, 1.0);
-          if (valid(zb)) {
-            // deeper by the jump than this pixel, and than the surface continued at its slope
-            const float jump = static_cast<float>(params_.silhouette_jump);
-            const int px = x - kDx[j], py = y - kDy[j];
-            const float zp = px >= 0 && py >= 0 && px < w && py < h ? depth_at(px, py) : 0.0f;
-            if (zb < z + jump || (valid(zp) && zb < 2.0f * z - zp + jump)) continue;
-            range_b = ray_b.norm() * zb;
+          if (!inside(x + kDx[j], y + kDy[j])) continue;
+          const float z1 = depth_at(x + kDx[j], y + kDy[j]);
+          if (valid(z1) && z1 < z + jump) continue;  // the common case: the surface goes on
+          int step = 1;
+          while (step <= kMaxGap + 1 && inside(x + step * kDx[j], y + step * kDy[j]) &&
+                 !valid(depth_at(x + step * kDx[j], y + step * kDy[j])))
+            ++step;
+          const int bx = x + step * kDx[j], by = y + step * kDy[j];
+          double range_b = std::numeric_limits<double>::infinity();
+          int ray_step = step;
+          if (step > kMaxGap + 1) {
+            ray_step = 1;  // no return beyond: the edge is next to this pixel
           } else {
-            if (ex < 0 || ey < 0 || ex >= w || ey >= h || valid(depth_at(x + 2 * kDx[j], y + 2 * kDy[j])) || valid(depth_at(ex, ey)))
-              continue;
-            range_b = std::numeric_limits<double>::infinity();
+            if (!inside(bx, by)) continue;  // the image's border, not an edge
+            const float zb = depth_at(bx, by);
+            const int px = x - kDx[j], py = y - kDy[j];
+            const float zp = inside(px, py) ? depth_at(px, py) : 0.0f;
+            if (zb < z + jump || (valid(zp) && zb < z + static_cast<float>(step) * (z - zp) + jump)) continue;
+            const Eigen::Vector3d ray((bx - v.k.cx) * ifx, (by - v.k.cy) * ify, 1.0);
+            range_b = (R * ray).norm() * zb;
           }
+          // the ray the edge is measured against: midway along the image axis to the background
+          // pixel, expressed as that pixel's ray; the ICP takes the midpoint with this pixel's
+          const Eigen::Vector3d ray_b =
+              R * Eigen::Vector3d((x + ray_step * kDx[j] - v.k.cx) * ifx, (y + ray_step * kDy[j] - v.k.cy) * ify, 1.0);
           pairs_.push_back({p, eye, ray_b / ray_b.norm(), range_b});
         }
       }
