@@ -39,10 +39,12 @@ TEST_CASE("registration of the door misplaced by up to 3 cm and 5 deg, with an a
                          << r.iterations << " iterations, " << r.silhouette_inliers << " of " << r.silhouette_pairs
                          << " silhouette pairs on the edge, conditioning " << r.conditioning << ", confidence "
                          << r.confidence);
-    // measured on this machine (docs/VISION.md): 0.27-1.1 mm at the worst vertex, under 0.035 deg.
+    // measured on this machine (docs/VISION.md): 0.12-0.17 mm at the worst vertex, under 0.014 deg.
     // The issue's goal is 0.3 mm and 0.05 deg; the paper reports about 1 mm.
-    CHECK(after_m < 0.0015);
+    CHECK(after_m < 0.0003);
     CHECK(after_rad < 0.05 * deg);
+    CHECK(r.converged);
+    CHECK(r.silhouette_inliers > 1000);  // the door's edges, seen against the table and against nothing
     CHECK(r.rms_residual < 0.003);
     CHECK(r.inlier_fraction > 0.6);
   }
@@ -60,7 +62,91 @@ TEST_CASE("the arm and the clutter do not pull the registration") {
   test::PoseError(s.door, busy.X_BW, actual, &busy_m, &busy_rad);
   MESSAGE("without the arm and clutter " << clear_m * 1e3 << " mm, with them " << busy_m * 1e3 << " mm; inliers "
                                          << clear.inlier_fraction * 100 << " % vs " << busy.inlier_fraction * 100 << " %");
-  CHECK(busy_m < 0.0015);
-  CHECK(std::abs(busy_m - clear_m) < 0.0007);
+  CHECK(busy_m < 0.0003);
+  CHECK(std::abs(busy_m - clear_m) < 0.00015);
   CHECK(busy.inlier_fraction < clear.inlier_fraction);  // the arm's points were seen and left out
+}
+
+namespace {
+
+// A flat plate of nx x ny quads in its own x-y plane, centred; `welded` false gives every triangle
+// its own vertex copies (as an STL file does).
+geometry::Mesh Plate(double sx, double sy, int nx, int ny, bool welded) {
+  geometry::Mesh m;
+  auto vertex = [&](int i, int j) {
+    return Eigen::Vector3f(static_cast<float>(sx * (i / double(nx) - 0.5)), static_cast<float>(sy * (j / double(ny) - 0.5)), 0.0f);
+  };
+  auto add = [&](const Eigen::Vector3f& p) {
+    m.positions.push_back(p);
+    m.normals.push_back(Eigen::Vector3f::UnitZ());
+    return static_cast<uint32_t>(m.positions.size() - 1);
+  };
+  if (welded)
+    for (int j = 0; j <= ny; ++j)
+      for (int i = 0; i <= nx; ++i) add(vertex(i, j));
+  auto id = [&](int i, int j) { return static_cast<uint32_t>(j * (nx + 1) + i); };
+  for (int j = 0; j < ny; ++j) {
+    for (int i = 0; i < nx; ++i) {
+      if (welded) {
+        m.triangles.push_back({id(i, j), id(i + 1, j), id(i + 1, j + 1)});
+        m.triangles.push_back({id(i, j), id(i + 1, j + 1), id(i, j + 1)});
+      } else {
+        m.triangles.push_back({add(vertex(i, j)), add(vertex(i + 1, j)), add(vertex(i + 1, j + 1))});
+        m.triangles.push_back({add(vertex(i, j)), add(vertex(i + 1, j + 1)), add(vertex(i, j + 1))});
+      }
+    }
+  }
+  return m;
+}
+
+}  // namespace
+
+TEST_CASE("the model's boundary: the outer edges only, with or without shared vertices") {
+  CHECK(vision::WorkpieceRegistration(Plate(0.6, 0.4, 6, 4, true)).boundary_segments() == 20);
+  CHECK(vision::WorkpieceRegistration(Plate(0.6, 0.4, 6, 4, false)).boundary_segments() == 20);
+  CHECK(vision::WorkpieceRegistration(geometry::MakeBox(Eigen::Vector3d(0.3, 0.2, 0.1))).boundary_segments() == 0);
+}
+
+TEST_CASE("a flat plate: its in-plane position comes from the silhouette alone") {
+  // no curvature and no style line: a sheet's surface says nothing about sliding in its plane
+  test::VisionScene s;
+  const geometry::Mesh plate = Plate(0.6, 0.4, 30, 20, true);
+  const int plate_mesh = s.renderer->AddMesh(plate);
+  Eigen::Isometry3d nominal = Eigen::Isometry3d::Identity();
+  nominal.translation() = Eigen::Vector3d(0.5, 0.0, 0.26);
+  const Eigen::Isometry3d actual = test::Misplace(nominal, {0.02, -0.015, 0.005}, {0.0, 0.0, 3.0 * M_PI / 180.0});
+  std::mt19937 rng(3);
+  std::vector<vision::DepthView> views;
+  s.depths.resize(s.cameras.size());
+  for (size_t i = 0; i < s.cameras.size(); ++i) {
+    s.renderer->Render({{plate_mesh, actual}, {s.table_mesh, Eigen::Isometry3d::Identity()}}, s.cameras[i], &s.depths[i]);
+    vision::ApplyDepthNoise(s.k, vision::DepthNoise{}, rng, &s.depths[i]);
+    views.push_back({s.depths[i].data(), s.k, s.cameras[i]});
+  }
+  vision::WorkpieceRegistration registration(plate);
+  const vision::RegistrationResult r = registration.Register(views, nominal);
+  double before_m, before_rad, after_m, after_rad;
+  test::PoseError(plate, nominal, actual, &before_m, &before_rad);
+  test::PoseError(plate, r.X_BW, actual, &after_m, &after_rad);
+  MESSAGE("plate misplaced " << before_m * 1e3 << " mm -> " << after_m * 1e3 << " mm / " << after_rad * 180.0 / M_PI
+                             << " deg; " << r.silhouette_inliers << " of " << r.silhouette_pairs << " silhouette pairs");
+  CHECK(r.converged);
+  CHECK(after_m < 0.0005);
+  CHECK(after_rad < 0.05 * M_PI / 180.0);
+}
+
+TEST_CASE("registration with nothing to register keeps the start pose and reports no confidence") {
+  test::VisionScene s;
+  vision::WorkpieceRegistration registration(s.door);
+  const Eigen::Isometry3d nominal = test::DoorNominal();
+  std::vector<float> empty(static_cast<size_t>(s.k.width) * s.k.height, 0.0f);
+  std::vector<float> garbage(empty.size(), std::numeric_limits<float>::quiet_NaN());
+  for (const auto* depth : {&empty, &garbage}) {
+    const vision::RegistrationResult r = registration.Register({{depth->data(), s.k, s.cameras[0]}, {nullptr, s.k, s.cameras[1]}}, nominal);
+    CHECK(r.points_used == 0);
+    CHECK(r.silhouette_pairs == 0);
+    CHECK_FALSE(r.converged);
+    CHECK(r.confidence == 0.0);
+    CHECK(r.X_BW.isApprox(nominal));
+  }
 }

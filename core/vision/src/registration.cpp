@@ -135,6 +135,7 @@ void WorkpieceRegistration::Prepare(const std::vector<DepthView>& views) {
   const Eigen::Isometry3d X_WB = X_BW_start_.inverse();
   cropped_.clear();
   pairs_.clear();
+  const int stride = std::max(1, params_.pixel_stride);
   for (const DepthView& v : views) {
     if (v.depth == nullptr) continue;
     const Eigen::Isometry3d X_WC = X_WB * v.X_BC;
@@ -152,7 +153,7 @@ void WorkpieceRegistration::Prepare(const std::vector<DepthView>& views) {
         const Eigen::Vector3d ray((x - v.k.cx) * ifx, ry, 1.0);
         const Eigen::Vector3d p = R * (ray * static_cast<double>(z)) + eye;
         if (!box.contains(p)) continue;
-        cropped_.push_back(p);
+        if (y % stride == 0 && x % stride == 0) cropped_.push_back(p);
         // Silhouette candidates, along each image axis from this pixel: the first valid pixel within
         // kMaxGap + 1 that is deeper by the jump than this one and than the surface continued at
         // its slope (the background), or none at all (nothing within range). Depth cameras leave a
@@ -183,8 +184,7 @@ void WorkpieceRegistration::Prepare(const std::vector<DepthView>& views) {
             const int px = x - kDx[j], py = y - kDy[j];
             const float zp = inside(px, py) ? depth_at(px, py) : 0.0f;
             if (zb < z + jump || (valid(zp) && zb < z + static_cast<float>(step) * (z - zp) + jump)) continue;
-            const Eigen::Vector3d ray((bx - v.k.cx) * ifx, (by - v.k.cy) * ify, 1.0);
-            range_b = (R * ray).norm() * zb;
+            range_b = Eigen::Vector3d((bx - v.k.cx) * ifx, (by - v.k.cy) * ify, 1.0).norm() * zb;
           }
           // the ray the edge is measured against: midway along the image axis to the background
           // pixel, expressed as that pixel's ray; the ICP takes the midpoint with this pixel's
@@ -197,9 +197,9 @@ void WorkpieceRegistration::Prepare(const std::vector<DepthView>& views) {
   }
   points_ = VoxelDownsample(cropped_, params_.voxel);
   if (points_.size() > params_.max_points) {
-    const size_t stride = (points_.size() + params_.max_points - 1) / params_.max_points;
+    const size_t every = (points_.size() + params_.max_points - 1) / params_.max_points;
     size_t kept = 0;
-    for (size_t i = 0; i < points_.size(); i += stride) points_[kept++] = points_[i];
+    for (size_t i = 0; i < points_.size(); i += every) points_[kept++] = points_[i];
     points_.resize(kept);
   }
 }

@@ -23,8 +23,9 @@ namespace avt::vision {
 struct CellVisionParams {
   RegistrationParams registration;
   // a registration below it is refused (the previous pose is kept). The door seen by three Kinect v1
-  // registers at 0.2-0.3 (the sheet constrains its in-plane directions weakly: conditioning ~0.003);
-  // a cloud that misses the workpiece has few inliers and a confidence near 0
+  // registers at about 0.85 (conditioning 0.02-0.03, its silhouette in view); with no edge in view
+  // a sheet's in-plane directions are weakly constrained (conditioning ~0.003: about 0.25); views
+  // that miss the workpiece give few inliers and a confidence near 0
   double min_confidence = 0.1;
   IntrusionParams intrusion;
   int cloud_stride = 2;          // px: every stride-th row and column of a frame for the checks
@@ -54,8 +55,8 @@ class CellVision {
   int AddModelled(const geometry::Mesh& mesh, const Eigen::Isometry3d& X_B = Eigen::Isometry3d::Identity());
   void SetModelledPose(int object, const Eigen::Isometry3d& X_B);
 
-  // The fused cloud of `views` (every pixel) registers the workpiece, starting from the pose in
-  // use; accepted (the pose in use changes) when the result's confidence reaches min_confidence.
+  // `views` register the workpiece (WorkpieceRegistration: surface points and silhouette), starting
+  // from the pose in use; accepted (the pose in use changes) when the result's confidence reaches min_confidence.
   RegistrationResult Register(const std::vector<DepthView>& views, bool* accepted = nullptr);
   // How well the model at the pose in use explains what `views` see of it.
   FitCheck CheckFit(const std::vector<DepthView>& views) const;

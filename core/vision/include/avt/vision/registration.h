@@ -41,8 +41,10 @@ namespace avt::vision {
 
 struct RegistrationParams {
   double max_offset = 0.05;      // m: the largest misplacement expected (widens the crop)
-  double voxel = 0.003;          // m: subsampling of the cropped cloud
-  size_t max_points = 40000;     // after subsampling (a deterministic stride beyond it)
+  int pixel_stride = 2;          // the surface points from every pixel_stride-th row and column (the
+                                 // silhouette looks at every pixel)
+  double voxel = 0.005;          // m: the surface points evened on this grid
+  size_t max_points = 15000;     // after it (a deterministic stride beyond)
   double initial_scale = 0.03;   // m
   double final_scale = 0.004;    // m: twice the Kinect's axial noise at 1 m (measured better than 2 mm:
                                  // the Cauchy weights then average the noise instead of trimming it)
