@@ -199,11 +199,11 @@ void LiveVision::Process(const Job& job) {
       stats_.last_registration_wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       const auto& r = stats_.last_result;
       std::fprintf(stderr,
-                   "[%8.3f s] vision: registration %s (%.2f s, %zu points used, %d iterations%s): rms %.2f mm, %.0f %% "
-                   "inliers, conditioning %.4f, confidence %.2f\n",
+                   "[%8.3f s] vision: registration %s (%.2f s, %zu points and %zu silhouette pairs used, %d iterations%s): "
+                   "rms %.2f mm, %.0f %% inliers, conditioning %.4f, confidence %.2f\n",
                    t, accepted ? "accepted" : "refused (confidence too low; retrying)", stats_.last_registration_wall_s,
-                   r.points_used, r.iterations, r.converged ? ", converged" : ", not converged", r.rms_residual * 1e3,
-                   r.inlier_fraction * 100.0, r.conditioning, r.confidence);
+                   r.points_used, r.silhouette_inliers, r.iterations, r.converged ? ", converged" : ", not converged",
+                   r.rms_residual * 1e3, r.inlier_fraction * 100.0, r.conditioning, r.confidence);
       if (accepted) {
         ++stats_.registrations;
         if (stats_.first_registration_s < 0.0) stats_.first_registration_s = t;

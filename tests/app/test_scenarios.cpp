@@ -273,7 +273,7 @@ TEST_CASE("a door misplaced by 2 cm and 3 deg: why registration matters") {
   const double error_mm = RegistrationErrorMm(output);
   MESSAGE("registration error " << error_mm << " mm (against the truth)");
   CHECK(error_mm >= 0.0);
-  CHECK(error_mm < 1.5);
+  CHECK(error_mm < 0.3);  // measured 0.10 mm (docs/VISION.md); the issue's goal is 0.3 mm
 }
 
 TEST_CASE("every fault stops the robot within its stated stop time (docs/SAFETY.md), and the operator re-engages") {
@@ -468,7 +468,7 @@ TEST_CASE("vision: a door bumped during the task is noticed, re-registered, and 
   const double error_mm = RegistrationErrorMm(output);
   MESSAGE("the re-registered door: " << error_mm << " mm from where it really is");
   CHECK(error_mm >= 0.0);
-  CHECK(error_mm < 1.5);
+  CHECK(error_mm < 0.3);  // measured 0.09 mm
   // pressing before and after the bump alike; never the F/T's collision
   double before = 0.0, after = 0.0;
   for (const auto& cells : rows) {
