@@ -394,39 +394,65 @@ TEST_CASE("the velocity reduction (a `slow` step) bounds the tool's speed; witho
   CHECK((end_fast - target).norm() < 0.015);
 }
 
-TEST_CASE("vision: an arm reaching into the workspace stops the robot; it resumes once the arm is gone") {
-  std::string output;
-  const auto rows = RunScenario("arm_intrusion", &output);
-  // the forearm's tip crosses into the workspace (y < 0.9 m) at 5.97 s; the Kinect v2 runs at 10 Hz
+namespace {
+
+// An intrusion scenario: something enters the workspace at `enter_t` and is gone at `leave_t`; the
+// robot must stop within three Kinect v2 frames of it entering, come to rest within a controlled
+// stop's time, not move or engage while it is there, and engage again once it left and the stop
+// cleared (1 s). `flagged_throughout`: every row in between has the log's intrusion flag (a thin
+// object may drop out of single frames: the stop holds regardless).
+void CheckIntrusionStop(const std::vector<std::vector<std::string>>& rows, const std::string& output, double enter_t,
+                        double leave_t, bool flagged_throughout) {
   const auto transitions = Transitions(output);
   double stop_t = -1.0, resumed_t = -1.0;
   for (const auto& tr : transitions) {
     if (tr.to == "stopped" && tr.reason.find("intrusion stop") != std::string::npos && stop_t < 0) stop_t = tr.t;
     if (stop_t > 0 && tr.from == "near" && tr.to == "engaged") resumed_t = tr.t;
   }
-  MESSAGE("intrusion stop at " << stop_t << " s (the arm's tip entered at 5.97 s); engaged again at " << resumed_t << " s");
-  CHECK(stop_t > 5.97);
-  CHECK(stop_t < 5.97 + 0.3);  // within three frames of entering
-  CHECK(resumed_t > 10.0 + 1.0);  // not before the arm left (10 s) and the stop cleared (1 s)
+  MESSAGE("intrusion stop at " << stop_t << " s (it entered at " << enter_t << " s); engaged again at " << resumed_t << " s");
+  CHECK(stop_t > enter_t);
+  CHECK(stop_t < enter_t + 0.3);  // within three frames of entering
+  CHECK(resumed_t > leave_t + 1.0);  // not before it left and the stop cleared (1 s)
   // the robot at rest within the stop time of a controlled stop (docs/SAFETY.md: 0.2 s), and no
-  // motion while the arm is in the workspace
+  // motion while it is in the workspace
   double at_rest = -1.0, max_speed_in = 0.0;
   bool engaged_during = false;
+  size_t flagged = 0, rows_in = 0;
   for (const auto& cells : rows) {
     const double t = std::stod(cells[0]);
     const double speed = std::stod(cells[kToolSpeed]);
-    if (t > stop_t && t < 10.0) {
+    if (t > stop_t && t < leave_t) {
       if (cells[kIndicator] == "engaged") engaged_during = true;
-      if (cells[kIntrusion] != "1" && t < 9.9) FAIL_CHECK("no intrusion flagged at " << t << " s");
+      ++rows_in;
+      flagged += cells[kIntrusion] == "1";
+      if (flagged_throughout && cells[kIntrusion] != "1" && t < leave_t - 0.1) FAIL_CHECK("no intrusion flagged at " << t << " s");
       if (at_rest < 0 && speed < 1e-3) at_rest = t;
       if (t > stop_t + 0.2) max_speed_in = std::max(max_speed_in, speed);
     }
-    if (t < 5.9) CHECK(cells[kIntrusion] == "0");
+    if (t < enter_t - 0.05) CHECK(cells[kIntrusion] == "0");
   }
-  MESSAGE("at rest " << at_rest - stop_t << " s after the stop; fastest later " << max_speed_in << " m/s");
+  MESSAGE("at rest " << at_rest - stop_t << " s after the stop; fastest later " << max_speed_in << " m/s; intrusion flagged in "
+                     << 100.0 * static_cast<double>(flagged) / static_cast<double>(std::max<size_t>(rows_in, 1))
+                     << " % of the periods in between");
   CHECK_FALSE(engaged_during);
   CHECK(at_rest - stop_t < 0.2);
   CHECK(max_speed_in < 1e-3);
+}
+
+}  // namespace
+
+TEST_CASE("vision: an arm reaching into the workspace stops the robot; it resumes once the arm is gone") {
+  std::string output;
+  const auto rows = RunScenario("arm_intrusion", &output);
+  // the forearm's tip crosses into the workspace (y < 0.9 m) at 5.97 s; the Kinect v2 runs at 10 Hz
+  CheckIntrusionStop(rows, output, 5.97, 10.0, true);
+}
+
+TEST_CASE("vision: a cable hanging into the workspace stops the robot too (a thin object)") {
+  std::string output;
+  const auto rows = RunScenario("cable_hanging", &output);
+  // the cable (12 mm) is lowered into the workspace from 5.0 s (its lower end at z < 1.3 m at once)
+  CheckIntrusionStop(rows, output, 5.0, 10.0, false);
 }
 
 TEST_CASE("vision: 60 s of the modelled cell alone raise no intrusion and no refit") {
