@@ -222,8 +222,9 @@ void LiveVision::Process(const Job& job) {
         ++stats_.degraded_checks;
         if (stats_.first_degraded_s < 0.0) stats_.first_degraded_s = t;
         if (++degraded_in_a_row_ >= config_.refit_frames) {
-          std::fprintf(stderr, "[%8.3f s] vision: the workpiece's fit degraded (median %.1f mm, %.0f %% near the model): "
-                       "re-registering\n", t, stats_.last_fit.median_m * 1e3, stats_.last_fit.fraction * 100.0);
+          std::fprintf(stderr, "[%8.3f s] vision: the workpiece's fit degraded (median %.1f mm, %.0f %% near the model, "
+                       "its edges %.1f mm off in its plane): re-registering\n", t, stats_.last_fit.median_m * 1e3,
+                       stats_.last_fit.fraction * 100.0, stats_.last_fit.edge_shift_m * 1e3);
           need_registration_.store(true);
         }
       } else {

@@ -477,35 +477,67 @@ TEST_CASE("vision: 60 s of the modelled cell alone raise no intrusion and no ref
   CHECK(max_force < 17.0);
 }
 
-TEST_CASE("vision: a door bumped during the task is noticed, re-registered, and treated as before") {
-  std::string output;
-  const auto rows = RunScenario("door_bumped", &output);
+namespace {
+
+// The door moves at `moved_t` (a [[workpiece.move]]): two degraded fit checks at 2 Hz stop the
+// robot, vision re-registers it within a check, the registered pose is within the goal of the
+// truth, and the F/T never sees a collision. Returns the supervisor's transitions.
+std::vector<Transition> CheckReRegistration(const std::string& output, double moved_t) {
   const auto transitions = Transitions(output);
   double stop_t = -1.0, resume_t = -1.0;
   for (const auto& tr : transitions) {
     if (tr.to == "stopped" && tr.reason.find("re-registering") != std::string::npos && stop_t < 0) stop_t = tr.t;
     if (stop_t > 0 && tr.from == "stopped" && resume_t < 0) resume_t = tr.t;
   }
-  MESSAGE("bumped at 24 s: stopped at " << stop_t << " s, re-registered (stop cleared) at " << resume_t << " s");
-  CHECK(stop_t >= 24.0);
-  CHECK(stop_t <= 24.0 + 2 * 0.5 + 1e-6);  // two degraded checks at 2 Hz
+  MESSAGE("moved at " << moved_t << " s: stopped at " << stop_t << " s, re-registered (stop cleared) at " << resume_t << " s");
+  CHECK(stop_t >= moved_t);
+  CHECK(stop_t <= moved_t + 2 * 0.5 + 1e-6);  // two degraded checks at 2 Hz
   CHECK(resume_t > stop_t);
   CHECK(resume_t <= stop_t + 1.0 + 1e-6);
+  CHECK(NumberAfter(output, "fit degraded in ") == 2);  // not before the move, and not after the new registration
   const double error_mm = RegistrationErrorMm(output);
   MESSAGE("the re-registered door: " << error_mm << " mm from where it really is");
   CHECK(error_mm >= 0.0);
-  CHECK(error_mm < 0.3);  // measured 0.09 mm
-  // pressing before and after the bump alike; never the F/T's collision
+  CHECK(error_mm < 0.3);  // the issue's goal
+  for (const auto& tr : transitions) CHECK(tr.to != "collision");
+  return transitions;
+}
+
+// The largest pressing force (N) before and after t.
+std::pair<double, double> PressingBeforeAfter(const std::vector<std::vector<std::string>>& rows, double t_split) {
   double before = 0.0, after = 0.0;
   for (const auto& cells : rows) {
     if (cells[27].empty()) continue;
     const double t = std::stod(cells[0]), f = std::stod(cells[27]);
-    (t < 24.0 ? before : after) = std::max(t < 24.0 ? before : after, f);
+    (t < t_split ? before : after) = std::max(t < t_split ? before : after, f);
   }
+  return {before, after};
+}
+
+}  // namespace
+
+TEST_CASE("vision: a door bumped during the task is noticed, re-registered, and treated as before") {
+  std::string output;
+  const auto rows = RunScenario("door_bumped", &output);
+  CheckReRegistration(output, 24.0);  // 1 cm up, 2 deg about its length: measured 0.09 mm after
+  // pressing before and after the bump alike
+  const auto [before, after] = PressingBeforeAfter(rows, 24.0);
   MESSAGE("pressing force: " << before << " N before the bump, " << after << " N after");
   CHECK(before > 3.0);
   CHECK(after > 3.0);
   CHECK(after < 17.0);
   CHECK(std::abs(after - before) < 2.0);
-  for (const auto& tr : transitions) CHECK(tr.to != "collision");
+}
+
+TEST_CASE("vision: a door pushed along its own plane is noticed by its silhouette and re-registered") {
+  // 8 mm along its length: the points' median distance to the model stays ~1.3 mm (under the 3 mm
+  // refit threshold); the silhouette says 8.2 mm
+  std::string output;
+  const auto rows = RunScenario("door_pushed", &output);
+  CheckReRegistration(output, 10.0);
+  CHECK(output.find("its edges 8.") != std::string::npos);
+  const auto [before, after] = PressingBeforeAfter(rows, 10.0);
+  MESSAGE("pressing force after the re-registration: " << after << " N");
+  CHECK(after > 3.0);
+  CHECK(after < 17.0);
 }

@@ -150,3 +150,25 @@ TEST_CASE("registration with nothing to register keeps the start pose and report
     CHECK(r.X_BW.isApprox(nominal));
   }
 }
+
+TEST_CASE("the silhouette sees a slide of the door in its own plane; the surface distances barely do") {
+  test::VisionScene s;
+  const Eigen::Isometry3d nominal = test::DoorNominal();
+  vision::WorkpieceRegistration registration(s.door);
+  struct Case {
+    Eigen::Vector3d slide;  // in the door's frame: x along its length, y across
+    double expect_mm;
+  };
+  const Case cases[] = {{{0.0, 0.0, 0.0}, 0.0}, {{0.008, 0.0, 0.0}, 8.0}, {{0.0, -0.005, 0.0}, 5.0}, {{0.025, 0.0, 0.0}, 25.0}};
+  uint32_t seed = 21;
+  for (const Case& c : cases) {
+    Eigen::Isometry3d actual = nominal;
+    actual.translation() += nominal.linear() * c.slide;
+    const vision::EdgeFit fit = registration.CheckEdges(s.Views(actual, true, seed++), nominal);
+    MESSAGE("slid " << c.slide.norm() * 1e3 << " mm: the silhouette says " << fit.shift_m * 1e3 << " mm (" << fit.pairs
+                    << " of " << fit.candidates << " pairs on the edge)");
+    CHECK(fit.pairs > 1000);
+    CHECK(std::abs(fit.shift_m * 1e3 - c.expect_mm) < 0.5 + 0.05 * c.expect_mm);
+    if (c.expect_mm > 0.0) CHECK(fit.shift_B.dot((nominal.linear() * c.slide).normalized()) * 1e3 > 0.95 * c.expect_mm);
+  }
+}

@@ -31,7 +31,7 @@ RegistrationResult CellVision::Register(const std::vector<DepthView>& views, boo
   return result;
 }
 
-FitCheck CellVision::CheckFit(const std::vector<DepthView>& views) const {
+FitCheck CellVision::CheckFit(const std::vector<DepthView>& views) {
   // the model's bounds in B, grown by the band: what could be the workpiece
   Eigen::AlignedBox3d bounds;
   for (const auto& v : workpiece_.positions) bounds.extend(X_BW_ * v.cast<double>());
@@ -60,7 +60,13 @@ FitCheck CellVision::CheckFit(const std::vector<DepthView>& views) const {
     std::nth_element(near.begin(), mid, near.end());
     out.median_m = *mid;
   }
-  out.degraded = near.empty() || out.median_m > params_.refit_distance || out.fraction < params_.min_fit_fraction;
+  // a sheet slid along itself stays on its own surface: the distances above barely change, its
+  // edges do
+  const EdgeFit edges = registration_.CheckEdges(views, X_BW_);
+  out.edge_shift_m = edges.shift_m;
+  out.edge_pairs = edges.pairs;
+  const bool slid = edges.pairs >= params_.min_edge_pairs && edges.shift_m > params_.refit_distance;
+  out.degraded = near.empty() || out.median_m > params_.refit_distance || out.fraction < params_.min_fit_fraction || slid;
   return out;
 }
 

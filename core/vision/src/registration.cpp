@@ -127,12 +127,12 @@ int32_t WorkpieceRegistration::NearestSegment(const Eigen::Vector3d& p, Eigen::V
   return best;
 }
 
-void WorkpieceRegistration::Prepare(const std::vector<DepthView>& views) {
+void WorkpieceRegistration::Prepare(const std::vector<DepthView>& views, const Eigen::Isometry3d& X_BW, bool with_points) {
   // crop to the model's bounds in its own frame, widened by the misplacement expected
   Eigen::AlignedBox3d box = bounds_;
   box.min() -= Eigen::Vector3d::Constant(params_.max_offset);
   box.max() += Eigen::Vector3d::Constant(params_.max_offset);
-  const Eigen::Isometry3d X_WB = X_BW_start_.inverse();
+  const Eigen::Isometry3d X_WB = X_BW.inverse();
   cropped_.clear();
   pairs_.clear();
   const int stride = std::max(1, params_.pixel_stride);
@@ -153,7 +153,7 @@ void WorkpieceRegistration::Prepare(const std::vector<DepthView>& views) {
         const Eigen::Vector3d ray((x - v.k.cx) * ifx, ry, 1.0);
         const Eigen::Vector3d p = R * (ray * static_cast<double>(z)) + eye;
         if (!box.contains(p)) continue;
-        if (y % stride == 0 && x % stride == 0) cropped_.push_back(p);
+        if (with_points && y % stride == 0 && x % stride == 0) cropped_.push_back(p);
         // Silhouette candidates, along each image axis from this pixel: the first valid pixel within
         // kMaxGap + 1 that is deeper by the jump than this one and than the surface continued at
         // its slope (the background), or none at all (nothing within range). Depth cameras leave a
@@ -204,6 +204,88 @@ void WorkpieceRegistration::Prepare(const std::vector<DepthView>& views) {
   }
 }
 
+bool WorkpieceRegistration::Silhouette(const SilhouettePair& s, const Eigen::Isometry3d& T, double surface_gate,
+                                       double gate, int32_t* hint, Eigen::Vector3d* m, Eigen::Vector3d* outward,
+                                       double* r) const {
+  const Eigen::Vector3d q = T * s.point;
+  const geometry::ClosestPoint c = surface_.Query(q, *hint);
+  *hint = c.triangle;
+  if (c.distance > surface_gate) return false;  // this pixel does not see the workpiece
+  // both rays onto the surface's plane at the workpiece pixel: the edge lies between them
+  const Eigen::Vector3d eye = T * s.eye, ray_a = q - eye, ray_b = T.linear() * s.ray;
+  const Eigen::Vector3d& n = c.normal;
+  const double den_a = n.dot(ray_a), den_b = n.dot(ray_b);
+  if (std::abs(den_a) < 0.2 * ray_a.norm() || std::abs(den_b) < 0.2) return false;  // grazing
+  const double h = n.dot(c.point - eye);
+  if (s.range - h / den_b < params_.silhouette_jump) return false;  // the neighbour sees the surface, not behind it
+  *m = eye + 0.5 * (ray_a * (h / den_a) + ray_b * (h / den_b));
+  Eigen::Vector3d on_edge;
+  const int32_t seg = NearestSegment(*m, &on_edge);
+  if (seg < 0) return false;
+  *outward = segments_[static_cast<size_t>(seg)].outward;
+  *r = (*m - on_edge).dot(*outward);  // > 0: the real edge is beyond the model's
+  return std::abs(*r) <= gate;
+}
+
+EdgeFit WorkpieceRegistration::CheckEdges(const std::vector<DepthView>& views, const Eigen::Isometry3d& X_BW) {
+  Prepare(views, X_BW, false);
+  EdgeFit fit;
+  fit.candidates = pairs_.size();
+  pair_hints_.assign(pairs_.size(), -1);
+  // the pairs whose workpiece pixel lies on the model's surface (the fine stage's gate), their
+  // edge residual as far as the boundary grid reaches
+  struct Residual {
+    Eigen::Vector3d o;
+    double r;
+  };
+  std::vector<Residual> residuals;
+  residuals.reserve(pairs_.size());
+  for (size_t i = 0; i < pairs_.size(); ++i) {
+    Eigen::Vector3d m, o;
+    double r;
+    if (Silhouette(pairs_[i], Eigen::Isometry3d::Identity(), 2.0 * params_.final_scale, cell_, &pair_hints_[i], &m, &o, &r))
+      residuals.push_back({o, r});
+  }
+  fit.pairs = residuals.size();
+  if (fit.pairs < 20) return fit;
+  // the in-plane shift that best explains them (translation only; Cauchy weights annealed from
+  // 2 cm to the fine stage's scale over a few reweighted rounds): the noise averages out over
+  // thousands of pairs, a slide of the whole part does not, and pairs that are not the workpiece's
+  // edge (a robot link's silhouette over it) weigh little. Only in the directions the edges
+  // constrain: their outward directions span the part's plane; its normal is the surface points'.
+  Eigen::Matrix3d span = Eigen::Matrix3d::Zero();
+  for (const Residual& e : residuals) span += e.o * e.o.transpose();
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> directions(span);
+  Eigen::Matrix<double, 3, Eigen::Dynamic> basis(3, 0);
+  for (int k = 0; k < 3; ++k) {
+    if (directions.eigenvalues()[k] < 0.05 * directions.eigenvalues().maxCoeff()) continue;
+    basis.conservativeResize(3, basis.cols() + 1);
+    basis.col(basis.cols() - 1) = directions.eigenvectors().col(k);
+  }
+  Eigen::Vector3d shift = Eigen::Vector3d::Zero();
+  double scale = 0.02;
+  for (int round = 0; round < 12; ++round) {
+    Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
+    Eigen::Vector3d b = Eigen::Vector3d::Zero();
+    for (const Residual& e : residuals) {
+      const double left = e.r - e.o.dot(shift);
+      const double w = 1.0 / (1.0 + (left / scale) * (left / scale));
+      A += w * e.o * e.o.transpose();
+      b += w * e.o * e.r;
+    }
+    const Eigen::MatrixXd Ab = basis.transpose() * A * basis;
+    const Eigen::VectorXd bb = basis.transpose() * b;
+    const Eigen::Vector3d next = basis * Ab.ldlt().solve(bb);  // how far the real edges lie beyond the model's
+    const bool done = (next - shift).norm() < 1e-5 && scale <= params_.final_scale;
+    shift = next;
+    if (done) break;
+    scale = std::max(params_.final_scale, 0.5 * scale);
+  }
+  fit.shift_m = shift.norm();
+  fit.shift_B = X_BW.linear() * shift;
+  return fit;
+}
+
 std::vector<Eigen::Vector3d> WorkpieceRegistration::PointsInB() const {
   std::vector<Eigen::Vector3d> out;
   out.reserve(points_.size());
@@ -217,7 +299,7 @@ RegistrationResult WorkpieceRegistration::Register(const std::vector<DepthView>&
   RegistrationResult result;
   result.X_BW = X_BW_start;
   const auto t0 = std::chrono::steady_clock::now();
-  Prepare(views);
+  Prepare(views, X_BW_start, true);
   result.prepare_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   result.points_used = points_.size();
   result.silhouette_pairs = pairs_.size();
@@ -293,25 +375,9 @@ RegistrationResult WorkpieceRegistration::Register(const std::vector<DepthView>&
       }
       if (!fine_silhouette) return;
       for (size_t i = static_cast<size_t>(k); i < pairs_.size(); i += static_cast<size_t>(threads)) {
-        const SilhouettePair& s = pairs_[i];
-        const Eigen::Vector3d q = T * s.point;
-        const geometry::ClosestPoint c = surface_.Query(q, pair_hints_[i]);
-        pair_hints_[i] = c.triangle;
-        if (c.distance > gate) continue;  // this pixel does not see the workpiece
-        // both rays onto the surface's plane at the workpiece pixel: the edge lies between them
-        const Eigen::Vector3d eye = T * s.eye, ray_a = q - eye, ray_b = T.linear() * s.ray;
-        const Eigen::Vector3d& n = c.normal;
-        const double den_a = n.dot(ray_a), den_b = n.dot(ray_b);
-        if (std::abs(den_a) < 0.2 * ray_a.norm() || std::abs(den_b) < 0.2) continue;  // grazing
-        const double h = n.dot(c.point - eye);
-        if (s.range - h / den_b < p.silhouette_jump) continue;  // the neighbour sees the surface, not behind it
-        const Eigen::Vector3d m = eye + 0.5 * (ray_a * (h / den_a) + ray_b * (h / den_b));
-        Eigen::Vector3d on_edge;
-        const int32_t seg = NearestSegment(m, &on_edge);
-        if (seg < 0) continue;
-        const Eigen::Vector3d& o = segments_[static_cast<size_t>(seg)].outward;
-        const double r = (m - on_edge).dot(o);  // > 0: the real edge is beyond the model's
-        if (std::abs(r) > gate) continue;
+        Eigen::Vector3d m, o;
+        double r;
+        if (!Silhouette(pairs_[i], T, gate, gate, &pair_hints_[i], &m, &o, &r)) continue;
         Vector6 J;
         J.head<3>() = m.cross(o) / length_;
         J.tail<3>() = o;

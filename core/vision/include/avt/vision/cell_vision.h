@@ -37,12 +37,18 @@ struct CellVisionParams {
   double refit_distance = 0.003; // m: the Kinect's noise at 1 m gives a median of about 1.3 mm
   double min_fit_fraction = 0.5;
   int fit_stride = 4;            // px
+  // the silhouette: a slide of the workpiece in its own plane beyond refit_distance is a degraded
+  // fit too, when at least min_edge_pairs silhouette pairs see the model's edges (fewer: the edges
+  // are out of view or hidden, and the silhouette says nothing)
+  size_t min_edge_pairs = 100;
 };
 
 struct FitCheck {
   double median_m = 0.0;   // median distance of the workpiece's points to the registered model
   double fraction = 0.0;   // of the points in the model's bounds, those within the band
   size_t points = 0;       // in the bounds
+  double edge_shift_m = 0.0;  // the in-plane shift of the real edges from the model's (silhouette)
+  size_t edge_pairs = 0;      // silhouette pairs on the model's edge
   bool degraded = false;
 };
 
@@ -59,7 +65,7 @@ class CellVision {
   // from the pose in use; accepted (the pose in use changes) when the result's confidence reaches min_confidence.
   RegistrationResult Register(const std::vector<DepthView>& views, bool* accepted = nullptr);
   // How well the model at the pose in use explains what `views` see of it.
-  FitCheck CheckFit(const std::vector<DepthView>& views) const;
+  FitCheck CheckFit(const std::vector<DepthView>& views);
   // The checks' cloud of `views` (stride, voxel), each point's distance to the model, the verdict.
   const Intrusion& CheckIntrusion(const std::vector<DepthView>& views);
 

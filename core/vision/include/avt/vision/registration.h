@@ -68,6 +68,14 @@ struct RegistrationResult {
   double prepare_s = 0.0, total_s = 0.0;  // wall time: the points and pairs, the whole registration
 };
 
+// How well the model's edges at a pose match the views' silhouette.
+struct EdgeFit {
+  size_t candidates = 0;            // silhouette candidates near the model's bounds
+  size_t pairs = 0;                 // of them, on the model's edge (within 6 cm)
+  double shift_m = 0.0;             // the in-plane shift of the real edges from the model's (least squares)
+  Eigen::Vector3d shift_B = Eigen::Vector3d::Zero();  // the same, as a vector in B
+};
+
 // Registers one workpiece model, again and again (the model's hierarchy and boundary are built
 // once; buffers are kept between calls). Not thread-safe: one registration at a time.
 class WorkpieceRegistration {
@@ -77,6 +85,10 @@ class WorkpieceRegistration {
   // The pose of the model in B seen by `views`, starting from X_BW_start (the nominal pose, or
   // the pose in use).
   RegistrationResult Register(const std::vector<DepthView>& views, const Eigen::Isometry3d& X_BW_start);
+
+  // The silhouette of `views` against the model at X_BW: a slide of the part in its own plane, which
+  // surface distances do not see (a sheet slid along itself stays on its own surface).
+  EdgeFit CheckEdges(const std::vector<DepthView>& views, const Eigen::Isometry3d& X_BW);
 
   // The last registration's points (cropped, on the voxel grid), in B: what benchmarks hand peers.
   std::vector<Eigen::Vector3d> PointsInB() const;
@@ -93,7 +105,14 @@ class WorkpieceRegistration {
   struct Segment {          // a boundary edge of the model: a, b and the outward in-plane direction
     Eigen::Vector3d a, b, outward;
   };
-  void Prepare(const std::vector<DepthView>& views);
+  // points (with_points) and silhouette candidates of `views` in the model's frame at X_BW
+  void Prepare(const std::vector<DepthView>& views, const Eigen::Isometry3d& X_BW, bool with_points);
+  // The silhouette residual of pair s with the points moved by T: the pair's edge midpoint m, the
+  // outward direction o of the model's nearest boundary edge, r = the midpoint's signed distance
+  // beyond it; false when its workpiece pixel lies farther than surface_gate from the model's
+  // surface, or the midpoint farther than `gate` from the model's edge.
+  bool Silhouette(const SilhouettePair& s, const Eigen::Isometry3d& T, double surface_gate, double gate, int32_t* hint,
+                  Eigen::Vector3d* m, Eigen::Vector3d* outward, double* r) const;
   // the nearest boundary segment to p within one grid cell, or -1
   int32_t NearestSegment(const Eigen::Vector3d& p, Eigen::Vector3d* closest) const;
 
