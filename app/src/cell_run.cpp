@@ -245,7 +245,11 @@ CellRunSummary RunCell(const config::CellConfig& nominal_cell, const CellRunOpti
   if (haptic) watch(safety::Stream::kHaptic, runtime.haptic_period_s());
   if (has_operator) watch(safety::Stream::kOperatorLink, haptic ? runtime.haptic_period_s() : dt);
   supervisor.Start(0.0);
+  runtime.SetPacedToWallClock(options.realtime);
   runtime.Activate();
+  // the wall clock's pace from here: activation (cameras compile their shaders) is not time the
+  // loop must catch up on
+  const auto pace_start = std::chrono::steady_clock::now();
 
   // an empty path: no log (snapshots, the GUI)
   if (!log_file.empty() && !log_file.parent_path().empty()) std::filesystem::create_directories(log_file.parent_path());
@@ -289,7 +293,7 @@ CellRunSummary RunCell(const config::CellConfig& nominal_cell, const CellRunOpti
   safety::State previous_state = safety::State::kFar;
   for (uint64_t k = 0; k < ticks; ++k) {
     if (options.realtime) {
-      std::this_thread::sleep_until(wall_start + std::chrono::duration<double>(runtime.time_s()));
+      std::this_thread::sleep_until(pace_start + std::chrono::duration<double>(runtime.time_s()));
     }
     if (options.live && options.live->stop.load()) break;
     runtime.BeginStep();

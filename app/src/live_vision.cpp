@@ -109,9 +109,15 @@ LiveVision::LiveVision(const config::CellConfig& cell, const plugin_host::CellRu
   }
   need_registration_.store(register_at_start);
   direct_.depth.assign(cameras.size(), nullptr);
+  direct_.stamp.assign(cameras.size(), 0.0);
+  direct_.q.assign(cameras.size(), kinematics::JointVector::Zero(chain_.num_joints()));
+  // 4 s of the cell's periods at 1 kHz: more than any camera's period and latency
+  history_.assign(4096, JointSample{-1e300, kinematics::JointVector::Zero(chain_.num_joints())});
   threaded_ = threaded;
   if (threaded_) {  // the copies the vision thread works on, allocated once
     job_.depth.assign(cameras.size(), nullptr);
+    job_.stamp.assign(cameras.size(), 0.0);
+    job_.q.assign(cameras.size(), kinematics::JointVector::Zero(chain_.num_joints()));
     job_.storage.resize(cameras.size());
     for (size_t i = 0; i < cameras.size(); ++i) {
       job_.storage[i].assign(static_cast<size_t>(intrinsics_[i].width) * intrinsics_[i].height, 0.0f);
@@ -146,28 +152,50 @@ std::vector<vision::DepthView> LiveVision::Views(const Job& job, const std::vect
   return views;
 }
 
+const kinematics::JointVector& LiveVision::JointsAt(double t) const {
+  // the newest sample taken at or before t (the oldest kept when t is older still)
+  const size_t n = history_.size();
+  size_t best = (history_next_ + n - 1) % n;
+  for (size_t k = 1; k <= n; ++k) {
+    const size_t i = (history_next_ + n - k) % n;
+    if (history_[i].t <= t + 1e-9) return history_[i].q;
+    if (history_[i].t > -1e299) best = i;
+  }
+  return history_[best].q;
+}
+
+void LiveVision::Fill(Job* job, bool copy) {
+  const auto& all = runtime_.depth_cameras();
+  for (size_t i : all_cameras_) {
+    job->depth[i] = nullptr;
+    if (!all[i].fresh) continue;
+    if (copy) {  // no allocation: the buffers are the cameras' size
+      std::copy(all[i].frame.depth_m, all[i].frame.depth_m + job->storage[i].size(), job->storage[i].begin());
+      job->depth[i] = job->storage[i].data();
+    } else {
+      job->depth[i] = all[i].frame.depth_m;
+    }
+    job->stamp[i] = all[i].frame.stamp_s;
+    job->q[i] = JointsAt(all[i].frame.stamp_s);
+  }
+  job->t = now_;
+}
+
 bool LiveVision::Update(double t, const kinematics::JointVector& q) {
   if (!enabled()) return false;
   now_ = t;
+  history_[history_next_].t = t;
+  history_[history_next_].q = q;
+  history_next_ = (history_next_ + 1) % history_.size();
   const auto& all = runtime_.depth_cameras();
   bool any = false;
   for (size_t i : all_cameras_) any = any || all[i].fresh;
   if (any) {
     if (!threaded_) {
-      for (size_t i : all_cameras_) direct_.depth[i] = all[i].fresh ? all[i].frame.depth_m : nullptr;
-      direct_.q = q;
-      direct_.t = t;
+      Fill(&direct_, false);
       Process(direct_);
     } else if (!busy_.load(std::memory_order_acquire)) {
-      // copy the frames over (no allocation: the buffers are the cameras' size) and hand them on
-      for (size_t i : all_cameras_) {
-        job_.depth[i] = nullptr;
-        if (!all[i].fresh) continue;
-        std::copy(all[i].frame.depth_m, all[i].frame.depth_m + job_.storage[i].size(), job_.storage[i].begin());
-        job_.depth[i] = job_.storage[i].data();
-      }
-      job_.q = q;
-      job_.t = t;
+      Fill(&job_, true);  // copies the frames over and hands them on
       busy_.store(true, std::memory_order_release);
     } else {
       dropped_.fetch_add(1);
@@ -233,11 +261,42 @@ void LiveVision::Process(const Job& job) {
     }
   }
 
-  // the non-modelled data on every camera's new frame, the robot where it was then
-  kinematics::VisualPoses(chain_, visuals_, job.q, &X_BV_);
-  for (size_t i = 0; i < X_BV_.size(); ++i) vision_->SetModelledPose(visual_objects_[i], X_BV_[i]);
+  // the non-modelled data on every camera's new frame, the robot where it was when each was taken:
+  // one check per stamp (cameras updating together share one), the verdicts and clouds merged
   const auto t0 = std::chrono::steady_clock::now();
-  const vision::Intrusion& intrusion = vision_->CheckIntrusion(Views(job, all_cameras_));
+  vision::Intrusion intrusion;
+  merged_.clear();
+  std::vector<vision::DepthView> views;
+  for (size_t first : all_cameras_) {
+    if (!job.depth[first]) continue;
+    bool seen = false;  // this stamp checked with an earlier camera already
+    for (size_t j : all_cameras_) {
+      if (j == first) break;
+      seen = seen || (job.depth[j] && job.stamp[j] == job.stamp[first]);
+    }
+    if (seen) continue;
+    views.clear();
+    for (size_t i : all_cameras_) {
+      if (job.depth[i] && job.stamp[i] == job.stamp[first]) views.push_back({job.depth[i], intrinsics_[i], X_BC_[i]});
+    }
+    kinematics::VisualPoses(chain_, visuals_, job.q[first], &X_BV_);
+    for (size_t i = 0; i < X_BV_.size(); ++i) vision_->SetModelledPose(visual_objects_[i], X_BV_[i]);
+    const vision::Intrusion& group = vision_->CheckIntrusion(views);
+    intrusion.detected = intrusion.detected || group.detected;
+    intrusion.unexplained += group.unexplained;
+    if (group.largest_cluster > intrusion.largest_cluster) {
+      intrusion.largest_cluster = group.largest_cluster;
+      intrusion.centre = group.centre;
+    }
+    if (cloud_out_) {  // what the operator sees: the checked cloud, coloured by its distance to the model
+      const auto& cloud = vision_->cloud();
+      const auto& d = vision_->distances();
+      for (size_t i = 0; i < cloud.size(); ++i) {
+        merged_.push_back({static_cast<float>(cloud[i].x()), static_cast<float>(cloud[i].y()),
+                           static_cast<float>(cloud[i].z()), d[i]});
+      }
+    }
+  }
   stats_.max_check_wall_s =
       std::max(stats_.max_check_wall_s, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
   ++stats_.checked_frames;
@@ -257,14 +316,9 @@ void LiveVision::Process(const Job& job) {
     last_intrusion_s_.store(t);
   }
   intrusion_now_.store(intrusion.detected);
-  if (cloud_out_) {  // what the operator sees: the checked cloud, coloured by its distance to the model
+  if (cloud_out_) {
     auto& out = cloud_out_->WriteBuffer();
-    const auto& cloud = vision_->cloud();
-    const auto& d = vision_->distances();
-    out.resize(cloud.size());
-    for (size_t i = 0; i < cloud.size(); ++i) {
-      out[i] = {static_cast<float>(cloud[i].x()), static_cast<float>(cloud[i].y()), static_cast<float>(cloud[i].z()), d[i]};
-    }
+    out.assign(merged_.begin(), merged_.end());
     cloud_out_->Publish();
   }
 }

@@ -102,13 +102,24 @@ class LiveVision {
   struct PoseWire {
     double m[16];
   };
-  // One set of frames: each camera's depth (when fresh) and the joints they were seen at.
+  // One set of frames: each camera's depth (when fresh), its stamp, and the joints the robot had
+  // then (a frame arrives after it was taken: a real camera's by its transfer, a simulated one's
+  // on the wall clock by its render; the robot has moved on since).
   struct Job {
     std::vector<const float*> depth;           // per camera, null when not fresh
     std::vector<std::vector<float>> storage;   // the copies handed to the vision thread
-    kinematics::JointVector q;
+    std::vector<double> stamp;                 // s, per camera
+    std::vector<kinematics::JointVector> q;    // per camera: the joints at its stamp
     double t = 0.0;
   };
+  // The joints of the last history_.size() updates, to place the robot where it was when a frame
+  // was taken. [the cell's thread; no allocation after construction]
+  struct JointSample {
+    double t = -1e300;
+    kinematics::JointVector q;
+  };
+  const kinematics::JointVector& JointsAt(double t) const;
+  void Fill(Job* job, bool copy);
   std::vector<vision::DepthView> Views(const Job& job, const std::vector<size_t>& cameras) const;
   void Process(const Job& job);  // the vision work (the vision thread, or Update)
 
@@ -136,6 +147,10 @@ class LiveVision {
   uint64_t seen_version_ = 0;
   double now_ = 0.0;
   Job direct_;  // the synchronous mode's job: pointers into the runtime's frames
+  std::vector<JointSample> history_;
+  size_t history_next_ = 0;
+  // the vision thread's (or Update's): the merged cloud of the intrusion checks of one set
+  std::vector<render::CloudPoint> merged_;
   // the hand-over to the vision thread
   bool threaded_ = false;
   Job job_;

@@ -154,7 +154,10 @@ void InstanceHost::DrainLog() {
 }
 
 double InstanceHost::NowCallback(const avt_host_t* host) { return Self(host)->clock_->now_s(); }
-bool InstanceHost::IsSimulatedCallback(const avt_host_t* host) { return Self(host)->clock_->simulated(); }
+bool InstanceHost::IsSimulatedCallback(const avt_host_t* host) {
+  const HostClock* clock = Self(host)->clock_;
+  return clock->simulated() && !clock->paced();
+}
 
 const toml::node* InstanceHost::Param(const char* key) {
   if (!key) return nullptr;

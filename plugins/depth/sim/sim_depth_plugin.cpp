@@ -3,9 +3,20 @@
 // (avt.cell-state/1), the robot at its current joint state (its URDF visuals), optionally the
 // table — with the Kinect's measured noise and invalid pixels (core/vision). README.md has the
 // parameters.
+//
+// In simulated time a frame is rendered inside Update (deterministic: the scene of that instant).
+// On the wall clock a render (10-20 ms of llvmpipe for a 640x480 frame with its noise) would hold
+// the cell's thread for that many control periods, so the camera renders on its own thread, as a
+// real camera exposes on its own time: Update hands it the scene of now and publishes the frame it
+// finished for the previous update — one camera period of latency, as a real camera's frame has
+// when it arrives. No lock between them: the worker's sequence numbers (atomic wait/notify) say
+// whose turn the buffers are; a render still running at the next update skips that update's frame.
+#include <atomic>
 #include <memory>
 #include <optional>
 #include <random>
+#include <string>
+#include <thread>
 #include <vector>
 
 #include "avt/geometry/mesh.h"
@@ -108,11 +119,66 @@ class SimDepth final : public avt::plugins::DepthCameraPlugin {
   }
 
   bool Activate(double /*period_s*/) override {
+    have_robot_ = false;
+    if (chain_) q_.resize(chain_->num_joints());
+    frame_.assign(static_cast<size_t>(k_.width) * k_.height, 0.0f);
+    ResetFrames();
+    if (!host().Simulated()) return StartWorker();
+    if (!MakeRenderer()) {
+      host().Log(AVT_LOG_ERROR, error_);
+      return false;
+    }
+    WarmUp(&frame_);
+    return true;
+  }
+
+  void Deactivate() override {
+    if (worker_.joinable()) {
+      stop_.store(true, std::memory_order_release);
+      job_seq_.fetch_add(1, std::memory_order_release);
+      job_seq_.notify_one();
+      worker_.join();
+      if (skipped_ > 0)
+        host().Log(AVT_LOG_WARNING, std::to_string(skipped_) + " frame(s) skipped: a render took longer than the camera's period");
+    }
+    renderer_.reset();
+    context_.reset();
+  }
+
+  avt_status_t Update(const avt_update_context_t& context) override {
+    if (!worker_.joinable()) {  // simulated time: render now
+      context_->MakeCurrent();
+      CollectScene(&scene_);
+      renderer_->Render(scene_, X_BC_, &frame_);
+      if (noise_) avt::vision::ApplyDepthNoise(k_, {}, rng_, &frame_);
+      Publish(frame_.data(), context.time_s);
+      return AVT_OK;
+    }
+    // the wall clock: the worker's turn until it has finished the job it was given
+    const uint32_t given = job_seq_.load(std::memory_order_relaxed);
+    if (done_seq_.load(std::memory_order_acquire) != given) {
+      ++skipped_;
+      return AVT_OK;  // still rendering: no new frame this period
+    }
+    if (given > 0) {  // the frame of the previous update, taken then
+      frame_.swap(worker_frame_);  // the previous frame went back at the host's end of that step
+      Publish(frame_.data(), job_time_s_);
+    }
+    CollectScene(&job_scene_);
+    job_time_s_ = context.time_s;
+    job_seq_.store(given + 1, std::memory_order_release);
+    job_seq_.notify_one();
+    return AVT_OK;
+  }
+
+ private:
+  // The renderer and the scene's meshes, in the calling thread's EGL context.
+  bool MakeRenderer() {
     try {
       context_ = std::make_unique<avt::render::EglContext>();
       renderer_ = std::make_unique<avt::render::DepthRenderer>(k_);
     } catch (const std::exception& e) {
-      host().Log(AVT_LOG_ERROR, e.what());
+      error_ = e.what();
       return false;
     }
     scene_.clear();
@@ -124,29 +190,34 @@ class SimDepth final : public avt::plugins::DepthCameraPlugin {
     for (const auto& m : visual_meshes_) visual_ids_.push_back(renderer_->AddMesh(m));
     for (const auto& m : object_meshes_) object_ids_.push_back(renderer_->AddMesh(m));
     scene_.reserve(first_visual_ + visual_ids_.size() + object_ids_.size());
-    have_robot_ = false;
-    if (chain_) q_.resize(chain_->num_joints());
-    frame_.assign(static_cast<size_t>(k_.width) * k_.height, 0.0f);
-    // one frame now, off the real-time path: llvmpipe compiles the shaders at the first draw (tens
-    // of ms of CPU), which would otherwise land in the first update's 33 ms budget
-    renderer_->Render(scene_, X_BC_, &frame_);
-    ResetFrames();
+    job_scene_ = scene_;
+    job_scene_.reserve(scene_.capacity());
     return true;
   }
 
-  void Deactivate() override {
-    renderer_.reset();
-    context_.reset();
+  // One frame of every mesh and the noise, off the real-time path: llvmpipe compiles its shaders
+  // and uploads each mesh at its first draw (~1 s of CPU on the first frame with the robot), which
+  // would otherwise land in the first updates. The noise draws from its own generator here.
+  void WarmUp(std::vector<float>* frame) {
+    std::vector<avt::render::DepthRenderer::Instance> all(scene_.begin(), scene_.begin() + static_cast<long>(first_visual_));
+    for (int id : visual_ids_) all.push_back({id, Eigen::Isometry3d::Identity()});
+    for (int id : object_ids_) all.push_back({id, Eigen::Isometry3d::Identity()});
+    renderer_->Render(all, X_BC_, frame);
+    std::mt19937 scratch(1);
+    if (noise_) avt::vision::ApplyDepthNoise(k_, {}, scratch, frame);
   }
 
-  avt_status_t Update(const avt_update_context_t& context) override {
-    context_->MakeCurrent();
-    scene_.resize(first_visual_);  // the workpiece and the table
-    if (scene_truth_) {  // the workpiece where it is now
+  // What the camera sees now: the workpiece where it is, the table, the robot at its joints (once
+  // the host has a state: not at the origin before), the scenario's objects in the scene now.
+  // Allocates nothing (the capacity is reserved). [rt-thread]
+  void CollectScene(std::vector<avt::render::DepthRenderer::Instance>* scene) {
+    scene->resize(first_visual_);
+    (*scene)[0] = scene_[0];
+    if (scene_truth_) {
       avt_pose_t pose;
-      if (scene_truth_->workpiece_pose(host().raw(), &pose) == AVT_OK) scene_[0].X_B = FromAbiPose(pose);
+      if (scene_truth_->workpiece_pose(host().raw(), &pose) == AVT_OK) (*scene)[0].X_B = FromAbiPose(pose);
     }
-    if (chain_) {  // the robot at its joints, once the host has a state (not at the origin before)
+    if (chain_) {
       avt_joint_state_t state;
       if (cell_->robot_state(host().raw(), &state) == AVT_OK && static_cast<int>(state.joint_count) == q_.size()) {
         for (int i = 0; i < q_.size(); ++i) q_[i] = state.q[i];
@@ -154,22 +225,58 @@ class SimDepth final : public avt::plugins::DepthCameraPlugin {
         have_robot_ = true;
       }
       if (have_robot_) {
-        for (size_t i = 0; i < X_BV_.size(); ++i) scene_.push_back({visual_ids_[i], X_BV_[i]});
+        for (size_t i = 0; i < X_BV_.size(); ++i) scene->push_back({visual_ids_[i], X_BV_[i]});
       }
     }
-    if (scene_truth_) {  // the scenario's objects that are in the scene now
+    if (scene_truth_) {
       for (uint32_t i = 0; i < object_ids_.size(); ++i) {
         avt_sim_object_t o{};
         o.struct_size = sizeof o;
         if (scene_truth_->object(host().raw(), i, &o) == AVT_OK && o.visible) {
-          scene_.push_back({object_ids_[i], FromAbiPose(o.X_B)});
+          scene->push_back({object_ids_[i], FromAbiPose(o.X_B)});
         }
       }
     }
-    renderer_->Render(scene_, X_BC_, &frame_);
-    if (noise_) avt::vision::ApplyDepthNoise(k_, {}, rng_, &frame_);
-    Publish(frame_.data(), context.time_s);
-    return AVT_OK;
+  }
+
+  // The wall clock's render thread: its own EGL context; one warm-up frame (the shader compiles),
+  // then a frame per job until Deactivate.
+  bool StartWorker() {
+    stop_.store(false);
+    job_seq_.store(0);
+    done_seq_.store(0);
+    skipped_ = 0;
+    worker_frame_.assign(frame_.size(), 0.0f);
+    std::atomic<int> ready{0};  // 1 ready, -1 failed
+    worker_ = std::thread([this, &ready] {
+      if (!MakeRenderer()) {
+        ready.store(-1);
+        ready.notify_one();
+        return;
+      }
+      WarmUp(&worker_frame_);
+      ready.store(1);
+      ready.notify_one();
+      uint32_t seen = 0;
+      for (;;) {
+        job_seq_.wait(seen, std::memory_order_acquire);
+        seen = job_seq_.load(std::memory_order_acquire);
+        if (stop_.load(std::memory_order_acquire)) break;
+        renderer_->Render(job_scene_, X_BC_, &worker_frame_);
+        if (noise_) avt::vision::ApplyDepthNoise(k_, {}, rng_, &worker_frame_);
+        done_seq_.store(seen, std::memory_order_release);
+      }
+      renderer_.reset();  // in the thread that owns the context
+      context_.reset();
+    });
+    ready.wait(0);
+    if (ready.load() < 0) {
+      worker_.join();
+      host().Log(AVT_LOG_ERROR, error_);
+      return false;
+    }
+    host().Log(AVT_LOG_INFO, "rendering on its own thread (wall clock): frames one period late, as a camera's arrive");
+    return true;
   }
 
  private:
@@ -194,6 +301,16 @@ class SimDepth final : public avt::plugins::DepthCameraPlugin {
   std::vector<avt::render::DepthRenderer::Instance> scene_;
   size_t first_visual_ = 0;
   std::vector<float> frame_;
+  std::string error_;
+  // the wall clock's render thread: job_scene_ and worker_frame_ are the worker's from the moment
+  // job_seq_ moves past done_seq_ until done_seq_ catches up
+  std::thread worker_;
+  std::atomic<uint32_t> job_seq_{0}, done_seq_{0};
+  std::atomic<bool> stop_{false};
+  std::vector<avt::render::DepthRenderer::Instance> job_scene_;
+  std::vector<float> worker_frame_;
+  double job_time_s_ = 0.0;
+  uint64_t skipped_ = 0;
 };
 
 const avt_plugin_descriptor_t kSimDepth = {

@@ -1,6 +1,8 @@
 // org.avteleop.sim.depth: its frames are depth images of the actual scene, with the Kinect's
 // noise, and back-project onto the workpiece where it really is; bad parameters name the key.
+#include <chrono>
 #include <cmath>
+#include <thread>
 
 #include <doctest/doctest.h>
 
@@ -100,4 +102,58 @@ TEST_CASE("the simulated Kinect sees the door where it really is") {
   CHECK_THROWS_WITH_AS(Camera(lib, &clock, "model = \"kinect_v3\"\neye = [1, 0, 1]\ntarget = [0, 0, 0]\n", door, &state,
                               &valid, &bad_log),
                        doctest::Contains("model"), ConfigError);
+}
+
+TEST_CASE("on the wall clock the simulated Kinect renders on its own thread: a frame one update late, of that instant") {
+  auto lib = std::shared_ptr<plugin_host::PluginLibrary>(
+      plugin_host::PluginLibrary::Open(avt::test::BinaryDir() / "lib/avteleop/plugins/avt_depth_sim.so"));
+  plugin_host::HostClock clock;
+  clock.SetSimulated(false);
+  const double s = std::sqrt(0.5);
+  const avt_pose_t door = {{0.5, 0.0, 0.29}, {s, 0.0, 0.0, s}};
+  avt_joint_state_t state{};
+  state.struct_size = sizeof state;
+  bool valid = false;
+  std::string log;
+  auto camera = Camera(lib, &clock, "model = \"kinect_v1\"\neye = [0.95, 0.55, 1.05]\ntarget = [0.5, 0.0, 0.28]\nseed = 3\n",
+                       door, &state, &valid, &log);
+  const avt_plugin_depth_t* depth = static_cast<const avt_plugin_depth_t*>(
+      camera->plugin()->get_extension(camera->plugin(), AVT_EXT_DEPTH));
+  REQUIRE(depth);
+  camera->Activate(1.0 / 30.0);
+  INFO(log);
+  CHECK(log.find("its own thread") != std::string::npos);
+  avt_depth_frame_t frame{};
+  frame.struct_size = sizeof frame;
+  // the first update hands the scene to the render thread and returns: nothing out yet
+  avt_update_context_t context{sizeof(avt_update_context_t), 0, 0, 0.25, 1.0 / 30.0};
+  const auto t0 = std::chrono::steady_clock::now();
+  REQUIRE(camera->Update(context));
+  const double update_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  CHECK(depth->acquire_frame(camera->plugin(), &frame) == AVT_ERROR_NOT_READY);
+  // later updates publish it once rendered: stamped with the first update's time
+  bool got = false;
+  for (int i = 1; i <= 40 && !got; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    context.tick = static_cast<uint64_t>(i);
+    context.time_s = 0.25 + 0.05 * i;
+    REQUIRE(camera->Update(context));
+    got = depth->acquire_frame(camera->plugin(), &frame) == AVT_OK;
+  }
+  MESSAGE("an update on the wall clock took " << update_ms << " ms (the render runs beside it)");
+  REQUIRE(got);
+  CHECK(frame.sequence == 1);
+  CHECK(frame.stamp_s == doctest::Approx(0.25));
+  // the frame is the door's
+  const std::vector<float> pixels(frame.depth_m, frame.depth_m + static_cast<size_t>(frame.width) * frame.height);
+  avt_pose_t X{};
+  depth->get_extrinsics(camera->plugin(), &X);
+  std::vector<Eigen::Vector3d> cloud;
+  vision::BackProject(pixels, vision::KinectV1(), geometry::FromAbiPose(X), 2, &cloud);
+  geometry::MeshDistance real(geometry::LoadMesh(avt::test::SourceDir() / "assets/workpieces/door_panel.obj"));
+  real.SetPose(geometry::FromAbiPose(door));
+  size_t on_door = 0;
+  for (const auto& p : cloud) on_door += real.Query(p).distance < 0.01;
+  CHECK(on_door > cloud.size() / 2);
+  camera->Deactivate();  // joins the render thread
 }

@@ -28,6 +28,9 @@ class CellRuntime {
               const SimScene* sim_scene = nullptr);
   ~CellRuntime();
 
+  // The cell will be stepped at the wall clock's pace (HostClock::SetPaced): plugins see
+  // is_simulated false. [main-thread, before Activate]
+  void SetPacedToWallClock(bool paced) { clock_.SetPaced(paced); }
   // Activates every instance at its period. [main-thread]
   void Activate();
   // Deactivates every running instance. [main-thread]

@@ -28,11 +28,18 @@ class HostClock {
   // Simulated: now() is what the runtime last set. Otherwise wall time since construction.
   void SetSimulated(bool simulated) { simulated_ = simulated; }
   bool simulated() const { return simulated_; }
+  // Simulated time stepped at the wall clock's pace (--realtime, the GUI): now() is still the
+  // tick count, but plugins are told the time is not simulated (avt.clock/1's is_simulated), so
+  // that a simulated device may work on its own thread as a real one does. [main-thread, before
+  // activation]
+  void SetPaced(bool paced) { paced_ = paced; }
+  bool paced() const { return paced_; }
   void Set(double time_s) { simulated_time_s_.store(time_s, std::memory_order_relaxed); }
   double now_s() const;
 
  private:
   bool simulated_ = true;
+  bool paced_ = false;
   std::atomic<double> simulated_time_s_{0.0};
   double wall_start_s_ = 0.0;
 };

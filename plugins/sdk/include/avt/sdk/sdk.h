@@ -40,6 +40,9 @@ class Host {
 
   // s; 0 when the host has no clock extension.
   double Now() const { return clock_ ? clock_->now_s(host_) : 0.0; }
+  // Whether the host's time is simulated (a headless run: results must not depend on the wall
+  // clock). True when the host has no clock extension: the reproducible choice.
+  bool Simulated() const { return clock_ ? clock_->is_simulated(host_) : true; }
 
   // Parameters from the instance's table in the cell config. [main-thread: Init]
   double Number(const char* key, double fallback) const {

@@ -14,7 +14,10 @@ extern "C" {
 typedef struct avt_host_clock {
   /* Seconds since the host started its cell (s). [thread-safe] */
   double (*now_s)(const avt_host_t* host);
-  /* True when the clock is simulated (runs faster than real time). [thread-safe] */
+  /* True when the clock is simulated and not paced to the wall clock (a headless run: it may run
+   * faster than real time, and results must be reproducible); false when time passes at the wall
+   * clock's pace (a real cell, --realtime, the GUI: a simulated device may then work on its own
+   * thread, as the real one does). [thread-safe] */
   bool (*is_simulated)(const avt_host_t* host);
 } avt_host_clock_t;
 
