@@ -34,6 +34,14 @@ struct Script {
     for (int i = 0; i < steps; ++i) Step();
     return sup.state();
   }
+  // the stylus at the tool, the deadman open for a step, then pressed: engaged
+  State Engage() {
+    in.stylus = in.tool;
+    in.deadman = false;
+    Run(1);
+    in.deadman = true;
+    return Run(1);
+  }
 };
 
 }  // namespace
@@ -177,11 +185,7 @@ TEST_CASE("a collision while idle turns red too, and a stream fault stops everyt
 
 TEST_CASE("the abort always wins, holds the robot by the host, and stays until reset") {
   Script s;
-  s.in.stylus = s.in.tool;
-  s.in.deadman = false;
-  s.Run(1);
-  s.in.deadman = true;
-  CHECK(s.Run(1) == State::kEngaged);
+  CHECK(s.Engage() == State::kEngaged);
   s.sup.Abort();
   CHECK(s.Run(1) == State::kStopped);
   CHECK(s.sup.output().stop == StopKind::kHold);
@@ -205,11 +209,7 @@ TEST_CASE("the abort always wins, holds the robot by the host, and stays until r
 
 TEST_CASE("vision's stop (an intrusion, a workpiece being re-registered) stops while it lasts and needs a re-arm") {
   Script s;
-  s.in.stylus = s.in.tool;
-  s.in.deadman = false;
-  s.Run(1);
-  s.in.deadman = true;
-  CHECK(s.Run(1) == State::kEngaged);
+  CHECK(s.Engage() == State::kEngaged);
   s.in.vision_stop = "intrusion: something unmodelled in the robot's workspace";
   CHECK(s.Run(1) == State::kStopped);
   CHECK(s.sup.output().stop == StopKind::kControlled);

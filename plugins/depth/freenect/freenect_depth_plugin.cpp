@@ -27,11 +27,7 @@ class FreenectDepth final : public avt::plugins::DepthCameraPlugin {
 
   bool Init() override {
     k_ = avt::vision::KinectV1();
-    const auto eye = host().Numbers("eye", {});
-    const auto target = host().Numbers("target", {});
-    if (eye.size() != 3) return host().Reject("eye", "needs x, y, z (m, B): where the camera is (its calibration)"), false;
-    if (target.size() != 3) return host().Reject("target", "needs x, y, z (m, B): what it looks at"), false;
-    X_BC_ = avt::vision::LookAt({eye[0], eye[1], eye[2]}, {target[0], target[1], target[2]});
+    if (!ReadLookAt(" (its calibration)")) return false;
     device_index_ = static_cast<int>(host().Integer("device", 0));
     if (device_index_ < 0) return host().Reject("device", "must be >= 0 (libfreenect's device index)"), false;
     // fakenect (libfreenect's replay library, same soname) exits the process when FAKENECT_PATH

@@ -20,10 +20,8 @@ class PcdDepth final : public avt::plugins::DepthCameraPlugin {
   using DepthCameraPlugin::DepthCameraPlugin;
 
   bool Init() override {
-    const std::string model = host().String("model", "kinect_v1");
-    if (model == "kinect_v1") k_ = avt::vision::KinectV1();
-    else if (model == "kinect_v2") k_ = avt::vision::KinectV2();
-    else return host().Reject("model", "must be kinect_v1 or kinect_v2 (the intrinsics of the recorded camera)"), false;
+    std::string model;
+    if (!ReadModel(&model, " (the intrinsics of the recorded camera)")) return false;
     const std::string folder = host().Path("folder", "");
     if (folder.empty() || !std::filesystem::is_directory(folder)) {
       return host().Reject("folder", "must name a folder of .pcd frames (avteleop run --record-clouds DIR writes DIR/<camera>/)"), false;

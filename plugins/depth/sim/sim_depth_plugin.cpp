@@ -37,15 +37,7 @@ class SimDepth final : public avt::plugins::DepthCameraPlugin {
   using DepthCameraPlugin::DepthCameraPlugin;
 
   bool Init() override {
-    const std::string model = host().String("model", "kinect_v1");
-    if (model == "kinect_v1") k_ = avt::vision::KinectV1();
-    else if (model == "kinect_v2") k_ = avt::vision::KinectV2();
-    else return host().Reject("model", "must be kinect_v1 or kinect_v2"), false;
-    const auto eye = host().Numbers("eye", {});
-    const auto target = host().Numbers("target", {});
-    if (eye.size() != 3) return host().Reject("eye", "needs x, y, z (m, B): where the camera is"), false;
-    if (target.size() != 3) return host().Reject("target", "needs x, y, z (m, B): what it looks at"), false;
-    X_BC_ = avt::vision::LookAt({eye[0], eye[1], eye[2]}, {target[0], target[1], target[2]});
+    if (!ReadModel() || !ReadLookAt()) return false;
     noise_ = host().Bool("noise", true);
     rng_.seed(static_cast<uint32_t>(host().Integer("seed", 1)));
     cell_ = static_cast<const avt_host_cell_state_t*>(host().raw()->get_extension(host().raw(), AVT_EXT_CELL_STATE));

@@ -4,6 +4,8 @@
 // until the next Publish.
 #pragma once
 
+#include <string>
+
 #include <Eigen/Geometry>
 
 #include "avt/geometry/abi_pose.h"
@@ -39,6 +41,25 @@ class DepthCameraPlugin : public sdk::DepthPlugin {
     stamp_s_ = stamp_s;
     ++sequence_;
     fresh_ = true;
+  }
+  // Init's parameters: `model` ("kinect_v1", the default, or "kinect_v2") into k_ (its name into
+  // *model when given); `eye` and `target` (m, B) into X_BC_. False once a key is rejected; `note` ends the
+  // rejection's text. [main-thread: Init]
+  bool ReadModel(std::string* model = nullptr, const std::string& note = "") {
+    const std::string name = host().String("model", "kinect_v1");
+    if (name == "kinect_v1") k_ = vision::KinectV1();
+    else if (name == "kinect_v2") k_ = vision::KinectV2();
+    else return host().Reject("model", ("must be kinect_v1 or kinect_v2" + note).c_str()), false;
+    if (model) *model = name;
+    return true;
+  }
+  bool ReadLookAt(const std::string& eye_note = "") {
+    const auto eye = host().Numbers("eye", {});
+    const auto target = host().Numbers("target", {});
+    if (eye.size() != 3) return host().Reject("eye", ("needs x, y, z (m, B): where the camera is" + eye_note).c_str()), false;
+    if (target.size() != 3) return host().Reject("target", "needs x, y, z (m, B): what it looks at"), false;
+    X_BC_ = vision::LookAt({eye[0], eye[1], eye[2]}, {target[0], target[1], target[2]});
+    return true;
   }
   // No frame out, the sequence from 0 again (at activation). [main-thread]
   void ResetFrames() {
