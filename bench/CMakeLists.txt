@@ -6,7 +6,7 @@ add_library(avt::alloc_counter ALIAS avt_alloc_counter)
 target_include_directories(avt_alloc_counter PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/alloc_counter/include)
 avt_set_warnings(avt_alloc_counter)
 
-add_executable(avteleop-bench src/main.cpp src/bench_kinematics.cpp src/bench_controller.cpp src/bench_distance.cpp src/bench_haptics.cpp src/bench_render.cpp src/bench_registration.cpp pcl/pcl_peers.cpp
+add_executable(avteleop-bench src/main.cpp src/bench_kinematics.cpp src/bench_controller.cpp src/bench_distance.cpp src/bench_haptics.cpp src/bench_render.cpp src/bench_registration.cpp src/bench_cell.cpp pcl/pcl_peers.cpp
   open3d/open3d_peers.cpp)
 # PCL (Debian's libpcl-dev, installed by scripts/setup) for the registration peers: one translation
 # unit includes it (pcl/pcl_peers.cpp); without it the benchmark runs ours alone and says so.

@@ -51,5 +51,6 @@ int BenchDistance();
 int BenchHaptics();
 int BenchRender();
 int BenchRegistration(bool peers);  // peers: PCL's and Open3D's ICP too (minutes)
+int BenchCell();
 
 }  // namespace avt::bench

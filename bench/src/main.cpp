@@ -11,9 +11,10 @@ int main(int argc, char** argv) {
   if (argc == 2 && std::strcmp(argv[1], "haptics") == 0) return avt::bench::BenchHaptics();
   if (argc == 2 && std::strcmp(argv[1], "render") == 0) return avt::bench::BenchRender();
   if (argc == 2 && std::strcmp(argv[1], "registration") == 0) return avt::bench::BenchRegistration(true);
+  if (argc == 2 && std::strcmp(argv[1], "cell") == 0) return avt::bench::BenchCell();
   if (argc == 3 && std::strcmp(argv[1], "registration") == 0 && std::strcmp(argv[2], "--ours") == 0) {
     return avt::bench::BenchRegistration(false);
   }
-  std::fprintf(stderr, "usage: avteleop-bench kinematics|controller|distance|haptics|render|registration [--ours]\n");
+  std::fprintf(stderr, "usage: avteleop-bench kinematics|controller|distance|haptics|render|registration [--ours]|cell\n");
   return 2;
 }
