@@ -9,6 +9,7 @@
 #   geometry  <-  render
 #   geometry  <-  vision
 #   vision  <-  pcd (PCL I/O inside, optional)
+#   plugin_host, kinematics, control, safety, haptics, vision, render  <-  cell (the period pipeline)
 add_subdirectory(base)
 add_subdirectory(abi)
 add_subdirectory(plugin_host)
@@ -22,3 +23,4 @@ add_subdirectory(render)
 add_subdirectory(vision)
 add_subdirectory(pcd)
 add_subdirectory(plot)
+add_subdirectory(cell)

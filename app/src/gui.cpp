@@ -1,3 +1,4 @@
+#include <atomic>
 #include "avt/app/gui.h"
 
 #include <epoxy/gl.h>
@@ -13,7 +14,7 @@
 #include <thread>
 
 #include "avt/app/cell_run.h"
-#include "avt/app/live_operator.h"
+#include "avt/cell/live_operator.h"
 #include "avt/app/scene.h"
 #include "avt/base/latest.h"
 #include "avt/config/cell_config.h"
@@ -140,12 +141,17 @@ GuiResult RunGui(Platform& platform, const GuiOptions& o) {
   if (has_vision) run.cloud_out = &camera_cloud;
   size_t camera_cloud_points = 0;
   int camera_clouds = 0;
+  // the cell thread's error: written before `cell_failed` is set (release), read by the GUI thread
+  // only after it sees the flag (acquire) or after the join
   std::string cell_error;
+  std::atomic<bool> cell_failed{false};
   std::thread cell_thread([&] {
     try {
-      RunCell(cell, run, o.log);
+      const auto summary = RunCell(cell, run, o.log);
+      if (!summary.log_error.empty()) throw std::runtime_error("the log stopped: " + summary.log_error);
     } catch (const std::exception& e) {
       cell_error = e.what();
+      cell_failed.store(true, std::memory_order_release);
     }
   });
 
@@ -172,7 +178,7 @@ GuiResult RunGui(Platform& platform, const GuiOptions& o) {
   while (!platform.ShouldClose()) {
     const double now = platform.Time() - start;
     if (o.duration > 0.0 && now >= o.duration) break;
-    if (!cell_error.empty()) break;
+    if (cell_failed.load(std::memory_order_acquire)) break;
     while (next_injection < o.inject.size() && o.inject[next_injection].t <= now) {
       platform.Inject(o.inject[next_injection].key, o.inject[next_injection].down);
       ++next_injection;
@@ -302,7 +308,7 @@ GuiResult RunGui(Platform& platform, const GuiOptions& o) {
   result.camera_clouds = camera_clouds;
   ImGui_ImplOpenGL3_Shutdown();
   result.seconds = platform.Time() - start;
-  if (!cell_error.empty()) throw std::runtime_error(cell_error);
+  if (cell_failed.load(std::memory_order_acquire)) throw std::runtime_error(cell_error);
   return result;
 }
 

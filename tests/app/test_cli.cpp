@@ -53,15 +53,12 @@ TEST_CASE("the main job runs the default cell in closed loop and logs every cont
   }
   int rows = 0, automatic = 0;
   double min_d = 1e9, last_z = 0, last_z_ref = 0;
-  std::string line;
-  while (std::getline(log, line)) {
+  for (const auto& cells : avt::test::ReadCsvLog(dir / "log.csv")) {
     ++rows;
-    std::vector<std::string> cells = avt::test::SplitCsvLine(line);
-    REQUIRE(cells.size() == 46);
-    min_d = std::min(min_d, std::stod(cells[18]));
-    if (cells[34] == "automatic") ++automatic;
-    last_z = std::stod(cells[9]);
-    last_z_ref = std::stod(cells[15]);
+    min_d = std::min(min_d, cells.Number("d"));
+    if (cells["state"] == "automatic") ++automatic;
+    last_z = cells.Number("z");
+    last_z_ref = cells.Number("z_ref");
   }
   CHECK(rows == 6000);                // 60 s at the controller's 10 ms
   CHECK(automatic > 5900);            // no operator: the automatic mode drove it all along

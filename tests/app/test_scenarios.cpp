@@ -12,7 +12,7 @@
 #include <sys/wait.h>
 #include <vector>
 
-#include "avt/app/scripted_operator.h"
+#include "avt/cell/scripted_operator.h"
 #include "test_support.h"
 
 TEST_CASE("the scripted operator moves like a hand: minimum jerk, no jumps, the deadman on cue") {
@@ -24,7 +24,7 @@ TEST_CASE("the scripted operator moves like a hand: minimum jerk, no jumps, the 
                   {Action::kPress, {}, /*speed=*/0.02, /*depth=*/0.03, 0, {}, 0},
                   {Action::kWait, {}, 0, 0, 1.0, {}, 0},
                   {Action::kRelease, {}, 0, 0, 0, {}, 0}};
-  avt::app::ScriptedOperator op(script, Eigen::Vector3d::Zero());
+  avt::cell::ScriptedOperator op(script, Eigen::Vector3d::Zero());
   // engage at 0, 0.2 s reaction, 2 s for 0.1 m at 0.05 m/s, 0.2 s, 1.5 s for 3 cm at 0.02 m/s, 1 s wait
   CHECK(op.duration() == doctest::Approx(0.2 + 2.0 + 0.2 + 1.5 + 1.0));
   Eigen::Vector3d p, previous = Eigen::Vector3d::Zero();
@@ -49,7 +49,7 @@ namespace {
 
 // Runs a shipped scenario with the real executable and returns the log's rows, split in cells
 // (and, in `output`, what it printed).
-std::vector<std::vector<std::string>> RunScenarioFile(const std::filesystem::path& file, const std::string& name,
+std::vector<avt::test::CsvRow> RunScenarioFile(const std::filesystem::path& file, const std::string& name,
                                                      std::string* output = nullptr) {
   const auto dir = avt::test::ScratchDir("scenario_" + name);
   const std::string command = std::string(AVT_EXECUTABLE) + " run --headless --scenario " + file.string() +
@@ -64,25 +64,19 @@ std::vector<std::vector<std::string>> RunScenarioFile(const std::filesystem::pat
   REQUIRE(WIFEXITED(status));
   REQUIRE(WEXITSTATUS(status) == 0);
   if (output) *output = text;
-  std::ifstream log(dir / "log.csv");
-  std::string line;
-  std::getline(log, line);
-  std::vector<std::vector<std::string>> rows;
-  while (std::getline(log, line)) {
-    std::vector<std::string> cells = avt::test::SplitCsvLine(line);
-    REQUIRE(cells.size() == 46);
-    rows.push_back(std::move(cells));
-  }
+  const auto rows = avt::test::ReadCsvLog(dir / "log.csv");
   return rows;
 }
 
-std::vector<std::vector<std::string>> RunScenario(const std::string& name, std::string* output = nullptr) {
+std::vector<avt::test::CsvRow> RunScenario(const std::string& name, std::string* output = nullptr) {
   return RunScenarioFile(avt::test::SourceDir() / "assets/scenarios" / (name + ".toml"), name, output);
 }
 
-// Log columns (app/src/cell_run.cpp): 34 state, 35 indicator, 36 tool_speed, 40..42 the device force.
-// 27 force_normal; 44 intrusion, 45 fit_median (with depth cameras).
-constexpr size_t kIndicator = 35, kToolSpeed = 36, kDeviceForce = 40, kIntrusion = 44;
+// Log columns by name (docs/CONFIG.md, "The run's log").
+constexpr const char* kIndicator = "indicator";
+constexpr const char* kToolSpeed = "tool_speed";
+constexpr const char* kDeviceForce = "device_fx";
+constexpr const char* kIntrusion = "intrusion";
 
 // The supervisor's transitions the run printed: (time, from, to, reason).
 struct Transition {
@@ -125,9 +119,9 @@ double NumberAfter(const std::string& output, const std::string& key, const std:
   return std::stod(output.substr(at + key.size()));
 }
 
-Eigen::Vector3d Column3(const std::vector<std::string>& cells, int first) {
-  return {std::stod(cells[static_cast<size_t>(first)]), std::stod(cells[static_cast<size_t>(first + 1)]),
-          std::stod(cells[static_cast<size_t>(first + 2)])};
+// Three columns from `first` on (x, y, z of one vector).
+Eigen::Vector3d Column3(const avt::test::CsvRow& cells, const char* first) {
+  return {std::stod(cells[first]), std::stod(cells.After(first, 1)), std::stod(cells.After(first, 2))};
 }
 
 }  // namespace
@@ -140,11 +134,11 @@ TEST_CASE("experiment 1 headless: the tool reaches the three goals, never closer
   int contact_samples = 0;
   std::string last_state;
   for (const auto& cells : rows) {
-    const Eigen::Vector3d tool = Column3(cells, 7);
-    if (!cells[27].empty()) {  // after the tare: compensated forces
-      const Eigen::Vector3d f = Column3(cells, 24);
-      const double normal = std::stod(cells[27]);
-      if (std::stod(cells[18]) > 0.01) free_max = std::max(free_max, f.norm());  // 1 cm away: no contact
+    const Eigen::Vector3d tool = Column3(cells, "x");
+    if (!cells["force_normal"].empty()) {  // after the tare: compensated forces
+      const Eigen::Vector3d f = Column3(cells, "fx");
+      const double normal = std::stod(cells["force_normal"]);
+      if (std::stod(cells["d"]) > 0.01) free_max = std::max(free_max, f.norm());  // 1 cm away: no contact
       if (normal > 0.5) {
         force_sum += normal;
         force_max = std::max(force_max, normal);
@@ -152,15 +146,15 @@ TEST_CASE("experiment 1 headless: the tool reaches the three goals, never closer
       }
     }
     for (int g = 0; g < 3; ++g) closest[g] = std::min(closest[g], (tool - goals[g]).norm());
-    min_d = std::min(min_d, std::stod(cells[18]));
-    last_state = cells[34];
+    min_d = std::min(min_d, std::stod(cells["d"]));
+    last_state = cells["state"];
     // roll/pitch tracking: near the door, the tool axis along n
-    if (std::stod(cells[18]) < 0.02 && cells[34] == "engaged") {
-      const Eigen::Matrix3d R = (Eigen::AngleAxisd(std::stod(cells[12]), Eigen::Vector3d::UnitZ()) *
-                                 Eigen::AngleAxisd(std::stod(cells[11]), Eigen::Vector3d::UnitY()) *
-                                 Eigen::AngleAxisd(std::stod(cells[10]), Eigen::Vector3d::UnitX()))
+    if (std::stod(cells["d"]) < 0.02 && cells["state"] == "engaged") {
+      const Eigen::Matrix3d R = (Eigen::AngleAxisd(std::stod(cells["yaw"]), Eigen::Vector3d::UnitZ()) *
+                                 Eigen::AngleAxisd(std::stod(cells["pitch"]), Eigen::Vector3d::UnitY()) *
+                                 Eigen::AngleAxisd(std::stod(cells["roll"]), Eigen::Vector3d::UnitX()))
                                     .toRotationMatrix();
-      const double error = std::acos(std::clamp(R.col(2).dot(Column3(cells, 19)), -1.0, 1.0)) * 180.0 / M_PI;
+      const double error = std::acos(std::clamp(R.col(2).dot(Column3(cells, "nx")), -1.0, 1.0)) * 180.0 / M_PI;
       orientation_max = std::max(orientation_max, error);
     }
   }
@@ -191,8 +185,8 @@ TEST_CASE("experiment 2 headless: the profiling path is followed within 1.5 mm, 
   std::vector<double> deviations;
   double min_d = 1e9;
   for (const auto& cells : rows) {
-    const Eigen::Vector3d tool = Column3(cells, 7), ref = Column3(cells, 13), n = Column3(cells, 19);
-    const double d = std::stod(cells[18]);
+    const Eigen::Vector3d tool = Column3(cells, "x"), ref = Column3(cells, "x_ref"), n = Column3(cells, "nx");
+    const double d = std::stod(cells["d"]);
     min_d = std::min(min_d, d);
     // on the path: the stylus has left its start, not reached its end, and the tool is down
     const bool on_path = (ref - P[0]).head<2>().norm() > 0.002 && (ref - P[2]).head<2>().norm() > 0.002 && d < 0.004;
@@ -225,10 +219,10 @@ TEST_CASE("experiment 2 headless: the profiling path is followed within 1.5 mm, 
 }
 
 TEST_CASE("a door misplaced by 2 cm and 3 deg: why registration matters") {
-  auto max_force = [](const std::vector<std::vector<std::string>>& rows) {
+  auto max_force = [](const std::vector<avt::test::CsvRow>& rows) {
     double max = 0.0;
     for (const auto& cells : rows) {
-      if (!cells[27].empty()) max = std::max(max, std::stod(cells[27]));
+      if (!cells["force_normal"].empty()) max = std::max(max, std::stod(cells["force_normal"]));
     }
     return max;
   };
@@ -254,7 +248,7 @@ TEST_CASE("a door misplaced by 2 cm and 3 deg: why registration matters") {
   // after the collision the tool is at rest within 0.1 s and stays until the operator retreats
   double collision_t = tr[2].t, retreat_t = tr[3].t, stopped_after = -1.0;
   for (const auto& cells : rows) {
-    const double t = std::stod(cells[0]);
+    const double t = std::stod(cells["t"]);
     if (t >= collision_t && t < retreat_t && stopped_after < 0 && std::stod(cells[kToolSpeed]) < 0.001) {
       stopped_after = t - collision_t;
     }
@@ -314,7 +308,7 @@ TEST_CASE("every fault stops the robot within its stated stop time (docs/SAFETY.
     double speed_before = 0.0, stopped_after = -1.0;
     bool engaged_again = false;
     for (const auto& cells : rows) {
-      const double t = std::stod(cells[0]);
+      const double t = std::stod(cells["t"]);
       if (t > e.start - 0.3 && t < e.start) speed_before = std::max(speed_before, std::stod(cells[kToolSpeed]));
       if (t >= e.start && stopped_after < 0 && std::stod(cells[kToolSpeed]) < 0.001) stopped_after = t - e.start;
       if (t > e.start && t < e.start + 1.0 && stopped_after >= 0 && t > e.start + stopped_after + 0.05) {
@@ -349,7 +343,7 @@ TEST_CASE("measured: Eq. (10)'s A_h read per cm (2 N s^2/m) is not stable in the
     scenario << (line.rfind("cell = ", 0) == 0 ? "cell = \"" + (dir / "cell.toml").string() + "\"" : line) << "\n";
   }
   std::ofstream(dir / "scenario.toml") << scenario.str();
-  auto saturated = [](const std::vector<std::vector<std::string>>& rows) {
+  auto saturated = [](const std::vector<avt::test::CsvRow>& rows) {
     int n = 0, at_limit = 0;
     for (const auto& cells : rows) {
       if (cells[kDeviceForce].empty()) continue;
@@ -358,11 +352,21 @@ TEST_CASE("measured: Eq. (10)'s A_h read per cm (2 N s^2/m) is not stable in the
     }
     return n ? static_cast<double>(at_limit) / n : 0.0;
   };
-  const double per_cm = saturated(RunScenarioFile(dir / "scenario.toml", "inertia_per_cm_run"));
-  const double shipped = saturated(RunScenario("experiment1_three_points"));
+  auto closest = [](const std::vector<avt::test::CsvRow>& rows) {
+    double d = 1e9;
+    for (const auto& cells : rows) d = std::min(d, cells.Number("d"));
+    return d;
+  };
+  const auto per_cm_rows = RunScenarioFile(dir / "scenario.toml", "inertia_per_cm_run");
+  const auto shipped_rows = RunScenario("experiment1_three_points");
+  const double per_cm = saturated(per_cm_rows), shipped = saturated(shipped_rows);
   MESSAGE("device x force at its 1 N limit: " << per_cm * 100 << " % of the run with A_h = 2, " << shipped * 100
-                                              << " % with the shipped 0.02");
-  CHECK(per_cm > 0.3);
+                                              << " % with the shipped 0.02; closest approach " << closest(per_cm_rows) * 1e3
+                                              << " mm / " << closest(shipped_rows) * 1e3 << " mm");
+  // with 2 N s^2/m the operator cannot do the task: the rendered inertia pushes the hand back and
+  // the tool never reaches the door (measured: 11.9 mm at the closest; the goals are 2 mm off it)
+  CHECK(closest(per_cm_rows) > 0.005);
+  CHECK(closest(shipped_rows) < 0.0025);
   CHECK(shipped < 0.05);
 }
 
@@ -377,10 +381,10 @@ TEST_CASE("the velocity reduction (a `slow` step) bounds the tool's speed; witho
     f << "[[operator.step]]\naction = \"move\"\nto = [0.45, 0.25, 0.55]\n";
     return dir / (name + ".toml");
   };
-  auto max_speed_and_end = [](const std::vector<std::vector<std::string>>& rows, Eigen::Vector3d* end) {
+  auto max_speed_and_end = [](const std::vector<avt::test::CsvRow>& rows, Eigen::Vector3d* end) {
     double v = 0.0;
     for (const auto& cells : rows) v = std::max(v, std::stod(cells[kToolSpeed]));
-    *end = Column3(rows.back(), 7);
+    *end = Column3(rows.back(), "x");
     return v;
   };
   Eigen::Vector3d end_slow, end_fast;
@@ -401,7 +405,7 @@ namespace {
 // stop's time, not move or engage while it is there, and engage again once it left and the stop
 // cleared (1 s). `flagged_throughout`: every row in between has the log's intrusion flag (a thin
 // object may drop out of single frames: the stop holds regardless).
-void CheckIntrusionStop(const std::vector<std::vector<std::string>>& rows, const std::string& output, double enter_t,
+void CheckIntrusionStop(const std::vector<avt::test::CsvRow>& rows, const std::string& output, double enter_t,
                         double leave_t, bool flagged_throughout) {
   const auto transitions = Transitions(output);
   double stop_t = -1.0, resumed_t = -1.0;
@@ -419,7 +423,7 @@ void CheckIntrusionStop(const std::vector<std::vector<std::string>>& rows, const
   bool engaged_during = false;
   size_t flagged = 0, rows_in = 0;
   for (const auto& cells : rows) {
-    const double t = std::stod(cells[0]);
+    const double t = std::stod(cells["t"]);
     const double speed = std::stod(cells[kToolSpeed]);
     if (t > stop_t && t < leave_t) {
       if (cells[kIndicator] == "engaged") engaged_during = true;
@@ -471,7 +475,7 @@ TEST_CASE("vision: 60 s of the modelled cell alone raise no intrusion and no ref
   // the robot did its work: pressed at both goals
   double max_force = 0.0;
   for (const auto& cells : rows) {
-    if (!cells[27].empty()) max_force = std::max(max_force, std::stod(cells[27]));
+    if (!cells["force_normal"].empty()) max_force = std::max(max_force, std::stod(cells["force_normal"]));
   }
   CHECK(max_force > 3.0);
   CHECK(max_force < 17.0);
@@ -504,11 +508,11 @@ std::vector<Transition> CheckReRegistration(const std::string& output, double mo
 }
 
 // The largest pressing force (N) before and after t.
-std::pair<double, double> PressingBeforeAfter(const std::vector<std::vector<std::string>>& rows, double t_split) {
+std::pair<double, double> PressingBeforeAfter(const std::vector<avt::test::CsvRow>& rows, double t_split) {
   double before = 0.0, after = 0.0;
   for (const auto& cells : rows) {
-    if (cells[27].empty()) continue;
-    const double t = std::stod(cells[0]), f = std::stod(cells[27]);
+    if (cells["force_normal"].empty()) continue;
+    const double t = std::stod(cells["t"]), f = std::stod(cells["force_normal"]);
     (t < t_split ? before : after) = std::max(t < t_split ? before : after, f);
   }
   return {before, after};

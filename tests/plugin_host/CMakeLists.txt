@@ -2,7 +2,7 @@
 # (not the product's plugin folder).
 set(AVT_TEST_PLUGIN_DIR ${CMAKE_CURRENT_BINARY_DIR}/plugins)
 set(faults "" WRONG_MAJOR MINOR_NEWER NULL_UPDATE ENTRY_INIT PLUGIN_INIT OVERRUN UPDATE_ERROR
-           NAN_STATE NULL_EXTENSION NO_ENTRY LEAKY)
+           NAN_STATE STATE_FAULT NULL_EXTENSION NO_ENTRY LEAKY)
 set(test_plugin_targets)
 foreach(fault IN LISTS faults)
   if(fault STREQUAL "")

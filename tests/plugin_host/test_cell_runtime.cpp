@@ -108,7 +108,7 @@ TEST_CASE("NaN in the robot state never reaches the controller: the robot is hel
   const double q_before = cell.robot_state().q[1];
   cell.RunFor(0.1);
   CHECK(cell.holding());
-  CHECK(cell.hold_reason().find("not finite") != std::string::npos);
+  CHECK(std::string(cell.hold_reason()).find("not finite") != std::string::npos);
   // the hold command is the last valid position, at zero velocity
   CHECK(std::isfinite(cell.last_command().q_c[0]));
   CHECK(cell.last_command().q_dot_c[1] == 0.0);
@@ -156,4 +156,21 @@ TEST_CASE("a period of the cell runtime allocates nothing once running") {
   }
   CHECK(counter.count() == 0);
   CHECK_FALSE(cell.holding());
+}
+
+TEST_CASE("a robot state flagged AVT_ROBOT_STATE_FAULT is not followed: the robot is held") {
+  avt::test::CapturedLog log;
+  const auto registry = Registry("state_fault");
+  CellRuntime cell(Cell("state_fault", Plugins("state_fault")), registry, log.sink());
+  CHECK(cell.robot_joint_count() == 3);  // the test cell's robot: joints = 3
+  cell.Activate();
+  cell.RunFor(0.03);
+  CHECK_FALSE(cell.robot_fault());
+  CHECK(cell.robot_state_valid());
+  CHECK_FALSE(cell.holding());
+  cell.RunFor(0.1);
+  CHECK(cell.robot_fault());
+  CHECK(cell.robot_state_read());       // it answers...
+  CHECK_FALSE(cell.robot_state_valid());  // ...but its state is not followed
+  CHECK(cell.holding());
 }

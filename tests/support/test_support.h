@@ -3,6 +3,10 @@
 
 #include <cstddef>
 #include <filesystem>
+#include <fstream>
+#include <memory>
+#include <stdexcept>
+#include <string_view>
 #include <string>
 #include <vector>
 
@@ -32,6 +36,50 @@ inline std::vector<std::string> SplitCsvLine(const std::string& line) {
   }
   cells.push_back(line.substr(start));
   return cells;
+}
+
+// One row of a CSV file with a header line, its cells found by column name: a test reads a log by
+// what the columns are called (docs/CONFIG.md, "The run's log"), not by where they are.
+class CsvRow {
+ public:
+  CsvRow(std::shared_ptr<const std::vector<std::string>> names, std::vector<std::string> cells)
+      : names_(std::move(names)), cells_(std::move(cells)) {}
+  // the cell of column `name`; throws std::out_of_range naming the column when there is none
+  const std::string& operator[](std::string_view name) const { return cells_.at(Column(name)); }
+  double Number(std::string_view name) const { return std::stod((*this)[name]); }
+  size_t Column(std::string_view name) const {
+    for (size_t i = 0; i < names_->size(); ++i) {
+      if ((*names_)[i] == name) return i;
+    }
+    throw std::out_of_range("the log has no column '" + std::string(name) + "'");
+  }
+  // the cell `offset` columns after `name` (x -> y, z)
+  const std::string& After(std::string_view name, size_t offset) const { return cells_.at(Column(name) + offset); }
+  size_t size() const { return cells_.size(); }
+  const std::vector<std::string>& names() const { return *names_; }
+
+ private:
+  std::shared_ptr<const std::vector<std::string>> names_;
+  std::vector<std::string> cells_;
+};
+
+// The rows of a CSV log (the header line gives the names); every row must have as many cells as
+// the header (else std::runtime_error naming the line).
+inline std::vector<CsvRow> ReadCsvLog(const std::filesystem::path& file) {
+  std::ifstream in(file);
+  std::string line;
+  if (!std::getline(in, line)) throw std::runtime_error("empty log: " + file.string());
+  auto names = std::make_shared<const std::vector<std::string>>(SplitCsvLine(line));
+  std::vector<CsvRow> rows;
+  for (size_t number = 2; std::getline(in, line); ++number) {
+    std::vector<std::string> cells = SplitCsvLine(line);
+    if (cells.size() != names->size()) {
+      throw std::runtime_error(file.string() + ":" + std::to_string(number) + ": " + std::to_string(cells.size()) +
+                               " cells, the header has " + std::to_string(names->size()));
+    }
+    rows.emplace_back(names, std::move(cells));
+  }
+  return rows;
 }
 
 // A fresh empty folder under the build tree for one test.

@@ -1,5 +1,7 @@
 #include "avt/plugin_host/cell_runtime.h"
 
+#include <cstdio>
+
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -173,7 +175,8 @@ void CellRuntime::ReadRobot() {
   const avt_status_t status = robot_->robot()->read_state(robot_->plugin(), &robot_state_);
   if (status != AVT_OK && status != AVT_ERROR_NOT_FINITE) return;
   robot_state_read_ = true;
-  if (status != AVT_OK) return;
+  robot_fault_ = status == AVT_OK && (robot_state_.flags & AVT_ROBOT_STATE_FAULT);
+  if (status != AVT_OK || robot_fault_) return;
   const uint32_t n = robot_state_.joint_count;
   if (n == 0 || n > AVT_MAX_JOINTS || !Finite(robot_state_.q, n) || !Finite(robot_state_.q_dot, n) ||
       !(robot_state_.flags & AVT_ROBOT_STATE_VALID)) {
@@ -238,6 +241,16 @@ avt_status_t CellRuntime::WriteHapticForce(const double force[3]) {
   return haptic_->haptic()->write_force(haptic_->plugin(), force);
 }
 
+uint32_t CellRuntime::robot_joint_count() const {
+  return robot_ ? robot_->robot()->joint_count(robot_->plugin()) : 0u;
+}
+
+void CellRuntime::SetRtLog(RtLogFn fn, void* user) {
+  rt_log_ = fn;
+  rt_log_user_ = user;
+  for (auto& instance : instances_) instance->host().SetRtLog(fn, user);
+}
+
 void CellRuntime::SetSimOperator(InstanceHost::SimHandFn fn, void* user) {
   for (auto& instance : instances_) instance->host().SetSimOperator(fn, user);
 }
@@ -252,7 +265,11 @@ void CellRuntime::Hold(const char* reason) {
   if (logged_hold_reason_ != reason) {
     hold_reason_ = reason;
     logged_hold_reason_ = reason;
-    if (sink_) sink_(AVT_LOG_WARNING, "cell", std::string("robot held: ") + reason);
+    if (rt_log_) {
+      rt_log_(rt_log_user_, AVT_LOG_WARNING, "cell", "robot held: ", reason);
+    } else if (sink_) {
+      sink_(AVT_LOG_WARNING, "cell", std::string("robot held: ") + reason);
+    }
   }
   if (!robot_ || !robot_->running() || !have_valid_state_) return;
   command_.joint_count = last_valid_state_.joint_count;
@@ -292,7 +309,9 @@ void CellRuntime::StepController() {
   const avt_status_t status =
       controller_->controller()->step(controller_->plugin(), &controller_input_, &controller_output_);
   if (status < 0) {
-    controller_->Stop("step returned error " + std::to_string(status));
+    char reason[64];
+    std::snprintf(reason, sizeof reason, "step returned error %d", static_cast<int>(status));
+    controller_->Stop(reason);
     return Hold("the controller is stopped");
   }
   const avt_joint_command_t& c = controller_output_.command;

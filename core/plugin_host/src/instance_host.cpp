@@ -145,11 +145,21 @@ void InstanceHost::DrainLog() {
   const size_t head = rt_head_.load(std::memory_order_acquire);
   for (; tail != head; ++tail) {
     const RtMessage& m = rt_queue_[tail % kRtQueue];
-    Log(m.severity, m.text.data());
+    if (rt_log_) {
+      rt_log_(rt_log_user_, m.severity, source_.c_str(), nullptr, m.text.data());
+    } else {
+      Log(m.severity, m.text.data());
+    }
   }
   rt_tail_.store(tail, std::memory_order_release);
   if (const size_t dropped = rt_dropped_.exchange(0)) {
-    Log(AVT_LOG_WARNING, std::to_string(dropped) + " real-time log messages dropped (queue full)");
+    char text[96];
+    std::snprintf(text, sizeof text, "%zu real-time log messages dropped (queue full)", dropped);
+    if (rt_log_) {
+      rt_log_(rt_log_user_, AVT_LOG_WARNING, source_.c_str(), nullptr, text);
+    } else {
+      Log(AVT_LOG_WARNING, text);
+    }
   }
 }
 

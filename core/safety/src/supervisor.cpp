@@ -100,11 +100,15 @@ const SupervisorOutput& Supervisor::Step(const SupervisorInput& in) {
   out_.fault = StreamFault::kNone;
 
   // 1. the abort and the watchdogs come first: nothing else matters while they hold
-  for (int s = 0; s < kNumStreams && out_.fault == StreamFault::kNone; ++s) {
-    const StreamFault f = watchdogs_[s].Check(now);
+  // The first fault in this order is the one reported. The stylus's samples reach the robot's site
+  // through the operator link: a lost link starves both streams, and the link is the cause.
+  static constexpr Stream kOrder[kNumStreams] = {Stream::kRobotState, Stream::kWrench, Stream::kVision,
+                                                 Stream::kOperatorLink, Stream::kHaptic};
+  for (int i = 0; i < kNumStreams && out_.fault == StreamFault::kNone; ++i) {
+    const StreamFault f = watchdogs_[static_cast<int>(kOrder[i])].Check(now);
     if (f != StreamFault::kNone) {
       out_.fault = f;
-      out_.fault_stream = static_cast<Stream>(s);
+      out_.fault_stream = kOrder[i];
     }
   }
   if (aborted_ || out_.fault != StreamFault::kNone || in.vision_stop) {

@@ -20,6 +20,7 @@ typedef struct test_state {
   double speed, period_s;
   uint64_t updates;
   bool have_state;
+  int robot_fault;         /* AVT_TEST_FAULT_STATE_FAULT: the state says the robot faulted */
 } test_state_t;
 
 static test_state_t* self_of(const avt_plugin_t* p) { return (test_state_t*)p->plugin_data; }
@@ -95,9 +96,9 @@ static avt_status_t plugin_update(const avt_plugin_t* p, const avt_update_contex
   if (context->tick == 5 || (context->tick >= 20 && context->tick <= 22)) {
     const double busy = context->tick == 5 ? 3.0 : 1.5;
     struct timespec start, now;
-    clock_gettime(CLOCK_MONOTONIC, &start);
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &start); /* the budget in simulated time is thread CPU time */
     do {
-      clock_gettime(CLOCK_MONOTONIC, &now);
+      clock_gettime(CLOCK_THREAD_CPUTIME_ID, &now);
     } while ((double)(now.tv_sec - start.tv_sec) + 1e-9 * (double)(now.tv_nsec - start.tv_nsec) <
              busy * context->period_s);
   }
@@ -107,6 +108,9 @@ static avt_status_t plugin_update(const avt_plugin_t* p, const avt_update_contex
 #endif
 #ifdef AVT_TEST_FAULT_NAN_STATE
   if (context->tick >= 20) s->q[0] = NAN;
+#endif
+#ifdef AVT_TEST_FAULT_STATE_FAULT
+  if (context->tick >= 20) s->robot_fault = 1; /* the robot's controller stops (an E-stop, a drive fault) */
 #endif
   (void)context;
   return AVT_OK;
@@ -121,7 +125,7 @@ static avt_status_t robot_read_state(const avt_plugin_t* p, avt_joint_state_t* s
   state->struct_size = sizeof *state;
   state->joint_count = s->joints;
   memcpy(state->q, s->q, sizeof s->q);
-  state->flags = AVT_ROBOT_STATE_VALID;
+  state->flags = AVT_ROBOT_STATE_VALID | (s->robot_fault ? AVT_ROBOT_STATE_FAULT : 0u);
   return AVT_OK;
 }
 #ifndef AVT_TEST_FAULT_NULL_EXTENSION

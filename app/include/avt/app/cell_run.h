@@ -5,7 +5,7 @@
 // computed from the robot's measured joints every base period. In a cell with depth cameras
 // (avt.depth/1 plugins, e.g. assets/cells/vision.toml) that pose is the registered one: the
 // cameras' frames are registered before the task and whenever the fit degrades, and every frame
-// is checked for intrusions (app/src/live_vision.h); without cameras it is the configured pose.
+// is checked for intrusions (core/cell vision_runtime.h); without cameras it is the configured pose.
 // The operator is a script (scenario files) or absent: then the controller's automatic mode (its
 // `automatic_path`) drives the tool, and without one the controller holds the robot.
 #pragma once
@@ -20,8 +20,8 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
-#include "avt/app/live_operator.h"
-#include "avt/base/triple_buffer.h"
+#include "avt/cell/live_operator.h"
+#include "avt/cell/vision_runtime.h"
 #include "avt/config/cell_config.h"
 #include "avt/config/scenario_config.h"
 #include "avt/render/renderer.h"
@@ -50,9 +50,8 @@ struct CellFrameState {
   bool intrusion = false;                 // vision sees something unmodelled in the workspace
 };
 
-// The cloud the operator sees: vision's last checked cloud (B) with each point's distance to the
-// model, handed from the vision thread to the GUI without a lock.
-using CloudExchange = TripleBuffer<std::vector<render::CloudPoint>>;
+using cell::CloudExchange;
+using cell::LiveOperator;
 
 struct CellRunOptions {
   double duration_s = 60.0;  // simulated seconds
@@ -65,8 +64,8 @@ struct CellRunOptions {
   const std::vector<config::WorkpieceMove>* workpiece_moves = nullptr;  // the workpiece bumped during the run
   const std::vector<config::SceneObject>* objects = nullptr;  // non-modelled things the cameras see
   const std::vector<config::Fault>* faults = nullptr;  // injected into the streams the run feeds
-  // called once per control period, after the row is logged (not on a real-time path: a run in
-  // simulated time)
+  // called once per control period, after the row is logged (on the cell's thread: keep it short
+  // and allocation-free on the wall clock)
   std::function<void(const CellFrameState&)> on_period;
   // a person at the desktop instead of a script (the GUI): the cell's haptic device is moved by it
   LiveOperator* live = nullptr;
@@ -107,6 +106,7 @@ struct CellRunSummary {
   uint64_t dropped_frame_sets = 0;     // frames that arrived while the vision thread was busy (realtime)
   int collisions = 0;
   std::filesystem::path log;
+  std::string log_error;  // non-empty: writing the log failed (the file and why); the run's exit code says so
 };
 
 // Points `options` at what `scenario` says (the operator, the faults, the workpiece's placement

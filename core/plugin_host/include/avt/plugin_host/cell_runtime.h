@@ -90,7 +90,16 @@ class CellRuntime {
   bool wrench_read() const { return wrench_read_; }
   // True when the last command written was a hold (no usable controller output).
   bool holding() const { return holding_; }
-  const std::string& hold_reason() const { return hold_reason_; }
+  // why (static text; "" when not holding)
+  const char* hold_reason() const { return hold_reason_; }
+  // The robot plugin's joint count (its joint_count()); 0 without a robot.
+  uint32_t robot_joint_count() const;
+  // The last state read carried AVT_ROBOT_STATE_FAULT: the robot's controller reports a fault or a
+  // stop. Such a state is not valid (robot_state_valid() is false): the robot is not followed.
+  bool robot_fault() const { return robot_fault_; }
+  // Messages of the runtime and of every instance go to `fn` from now on, without allocating (the
+  // cell pipeline's journal). [main-thread, before Activate]
+  void SetRtLog(RtLogFn fn, void* user);
 
   // The depth cameras (avt.depth/1), in the cell file's order: calibration read at creation, the
   // frame acquired this period (fresh) — valid until EndStep, which releases it.
@@ -148,7 +157,10 @@ class CellRuntime {
   avt_joint_command_t command_{};
   bool holding_ = false;
   bool controller_stepped_ = false;
-  std::string hold_reason_;
+  const char* hold_reason_ = "";
+  bool robot_fault_ = false;
+  RtLogFn rt_log_ = nullptr;
+  void* rt_log_user_ = nullptr;
   const char* logged_hold_reason_ = nullptr;
 };
 

@@ -21,6 +21,12 @@ using LogSink = std::function<void(avt_log_severity_t severity, const std::strin
 // Prints "[avteleop] <source>: <message>" to stderr (warnings and errors) or stdout.
 void StderrLogSink(avt_log_severity_t severity, const std::string& source, const std::string& message);
 
+// Where messages go from a real-time loop (the cell pipeline's journal): copies `prefix` + `text`
+// into a fixed-size queue; called with no allocation, no formatting, no I/O. `source`: the
+// instance's name (or "cell").
+using RtLogFn = void (*)(void* user, avt_log_severity_t severity, const char* source, const char* prefix,
+                         const char* text);
+
 // The time base shared by all instances of a cell.
 class HostClock {
  public:
@@ -78,6 +84,11 @@ class InstanceHost {
 
   // Hands real-time log messages to the sink. [main-thread]
   void DrainLog();
+  // From now on DrainLog hands the messages to `fn` (no allocation) instead of the sink. [main-thread]
+  void SetRtLog(RtLogFn fn, void* user) {
+    rt_log_ = fn;
+    rt_log_user_ = user;
+  }
   // Where avt.cell-state/1 reads the robot state: the host's latest valid state, and whether there
   // is one (pointers that outlive this instance; null: the extension reports not ready).
   void SetCellState(const avt_joint_state_t* robot_state, const bool* robot_state_valid) {
@@ -150,6 +161,8 @@ class InstanceHost {
   avt_pose_t workpiece_pose_{};
   std::string workpiece_mesh_;
   LogSink sink_;
+  RtLogFn rt_log_ = nullptr;
+  void* rt_log_user_ = nullptr;
   std::thread::id main_thread_;
   // single producer (the instance's real-time thread), single consumer (the main thread)
   std::array<RtMessage, kRtQueue> rt_queue_{};

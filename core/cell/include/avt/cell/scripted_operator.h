@@ -16,7 +16,7 @@
 
 #include "avt/config/scenario_config.h"
 
-namespace avt::app {
+namespace avt::cell {
 
 class ScriptedOperator {
  public:
@@ -54,4 +54,4 @@ class ScriptedOperator {
   Eigen::Vector3d start_;
 };
 
-}  // namespace avt::app
+}  // namespace avt::cell

@@ -1,8 +1,8 @@
-#include "avt/app/scripted_operator.h"
+#include "avt/cell/scripted_operator.h"
 
 #include <algorithm>
 
-namespace avt::app {
+namespace avt::cell {
 
 ScriptedOperator::ScriptedOperator(const config::OperatorScript& script, const Eigen::Vector3d& start)
     : start_(start) {
@@ -138,4 +138,4 @@ Eigen::Vector3d ScriptedOperator::OnPath(const Path& path, double s) const {
   return path.points.back();
 }
 
-}  // namespace avt::app
+}  // namespace avt::cell

@@ -10,51 +10,37 @@
 //   (the robot's links at the measured joints, the workpiece at its registered pose, the table)
 //   and the intrusion verdict, a warning — and a stop when the cell config says so.
 //
-// Also the simulated cell's truth behind avt.sim-scene/1 (ScenarioScene): where the workpiece
-// really is over the scenario and the scenario's non-modelled objects.
+// On the wall clock the vision work runs on a thread of its own: the cell's loop copies a set of
+// frames into preallocated buffers and wakes the vision thread (a semaphore: it sleeps until there
+// is work, no polling); a set that arrives while the thread is still busy is dropped and counted.
 #pragma once
 
 #include <atomic>
 #include <memory>
+#include <semaphore>
 #include <string>
 #include <thread>
 #include <vector>
 
 #include <Eigen/Geometry>
 
-#include "avt/app/cell_run.h"
+#include "avt/base/triple_buffer.h"
 #include "avt/base/latest.h"
 #include "avt/config/cell_config.h"
-#include "avt/config/scenario_config.h"
 #include "avt/kinematics/chain.h"
 #include "avt/kinematics/visuals.h"
 #include "avt/plugin_host/cell_runtime.h"
+#include "avt/render/renderer.h"
 #include "avt/vision/cell_vision.h"
 
-namespace avt::app {
+namespace avt::cell {
 
-// The scenario's world for simulated sensors. Allocates nothing after construction.
-class ScenarioScene final : public plugin_host::SimScene {
- public:
-  ScenarioScene(const Eigen::Isometry3d& X_BW_initial, const Eigen::Isometry3d& X_BW_nominal,
-                const std::vector<config::WorkpieceMove>* moves, const std::vector<config::SceneObject>* objects);
-  void SetClock(const plugin_host::CellRuntime* runtime) { runtime_ = runtime; }
-  // where the workpiece really is at `t`
-  Eigen::Isometry3d WorkpieceAt(double t) const;
+// The cloud the operator sees: vision's last checked cloud (B) with each point's distance to the
+// model, handed from the vision thread to the GUI without a lock.
+using CloudExchange = TripleBuffer<std::vector<render::CloudPoint>>;
 
-  bool WorkpiecePose(avt_pose_t* X_BW) const override;
-  uint32_t ObjectCount() const override { return static_cast<uint32_t>(objects_.size()); }
-  bool Object(uint32_t index, avt_sim_object_t* object) const override;
 
- private:
-  double now() const { return runtime_ ? runtime_->time_s() : 0.0; }
-  Eigen::Isometry3d initial_, nominal_;
-  std::vector<std::pair<double, Eigen::Isometry3d>> moves_;
-  std::vector<config::SceneObject> objects_;
-  const plugin_host::CellRuntime* runtime_ = nullptr;
-};
-
-struct LiveVisionStats {
+struct VisionRuntimeStats {
   int registrations = 0;                  // accepted (a refused one is logged and retried)
   double first_registration_s = -1.0;     // simulated time the first registration was accepted
   vision::RegistrationResult last_result;
@@ -68,16 +54,16 @@ struct LiveVisionStats {
   double max_check_wall_s = 0.0;          // the slowest intrusion check (wall)
 };
 
-class LiveVision {
+class VisionRuntime {
  public:
   // `register_at_start`: register before the task (else the nominal pose is used until the fit
   // monitor finds it degraded). `threaded`: vision runs on its own thread and the cell's thread
   // only copies the frames over (the wall clock: the GUI); otherwise it runs inside Update (in
   // simulated time, deterministic). `cloud_out`: where each checked cloud goes (may be null).
-  LiveVision(const config::CellConfig& cell, const plugin_host::CellRuntime& runtime, const kinematics::Chain& chain,
+  VisionRuntime(const config::CellConfig& cell, const plugin_host::CellRuntime& runtime, const kinematics::Chain& chain,
              const Eigen::Isometry3d& X_BW_nominal, bool register_at_start, bool threaded = false,
              CloudExchange* cloud_out = nullptr);
-  ~LiveVision();
+  ~VisionRuntime();
 
   bool enabled() const { return !runtime_.depth_cameras().empty(); }
   // The frames the cameras delivered this period (after CellRuntime::BeginStep): processed now, or
@@ -94,7 +80,7 @@ class LiveVision {
   // the last fit check's median distance (m) of the workpiece's points to the model [any thread]
   double fit_median() const { return fit_median_.load(); }
   const Eigen::Isometry3d& X_BW() const { return X_BW_; }
-  const LiveVisionStats& stats() const { return stats_; }  // after Finish() when threaded
+  const VisionRuntimeStats& stats() const { return stats_; }  // after Finish() when threaded
   const vision::CellVision& cell_vision() const { return *vision_; }
   uint64_t dropped_frame_sets() const { return dropped_.load(); }
 
@@ -141,7 +127,7 @@ class LiveVision {
   Latest<PoseWire> pose_;
   // the vision thread's (or Update's) own
   int degraded_in_a_row_ = 0;
-  LiveVisionStats stats_;
+  VisionRuntimeStats stats_;
   // the cell's thread's own
   Eigen::Isometry3d X_BW_ = Eigen::Isometry3d::Identity();
   uint64_t seen_version_ = 0;
@@ -155,7 +141,8 @@ class LiveVision {
   bool threaded_ = false;
   Job job_;
   std::atomic<bool> busy_{false}, quit_{false};
+  std::counting_semaphore<> work_{0};  // released once per job handed over, and once to quit
   std::thread thread_;
 };
 
-}  // namespace avt::app
+}  // namespace avt::cell

@@ -1,4 +1,4 @@
-#include "live_vision.h"
+#include "avt/cell/vision_runtime.h"
 
 #include <chrono>
 #include <cstdio>
@@ -8,16 +8,15 @@
 #include "avt/geometry/mesh.h"
 #include "avt/kinematics/rpy.h"
 #include "avt/vision/abi_camera.h"
-#include "placement.h"
 
-namespace avt::app {
+namespace avt::cell {
 
 namespace {
 
-Eigen::Isometry3d Offset(const Eigen::Isometry3d& nominal, const std::array<double, 3>& xyz, const std::array<double, 3>& rpy) {
-  Eigen::Isometry3d X = nominal;
-  X.translation() += Eigen::Vector3d(xyz[0], xyz[1], xyz[2]);
-  X.linear() = nominal.linear() * kinematics::RotationFromRpy({rpy[0], rpy[1], rpy[2]});
+Eigen::Isometry3d ToIsometry(const config::Placement& placement) {
+  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
+  X.linear() = kinematics::RotationFromRpy(Eigen::Vector3d(placement.rpy[0], placement.rpy[1], placement.rpy[2]));
+  X.translation() = Eigen::Vector3d(placement.xyz[0], placement.xyz[1], placement.xyz[2]);
   return X;
 }
 
@@ -27,45 +26,7 @@ constexpr const char* kIntrusion = "vision: something unmodelled in the robot's 
 
 }  // namespace
 
-ScenarioScene::ScenarioScene(const Eigen::Isometry3d& X_BW_initial, const Eigen::Isometry3d& X_BW_nominal,
-                             const std::vector<config::WorkpieceMove>* moves,
-                             const std::vector<config::SceneObject>* objects)
-    : initial_(X_BW_initial), nominal_(X_BW_nominal) {
-  if (moves) {
-    for (const auto& m : *moves) moves_.emplace_back(m.at, Offset(nominal_, m.offset_xyz, m.offset_rpy));
-  }
-  if (objects) objects_ = *objects;
-}
-
-Eigen::Isometry3d ScenarioScene::WorkpieceAt(double t) const {
-  Eigen::Isometry3d X = initial_;
-  for (const auto& [at, pose] : moves_) {
-    if (t + 1e-9 >= at) X = pose;
-  }
-  return X;
-}
-
-bool ScenarioScene::WorkpiecePose(avt_pose_t* X_BW) const {
-  *X_BW = geometry::ToAbiPose(WorkpieceAt(now()));
-  return true;
-}
-
-bool ScenarioScene::Object(uint32_t index, avt_sim_object_t* object) const {
-  if (index >= objects_.size()) return false;
-  const config::SceneObject& o = objects_[index];
-  const double t = now();
-  object->shape = o.shape == config::SceneObject::Shape::kBox ? AVT_SIM_SHAPE_BOX : AVT_SIM_SHAPE_CYLINDER;
-  object->visible = t >= o.appear && t < o.vanish ? 1u : 0u;
-  for (int i = 0; i < 3; ++i) object->size[i] = o.size[static_cast<size_t>(i)];
-  const double s = o.end > o.start ? std::clamp((t - o.start) / (o.end - o.start), 0.0, 1.0) : (t >= o.start ? 1.0 : 0.0);
-  Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
-  X.linear() = kinematics::RotationFromRpy({o.rpy[0], o.rpy[1], o.rpy[2]});
-  X.translation() = (1.0 - s) * Eigen::Vector3d(o.xyz[0], o.xyz[1], o.xyz[2]) + s * Eigen::Vector3d(o.to[0], o.to[1], o.to[2]);
-  object->X_B = geometry::ToAbiPose(X);
-  return true;
-}
-
-LiveVision::LiveVision(const config::CellConfig& cell, const plugin_host::CellRuntime& runtime,
+VisionRuntime::VisionRuntime(const config::CellConfig& cell, const plugin_host::CellRuntime& runtime,
                        const kinematics::Chain& chain, const Eigen::Isometry3d& X_BW_nominal, bool register_at_start,
                        bool threaded, CloudExchange* cloud_out)
     : config_(cell.vision), runtime_(runtime), chain_(chain), cloud_out_(cloud_out), X_BW_(X_BW_nominal) {
@@ -123,28 +84,28 @@ LiveVision::LiveVision(const config::CellConfig& cell, const plugin_host::CellRu
       job_.storage[i].assign(static_cast<size_t>(intrinsics_[i].width) * intrinsics_[i].height, 0.0f);
     }
     thread_ = std::thread([this] {
-      while (!quit_.load(std::memory_order_acquire)) {
+      for (;;) {
+        work_.acquire();  // sleeps until a job (or the quit) is handed over
         if (busy_.load(std::memory_order_acquire)) {
           Process(job_);
           busy_.store(false, std::memory_order_release);
-        } else {
-          std::this_thread::sleep_for(std::chrono::milliseconds(2));
         }
+        if (quit_.load(std::memory_order_acquire)) return;
       }
     });
   }
 }
 
-LiveVision::~LiveVision() { Finish(); }
+VisionRuntime::~VisionRuntime() { Finish(); }
 
-void LiveVision::Finish() {
+void VisionRuntime::Finish() {
   if (!thread_.joinable()) return;
-  while (busy_.load(std::memory_order_acquire)) std::this_thread::sleep_for(std::chrono::milliseconds(1));
   quit_.store(true, std::memory_order_release);
+  work_.release();  // a job still pending is processed first
   thread_.join();
 }
 
-std::vector<vision::DepthView> LiveVision::Views(const Job& job, const std::vector<size_t>& cameras) const {
+std::vector<vision::DepthView> VisionRuntime::Views(const Job& job, const std::vector<size_t>& cameras) const {
   std::vector<vision::DepthView> views;
   for (size_t i : cameras) {
     if (job.depth[i]) views.push_back({job.depth[i], intrinsics_[i], X_BC_[i]});
@@ -152,7 +113,7 @@ std::vector<vision::DepthView> LiveVision::Views(const Job& job, const std::vect
   return views;
 }
 
-const kinematics::JointVector& LiveVision::JointsAt(double t) const {
+const kinematics::JointVector& VisionRuntime::JointsAt(double t) const {
   // the newest sample taken at or before t (the oldest kept when t is older still)
   const size_t n = history_.size();
   size_t best = (history_next_ + n - 1) % n;
@@ -164,7 +125,7 @@ const kinematics::JointVector& LiveVision::JointsAt(double t) const {
   return history_[best].q;
 }
 
-void LiveVision::Fill(Job* job, bool copy) {
+void VisionRuntime::Fill(Job* job, bool copy) {
   const auto& all = runtime_.depth_cameras();
   for (size_t i : all_cameras_) {
     job->depth[i] = nullptr;
@@ -181,7 +142,7 @@ void LiveVision::Fill(Job* job, bool copy) {
   job->t = now_;
 }
 
-bool LiveVision::Update(double t, const kinematics::JointVector& q) {
+bool VisionRuntime::Update(double t, const kinematics::JointVector& q) {
   if (!enabled()) return false;
   now_ = t;
   history_[history_next_].t = t;
@@ -197,6 +158,7 @@ bool LiveVision::Update(double t, const kinematics::JointVector& q) {
     } else if (!busy_.load(std::memory_order_acquire)) {
       Fill(&job_, true);  // copies the frames over and hands them on
       busy_.store(true, std::memory_order_release);
+      work_.release();
     } else {
       dropped_.fetch_add(1);
     }
@@ -211,7 +173,7 @@ bool LiveVision::Update(double t, const kinematics::JointVector& q) {
   return true;
 }
 
-void LiveVision::Process(const Job& job) {
+void VisionRuntime::Process(const Job& job) {
   const double t = job.t;
   bool registration_set = true;
   for (size_t i : registration_cameras_) registration_set = registration_set && job.depth[i];
@@ -323,7 +285,7 @@ void LiveVision::Process(const Job& job) {
   }
 }
 
-const char* LiveVision::stop_reason() const {
+const char* VisionRuntime::stop_reason() const {
   if (!enabled()) return nullptr;
   if (need_registration_.load()) return registered_.load() ? kRefitting : kNotRegistered;
   if (config_.intrusion_stop && (intrusion_now_.load() || now_ - last_intrusion_s_.load() < config_.intrusion_clear_s)) {
@@ -332,4 +294,4 @@ const char* LiveVision::stop_reason() const {
   return nullptr;
 }
 
-}  // namespace avt::app
+}  // namespace avt::cell

@@ -8,7 +8,7 @@
 
 #include <Eigen/Core>
 
-namespace avt::app {
+namespace avt::cell {
 
 struct LiveOperator {
   // where the hand means the stylus to be (m, B), relative to the tool's start (so that the cell
@@ -25,4 +25,4 @@ struct LiveOperator {
   Eigen::Vector3d Offset() const { return {dx.load(), dy.load(), dz.load()}; }
 };
 
-}  // namespace avt::app
+}  // namespace avt::cell

@@ -1,0 +1,81 @@
+// Everything a period reports, handed off the real-time path: the period records (the CSV log),
+// the supervisor's state changes, the host's and the plugins' messages. The loop pushes fixed-size
+// items into lock-free rings (no allocation, no formatting, no I/O, no lock); Drain() formats and
+// writes them — on a writer thread of its own on the wall clock (Start()), or called by the loop's
+// owner between periods in simulated time (deterministic, and nothing is real-time there).
+//
+// A full ring drops the item and counts it (the loop never waits); the counts are printed at the
+// end. A write error on the log stops the log, loudly, and the run's summary says so; it never
+// touches the robot's path.
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <cstdio>
+#include <thread>
+
+#include "avt/abi/ext/log.h"
+#include "avt/base/spsc_ring.h"
+#include "avt/cell/period_record.h"
+#include "avt/safety/supervisor.h"
+
+namespace avt::cell {
+
+struct JournalEvent {
+  enum class Kind : uint8_t { kMessage, kTransition };
+  Kind kind = Kind::kMessage;
+  avt_log_severity_t severity = AVT_LOG_INFO;
+  double t = 0.0;
+  safety::State from = safety::State::kFar, to = safety::State::kFar;
+  char source[48] = {};
+  char text[208] = {};  // a message, or the transition's reason
+};
+
+class Journal {
+ public:
+  static constexpr size_t kRecords = 1024, kEvents = 512;
+  static constexpr double kFlushPeriodS = 0.05;  // the writer thread's pace: rows on disk within 0.1 s
+
+  Journal();
+  ~Journal();
+  Journal(const Journal&) = delete;
+  Journal& operator=(const Journal&) = delete;
+
+  // The log file (none: records are counted, not written). False with log().error() when it cannot
+  // be created. [before the loop]
+  bool OpenLog(const std::filesystem::path& file, int joints);
+  // Starts the writer thread (the wall clock). [before the loop]
+  void Start();
+  // Stops the writer thread after a last Drain, closes the log. [after the loop]
+  void Finish();
+
+  // [the loop] allocation-free
+  PeriodRecord* ClaimRecord() { return records_.Claim(); }
+  void CommitRecord() { records_.Commit(); }
+  void Transition(double t, safety::State from, safety::State to, const char* reason);
+  // `prefix` and `text` are joined (either may be null); the source is copied.
+  void Message(double t, avt_log_severity_t severity, const char* source, const char* prefix, const char* text);
+  // The plugin host's real-time log hook (plugin_host::RtLogFn), with `user` this journal.
+  static void RtLog(void* user, avt_log_severity_t severity, const char* source, const char* prefix, const char* text);
+  void SetClock(const double* now_s) { now_s_ = now_s; }
+
+  // [the writer] formats and writes what has arrived; false once the log has failed.
+  bool Drain();
+
+  const CsvLog& log() const { return log_; }
+  uint64_t dropped_records() const { return records_.dropped(); }
+  uint64_t dropped_events() const { return events_.dropped(); }
+
+ private:
+  void Print(const JournalEvent& e);
+  SpscRing<PeriodRecord> records_;
+  SpscRing<JournalEvent> events_;
+  CsvLog log_;
+  bool has_log_ = false;
+  bool reported_failure_ = false;
+  const double* now_s_ = nullptr;
+  std::atomic<bool> quit_{false};
+  std::thread writer_;
+};
+
+}  // namespace avt::cell
