@@ -202,6 +202,7 @@ CellRunSummary RunCell(const config::CellConfig& nominal_cell, const CellRunOpti
   const cell::RobotSiteStats& rs = robot_site.stats();
   summary.log = log_file;
   if (journal.log().failed()) summary.log_error = journal.log().error();
+  summary.log_rows = static_cast<int>(journal.log().rows());
   summary.rows = rs.rows;
   summary.min_distance_m = rs.min_distance_m < 1e299 ? rs.min_distance_m : std::numeric_limits<double>::infinity();
   summary.automatic_s = rs.automatic_s;

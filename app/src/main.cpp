@@ -291,6 +291,11 @@ int Run(Args& args, bool reach_only) {
   if (summary.recorded_frames > 0) {
     std::printf("[avteleop] recorded %d depth frames to %s (PCD)\n", summary.recorded_frames, record_dir.c_str());
   }
+  if (!summary.log_error.empty()) {  // the robot's run was unaffected; the record of it is not whole
+    std::fprintf(stderr, "[avteleop] error: the log is incomplete (%d of %d control periods written): %s\n",
+                 summary.log_rows, summary.rows, summary.log_error.c_str());
+    return 1;
+  }
   std::printf("[avteleop] outputs: %s\n", summary.log.c_str());
   return 0;
 }

@@ -103,3 +103,12 @@ TEST_CASE("a bad cell config or a bad command fails with a message") {
   CHECK(RunCli("run --bogus").status == 2);
   CHECK(RunCli("version").text.find("avteleop 0.1.0") != std::string::npos);
 }
+
+TEST_CASE("a log that cannot be written makes the run fail, saying how much was written") {
+  if (!std::filesystem::exists("/dev/full")) return;
+  const auto out = RunCli("run --headless --duration 2 --log /dev/full");
+  INFO(out.text);
+  CHECK(out.status != 0);
+  CHECK(out.text.find("the log is incomplete") != std::string::npos);
+  CHECK(out.text.find("/dev/full") != std::string::npos);
+}

@@ -106,6 +106,7 @@ struct CellRunSummary {
   uint64_t dropped_frame_sets = 0;     // frames that arrived while the vision thread was busy (realtime)
   int collisions = 0;
   std::filesystem::path log;
+  int log_rows = 0;       // rows written to the log
   std::string log_error;  // non-empty: writing the log failed (the file and why); the run's exit code says so
 };
 
