@@ -63,24 +63,31 @@ TEST_CASE("goldens: the cell at fixed poses, the cloud of a misplaced door, the 
   home.width = 320;
   home.height = 180;
   home.cloud_points = 0;
-  avt::test::CheckGolden(Shot(home, "home"), kGolden / "cell_home.png");
+  // fixed joint values, no simulation: measured identical
+  avt::test::CheckGolden(Shot(home, "home"), kGolden / "cell_home.png",
+                         {2, 0.0005, 0.1, "fixed poses; room for Mesa's rasteriser"});
 
   app::SnapshotOptions engaged = home;
   engaged.scenario = scenarios / "experiment1_three_points.toml";
   engaged.time = 20.0;  // pressing the first goal: engaged, dark green
   engaged.cloud_points = 30000;
-  avt::test::CheckGolden(Shot(engaged, "engaged"), kGolden / "experiment1_t20.png");
+  // the robot where a simulated run has it at 20 s: a micrometre change in the run moves edge
+  // pixels (measured: 0 pixels over 2 after the pipeline)
+  const avt::test::GoldenTolerance simulated{2, 0.002, 0.5, "a simulated run's pose: its edges may move by a pixel"};
+  avt::test::CheckGolden(Shot(engaged, "engaged"), kGolden / "experiment1_t20.png", simulated);
 
   app::SnapshotOptions misplaced = home;
   misplaced.scenario = scenarios / "misplaced_door_unregistered.toml";
   misplaced.time = 20.0;  // held after the collision: red
   misplaced.cloud_points = 30000;
   misplaced.view = "door";
-  avt::test::CheckGolden(Shot(misplaced, "misplaced"), kGolden / "misplaced_door_t20.png");
+  // measured after the pipeline (tool velocity J q_dot moved the arm by micrometres): 5 of 57 600
+  // pixels over 2 (0.009 %), all on the arm's edges
+  avt::test::CheckGolden(Shot(misplaced, "misplaced"), kGolden / "misplaced_door_t20.png", simulated);
 
   app::SnapshotOptions zoomed = engaged;
   zoomed.zoom = 2.5;
-  avt::test::CheckGolden(Shot(zoomed, "zoomed"), kGolden / "experiment1_t20_zoom.png");
+  avt::test::CheckGolden(Shot(zoomed, "zoomed"), kGolden / "experiment1_t20_zoom.png", simulated);
 }
 
 TEST_CASE("avteleop snapshot renders with no display and no X server") {

@@ -15,7 +15,7 @@ using namespace avt;
 TEST_CASE("a depth frame goes to an organized PCD with its camera pose, and comes back exactly") {
   const vision::CameraIntrinsics k = vision::KinectV2();
   std::vector<float> depth(static_cast<size_t>(k.width) * k.height);
-  std::mt19937 rng(5);
+  std::mt19937 rng(avt::test::Seed() + 4);  // 5 at the default seed
   std::uniform_real_distribution<float> z(0.5f, 4.0f);
   size_t invalid = 0;
   for (size_t i = 0; i < depth.size(); ++i) {

@@ -165,6 +165,8 @@ TEST_CASE("goldens: a cloud coloured by distance, depth and height with its lege
     target.Bind();
     renderer.Render(frame, camera, 320, 180);
     CAPTURE(c.name);
-    avt::test::CheckGolden(target.Read(), golden / (std::string(c.name) + ".png"));
+    // a fixed synthetic cloud: measured identical on llvmpipe; the room is for a Mesa point release
+    avt::test::CheckGolden(target.Read(), golden / (std::string(c.name) + ".png"),
+                           {2, 0.0005, 0.1, "fixed synthetic cloud; room for Mesa's rasteriser"});
   }
 }

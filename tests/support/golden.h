@@ -15,14 +15,17 @@
 
 namespace avt::test {
 
+// Every golden states its tolerance and why (what may legitimately move in that image).
 struct GoldenTolerance {
   int pixel = 2;             // a channel may differ by this much (0..255) without counting
   double max_fraction = 0.002;  // at most this fraction of pixels may differ by more
   double mean = 0.5;         // and the mean channel difference stays under this
+  const char* why = nullptr; // required: the reason for these numbers
 };
 
 inline void CheckGolden(const render::Image& actual, const std::filesystem::path& golden,
-                        const GoldenTolerance& tolerance = {}) {
+                        const GoldenTolerance& tolerance) {
+  REQUIRE_MESSAGE(tolerance.why != nullptr, golden.string() << ": a golden states why its tolerance is what it is");
   const char* update = std::getenv("AVT_UPDATE_GOLDENS");
   if (update && std::string(update) == "1") {
     render::WritePng(actual, golden);

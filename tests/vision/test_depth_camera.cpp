@@ -2,6 +2,7 @@
 
 #include <doctest/doctest.h>
 
+#include "test_support.h"
 #include "vision_scene.h"
 
 using namespace avt;
@@ -26,7 +27,7 @@ TEST_CASE("a rendered depth image back-projects onto the surface it saw") {
 
 TEST_CASE("the Kinect v1 noise: axial sigma grows with depth as measured, out-of-range pixels are invalid") {
   const vision::CameraIntrinsics k = vision::KinectV1();
-  std::mt19937 rng(1);
+  std::mt19937 rng(avt::test::Seed());
   for (const double z : {0.8, 1.2, 2.0}) {
     std::vector<float> depth(static_cast<size_t>(k.width) * k.height, static_cast<float>(z));
     vision::DepthNoise noise;

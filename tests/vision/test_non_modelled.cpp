@@ -71,7 +71,7 @@ struct Cell {
 
 TEST_CASE("an arm entering the workspace raises the intrusion warning; none before it enters") {
   Cell cell;
-  std::mt19937 rng(5);
+  std::mt19937 rng(avt::test::Seed() + 4);  // 5 at the default seed
   double first = -1.0;
   for (double reach = -0.3; reach <= 0.4; reach += 0.05) {
     const vision::Intrusion i = cell.Frame(reach < 0.0 ? -2.0 : reach, rng);
@@ -88,7 +88,7 @@ TEST_CASE("an arm entering the workspace raises the intrusion warning; none befo
 
 TEST_CASE("no false alarm: 60 s of noisy frames of the modelled cell alone") {
   Cell cell;
-  std::mt19937 rng(9);
+  std::mt19937 rng(avt::test::Seed() + 8);  // 9 at the default seed
   size_t worst = 0, unexplained = 0;
   int alarms = 0;
   const auto t0 = std::chrono::steady_clock::now();

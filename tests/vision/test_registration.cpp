@@ -3,6 +3,7 @@
 #include <doctest/doctest.h>
 
 #include "avt/vision/registration.h"
+#include "test_support.h"
 #include "vision_scene.h"
 
 using namespace avt;
@@ -21,7 +22,7 @@ TEST_CASE("registration of the door misplaced by up to 3 cm and 5 deg, with an a
       {{0.01, 0.03, 0.02}, {0.0, 3.0 * deg, 4.0 * deg}},
       {{0.0, 0.0, 0.02}, {3.0 * deg, 0.0, 0.0}},  // the scenarios' misplaced door
   };
-  uint32_t seed = 1;
+  uint32_t seed = avt::test::Seed();
   vision::WorkpieceRegistration registration(s.door);
   for (const Case& c : cases) {
     const Eigen::Isometry3d actual = test::Misplace(nominal, c.offset, c.rpy);
@@ -115,7 +116,7 @@ TEST_CASE("a flat plate: its in-plane position comes from the silhouette alone")
   Eigen::Isometry3d nominal = Eigen::Isometry3d::Identity();
   nominal.translation() = Eigen::Vector3d(0.5, 0.0, 0.26);
   const Eigen::Isometry3d actual = test::Misplace(nominal, {0.02, -0.015, 0.005}, {0.0, 0.0, 3.0 * M_PI / 180.0});
-  std::mt19937 rng(3);
+  std::mt19937 rng(avt::test::Seed() + 2);  // 3 at the default seed
   std::vector<vision::DepthView> views;
   s.depths.resize(s.cameras.size());
   for (size_t i = 0; i < s.cameras.size(); ++i) {
@@ -160,7 +161,7 @@ TEST_CASE("the silhouette sees a slide of the door in its own plane; the surface
     double expect_mm;
   };
   const Case cases[] = {{{0.0, 0.0, 0.0}, 0.0}, {{0.008, 0.0, 0.0}, 8.0}, {{0.0, -0.005, 0.0}, 5.0}, {{0.025, 0.0, 0.0}, 25.0}};
-  uint32_t seed = 21;
+  uint32_t seed = avt::test::Seed() + 20;  // 21 at the default seed
   for (const Case& c : cases) {
     Eigen::Isometry3d actual = nominal;
     actual.translation() += nominal.linear() * c.slide;
