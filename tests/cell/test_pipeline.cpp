@@ -4,7 +4,9 @@
 // paths, once the sites are anchored.
 #include <doctest/doctest.h>
 
+#include <chrono>
 #include <optional>
+#include <thread>
 #include <string>
 #include <vector>
 
@@ -47,7 +49,9 @@ struct Cell {
   std::optional<avt::cell::RobotSite> robot;
   std::optional<avt::cell::CellPipeline> pipeline;
 
-  Cell(const std::filesystem::path& file, const std::vector<avt::config::Fault>* fault_list, bool threaded_vision = false)
+  // `wall_clock`: the cell as the GUI runs it — plugins told the clock is not simulated (the
+  // simulated cameras render on threads of their own), vision on its own thread
+  Cell(const std::filesystem::path& file, const std::vector<avt::config::Fault>* fault_list, bool wall_clock = false)
       : config(avt::config::LoadCellConfig(file)),
         chain(avt::kinematics::Chain::FromUrdfFile(config.robot.urdf, config.robot.base_link, config.robot.tip_link)),
         sensor(avt::kinematics::Chain::FromUrdfFile(config.robot.urdf, config.robot.base_link,
@@ -60,12 +64,13 @@ struct Cell {
         link(&wire, &faults) {
     workpiece.SetPose(Pose(config.workpiece.X_BO));
     runtime.SetRtLog(&avt::cell::Journal::RtLog, &journal);
-    vision.emplace(config, runtime, chain, Pose(config.workpiece.X_BO), config.vision.register_at_start, threaded_vision);
+    vision.emplace(config, runtime, chain, Pose(config.workpiece.X_BO), config.vision.register_at_start, wall_clock);
     op.emplace(config.teleop, &runtime, nullptr, &hand, nullptr, &link, &faults);
     robot.emplace(config, &runtime, chain, config.tool ? &sensor : nullptr, &workpiece, &*vision, &link, &faults, &journal,
                   op->has_operator(), op->haptic(), op->stylus_period_s());
     robot->Start();
     pipeline.emplace(&runtime, &*robot, &*op, &faults);
+    runtime.SetPacedToWallClock(wall_clock);
     runtime.Activate();
   }
   ~Cell() {
@@ -170,4 +175,44 @@ TEST_CASE("pipeline: a robot that reports a fault is not followed; the cell hold
   }
   CHECK_FALSE(cell.runtime.robot_fault());
   CHECK(cell.runtime.robot_joint_count() == 6);
+}
+
+TEST_CASE("pipeline: a vision cell's periods on the wall clock allocate nothing on the cell's thread") {
+  // four simulated Kinects (rendered on their own threads), registration and the intrusion check
+  // on the vision thread: the cell's loop only copies the frames over
+  Cell cell(avt::test::SourceDir() / "assets/cells/vision.toml", nullptr, true);
+  REQUIRE(cell.vision->enabled());
+  const auto start = std::chrono::steady_clock::now();
+  size_t allocations = 0;
+  int counted = 0;
+  uint64_t frames_before = 0;
+  for (int k = 0; k < 2500; ++k) {  // 2.5 s at the cell's 1 ms
+    std::this_thread::sleep_until(start + std::chrono::duration<double>(cell.runtime.time_s()));
+    const bool anchored = cell.op->anchored();
+    if (k == 100) {
+      for (const auto& c : cell.runtime.depth_cameras()) frames_before += c.frames;
+    }
+    size_t n = 0;
+    {
+      avt::test::AllocationCounter counter;
+      cell.pipeline->Begin();
+      cell.pipeline->Finish();
+      n = counter.count();
+    }
+    if (anchored && k >= 100) {
+      allocations += n;
+      ++counted;
+    }
+    cell.journal.Drain();
+  }
+  uint64_t frames = 0;
+  for (const auto& c : cell.runtime.depth_cameras()) frames += c.frames;
+  cell.vision->Finish();
+  const auto& stats = cell.vision->stats();
+  INFO("frames in the counted periods: " << frames - frames_before << ", checked sets " << stats.checked_frames
+                                          << ", registrations " << stats.registrations);
+  CHECK(counted > 2000);
+  CHECK(frames - frames_before >= 10);  // the cameras delivered while the periods were counted
+  CHECK(stats.checked_frames >= 5);     // and vision worked on them
+  CHECK(allocations == 0);
 }

@@ -174,3 +174,25 @@ TEST_CASE("a robot state flagged AVT_ROBOT_STATE_FAULT is not followed: the robo
   CHECK_FALSE(cell.robot_state_valid());  // ...but its state is not followed
   CHECK(cell.holding());
 }
+
+TEST_CASE("with a real-time log hook, a plugin stopped mid-run costs the host no allocation") {
+  avt::test::CapturedLog log;
+  const auto registry = Registry("update_error");
+  CellRuntime cell(Cell("update_error", Plugins("update_error")), registry, log.sink());
+  static int messages = 0;
+  messages = 0;
+  cell.SetRtLog([](void*, avt_log_severity_t, const char*, const char*, const char*) { ++messages; }, nullptr);
+  cell.Activate();
+  cell.RunFor(0.004);  // the first periods (the controller's first step)
+  REQUIRE(cell.Find("arm")->running());
+  size_t allocations = 0;
+  {
+    avt::test::AllocationCounter counter;
+    cell.RunFor(0.1);  // the robot's update fails at tick 10: stopped, logged, the robot held
+    allocations = counter.count();
+  }
+  CHECK(cell.Find("arm")->state() == avt::plugin_host::InstanceState::kStopped);
+  CHECK(cell.Find("arm")->stop_reason().find("update returned error -6") != std::string::npos);
+  CHECK(messages >= 1);
+  CHECK(allocations == 0);
+}

@@ -118,6 +118,14 @@ void InstanceHost::Log(avt_log_severity_t severity, const std::string& message) 
   if (sink_) sink_(severity, source_, message);
 }
 
+void InstanceHost::LogText(avt_log_severity_t severity, const char* message) const {
+  if (rt_log_) {
+    rt_log_(rt_log_user_, severity, source_.c_str(), nullptr, message);
+  } else {
+    Log(severity, message);
+  }
+}
+
 void InstanceHost::LogCallback(const avt_host_t* host, avt_log_severity_t severity, const char* message) {
   InstanceHost* self = Self(host);
   if (severity < AVT_LOG_DEBUG || severity > AVT_LOG_ERROR) severity = AVT_LOG_ERROR;

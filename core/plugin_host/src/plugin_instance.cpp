@@ -26,6 +26,7 @@ std::unique_ptr<PluginInstance> PluginInstance::Create(std::shared_ptr<PluginLib
   self->name_ = name;
   self->kind_ = desc->kind;
   self->clock_ = clock;
+  self->stop_reason_.reserve(256);  // a stop later needs no allocation for its reason
   self->host_ = std::make_unique<InstanceHost>(name + " (" + plugin_id + ")", std::move(params), clock,
                                                std::move(sink));
   auto fail = [&](const std::string& reason) { return ConfigError(file, name, plugin_id + ": " + reason); };
@@ -139,13 +140,15 @@ void PluginInstance::FinishStop() {
   Stop(pending_reason_.data());
 }
 
-void PluginInstance::Stop(const std::string& reason) {
+void PluginInstance::Stop(std::string_view reason) {
   stop_pending_ = false;
   if (state_ == InstanceState::kActive) plugin_->deactivate(plugin_);
   host_->DrainLog();
   state_ = InstanceState::kStopped;
-  stop_reason_ = reason;
-  host_->Log(AVT_LOG_ERROR, "stopped: " + reason + " [" + library_->file().string() + "]");
+  stop_reason_.assign(reason.substr(0, 255));
+  char text[512];
+  std::snprintf(text, sizeof text, "stopped: %s [%s]", stop_reason_.c_str(), library_->file().c_str());
+  host_->LogText(AVT_LOG_ERROR, text);
 }
 
 }  // namespace avt::plugin_host

@@ -184,6 +184,7 @@ class SimDepth final : public avt::plugins::DepthCameraPlugin {
     scene_.reserve(first_visual_ + visual_ids_.size() + object_ids_.size());
     job_scene_ = scene_;
     job_scene_.reserve(scene_.capacity());
+    X_BV_.assign(visuals_.size(), Eigen::Isometry3d::Identity());  // VisualPoses fills it in place
     return true;
   }
 

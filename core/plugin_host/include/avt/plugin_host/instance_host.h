@@ -115,6 +115,8 @@ class InstanceHost {
 
   // Logs on behalf of the host itself, as this instance's source.
   void Log(avt_log_severity_t severity, const std::string& message) const;
+  // The same, through the real-time hook when one is set (no allocation), else the sink.
+  void LogText(avt_log_severity_t severity, const char* message) const;
 
  private:
   static const void* GetExtension(const avt_host_t* host, const char* id);

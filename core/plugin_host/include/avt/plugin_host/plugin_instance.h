@@ -5,6 +5,7 @@
 #include <functional>
 #include <memory>
 #include <string>
+#include <string_view>
 
 #include "avt/abi.h"
 #include "avt/plugin_host/instance_host.h"
@@ -50,8 +51,10 @@ class PluginInstance {
   // Call on the main thread after Update returned false: deactivates, logs the reason naming the
   // plugin file, and leaves the instance stopped.
   void FinishStop();
-  // Stops the instance now for `reason` (e.g. a robot command it refused). [main-thread]
-  void Stop(const std::string& reason);
+  // Stops the instance now for `reason` (e.g. a robot command it refused). [main-thread; the
+  // host's part allocates nothing for a reason under 255 characters when the host logs through a
+  // real-time hook (InstanceHost::SetRtLog): what the plugin's deactivate does is the plugin's]
+  void Stop(std::string_view reason);
 
   InstanceState state() const { return state_; }
   bool running() const { return state_ == InstanceState::kActive && !stop_pending_; }
