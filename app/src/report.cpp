@@ -1,3 +1,4 @@
+#include "avt/base/input_file.h"
 #include "avt/app/report.h"
 
 #include <algorithm>
@@ -30,6 +31,7 @@ struct Log {
 };
 
 Log ReadLog(const std::filesystem::path& file) {
+  CheckInputFile(file, kLogInput);
   std::ifstream in(file);
   if (!in) throw ConfigError(file.string(), "", "cannot open the log");
   std::string line;

@@ -77,3 +77,31 @@ TEST_CASE("integers are numbers, and everything read is accepted") {
   CHECK(robot.GetDouble("rate", 0) == 250.0);
   CHECK_NOTHROW(doc->RejectUnknownKeys());
 }
+
+TEST_CASE("hostile documents: deep nesting and huge integers get clean errors, no crash") {
+  // 50 000 levels of dotted keys, arrays and inline tables overflowed toml++'s stack before
+  std::string dotted = "a";
+  for (int i = 0; i < 50000; ++i) dotted += ".a";
+  CHECK_THROWS_WITH_AS(Document::ParseString(dotted + " = 1\n", "deep.toml"), doctest::Contains("nested deeper than 64"),
+                       ConfigError);
+  CHECK_THROWS_WITH_AS(Document::ParseString("[" + dotted + "]\n", "deep.toml"), doctest::Contains("nested deeper"),
+                       ConfigError);
+  CHECK_THROWS_WITH_AS(Document::ParseString("x = " + std::string(50000, '[') + std::string(50000, ']') + "\n", "deep.toml"),
+                       doctest::Contains("nested deeper"), ConfigError);
+  std::string inline_tables = "x = ";
+  for (int i = 0; i < 50000; ++i) inline_tables += "{a = ";
+  CHECK_THROWS_WITH_AS(Document::ParseString(inline_tables + "1\n", "deep.toml"), doctest::Contains("nested deeper"),
+                       ConfigError);
+  // what real files have still parses: dots in numbers and strings, nested arrays of a few levels
+  auto ok = Document::ParseString("a.b.c = 1.5\nname = \"x.y.z [[[\"\nq = [[1.0, 2.0], [3.0]]\n# a.b.c.d [[[[\n",
+                                  "fine.toml");
+  CHECK(ok->root().RequireTable("a").RequireTable("b").RequireDouble("c") == 1.5);
+  // integers beyond +-2^53 are not exact numbers: refused, not undefined behaviour
+  const auto e = ErrorOf("[robot]\nbase_link = \"b\"\nrate = -9007199254740993\n", ReadRobot);
+  CHECK(e.field() == "robot.rate");
+  CHECK(std::string(e.what()).find("2^53") != std::string::npos);
+  const auto v = ErrorOf("[robot]\nbase_link = \"b\"\nxyz = [1, 9007199254740993, 0]\n", ReadRobot);
+  CHECK(v.field() == "robot.xyz");
+  auto exact = Document::ParseString("[robot]\nbase_link = \"b\"\nrate = 9007199254740992\n", "cell.toml");
+  CHECK(exact->root().RequireTable("robot").RequireDouble("rate") == 9007199254740992.0);
+}

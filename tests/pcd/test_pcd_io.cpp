@@ -67,3 +67,24 @@ TEST_CASE("an unorganized cloud round-trips; bad files are errors that name them
   std::ofstream(dir / "inconsistent.pcd") << "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nWIDTH 10\nHEIGHT 2\nPOINTS 7\nDATA ascii\n";
   CHECK_THROWS_WITH_AS(pcd::ReadCloud(dir / "inconsistent.pcd"), doctest::Contains("POINTS"), ConfigError);
 }
+
+TEST_CASE("PCD files that reached PCL's reader past the old header check now stop at the check") {
+  const auto dir = test::ScratchDir("pcd_io_hostile");
+  const std::string head = "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\n";
+  // compressed data whose block claims sizes of 0 (PCL: SIGSEGV)
+  {
+    std::ofstream f(dir / "compressed_zero.pcd", std::ios::binary);
+    f << head << "WIDTH 10\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 10\nDATA binary_compressed\n";
+    const char zeros[64] = {};
+    f.write(zeros, sizeof zeros);
+  }
+  CHECK_THROWS_WITH_AS(pcd::ReadCloud(dir / "compressed_zero.pcd"), doctest::Contains("compressed block"), ConfigError);
+  // WIDTH -1 HEIGHT -1: the size check wrapped to 1 point (PCL: heap overflow)
+  std::ofstream(dir / "negative.pcd") << head << "WIDTH -1\nHEIGHT -1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 1\nDATA ascii\n1 2 3\n";
+  CHECK_THROWS_WITH_AS(pcd::ReadCloud(dir / "negative.pcd"), doctest::Contains("WIDTH"), ConfigError);
+  // more points claimed than the data holds (PCL: heap overflow under ASan)
+  std::ofstream(dir / "short_ascii.pcd") << head << "WIDTH 5\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 5\nDATA ascii\n1 2 3\n4 5 6\n";
+  CHECK_THROWS_WITH_AS(pcd::ReadCloud(dir / "short_ascii.pcd"), doctest::Contains("the data holds 2"), ConfigError);
+  // a device is not a PCD file
+  CHECK_THROWS_WITH_AS(pcd::ReadCloud("/dev/zero"), doctest::Contains("character device"), ConfigError);
+}

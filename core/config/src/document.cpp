@@ -5,6 +5,8 @@
 #include <fstream>
 #include <sstream>
 
+#include "avt/base/input_file.h"
+
 namespace avt::config {
 
 namespace {
@@ -21,15 +23,88 @@ std::string TypeName(const toml::node& node) {
   }
 }
 
+// The nesting a document may have before toml++ parses it (its parser recurses once per level: 50 000
+// levels overflow the stack). Counts, outside strings and comments, the open brackets of arrays and
+// inline tables, and the dots of one dotted key. Returns the line of the first excess, or 0.
+int ExcessNesting(std::string_view text, int max_depth, int* depth_found) {
+  int depth = 0, dots = 0, line = 1;
+  bool in_value = false;  // after '=' on this line (dots in numbers are not key dots)
+  for (size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    if (c == '\n') {
+      ++line;
+      dots = 0;
+      if (depth == 0) in_value = false;
+      continue;
+    }
+    if (c == '#') {  // a comment to the end of the line
+      while (i + 1 < text.size() && text[i + 1] != '\n') ++i;
+      continue;
+    }
+    if (c == '"' || c == '\'') {  // a string: basic (escapes) or literal, single- or multi-line
+      const bool multi = i + 2 < text.size() && text[i + 1] == c && text[i + 2] == c;
+      const size_t open = multi ? 3 : 1;
+      i += open;
+      for (; i < text.size(); ++i) {
+        if (text[i] == '\n') ++line;
+        if (c == '"' && text[i] == '\\') {
+          ++i;
+          continue;
+        }
+        if (text[i] == c && (!multi || (i + 2 < text.size() && text[i + 1] == c && text[i + 2] == c))) {
+          if (multi) i += 2;
+          break;
+        }
+      }
+      continue;
+    }
+    if (c == '=') {
+      in_value = true;
+      dots = 0;
+    } else if (c == ',' || c == '{') {
+      dots = 0;
+      if (c == '{') in_value = false;  // keys of an inline table follow
+    }
+    if (c == '[' || c == '{') {
+      if (++depth > max_depth) {
+        *depth_found = depth;
+        return line;
+      }
+    } else if (c == ']' || c == '}') {
+      depth = std::max(0, depth - 1);
+      if (c == '}') in_value = true;
+    } else if (c == '.' && !in_value) {
+      if (++dots > max_depth) {
+        *depth_found = dots;
+        return line;
+      }
+    }
+  }
+  return 0;
+}
+
+// An integer node as a double: exact only within +-2^53 (beyond, toml++ refuses the conversion and
+// nearby integers become the same double); false beyond.
+bool NumberOf(const toml::node& node, double* value) {
+  if (const auto* f = node.as_floating_point()) {
+    *value = f->get();
+    return true;
+  }
+  if (const auto* i = node.as_integer()) {
+    constexpr int64_t kExact = int64_t{1} << 53;
+    if (i->get() > kExact || i->get() < -kExact) return false;
+    *value = static_cast<double>(i->get());
+    return true;
+  }
+  return false;
+}
+
 }  // namespace
 
 std::unique_ptr<Document> Document::ParseFile(const std::filesystem::path& file) {
-  std::ifstream in(file, std::ios::binary);
-  if (!in) throw ConfigError(file.string(), "", "cannot open the file");
-  std::stringstream buffer;
-  buffer << in.rdbuf();
+  const std::string text = ReadInputFile(file, kConfigInput);
   auto base = file.parent_path();
-  return ParseString(buffer.str(), file.string(), base.empty() ? "." : base);
+  return ParseString(text, file.string(), base.empty() ? "." : base);
 }
 
 std::unique_ptr<Document> Document::ParseString(std::string_view text, std::string source_name,
@@ -37,6 +112,11 @@ std::unique_ptr<Document> Document::ParseString(std::string_view text, std::stri
   std::unique_ptr<Document> doc(new Document());
   doc->file_ = std::move(source_name);
   doc->base_dir_ = base_dir.empty() ? std::filesystem::path(".") : std::move(base_dir);
+  int depth = 0;
+  if (const int line = ExcessNesting(text, kMaxNesting, &depth)) {
+    throw ConfigError(doc->file_, "", "nested deeper than " + std::to_string(kMaxNesting) +
+                                          " levels (arrays, inline tables or a dotted key)", line);
+  }
   try {
     doc->table_ = toml::parse(text, doc->file_);
   } catch (const toml::parse_error& e) {
@@ -119,7 +199,8 @@ std::string Table::RequireString(std::string_view key) const {
 double Table::RequireDouble(std::string_view key) const {
   const toml::node& node = Require(key);
   if (!node.is_number()) Fail(key, "expected a number, found " + TypeName(node));
-  const double value = *node.value<double>();
+  double value = 0.0;
+  if (!NumberOf(node, &value)) Fail(key, "an integer beyond +-2^53 is not exact as a number");
   if (!std::isfinite(value)) Fail(key, "must be a finite number");
   return value;
 }
@@ -144,7 +225,9 @@ std::vector<double> Table::RequireNumbers(std::string_view key) const {
   for (size_t i = 0; i < array->size(); ++i) {
     const toml::node& element = *array->get(i);
     if (!element.is_number()) Fail(key, "element " + std::to_string(i) + " is not a number");
-    out.push_back(*element.value<double>());
+    double value = 0.0;
+    if (!NumberOf(element, &value)) Fail(key, "element " + std::to_string(i) + ": an integer beyond +-2^53 is not exact");
+    out.push_back(value);
     if (!std::isfinite(out.back())) Fail(key, "element " + std::to_string(i) + " is not finite");
   }
   return out;
@@ -190,8 +273,14 @@ std::filesystem::path Table::RequireExistingPath(std::string_view key) const {
   std::filesystem::path path = RequireString(key);
   if (path.is_relative()) path = doc_->base_dir_ / path;
   path = path.lexically_normal();
+  if (path.native().find('\0') != std::string::npos) Fail(key, "the path contains a NUL character");
   std::error_code ec;
-  if (!std::filesystem::exists(path, ec)) Fail(key, "no such file: " + path.string());
+  const auto status = std::filesystem::status(path, ec);
+  if (ec || !std::filesystem::exists(status)) Fail(key, "no such file: " + path.string());
+  if (!std::filesystem::is_regular_file(status)) {
+    Fail(key, std::string("not a regular file (") + (std::filesystem::is_directory(status) ? "a folder" : "a device, FIFO or socket") +
+                  "): " + path.string());
+  }
   return path;
 }
 

@@ -6,6 +6,7 @@
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
 
+#include "avt/base/input_file.h"
 #include "avt/base/error.h"
 #include "avt/geometry/mesh.h"
 
@@ -81,10 +82,7 @@ void WriteObj(const Mesh& mesh, const std::filesystem::path& file, std::string_v
 }
 
 Mesh LoadMesh(const std::filesystem::path& file) {
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(file, ec)) {
-    throw ConfigError(file.string(), "", "mesh file does not exist");
-  }
+  CheckInputFile(file, kMeshInput);
   Assimp::Importer importer;
   const aiScene* scene = importer.ReadFile(
       file.string(), aiProcess_Triangulate | aiProcess_JoinIdenticalVertices | aiProcess_SortByPType);
@@ -97,6 +95,18 @@ Mesh LoadMesh(const std::filesystem::path& file) {
   if (mesh.normals.size() != mesh.positions.size()) mesh.normals.clear();
   for (const auto& p : mesh.positions) {
     if (!p.allFinite()) throw ConfigError(file.string(), "", "the mesh has non-finite vertices");
+  }
+  // a mesh whose every triangle has zero area has no surface: {d, n}, the wall and vision would
+  // measure nothing (before: d = 0 everywhere)
+  size_t usable = 0;
+  for (const auto& t : mesh.triangles) {
+    const Eigen::Vector3d a = mesh.positions[t[0]].cast<double>(), b = mesh.positions[t[1]].cast<double>(),
+                          c = mesh.positions[t[2]].cast<double>();
+    if ((b - a).cross(c - a).norm() > 1e-18) ++usable;
+  }
+  if (usable == 0) {
+    throw ConfigError(file.string(), "", "the mesh has no triangle of non-zero area (" +
+                                             std::to_string(mesh.triangles.size()) + " triangles, all degenerate)");
   }
   return mesh;
 }

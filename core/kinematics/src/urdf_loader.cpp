@@ -11,6 +11,7 @@
 #include <console_bridge/console.h>
 #include <urdf_parser/urdf_parser.h>
 
+#include "avt/base/input_file.h"
 #include "avt/base/error.h"
 #include "avt/kinematics/chain.h"
 
@@ -192,11 +193,8 @@ Chain Chain::FromUrdfString(std::string_view xml, const std::string& source_name
 
 Chain Chain::FromUrdfFile(const std::filesystem::path& urdf, const std::string& base_link,
                           const std::string& tip_link, int expected_joints) {
-  std::ifstream in(urdf, std::ios::binary);
-  if (!in) throw ConfigError(urdf.string(), "", "cannot open the URDF file");
-  std::stringstream buffer;
-  buffer << in.rdbuf();
-  return UrdfChainBuilder::Build(buffer.str(), urdf.string(), base_link, tip_link, expected_joints);
+  const std::string text = ReadInputFile(urdf, kUrdfInput);
+  return UrdfChainBuilder::Build(text, urdf.string(), base_link, tip_link, expected_joints);
 }
 
 }  // namespace avt::kinematics

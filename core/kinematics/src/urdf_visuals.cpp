@@ -4,6 +4,7 @@
 
 #include <urdf_parser/urdf_parser.h>
 
+#include "avt/base/input_file.h"
 #include "avt/base/error.h"
 #include "avt/kinematics/visuals.h"
 
@@ -23,11 +24,8 @@ Eigen::Isometry3d ToIsometry(const urdf::Pose& pose) {
 }  // namespace
 
 std::vector<LinkVisual> LoadVisuals(const std::filesystem::path& urdf, const Chain& chain) {
-  std::ifstream in(urdf);
-  if (!in) throw ConfigError(urdf.string(), "", "cannot read the URDF");
-  std::stringstream text;
-  text << in.rdbuf();
-  const urdf::ModelInterfaceSharedPtr model = urdf::parseURDF(text.str());
+  const std::string text = ReadInputFile(urdf, kUrdfInput);
+  const urdf::ModelInterfaceSharedPtr model = urdf::parseURDF(text);
   if (!model) throw ConfigError(urdf.string(), "", "the URDF does not parse");
   std::map<std::string, int> chain_joint;
   for (int i = 0; i < chain.num_joints(); ++i) chain_joint[chain.joint(i).name] = i;

@@ -13,6 +13,7 @@
 #include <pcl/point_types.h>
 
 #include "avt/base/error.h"
+#include "avt/base/input_file.h"
 
 namespace avt::pcd {
 
@@ -58,28 +59,30 @@ void CheckHeader(const std::filesystem::path& file) {
       (header.count("COUNT") && header["COUNT"].size() != fields)) {
     throw ConfigError(file.string(), "SIZE", "SIZE, TYPE and COUNT must have one entry per field");
   }
-  auto number = [&](const char* key) {
-    try {
-      return std::stoull(header[key][0]);
-    } catch (...) {
-      throw ConfigError(file.string(), key, "is not a number");
+  // strictly decimal digits: std::stoull takes "-1" as 2^64 - 1, and WIDTH -1 x HEIGHT -1 wraps to 1
+  auto number = [&](const std::string& key, const std::string& text) {
+    if (text.empty() || text.size() > 10 || text.find_first_not_of("0123456789") != std::string::npos) {
+      throw ConfigError(file.string(), key, "is not a non-negative whole number: '" + Excerpt(text, 20) + "'");
     }
+    return std::stoull(text);
   };
-  const unsigned long long width = number("WIDTH"), height = number("HEIGHT"), points = number("POINTS");
-  if (width * height != points || points > 100000000ull) {
+  constexpr unsigned long long kMaxPoints = 100000000ull;
+  const unsigned long long width = number("WIDTH", header["WIDTH"][0]), height = number("HEIGHT", header["HEIGHT"][0]);
+  const unsigned long long points = number("POINTS", header["POINTS"][0]);
+  if (width > kMaxPoints || height > kMaxPoints || width * height != points || points > kMaxPoints) {
     throw ConfigError(file.string(), "POINTS", "must be WIDTH x HEIGHT (and at most 1e8)");
   }
   unsigned long long point_bytes = 0;
   for (size_t i = 0; i < fields; ++i) {
     unsigned long long size = 0, count = 1;
-    try {
-      size = std::stoull(header["SIZE"][i]);
-      if (header.count("COUNT")) count = std::stoull(header["COUNT"][i]);
-    } catch (...) {
-      throw ConfigError(file.string(), "SIZE", "is not a number");
-    }
+    size = number("SIZE", header["SIZE"][i]);
+    if (header.count("COUNT")) count = number("COUNT", header["COUNT"][i]);
+    if (count == 0 || count > 4096) throw ConfigError(file.string(), "COUNT", "must be 1 to 4096 per field");
     if (size != 1 && size != 2 && size != 4 && size != 8) throw ConfigError(file.string(), "SIZE", "must be 1, 2, 4 or 8 bytes");
     point_bytes += size * count;
+  }
+  if (point_bytes == 0 || point_bytes > (1ull << 20)) {
+    throw ConfigError(file.string(), "SIZE", "a point of " + std::to_string(point_bytes) + " bytes (1 byte to 1 MiB)");
   }
   const std::string& data = header["DATA"][0];
   const auto file_size = static_cast<unsigned long long>(std::filesystem::file_size(file));
@@ -88,14 +91,44 @@ void CheckHeader(const std::filesystem::path& file) {
       throw ConfigError(file.string(), "DATA", "the file is shorter than its header says (truncated?)");
     }
   } else if (data == "binary_compressed") {
+    // the block: compressed size, uncompressed size (little-endian uint32), then the LZF data
     if (file_size < static_cast<unsigned long long>(data_at) + 8) throw ConfigError(file.string(), "DATA", "no compressed data");
-  } else if (data != "ascii") {
+    in.clear();
+    in.seekg(data_at);
+    unsigned char sizes[8] = {};
+    in.read(reinterpret_cast<char*>(sizes), 8);
+    auto u32 = [&](int at) {
+      return static_cast<unsigned long long>(sizes[at]) | static_cast<unsigned long long>(sizes[at + 1]) << 8 |
+             static_cast<unsigned long long>(sizes[at + 2]) << 16 | static_cast<unsigned long long>(sizes[at + 3]) << 24;
+    };
+    const unsigned long long compressed = u32(0), uncompressed = u32(4);
+    if (!in || compressed == 0 || uncompressed != points * point_bytes) {
+      throw ConfigError(file.string(), "DATA", "the compressed block's sizes (" + std::to_string(compressed) + ", " +
+                                                   std::to_string(uncompressed) + " bytes) do not match the header (" +
+                                                   std::to_string(points * point_bytes) + " bytes of points)");
+    }
+    if (file_size < static_cast<unsigned long long>(data_at) + 8 + compressed) {
+      throw ConfigError(file.string(), "DATA", "the file is shorter than its compressed block says (truncated?)");
+    }
+  } else if (data == "ascii") {
+    // one point per line: the data must hold as many lines as the header claims points
+    in.clear();
+    in.seekg(data_at);
+    unsigned long long lines = 0;
+    for (std::string row; lines < points && std::getline(in, row);) {
+      if (row.find_first_not_of(" \t\r") != std::string::npos) ++lines;
+    }
+    if (lines < points) {
+      throw ConfigError(file.string(), "POINTS", "the header claims " + std::to_string(points) + " points, the data holds " +
+                                                     std::to_string(lines));
+    }
+  } else {
     throw ConfigError(file.string(), "DATA", "must be ascii, binary or binary_compressed");
   }
 }
 
 pcl::PointCloud<pcl::PointXYZ> Load(const std::filesystem::path& file) {
-  if (!std::filesystem::exists(file)) throw ConfigError(file.string(), "", "no such PCD file");
+  CheckInputFile(file, kPcdInput);
   CheckHeader(file);
   pcl::PointCloud<pcl::PointXYZ> cloud;
   pcl::PCDReader reader;

@@ -24,6 +24,11 @@ namespace {
 
 class SimWrench final : public avt::sdk::WrenchPlugin {
  public:
+  // How far behind the sheet a TCP may be and still be pressing into it (m): ten pads. The
+  // controller keeps the tool 2 mm off; a collision stops the robot at 20 N (4 mm into the pad).
+  static constexpr double kMaxPenetration = 0.03;
+
+ public:
   using WrenchPlugin::WrenchPlugin;
 
   bool Init() override {
@@ -115,10 +120,13 @@ class SimWrench final : public avt::sdk::WrenchPlugin {
     }
     const Eigen::Isometry3d X_BT = tcp_chain_->ForwardKinematics(q_);
     const Eigen::Isometry3d X_BS = sensor_chain_->ForwardKinematics(q_);
-    // signed distance: a TCP pushed through the surface is behind it, and the pad only more compressed
+    // signed distance near the surface: a TCP pushed through it is behind it, and the pad only more
+    // compressed. The door is an open sheet, not a closed solid: "behind" it by more than a pad
+    // could ever be pressed is the other side of the sheet (the tool below or beyond the door),
+    // not a penetration — there the distance is unsigned (before: 0.215 m behind read 2364 N)
     const avt::geometry::ClosestPoint nearest = distance_->Query(X_BT.translation(), hint_);
     hint_ = nearest.triangle;
-    const double d = nearest.side >= 0 ? nearest.distance : -nearest.distance;
+    const double d = (nearest.side >= 0 || nearest.distance > kMaxPenetration) ? nearest.distance : -nearest.distance;
     const Eigen::Vector3d outward = nearest.normal;
 
     // the pad: Kelvin-Voigt normal force and Coulomb friction against the TCP's sliding

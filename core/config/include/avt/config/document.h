@@ -89,7 +89,11 @@ class Table {
 
 class Document {
  public:
-  // Parses `file`; a missing file or a TOML syntax error throws a ConfigError with the line.
+  // Arrays, inline tables and dotted keys nest at most this deep (a parser's stack is finite).
+  static constexpr int kMaxNesting = 64;
+  // Parses `file` (a regular file of at most 4 MiB: avt/base/input_file.h); a missing file, a
+  // device, a folder, a file too large, nesting beyond kMaxNesting or a TOML syntax error throws a
+  // ConfigError with the line.
   static std::unique_ptr<Document> ParseFile(const std::filesystem::path& file);
   // Parses text that came from somewhere other than a file; `source_name` names it in errors.
   static std::unique_ptr<Document> ParseString(std::string_view text, std::string source_name,
