@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <array>
+#include <chrono>
 #include <cstdio>
 #include <fstream>
 #include <sstream>
@@ -111,4 +112,46 @@ TEST_CASE("a log that cannot be written makes the run fail, saying how much was 
   CHECK(out.status != 0);
   CHECK(out.text.find("the log is incomplete") != std::string::npos);
   CHECK(out.text.find("/dev/full") != std::string::npos);
+}
+
+namespace {
+
+// The default cell with `line` replaced (the first line that starts with `prefix`), its relative
+// paths made absolute.
+std::filesystem::path CellWith(const std::filesystem::path& dir, const std::string& prefix, const std::string& line) {
+  const auto assets = avt::test::SourceDir() / "assets";
+  std::ifstream in(assets / "cells/default.toml");
+  std::ofstream out(dir / "cell.toml");
+  bool replaced = false;
+  for (std::string l; std::getline(in, l);) {
+    for (size_t at; (at = l.find("\"../")) != std::string::npos;) l.replace(at, 4, "\"" + assets.string() + "/");
+    if (!replaced && l.rfind(prefix, 0) == 0) {
+      l = line;
+      replaced = true;
+    }
+    out << l << "\n";
+  }
+  return dir / "cell.toml";
+}
+
+}  // namespace
+
+TEST_CASE("hostile inputs on the command line: devices, folders, a home outside the limits; each named, at once") {
+  const auto dir = avt::test::ScratchDir("cli_hostile");
+  const auto start = std::chrono::steady_clock::now();
+  const auto zero_cell = RunCli("run --headless --cell /dev/zero");
+  CHECK(zero_cell.status == 1);
+  CHECK(zero_cell.text.find("/dev/zero") != std::string::npos);
+  CHECK(zero_cell.text.find("character device") != std::string::npos);
+  const auto zero_urdf = RunCli("run --headless --cell " + CellWith(dir, "urdf = ", "urdf = \"/dev/zero\"").string());
+  CHECK(zero_urdf.status == 1);
+  CHECK(zero_urdf.text.find("robot.urdf: not a regular file") != std::string::npos);
+  const auto folder_urdf = RunCli("run --headless --cell " + CellWith(dir, "urdf = ", "urdf = \"/tmp\"").string());
+  CHECK(folder_urdf.text.find("robot.urdf: not a regular file (a folder)") != std::string::npos);
+  const auto home = RunCli("run --headless --duration 1 --cell " +
+                           CellWith(dir, "home = ", "home = [0.0, -1.5707963, 1.5707963, 0.0, 1.5707963, 12.0]").string());
+  INFO(home.text);
+  CHECK(home.status == 1);
+  CHECK(home.text.find("robot.home: is outside the joint limits") != std::string::npos);
+  CHECK(std::chrono::steady_clock::now() - start < std::chrono::seconds(20));
 }

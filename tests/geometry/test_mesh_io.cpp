@@ -57,3 +57,11 @@ TEST_CASE("a missing or broken mesh file names the file") {
     CHECK(std::string(e.what()).find("cannot load the mesh") != std::string::npos);
   }
 }
+
+TEST_CASE("a mesh of only zero-area triangles is refused (it has no surface to measure)") {
+  const auto dir = avt::test::ScratchDir("mesh_io_degenerate");
+  std::ofstream(dir / "flat.obj") << "v 0 0 0\nv 1 0 0\nv 2 0 0\nv 0 0 0\nf 1 2 3\nf 1 4 2\n";
+  CHECK_THROWS_WITH_AS(LoadMesh(dir / "flat.obj"), doctest::Contains("no triangle of non-zero area"), avt::ConfigError);
+  CHECK_THROWS_WITH_AS(LoadMesh(dir), doctest::Contains("found a folder"), avt::ConfigError);
+  CHECK_THROWS_WITH_AS(LoadMesh("/dev/zero"), doctest::Contains("found a character device"), avt::ConfigError);
+}

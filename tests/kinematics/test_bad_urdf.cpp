@@ -64,7 +64,20 @@ TEST_CASE("a file that does not exist") {
     FAIL("no error");
   } catch (const avt::ConfigError& e) {
     CHECK(Has(e.what(), "/nonexistent/robot.urdf"));
-    CHECK(Has(e.what(), "cannot open"));
+    CHECK(Has(e.what(), "a URDF that does not exist"));
+  }
+}
+
+TEST_CASE("a folder or a device as the URDF is refused before the parser sees it") {
+  for (const char* path : {"/tmp", "/dev/zero"}) {
+    CAPTURE(path);
+    try {
+      Chain::FromUrdfFile(path, "base_link", "tool0");
+      FAIL("no error");
+    } catch (const avt::ConfigError& e) {
+      CHECK(Has(e.what(), path));
+      CHECK((Has(e.what(), "found a folder") || Has(e.what(), "found a character device")));
+    }
   }
 }
 

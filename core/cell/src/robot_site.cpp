@@ -54,6 +54,18 @@ RobotSite::RobotSite(const config::CellConfig& cell, plugin_host::CellRuntime* r
                       "the robot plugin reports " + std::to_string(robot_joints) + " joints, the cell's URDF chain (" +
                           cell.robot.base_link + " -> " + cell.robot.tip_link + ") has " + std::to_string(n));
   }
+  // the home pose (docs/CONFIG.md: within the joint limits of the URDF)
+  if (!cell.robot.home.empty()) {
+    if (static_cast<int>(cell.robot.home.size()) != n) {
+      throw ConfigError(cell.source.string(), "robot.home",
+                        "has " + std::to_string(cell.robot.home.size()) + " values for a chain of " + std::to_string(n) + " joints");
+    }
+    kinematics::JointVector home(n);
+    for (int i = 0; i < n; ++i) home[i] = cell.robot.home[static_cast<size_t>(i)];
+    if (!chain.WithinPositionLimits(home, 1e-9)) {
+      throw ConfigError(cell.source.string(), "robot.home", "is outside the joint limits of " + cell.robot.urdf.string());
+    }
+  }
   if (cell.tool) {
     WrenchCompensationParams p;
     p.mass = cell.tool->mass;
