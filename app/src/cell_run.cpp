@@ -4,6 +4,7 @@
 #include "avt/app/cell_run.h"
 
 #include <chrono>
+#include <csignal>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -87,6 +88,24 @@ class FrameRecorder {
 #endif
 };
 
+const char* SignalName(int signal) {
+  switch (signal) {
+    case SIGINT: return "SIGINT (Ctrl-C)";
+    case SIGTERM: return "SIGTERM";
+    case SIGHUP: return "SIGHUP";
+    default: return "a signal";
+  }
+}
+
+const char* SignalReason(int signal) {
+  switch (signal) {
+    case SIGINT: return "the run was interrupted (SIGINT): stopping the robot";
+    case SIGTERM: return "the run was terminated (SIGTERM): stopping the robot";
+    case SIGHUP: return "the terminal went away (SIGHUP): stopping the robot";
+    default: return "the run was stopped by a signal: stopping the robot";
+  }
+}
+
 }  // namespace
 
 CellRunSummary RunCell(const config::CellConfig& nominal_cell, const CellRunOptions& options,
@@ -166,10 +185,23 @@ CellRunSummary RunCell(const config::CellConfig& nominal_cell, const CellRunOpti
   if (options.realtime) journal.Start();  // the writer thread; in simulated time the loop drains
 
   CellRunSummary summary;
+  double stop_requested_at = 0.0, rest_for = 0.0;
   const auto ticks = static_cast<uint64_t>(std::llround(options.duration_s / dt));
   for (uint64_t k = 0; k < ticks; ++k) {
     if (options.realtime) std::this_thread::sleep_until(pace_start + std::chrono::duration<double>(runtime.time_s()));
     if (options.live && options.live->stop.load()) break;
+    if (options.stop_signal && *options.stop_signal && !summary.stopped_by_signal) {
+      summary.stopped_by_signal = static_cast<int>(*options.stop_signal);
+      stop_requested_at = runtime.time_s();
+      robot_site.RequestStop(SignalReason(summary.stopped_by_signal));
+    }
+    if (summary.stopped_by_signal) {  // the controlled stop: until the tool rests, within the grace
+      const double since = runtime.time_s() - stop_requested_at;
+      const bool resting = robot_site.kinematics().valid && robot_site.kinematics().tool_v.norm() < 1e-3;
+      rest_for = resting ? rest_for + dt : 0.0;
+      if (rest_for >= 0.1 && summary.stop_rest_s < 0.0) summary.stop_rest_s = std::max(0.0, since + dt - rest_for);
+      if (rest_for >= 0.1 || since >= kStopGraceS) break;
+    }
     const bool sensed = pipeline.Begin();
     const double t = now = pipeline.time_s();
     if (sensed && !options.record_dir.empty()) summary.recorded_frames += recorder.Record(runtime);
@@ -197,6 +229,13 @@ CellRunSummary RunCell(const config::CellConfig& nominal_cell, const CellRunOpti
   }
   vision.Finish();
   runtime.Deactivate();
+  if (summary.stopped_by_signal) {
+    char why[160];
+    std::snprintf(why, sizeof why, "# stopped at t = %.3f s by %s: the robot %s, every plugin deactivated",
+                  stop_requested_at, SignalName(summary.stopped_by_signal),
+                  summary.stop_rest_s >= 0.0 ? "brought to rest" : "still moving at the end of the grace period");
+    journal.SetLastLine(why);
+  }
   journal.Finish();
 
   const cell::RobotSiteStats& rs = robot_site.stats();

@@ -1,6 +1,8 @@
 // avteleop: the host application's command line.
 #include <algorithm>
+#include <csignal>
 #include <cstdio>
+#include <unistd.h>
 #include <cstdlib>
 #include <cstring>
 #include <exception>
@@ -187,6 +189,24 @@ int Reach(const std::string& cell_file, const std::string& out_dir) {
   return 0;
 }
 
+// Ctrl-C, SIGTERM, SIGHUP during a run: the first asks the cell for a controlled stop (RunCell
+// watches g_stop_signal); a second exits at once.
+volatile std::sig_atomic_t g_stop_signal = 0;
+
+extern "C" void OnStopSignal(int signal) {
+  if (g_stop_signal != 0) _exit(128 + signal);
+  g_stop_signal = signal;
+  static const char kText[] = "\n[avteleop] stopping the robot (press Ctrl-C again to quit at once)\n";
+  [[maybe_unused]] const ssize_t written = write(2, kText, sizeof kText - 1);
+}
+
+void WatchStopSignals() {
+  struct sigaction action {};
+  action.sa_handler = &OnStopSignal;
+  sigemptyset(&action.sa_mask);
+  for (int s : {SIGINT, SIGTERM, SIGHUP}) sigaction(s, &action, nullptr);
+}
+
 int Run(Args& args, bool reach_only) {
   std::string cell_file = avt::config::DefaultCellConfigPath().string();
   std::string out_dir = reach_only ? "avteleop-out/reach" : "avteleop-out/headless-demo";
@@ -252,6 +272,8 @@ int Run(Args& args, bool reach_only) {
   options.duration_s = duration;
   options.realtime = realtime;
   options.record_dir = record_dir;
+  options.stop_signal = &g_stop_signal;
+  WatchStopSignals();
   const std::filesystem::path log =
       log_file.empty() ? std::filesystem::path(out_dir) / "log.csv" : std::filesystem::path(log_file);
   const auto summary = avt::app::RunCell(cell, options, log);
@@ -291,13 +313,18 @@ int Run(Args& args, bool reach_only) {
   if (summary.recorded_frames > 0) {
     std::printf("[avteleop] recorded %d depth frames to %s (PCD)\n", summary.recorded_frames, record_dir.c_str());
   }
+  if (summary.stopped_by_signal) {
+    std::fprintf(stderr, "[avteleop] stopped by signal %d at %.2f s: the robot %s, every plugin deactivated, the log closed\n",
+                 summary.stopped_by_signal, summary.simulated_s,
+                 summary.stop_rest_s >= 0.0 ? "at rest" : "still moving when the grace period ended");
+  }
   if (!summary.log_error.empty()) {  // the robot's run was unaffected; the record of it is not whole
     std::fprintf(stderr, "[avteleop] error: the log is incomplete (%d of %d control periods written): %s\n",
                  summary.log_rows, summary.rows, summary.log_error.c_str());
     return 1;
   }
   std::printf("[avteleop] outputs: %s\n", summary.log.c_str());
-  return 0;
+  return summary.stopped_by_signal ? 128 + summary.stopped_by_signal : 0;
 }
 
 int ForwardKinematics(Args& args) {

@@ -49,6 +49,7 @@ Log ReadLog(const std::filesystem::path& file) {
   int number = 1;
   while (std::getline(in, line)) {
     ++number;
+    if (!line.empty() && line[0] == '#') continue;  // a comment: why a run ended early
     std::vector<std::string> cells;
     std::stringstream row(line);
     for (std::string cell; std::getline(row, cell, ',');) cells.push_back(cell);

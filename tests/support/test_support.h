@@ -72,6 +72,7 @@ inline std::vector<CsvRow> ReadCsvLog(const std::filesystem::path& file) {
   auto names = std::make_shared<const std::vector<std::string>>(SplitCsvLine(line));
   std::vector<CsvRow> rows;
   for (size_t number = 2; std::getline(in, line); ++number) {
+    if (!line.empty() && line[0] == '#') continue;  // a comment line (why a run ended early)
     std::vector<std::string> cells = SplitCsvLine(line);
     if (cells.size() != names->size()) {
       throw std::runtime_error(file.string() + ":" + std::to_string(number) + ": " + std::to_string(cells.size()) +

@@ -48,6 +48,7 @@ void Journal::Finish() {
     std::fprintf(stderr, "[avteleop] journal: %llu log rows and %llu messages dropped (the writer fell behind)\n",
                  static_cast<unsigned long long>(records_.dropped()), static_cast<unsigned long long>(events_.dropped()));
   }
+  if (log_.is_open() && !last_line_.empty()) log_.WriteLine(last_line_);
   if (log_.is_open()) log_.Close();
   if (log_.failed() && !reported_failure_) {
     std::fprintf(stderr, "[avteleop] error: the log stopped: %s\n", log_.error().c_str());

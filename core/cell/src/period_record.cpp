@@ -107,6 +107,13 @@ bool CsvLog::Write(const PeriodRecord& r) {
   return true;
 }
 
+bool CsvLog::WriteLine(const std::string& line) {
+  if (!file_) return false;
+  const std::string text = line + "\n";
+  if (std::fwrite(text.data(), 1, text.size(), file_) != text.size()) return Fail("cannot write the log");
+  return true;
+}
+
 bool CsvLog::Flush() {
   if (!file_) return false;
   if (std::fflush(file_) != 0) return Fail("cannot write the log");

@@ -176,6 +176,7 @@ void RobotSite::Act(double t) {
   in.force = contact_;
   in.force_valid = contact_valid_;
   in.vision_stop = vision_ ? vision_->stop_reason() : nullptr;
+  in.external_stop = external_stop_;
   const safety::SupervisorOutput& sup = supervisor_.Step(in);
   if (sup.state != previous_state_) {
     journal_.Transition(t, previous_state_, sup.state, sup.reason);

@@ -111,12 +111,14 @@ const SupervisorOutput& Supervisor::Step(const SupervisorInput& in) {
       out_.fault_stream = kOrder[i];
     }
   }
-  if (aborted_ || out_.fault != StreamFault::kNone || in.vision_stop) {
+  if (aborted_ || out_.fault != StreamFault::kNone || in.vision_stop || in.external_stop) {
     Enter(State::kStopped, now);
     rearm_ = rearm_ || in.deadman;
     if (aborted_) {
       out_.stop = StopKind::kHold;
       out_.reason = "abort";
+    } else if (in.external_stop) {
+      out_.reason = in.external_stop;  // a controlled stop: the run is ending
     } else if (out_.fault == StreamFault::kNone) {
       out_.reason = in.vision_stop;
     } else {

@@ -11,6 +11,7 @@
 #pragma once
 
 #include <algorithm>
+#include <csignal>
 #include <array>
 #include <filesystem>
 #include <functional>
@@ -76,7 +77,14 @@ struct CellRunOptions {
   // where vision's checked clouds go (the GUI's cloud; null: nowhere). With `realtime`, vision runs
   // on its own thread (the cell's loop only copies the frames over).
   CloudExchange* cloud_out = nullptr;
+  // Set (to the signal's number) by a signal handler: the run brings the robot to a controlled stop
+  // (at most kStopGraceS more of cell time), deactivates every plugin, ends the log with a line
+  // saying why, and returns with `stopped_by_signal` set. Null: not watched.
+  const volatile std::sig_atomic_t* stop_signal = nullptr;
 };
+
+// How long a stopping run goes on for the robot to come to rest (s of cell time).
+inline constexpr double kStopGraceS = 2.0;
 
 struct CellRunSummary {
   double simulated_s = 0.0;
@@ -106,6 +114,8 @@ struct CellRunSummary {
   uint64_t dropped_frame_sets = 0;     // frames that arrived while the vision thread was busy (realtime)
   int collisions = 0;
   std::filesystem::path log;
+  int stopped_by_signal = 0;  // the signal that ended the run (0: it ran its duration)
+  double stop_rest_s = -1.0;  // s from the request until the tool was at rest (< 1 mm/s), -1: not at rest
   int log_rows = 0;       // rows written to the log
   std::string log_error;  // non-empty: writing the log failed (the file and why); the run's exit code says so
 };

@@ -12,6 +12,7 @@
 #include <atomic>
 #include <cstdint>
 #include <cstdio>
+#include <string>
 #include <thread>
 
 #include "avt/abi/ext/log.h"
@@ -46,8 +47,11 @@ class Journal {
   bool OpenLog(const std::filesystem::path& file, int joints);
   // Starts the writer thread (the wall clock). [before the loop]
   void Start();
-  // Stops the writer thread after a last Drain, closes the log. [after the loop]
+  // Stops the writer thread after a last Drain, closes the log (with `SetLastLine`'s line last).
+  // [after the loop]
   void Finish();
+  // A last line for the log, a '#' comment saying why the run ended early. [after the loop]
+  void SetLastLine(std::string line) { last_line_ = std::move(line); }
 
   // [the loop] allocation-free
   PeriodRecord* ClaimRecord() { return records_.Claim(); }
@@ -73,6 +77,7 @@ class Journal {
   CsvLog log_;
   bool has_log_ = false;
   bool reported_failure_ = false;
+  std::string last_line_;
   const double* now_s_ = nullptr;
   std::atomic<bool> quit_{false};
   std::thread writer_;

@@ -62,6 +62,8 @@ class CsvLog {
   bool Open(const std::filesystem::path& file, int joints);
   bool is_open() const { return file_ != nullptr; }
   bool Write(const PeriodRecord& record);
+  // A line as it is (a '#' comment; the newline is added).
+  bool WriteLine(const std::string& line);
   bool Flush();
   // Flushes and closes the file (the close checked too).
   bool Close();

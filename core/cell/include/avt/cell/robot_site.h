@@ -64,6 +64,9 @@ class RobotSite {
   template <typename Fill>
   bool Record(double t, Fill&& operator_part);
 
+  // Ends the run: from the next Act on, a controlled stop with `reason` (static text) that no
+  // command lifts. [the loop's thread]
+  void RequestStop(const char* reason) { external_stop_ = reason; }
   const KinematicSnapshot& kinematics() const { return kin_.snapshot(); }
   const safety::Supervisor& supervisor() const { return supervisor_; }
   const RobotSiteStats& stats() const { return stats_; }
@@ -110,6 +113,7 @@ class RobotSite {
   uint64_t workpiece_version_ = 0;
   safety::State previous_state_ = safety::State::kFar;
   bool holding_ = false;
+  const char* external_stop_ = nullptr;
   RobotSiteStats stats_;
   PeriodRecord last_;
 };

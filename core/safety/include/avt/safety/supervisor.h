@@ -76,6 +76,9 @@ struct SupervisorInput {
   // asks for the stop, or a workpiece not (yet, or no longer) registered. kStopped with a
   // controlled stop while it lasts; the deadman must be released before engaging again.
   const char* vision_stop = nullptr;
+  // The host ends the run (a signal, the window closed; static text, null when none): kStopped
+  // with a controlled stop, before any other cause but an abort.
+  const char* external_stop = nullptr;
 };
 
 struct SupervisorOutput {
