@@ -66,10 +66,24 @@ TEST_CASE("each instance runs at its own period; state goes to the controller, i
   CHECK(log.lines.empty());
 }
 
-TEST_CASE("a robot whose update overruns its period three times in a row is stopped, named, and the host keeps running") {
+TEST_CASE("in simulated time a late update is counted, never acted on: the outcome does not depend on the load") {
   avt::test::CapturedLog log;
   const auto registry = Registry("overrun");
   CellRuntime cell(Cell("overrun", Plugins("overrun")), registry, log.sink());
+  cell.Activate();
+  cell.RunFor(0.5);
+  const auto* arm = cell.Find("arm");
+  REQUIRE(arm);
+  CHECK(arm->running());
+  CHECK(arm->overruns() == 4);  // tick 5, ticks 20-22
+  CHECK_FALSE(cell.holding());
+}
+
+TEST_CASE("on the wall clock a robot whose update overruns its period three times in a row is stopped, named, and the host keeps running") {
+  avt::test::CapturedLog log;
+  const auto registry = Registry("overrun");
+  CellRuntime cell(Cell("overrun", Plugins("overrun")), registry, log.sink());
+  cell.SetPacedToWallClock(true);
   cell.Activate();
   // one update three periods long (tick 5): jitter, counted, tolerated
   cell.RunFor(0.03);

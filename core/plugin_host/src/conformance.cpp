@@ -64,6 +64,16 @@ ConformanceReport CheckPluginFile(const std::filesystem::path& file, const Confo
             break;
           }
           times.push_back(instance->last_update_s());
+          // the check holds a plugin to the wall clock's rule, whatever the clock: late three
+          // updates in a row is a failure (a real cell would stop it)
+          if (instance->overruns_in_a_row() >= PluginInstance::kOverrunsInARow) {
+            char text[160];
+            std::snprintf(text, sizeof text, "update over its period of %.3f ms %d times in a row (the last %.3f ms)",
+                          options.period_s * 1e3, instance->overruns_in_a_row(), instance->last_update_s() * 1e3);
+            bad(id + ": " + text);
+            passed = false;
+            break;
+          }
         }
         // a robot must report a finite state of its own joint count, and take it back as a command
         if (passed && instance->robot()) {

@@ -123,7 +123,11 @@ bool PluginInstance::Update(const avt_update_context_t& context) {
   } else if (elapsed > context.period_s) {
     ++overruns_;
     ++overruns_in_a_row_;
-    if (overruns_in_a_row_ >= kOverrunsInARow || elapsed > kOverrunFactor * context.period_s) {
+    // In simulated time a late update changes nothing the cell computes: counted and reported,
+    // never acted on (acting on it made a run's outcome depend on the machine's load). On the
+    // wall clock (paced runs included) a late plugin is late for real and is stopped.
+    const bool wall_clock = !simulated || clock_->paced();
+    if (wall_clock && (overruns_in_a_row_ >= kOverrunsInARow || elapsed > kOverrunFactor * context.period_s)) {
       std::snprintf(pending_reason_.data(), pending_reason_.size(),
                     "update took %.3f ms, over its period of %.3f ms (%d in a row; t = %.3f s)", elapsed * 1e3,
                     context.period_s * 1e3, overruns_in_a_row_, context.time_s);

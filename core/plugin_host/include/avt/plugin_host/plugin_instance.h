@@ -38,7 +38,8 @@ class PluginInstance {
   // Runs one update and times it. Returns false when the instance must stop (its update returned
   // an error or overran its period); the reason is kept, and FinishStop() acts on it. Allocates
   // nothing. [rt-thread]
-  // The budget is the period: an update over it is counted (overruns()); the instance stops after
+  // The budget is the period: an update over it is counted (overruns()); on the wall clock (the
+  // host clock not simulated, or paced) the instance stops after
   // kOverrunsInARow overruns in a row, or one update longer than kOverrunFactor periods (a plugin that
   // hangs). A single late update is jitter — measured here: the simulated robot's 2 ms update once
   // "took" 3.6 ms of thread CPU time on this virtual machine, a plugin that does microseconds of work —
@@ -69,6 +70,7 @@ class PluginInstance {
   double last_update_s() const { return last_update_s_; }
   double max_update_s() const { return max_update_s_; }
   uint64_t overruns() const { return overruns_; }  // updates over their period, in all
+  int overruns_in_a_row() const { return overruns_in_a_row_; }
   static constexpr int kOverrunsInARow = 3;
   static constexpr double kOverrunFactor = 10.0;
 
