@@ -6,6 +6,8 @@ add_library(avt::alloc_counter ALIAS avt_alloc_counter)
 target_include_directories(avt_alloc_counter PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/alloc_counter/include)
 avt_set_warnings(avt_alloc_counter)
 
+option(AVT_BUILD_BENCH "Build avteleop-bench (PCL and Open3D peers: slow to compile)" ON)
+if(AVT_BUILD_BENCH)
 add_executable(avteleop-bench src/main.cpp src/bench_kinematics.cpp src/bench_controller.cpp src/bench_distance.cpp src/bench_haptics.cpp src/bench_render.cpp src/bench_registration.cpp src/bench_cell.cpp pcl/pcl_peers.cpp
   open3d/open3d_peers.cpp)
 # PCL (Debian's libpcl-dev, installed by scripts/setup) for the registration peers: one translation
@@ -34,3 +36,4 @@ endif()
 target_link_libraries(avteleop-bench PRIVATE avt::kinematics avt::control avt::geometry avt::config avt::haptics avt::app avt::vision avt::alloc_counter)
 target_compile_definitions(avteleop-bench PRIVATE AVT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 avt_set_warnings(avteleop-bench)
+endif()
