@@ -1,0 +1,15 @@
+# libFuzzer targets (clang, AVT_FUZZ=ON; scripts/fuzz builds and runs them). The libraries they
+# link are compiled with -fsanitize=fuzzer-no-link,address,undefined by scripts/fuzz.
+function(avt_add_fuzzer name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE ${ARG_DEPS})
+  target_link_options(${name} PRIVATE -fsanitize=fuzzer,address,undefined)
+  target_compile_options(${name} PRIVATE -fsanitize=fuzzer,address,undefined)
+endfunction()
+avt_add_fuzzer(fuzz_config SOURCES fuzz_config.cpp DEPS avt::config)
+avt_add_fuzzer(fuzz_urdf SOURCES fuzz_urdf.cpp DEPS avt::kinematics)
+avt_add_fuzzer(fuzz_mesh SOURCES fuzz_mesh.cpp DEPS avt::geometry)
+if(TARGET avt_pcd)
+  avt_add_fuzzer(fuzz_pcd SOURCES fuzz_pcd.cpp DEPS avt::pcd)
+endif()
