@@ -45,3 +45,11 @@ TEST_CASE("excerpts of values are short and printable") {
   CHECK(e.find("5242880 bytes") != std::string::npos);
   CHECK(avt::Excerpt(std::string("a\nb\x01", 4)) == "a?b?");
 }
+
+TEST_CASE("an error that echoes a 5 MB value stays short") {
+  const std::string value(5 << 20, 'v');
+  const avt::ConfigError e("cell.toml", "plugins.robot.plugin", "no plugin with id '" + value + "'", 3);
+  CHECK(std::string(e.what()).size() < 2500);
+  CHECK(std::string(e.what()).find("cell.toml:3: plugins.robot.plugin: no plugin with id 'vvv") != std::string::npos);
+  CHECK(e.reason().size() > value.size());  // the whole reason is still there for a program to read
+}
