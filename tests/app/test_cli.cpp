@@ -155,3 +155,17 @@ TEST_CASE("hostile inputs on the command line: devices, folders, a home outside 
   CHECK(home.text.find("robot.home: is outside the joint limits") != std::string::npos);
   CHECK(std::chrono::steady_clock::now() - start < std::chrono::seconds(20));
 }
+
+TEST_CASE("a plugin whose activate hangs is named and the host ends, instead of hanging with it") {
+  const auto file = avt::test::BinaryDir() / "tests/plugin_host/plugins/test_plugin_activate_hang.so";
+  REQUIRE(std::filesystem::exists(file));
+  const auto start = std::chrono::steady_clock::now();
+  setenv("AVT_PLUGIN_TIMEOUT_S", "0.5", 1);
+  const auto out = RunCli("plugins check " + file.string());
+  unsetenv("AVT_PLUGIN_TIMEOUT_S");
+  INFO(out.text);
+  CHECK(out.status == 1);
+  CHECK(out.text.find("activate did not return within 0.5 s (the plugin hangs)") != std::string::npos);
+  CHECK(out.text.find("test_plugin_activate_hang.so") != std::string::npos);
+  CHECK(std::chrono::steady_clock::now() - start < std::chrono::seconds(10));
+}

@@ -1,11 +1,58 @@
 #include "avt/plugin_host/plugin_instance.h"
 
 #include <chrono>
+#include <condition_variable>
+#include <cstdlib>
+#include <mutex>
+#include <thread>
 #include <ctime>
 #include <cstdio>
 #include <cstring>
 
 namespace avt::plugin_host {
+
+namespace {
+
+// A plugin's init or activate that does not return blocks the host for good: no call into a
+// plugin can be interrupted. This watch, started around each such call, names the plugin and ends
+// the process when the call has not returned within the limit (AVT_PLUGIN_TIMEOUT_S, default
+// 10 s): a clear failure instead of a silent hang. Nothing has run yet at that point (no robot
+// moved; the log holds its header).
+class LifecycleWatch {
+ public:
+  LifecycleWatch(const char* call, const std::string& plugin, const std::string& file) {
+    const char* env = std::getenv("AVT_PLUGIN_TIMEOUT_S");
+    const double limit = env && std::strtod(env, nullptr) > 0.0 ? std::strtod(env, nullptr) : 10.0;
+    std::snprintf(message_, sizeof message_,
+                  "[avteleop] %s: %s did not return within %.1f s (the plugin hangs): stopping [%s]\n", plugin.c_str(),
+                  call, limit, file.c_str());
+    thread_ = std::thread([this, limit] {
+      std::unique_lock<std::mutex> lock(mutex_);
+      if (!done_cv_.wait_for(lock, std::chrono::duration<double>(limit), [this] { return done_; })) {
+        std::fputs(message_, stderr);
+        std::fflush(stderr);
+        std::_Exit(1);
+      }
+    });
+  }
+  ~LifecycleWatch() {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      done_ = true;
+    }
+    done_cv_.notify_one();
+    thread_.join();
+  }
+
+ private:
+  char message_[512];
+  std::mutex mutex_;
+  std::condition_variable done_cv_;
+  bool done_ = false;
+  std::thread thread_;
+};
+
+}  // namespace
 
 std::string PluginInstance::Describe() const {
   return "instance '" + name_ + "' (" + desc_->id + ")";
@@ -44,7 +91,12 @@ std::unique_ptr<PluginInstance> PluginInstance::Create(std::shared_ptr<PluginLib
     throw fail(std::string("the plugin table has a null function: ") + missing);
   }
   if (p->desc != desc) throw fail("the instance's descriptor is not the one the factory listed");
-  if (!p->init(p)) {
+  bool initialized = false;
+  {
+    LifecycleWatch watch("init", name + " (" + plugin_id + ")", file);
+    initialized = p->init(p);
+  }
+  if (!initialized) {
     self->host_->DrainLog();
     self->host_->CheckParams(plugin_id, /*rejections_only=*/true);
     throw fail("init failed (see the plugin's messages above)");
@@ -80,7 +132,12 @@ PluginInstance::~PluginInstance() {
 
 void PluginInstance::Activate(double period_s) {
   if (state_ == InstanceState::kActive) return;
-  if (!plugin_->activate(plugin_, period_s)) {
+  bool activated = false;
+  {
+    LifecycleWatch watch("activate", name_ + " (" + desc_->id + ")", library_->file().string());
+    activated = plugin_->activate(plugin_, period_s);
+  }
+  if (!activated) {
     host_->DrainLog();
     throw ConfigError(library_->file().string(), name_, std::string(desc_->id) + ": activate failed");
   }

@@ -6,6 +6,7 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 #include <time.h>
 
 #include "avt/abi.h"
@@ -75,6 +76,9 @@ static void plugin_destroy(const avt_plugin_t* p) {
 
 static bool plugin_activate(const avt_plugin_t* p, double period_s) {
   test_state_t* s = self_of(p);
+#ifdef AVT_TEST_FAULT_ACTIVATE_HANG
+  if (strcmp(p->desc->kind, AVT_PLUGIN_KIND_ROBOT) == 0) sleep(60); /* a driver waiting for a device that never answers */
+#endif
   s->period_s = period_s;
   s->updates = 0;
   s->have_state = false;
