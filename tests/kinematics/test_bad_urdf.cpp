@@ -6,6 +6,8 @@
 #include <sstream>
 
 #include "avt/base/error.h"
+#include "avt/base/input_file.h"
+#include "test_support.h"
 #include "kinematics_fixtures.h"
 
 using avt::kinematics::Chain;
@@ -144,4 +146,23 @@ TEST_CASE("joints a serial chain cannot use, or without the limits the controlle
             "axis"));
   CHECK(Has(LoadError("nan_origin.urdf", Replace(Kr6Text(), "xyz=\"0.455 0 0\"", "xyz=\"nan 0 0\"")),
             "a3"));
+}
+
+TEST_CASE("a URDF ending in a truncated UTF-8 character is refused before TinyXML reads past it (a fuzz finding)") {
+  // tests/fuzz/fuzz_urdf found it: TinyXML 2.6.2 skips a 4-byte lead byte's length past the NUL
+  const auto file = avt::test::TestDataDir() / "kinematics/data/hostile/tinyxml_utf8_overflow.urdf";
+  try {
+    Chain::FromUrdfFile(file, "base_link", "tool0");
+    FAIL("no error");
+  } catch (const avt::ConfigError& e) {
+    CHECK(Has(e.what(), "not valid UTF-8"));
+  }
+  CHECK(avt::IsValidUtf8("plain ascii <robot/>"));
+  CHECK(avt::IsValidUtf8("caf\xc3\xa9 \xe2\x82\xac \xf0\x9f\x98\x80"));
+  size_t at = 0;
+  CHECK_FALSE(avt::IsValidUtf8("abc\xf1", &at));
+  CHECK(at == 3);
+  CHECK_FALSE(avt::IsValidUtf8("\xc0\xaf"));          // overlong
+  CHECK_FALSE(avt::IsValidUtf8("\xed\xa0\x80"));      // a surrogate
+  CHECK_FALSE(avt::IsValidUtf8("\xff"));
 }

@@ -67,6 +67,46 @@ std::string ReadInputFile(const std::filesystem::path& file, const InputKind& ki
   return text;
 }
 
+bool IsValidUtf8(std::string_view text, size_t* bad_at) {
+  const auto* p = reinterpret_cast<const unsigned char*>(text.data());
+  const size_t n = text.size();
+  for (size_t i = 0; i < n;) {
+    const unsigned char c = p[i];
+    size_t length = 0;
+    uint32_t min = 0, code = 0;
+    if (c < 0x80) {
+      ++i;
+      continue;
+    } else if ((c & 0xE0) == 0xC0) {
+      length = 2, min = 0x80, code = c & 0x1F;
+    } else if ((c & 0xF0) == 0xE0) {
+      length = 3, min = 0x800, code = c & 0x0F;
+    } else if ((c & 0xF8) == 0xF0) {
+      length = 4, min = 0x10000, code = c & 0x07;
+    } else {
+      if (bad_at) *bad_at = i;
+      return false;
+    }
+    if (i + length > n) {
+      if (bad_at) *bad_at = i;
+      return false;
+    }
+    for (size_t k = 1; k < length; ++k) {
+      if ((p[i + k] & 0xC0) != 0x80) {
+        if (bad_at) *bad_at = i;
+        return false;
+      }
+      code = (code << 6) | (p[i + k] & 0x3F);
+    }
+    if (code < min || code > 0x10FFFF || (code >= 0xD800 && code <= 0xDFFF)) {
+      if (bad_at) *bad_at = i;
+      return false;
+    }
+    i += length;
+  }
+  return true;
+}
+
 std::string Excerpt(std::string_view text, size_t max) {
   std::string out;
   for (size_t i = 0; i < text.size() && i < max; ++i) {

@@ -64,6 +64,10 @@ class UrdfChainBuilder {
     if (xml.find_first_not_of(" \t\r\n") == std::string_view::npos) {
       throw fail("", "the URDF is empty");
     }
+    size_t bad = 0;
+    if (!IsValidUtf8(xml, &bad)) {
+      throw fail("", "not valid UTF-8 text (byte " + std::to_string(bad) + "): not a URDF");
+    }
     urdf::ModelInterfaceSharedPtr model;
     std::string messages;
     {

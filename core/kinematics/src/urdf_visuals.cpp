@@ -25,6 +25,7 @@ Eigen::Isometry3d ToIsometry(const urdf::Pose& pose) {
 
 std::vector<LinkVisual> LoadVisuals(const std::filesystem::path& urdf, const Chain& chain) {
   const std::string text = ReadInputFile(urdf, kUrdfInput);
+  if (!IsValidUtf8(text)) throw ConfigError(urdf.string(), "", "not valid UTF-8 text: not a URDF");
   const urdf::ModelInterfaceSharedPtr model = urdf::parseURDF(text);
   if (!model) throw ConfigError(urdf.string(), "", "the URDF does not parse");
   std::map<std::string, int> chain_joint;

@@ -35,6 +35,12 @@ uint64_t CheckInputFile(const std::filesystem::path& file, const InputKind& kind
 // too: at most max_bytes + 1 bytes are ever read).
 std::string ReadInputFile(const std::filesystem::path& file, const InputKind& kind, const std::string& key = "");
 
+// Whether `text` is well-formed UTF-8 (RFC 3629: no truncated or overlong sequence, no surrogate,
+// nothing above U+10FFFF); `bad_at`: the offset of the first bad byte. XML readers trust it:
+// TinyXML 2.6 (urdfdom's parser) skips a multi-byte character's length past the end of its buffer
+// on a lead byte at the end of the text (found by tests/fuzz/fuzz_urdf: a heap overflow).
+bool IsValidUtf8(std::string_view text, size_t* bad_at = nullptr);
+
 // A printable excerpt of `text` for an error message: at most `max` characters, control characters
 // shown as '?', "... (N bytes)" when cut.
 std::string Excerpt(std::string_view text, size_t max = 60);
