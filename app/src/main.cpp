@@ -266,7 +266,11 @@ int Run(Args& args, bool reach_only) {
     std::printf("[avteleop] scenario '%s' (%s)\n", scenario.name.c_str(), scenario_file.c_str());
   }
   const auto cell = avt::config::LoadCellConfig(cell_file);
-  if (cell.plugins.empty()) return Reach(cell_file, out_dir);
+  if (cell.plugins.empty()) {  // a truncated cell ran the reach study instead, silently
+    throw avt::ConfigError(cell_file, "plugins",
+                           "the cell has no [plugins.*]: a run needs a robot and a controller plugin "
+                           "(`avteleop reach --cell FILE` studies a cell's reach without plugins)");
+  }
   std::printf("[avteleop] cell '%s' (%s): %zu plugins, %.1f s of simulated time\n", cell.name.c_str(),
               cell_file.c_str(), cell.plugins.size(), duration);
   options.duration_s = duration;

@@ -169,3 +169,15 @@ TEST_CASE("a plugin whose activate hangs is named and the host ends, instead of 
   CHECK(out.text.find("test_plugin_activate_hang.so") != std::string::npos);
   CHECK(std::chrono::steady_clock::now() - start < std::chrono::seconds(10));
 }
+
+TEST_CASE("a cell truncated before its [plugins] is an error for a run, not a reach study") {
+  const auto dir = avt::test::ScratchDir("cli_truncated");
+  const auto assets = avt::test::SourceDir() / "assets";
+  std::ofstream(dir / "cell.toml") << "[robot]\nurdf = \"" << (assets / "robots/kr6r900sixx/kr6r900sixx.urdf").string()
+                                   << "\"\nbase_link = \"base_link\"\ntip_link = \"polisher_tcp\"\n[workpiece]\nmesh = \""
+                                   << (assets / "workpieces/door_panel.obj").string() << "\"\n";
+  const auto out = RunCli("run --headless --cell " + (dir / "cell.toml").string());
+  INFO(out.text);
+  CHECK(out.status == 1);
+  CHECK(out.text.find("plugins: the cell has no [plugins.*]") != std::string::npos);
+}
