@@ -88,3 +88,9 @@ TEST_CASE("PCD files that reached PCL's reader past the old header check now sto
   // a device is not a PCD file
   CHECK_THROWS_WITH_AS(pcd::ReadCloud("/dev/zero"), doctest::Contains("character device"), ConfigError);
 }
+
+TEST_CASE("a PCD whose ASCII rows PCL cannot parse is refused before PCL's conversion copies past its data (a fuzz finding)") {
+  // tests/fuzz/fuzz_pcd found it: header lines after DATA read as rows, the data short of its points
+  const auto file = test::TestDataDir() / "pcd/data/pcl_ascii_short_data.pcd";
+  CHECK_THROWS_WITH_AS(pcd::ReadCloud(file), doctest::Contains("bytes of points"), ConfigError);
+}

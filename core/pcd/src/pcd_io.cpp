@@ -146,6 +146,19 @@ pcl::PointCloud<pcl::PointXYZ> Load(const std::filesystem::path& file) {
     z = z || f.name == "z";
   }
   if (!(x && y && z)) throw ConfigError(file.string(), "FIELDS", "has no x, y, z");
+  // what PCL read must hold what it claims: ASCII rows it could not parse leave the data short of
+  // WIDTH x HEIGHT points, and its conversion copies past the end (a heap overflow found by
+  // tests/fuzz/fuzz_pcd)
+  const unsigned long long need = static_cast<unsigned long long>(blob.row_step) * blob.height;
+  bool fields_fit = blob.point_step > 0 && static_cast<unsigned long long>(blob.point_step) * blob.width <= blob.row_step;
+  for (const auto& f : blob.fields) {
+    fields_fit = fields_fit && static_cast<unsigned long long>(f.offset) + static_cast<unsigned long long>(pcl::getFieldSize(f.datatype)) *
+                                                                                std::max<unsigned>(f.count, 1u) <= blob.point_step;
+  }
+  if (!fields_fit || blob.data.size() < need) {
+    throw ConfigError(file.string(), "DATA", "holds " + std::to_string(blob.data.size()) + " bytes of points, the header " +
+                                                 std::to_string(need) + " (rows that are not numbers?)");
+  }
   pcl::fromPCLPointCloud2(blob, cloud);
   cloud.sensor_origin_ = origin;
   cloud.sensor_orientation_ = orientation;
