@@ -90,7 +90,8 @@ TEST_CASE("PCD files that reached PCL's reader past the old header check now sto
 }
 
 TEST_CASE("a PCD whose ASCII rows PCL cannot parse is refused before PCL's conversion copies past its data (a fuzz finding)") {
-  // tests/fuzz/fuzz_pcd found it: header lines after DATA read as rows, the data short of its points
+  // tests/fuzz/fuzz_pcd found it: header lines after DATA read as rows; PCL's ASCII reader then wrote
+  // past its buffer (valgrind) and its conversion read past it (ASan)
   const auto file = test::TestDataDir() / "pcd/data/pcl_ascii_short_data.pcd";
-  CHECK_THROWS_WITH_AS(pcd::ReadCloud(file), doctest::Contains("bytes of points"), ConfigError);
+  CHECK_THROWS_WITH_AS(pcd::ReadCloud(file), doctest::Contains("row 1 has 'SIZE', not a number"), ConfigError);
 }

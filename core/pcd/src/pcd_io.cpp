@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <fstream>
 #include <limits>
 #include <map>
@@ -114,9 +115,29 @@ void CheckHeader(const std::filesystem::path& file) {
     // one point per line: the data must hold as many lines as the header claims points
     in.clear();
     in.seekg(data_at);
+    // and each row exactly one number per value of the point: PCL's ASCII reader writes a row's
+    // values where it expects them, past its buffer for a longer row (heap corruption, seen
+    // under valgrind on a fuzz_pcd input)
+    unsigned long long values_per_point = 0;
+    for (size_t i = 0; i < fields; ++i) values_per_point += header.count("COUNT") ? number("COUNT", header["COUNT"][i]) : 1;
     unsigned long long lines = 0;
     for (std::string row; lines < points && std::getline(in, row);) {
-      if (row.find_first_not_of(" \t\r") != std::string::npos) ++lines;
+      if (row.find_first_not_of(" \t\r") == std::string::npos) continue;
+      std::istringstream words(row);
+      unsigned long long values = 0;
+      for (std::string word; words >> word; ++values) {
+        char* end = nullptr;
+        std::strtod(word.c_str(), &end);
+        if (end == word.c_str() || *end != '\0') {
+          throw ConfigError(file.string(), "DATA", "row " + std::to_string(lines + 1) + " has '" + Excerpt(word, 20) +
+                                                       "', not a number");
+        }
+      }
+      if (values != values_per_point) {
+        throw ConfigError(file.string(), "DATA", "row " + std::to_string(lines + 1) + " has " + std::to_string(values) +
+                                                     " values, a point " + std::to_string(values_per_point));
+      }
+      ++lines;
     }
     if (lines < points) {
       throw ConfigError(file.string(), "POINTS", "the header claims " + std::to_string(points) + " points, the data holds " +
