@@ -83,9 +83,9 @@ int ExcessNesting(std::string_view text, int max_depth, int* depth_found) {
   return 0;
 }
 
-// An integer node as a double: exact only within +-2^53 (beyond, toml++ refuses the conversion and
-// nearby integers become the same double); false beyond.
-bool NumberOf(const toml::node& node, double* value) {
+}  // namespace
+
+bool ExactNumber(const toml::node& node, double* value) {
   if (const auto* f = node.as_floating_point()) {
     *value = f->get();
     return true;
@@ -98,8 +98,6 @@ bool NumberOf(const toml::node& node, double* value) {
   }
   return false;
 }
-
-}  // namespace
 
 std::unique_ptr<Document> Document::ParseFile(const std::filesystem::path& file) {
   const std::string text = ReadInputFile(file, kConfigInput);
@@ -200,7 +198,7 @@ double Table::RequireDouble(std::string_view key) const {
   const toml::node& node = Require(key);
   if (!node.is_number()) Fail(key, "expected a number, found " + TypeName(node));
   double value = 0.0;
-  if (!NumberOf(node, &value)) Fail(key, "an integer beyond +-2^53 is not exact as a number");
+  if (!ExactNumber(node, &value)) Fail(key, "an integer beyond +-2^53 is not exact as a number");
   if (!std::isfinite(value)) Fail(key, "must be a finite number");
   return value;
 }
@@ -226,7 +224,7 @@ std::vector<double> Table::RequireNumbers(std::string_view key) const {
     const toml::node& element = *array->get(i);
     if (!element.is_number()) Fail(key, "element " + std::to_string(i) + " is not a number");
     double value = 0.0;
-    if (!NumberOf(element, &value)) Fail(key, "element " + std::to_string(i) + ": an integer beyond +-2^53 is not exact");
+    if (!ExactNumber(element, &value)) Fail(key, "element " + std::to_string(i) + ": an integer beyond +-2^53 is not exact");
     out.push_back(value);
     if (!std::isfinite(out.back())) Fail(key, "element " + std::to_string(i) + " is not finite");
   }

@@ -177,25 +177,6 @@ bool InstanceHost::IsSimulatedCallback(const avt_host_t* host) {
   return clock->simulated() && !clock->paced();
 }
 
-namespace {
-
-// A number parameter as a double: floats as they are; integers only within +-2^53, where the
-// double is exact (beyond, toml++ refuses the conversion: the parameter is not a usable number).
-bool ExactNumber(const toml::node& node, double* value) {
-  if (const auto* f = node.as_floating_point()) {
-    *value = f->get();
-    return std::isfinite(*value);
-  }
-  if (const auto* i = node.as_integer()) {
-    constexpr int64_t kExact = int64_t{1} << 53;
-    if (i->get() > kExact || i->get() < -kExact) return false;
-    *value = static_cast<double>(i->get());
-    return true;
-  }
-  return false;
-}
-
-}  // namespace
 
 const toml::node* InstanceHost::Param(const char* key) {
   if (!key) return nullptr;
@@ -206,8 +187,8 @@ const toml::node* InstanceHost::Param(const char* key) {
 
 bool InstanceHost::GetNumber(const avt_host_t* host, const char* key, double* value) {
   const toml::node* node = Self(host)->Param(key);
-  double v = 0.0;
-  if (!node || !value || !ExactNumber(*node, &v)) return false;
+  double v = 0.0;  // non-finite and inexact numbers are not usable parameters
+  if (!node || !value || !config::ExactNumber(*node, &v) || !std::isfinite(v)) return false;
   *value = v;
   return true;
 }
@@ -262,7 +243,7 @@ int64_t InstanceHost::GetNumbers(const avt_host_t* host, const char* key, double
   for (size_t i = 0; i < array->size(); ++i) {
     const toml::node& element = *array->get(i);
     double v = 0.0;
-    if (!ExactNumber(element, &v)) return -1;
+    if (!config::ExactNumber(element, &v) || !std::isfinite(v)) return -1;
     if (values && i < capacity) values[i] = v;
   }
   return static_cast<int64_t>(array->size());

@@ -24,6 +24,10 @@ namespace avt::config {
 
 class Document;
 
+// A TOML number as a double: floats as they are, integers only within +-2^53 (where the double is
+// exact; beyond, toml++ refuses the conversion). False for anything else.
+bool ExactNumber(const toml::node& node, double* value);
+
 // A table handed, unread, to someone else who checks its keys (a plugin's parameters). It keeps
 // the file name and the source lines of its keys for error messages.
 struct OpaqueTable {
