@@ -10,6 +10,7 @@
 #   geometry  <-  vision
 #   vision  <-  pcd (PCL I/O inside, optional)
 #   plugin_host, kinematics, control, safety, haptics, vision, render  <-  cell (the period pipeline)
+#   base, cell  <-  link (the seam on DDS, optional)
 add_subdirectory(base)
 add_subdirectory(abi)
 add_subdirectory(plugin_host)
@@ -24,3 +25,4 @@ add_subdirectory(vision)
 add_subdirectory(pcd)
 add_subdirectory(plot)
 add_subdirectory(cell)
+add_subdirectory(link)

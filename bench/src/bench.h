@@ -52,5 +52,7 @@ int BenchHaptics();
 int BenchRender();
 int BenchRegistration(bool peers);  // peers: PCL's and Open3D's ICP too (minutes)
 int BenchCell();
+int BenchLink(const char* self);  // starts `self link-peer` as the station
+int BenchLinkPeer(double seconds);
 
 }  // namespace avt::bench

@@ -1,5 +1,6 @@
 // avteleop-bench: prints the performance figures of docs/BENCHMARKS.md.
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 
 #include "bench.h"
@@ -12,9 +13,11 @@ int main(int argc, char** argv) {
   if (argc == 2 && std::strcmp(argv[1], "render") == 0) return avt::bench::BenchRender();
   if (argc == 2 && std::strcmp(argv[1], "registration") == 0) return avt::bench::BenchRegistration(true);
   if (argc == 2 && std::strcmp(argv[1], "cell") == 0) return avt::bench::BenchCell();
+  if (argc == 2 && std::strcmp(argv[1], "link") == 0) return avt::bench::BenchLink(argv[0]);
+  if (argc == 3 && std::strcmp(argv[1], "link-peer") == 0) return avt::bench::BenchLinkPeer(std::atof(argv[2]));
   if (argc == 3 && std::strcmp(argv[1], "registration") == 0 && std::strcmp(argv[2], "--ours") == 0) {
     return avt::bench::BenchRegistration(false);
   }
-  std::fprintf(stderr, "usage: avteleop-bench kinematics|controller|distance|haptics|render|registration [--ours]|cell\n");
+  std::fprintf(stderr, "usage: avteleop-bench kinematics|controller|distance|haptics|render|registration [--ours]|cell|link\n");
   return 2;
 }

@@ -5,6 +5,8 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <thread>
+#include <chrono>
 
 #include "avt/base/spsc_ring.h"
 #include "avt/cell/journal.h"
@@ -80,4 +82,31 @@ TEST_CASE("journal: a log that cannot be written is reported, not ignored") {
   avt::cell::Journal missing;
   CHECK_FALSE(missing.OpenLog("/proc/no-such-folder/log.csv", 6));
   CHECK(missing.log().error().find("/proc/no-such-folder/log.csv") != std::string::npos);
+}
+
+TEST_CASE("journal: drained between simulated periods, the rows reach the file within 0.1 s of wall time") {
+  // a run in simulated time has no writer thread: before, its rows sat in stdio's buffer until the
+  // end, and a SIGKILL lost them (issue 23)
+  const auto dir = avt::test::ScratchDir("journal_flush");
+  avt::cell::Journal journal;
+  REQUIRE(journal.OpenLog(dir / "log.csv", 6));
+  const auto size_on_disk = [&] { return std::filesystem::file_size(dir / "log.csv"); };
+  const auto push_row = [&](int k) {
+    avt::cell::PeriodRecord* r = journal.ClaimRecord();
+    REQUIRE(r);
+    *r = avt::cell::PeriodRecord{};
+    r->t = 0.01 * k;
+    r->joints = 6;
+    journal.CommitRecord();
+  };
+  push_row(0);
+  journal.Drain();  // the first drain flushes (the header and the first row)
+  const auto first = size_on_disk();
+  CHECK(first > 0);
+  push_row(1);
+  std::this_thread::sleep_for(std::chrono::duration<double>(avt::cell::Journal::kFlushPeriodS + 0.02));
+  journal.Drain();
+  CHECK(size_on_disk() > first);  // the second row is on disk while the log is still open
+  journal.Finish();
+  CHECK(avt::test::ReadCsvLog(dir / "log.csv").size() == 2);
 }

@@ -32,7 +32,6 @@ void Journal::Start() {
   writer_ = std::thread([this] {
     while (!quit_.load(std::memory_order_acquire)) {
       Drain();
-      if (log_.is_open()) log_.Flush();
       std::this_thread::sleep_for(std::chrono::duration<double>(kFlushPeriodS));
     }
   });
@@ -105,6 +104,14 @@ bool Journal::Drain() {
   while (const PeriodRecord* r = records_.Peek()) {
     if (has_log_ && log_.is_open()) log_.Write(*r);
     records_.Release();
+  }
+  // on disk within kFlushPeriodS of wall time, whoever drains: the writer thread, or the loop's
+  // owner between simulated periods (a run killed with SIGKILL loses at most that much; the
+  // rows' content does not depend on when they are flushed)
+  const auto now = std::chrono::steady_clock::now();
+  if (log_.is_open() && now - last_flush_ >= std::chrono::duration<double>(kFlushPeriodS)) {
+    log_.Flush();
+    last_flush_ = now;
   }
   if (log_.failed() && !reported_failure_) {
     std::fprintf(stderr, "[avteleop] error: the log stopped: %s\n", log_.error().c_str());

@@ -10,6 +10,7 @@
 #pragma once
 
 #include <atomic>
+#include <chrono>
 #include <cstdint>
 #include <cstdio>
 #include <string>
@@ -35,7 +36,7 @@ struct JournalEvent {
 class Journal {
  public:
   static constexpr size_t kRecords = 1024, kEvents = 512;
-  static constexpr double kFlushPeriodS = 0.05;  // the writer thread's pace: rows on disk within 0.1 s
+  static constexpr double kFlushPeriodS = 0.05;  // Drain flushes the log this often (wall time): rows on disk within 0.1 s
 
   Journal();
   ~Journal();
@@ -79,6 +80,7 @@ class Journal {
   bool reported_failure_ = false;
   std::string last_line_;
   const double* now_s_ = nullptr;
+  std::chrono::steady_clock::time_point last_flush_{};
   std::atomic<bool> quit_{false};
   std::thread writer_;
 };

@@ -1,0 +1,125 @@
+// The seam between the two sites on a network: the cell::Link of a two-program run, on Eclipse
+// Cyclone DDS, with ROS 2's conventions on the wire (docs/DEPLOYMENT.md, "The link").
+//
+//   topic (DDS name)                 type                                       from     QoS
+//   rt/avteleop/operator_command     avteleop_msgs::msg::dds_::OperatorCommand_ station  best effort, keep last 1, deadline
+//   rt/avteleop/cell_status          avteleop_msgs::msg::dds_::CellStatus_      cell     best effort, keep last 1, deadline
+//   rt/avteleop/joint_states         sensor_msgs::msg::dds_::JointState_        cell     best effort, keep last 1
+//   rt/avteleop/wrench               geometry_msgs::msg::dds_::WrenchStamped_   cell     best effort, keep last 1
+//   rt/avteleop/tool_pose            geometry_msgs::msg::dds_::PoseStamped_     cell     best effort, keep last 1
+//   rt/avteleop/workpiece_pose       geometry_msgs::msg::dds_::PoseStamped_     cell     reliable, transient local, keep last 1
+//
+// Best effort for what is superseded every period (a late sample is worse than none: the next one
+// is 10 ms behind it); reliable and transient-local for the workpiece pose, which changes rarely
+// and a station that joins late must still get.
+//
+// The site's loop never calls DDS: Send* copies the message into a lock-free ring and wakes the
+// link's sender thread (a semaphore), Receive* takes what the receiver thread put in the other
+// ring. Both are allocation-free and lock-free; DDS (which allocates and locks) runs on the link's
+// two threads only.
+//
+// Clocks: each site stamps with its own clock, and two machines' clocks are not the same. On
+// arrival a message's stamps are put on the receiver's clock: its send stamp becomes the time the
+// receiver thread took it (the transport's delay, under 1 ms on a LAN, counted as none), the other
+// stamps keep their age relative to it. A stale or silent link is what the receiving site's
+// watchdogs see, exactly as on the in-process link.
+//
+// What comes off the network is checked before a site sees it: a message with a non-finite number,
+// a state or joint count out of range, or a speed factor outside (0, 1] is dropped and counted
+// (stats().rejected), as is one older than the newest taken (reordered, or duplicated).
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "avt/cell/link.h"
+
+namespace avt::link {
+
+enum class Role { kCell, kStation };
+
+struct DdsLinkOptions {
+  int domain = 0;
+  // The network interface DDS uses. "lo" (the default): this machine only — nothing leaves it,
+  // discovery by unicast to `peers`. Two machines: the interface that faces the other site.
+  std::string interface = "lo";
+  // Unicast discovery: the other site's addresses (default on "lo": 127.0.0.1). Empty on another
+  // interface: multicast discovery.
+  std::vector<std::string> peers;
+  // The DDS deadline of the stream this site reads (s; 0: none): the command at the cell, the
+  // status at the station. Missed deadlines are counted (stats().deadlines_missed); the robot
+  // site's own watchdog decides the stop, as on the in-process link.
+  double deadline_s = 0.0;
+  // The joints' names (the cell: JointState's `name`), at most 7.
+  std::vector<std::string> joint_names;
+  // Where the topics live: "rt/" + this + "/name" (ROS 2: the namespace "/avteleop").
+  std::string name_space = "avteleop";
+  // The file the options came from (the cell), for messages.
+  std::string source;
+};
+
+// Read from any thread.
+struct DdsLinkStats {
+  uint64_t sent = 0;             // messages written (the commands or the statuses)
+  uint64_t received = 0;         // messages taken and handed to the site
+  uint64_t rejected = 0;         // dropped on arrival: a bad value (see above)
+  uint64_t out_of_order = 0;     // dropped on arrival: older than the newest of its session
+  uint64_t dropped = 0;          // dropped between the loop and the link's threads (a full ring)
+  uint64_t deadlines_missed = 0; // the DDS deadline of the stream this site reads
+  uint64_t peer_sessions = 0;    // the other site's runs seen (a restart makes it 2)
+  int peers_matched = 0;         // writers of the stream this site reads, now
+};
+
+class DdsLink final : public cell::Link {
+ public:
+  // Creates the participant, the topics, readers and writers, and starts the link's threads.
+  // Throws avt::ConfigError naming `source` and the option when DDS refuses (no such interface,
+  // a bad domain).
+  DdsLink(Role role, const DdsLinkOptions& options);
+  ~DdsLink() override;
+  DdsLink(const DdsLink&) = delete;
+  DdsLink& operator=(const DdsLink&) = delete;
+
+  // cell::Link — the station sends commands and receives feedback, the cell the other way round;
+  // the calls of the other role do nothing (and Receive* returns false). [the site's loop]
+  void SendCommand(double now_s, const cell::OperatorCommand& command) override;
+  bool ReceiveCommand(double now_s, cell::OperatorCommand* command) override;
+  void SendFeedback(double now_s, const cell::CellFeedback& feedback) override;
+  bool ReceiveFeedback(double now_s, cell::CellFeedback* feedback) override;
+
+  // The robot's joints (the cell: JointState, and the station's rendering). [the site's loop]
+  // Travels with the next SendFeedback.
+  void SetJoints(int count, const double* q, const double* q_dot);
+  // The station: the joints that came with the last received feedback (count 0: none yet).
+  int joints(double* q) const;
+
+  // True when a writer of the stream this site reads is matched (the other site is up).
+  bool peer_present() const { return stats_.peers_matched.load(std::memory_order_relaxed) > 0; }
+  // The other site's session: nonzero once a message came; it changes when the other site restarts.
+  uint64_t peer_session() const { return peer_session_.load(std::memory_order_relaxed); }
+  uint64_t session() const { return session_; }
+  DdsLinkStats stats() const;
+  // Why the last rejected message was rejected (a field; null: none was).
+  const char* last_rejection() const;
+  Role role() const { return role_; }
+  // The DDS topic name of a stream ("joint_states" -> "rt/avteleop/joint_states").
+  std::string topic(const char* name) const;
+
+ private:
+  struct Impl;
+  struct AtomicStats {
+    std::atomic<uint64_t> sent{0}, received{0}, rejected{0}, out_of_order{0}, dropped{0}, deadlines_missed{0},
+        peer_sessions{0};
+    std::atomic<int> peers_matched{0};
+  };
+  Role role_;
+  uint64_t session_;
+  AtomicStats stats_;
+  std::atomic<uint64_t> peer_session_{0};
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace avt::link

@@ -1,0 +1,438 @@
+#include "avt/link/dds_link.h"
+
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <random>
+#include <semaphore>
+#include <thread>
+
+#include <dds/dds.h>
+
+#include "avt/base/error.h"
+#include "avt/base/spsc_ring.h"
+#include "ros2_msgs.h"
+#include "wire.h"
+
+namespace avt::link {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double WallNow() {
+  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+}
+
+// A name for DDS's XML configuration: letters, digits and . _ - : only (an interface, an address)
+bool PlainName(const std::string& s) {
+  if (s.empty() || s.size() > 64) return false;
+  for (char c : s) {
+    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '_' || c == '-' || c == ':')) return false;
+  }
+  return true;
+}
+
+std::string DomainConfig(const DdsLinkOptions& o) {
+  // loopback has no multicast: discovery by unicast to the peers (said here, not warned by DDS)
+  std::string xml = "<CycloneDDS><Domain id=\"any\"><General><Interfaces><NetworkInterface name=\"" + o.interface +
+                    "\"/></Interfaces>" + (o.interface == "lo" ? "<AllowMulticast>false</AllowMulticast>" : "") +
+                    "</General><Discovery><ParticipantIndex>auto</ParticipantIndex>"
+                    "<MaxAutoParticipantIndex>32</MaxAutoParticipantIndex>";
+  std::vector<std::string> peers = o.peers;
+  if (peers.empty() && o.interface == "lo") peers.push_back("127.0.0.1");
+  if (!peers.empty()) {
+    xml += "<Peers>";
+    for (const auto& p : peers) xml += "<Peer address=\"" + p + "\"/>";
+    xml += "</Peers>";
+  }
+  xml += "</Discovery></Domain></CycloneDDS>";
+  return xml;
+}
+
+struct Qos {
+  dds_qos_t* q = dds_create_qos();
+  ~Qos() { dds_delete_qos(q); }
+};
+
+// what is superseded every period: best effort, the newest only
+void Periodic(dds_qos_t* q, double deadline_s) {
+  dds_qset_reliability(q, DDS_RELIABILITY_BEST_EFFORT, 0);
+  dds_qset_history(q, DDS_HISTORY_KEEP_LAST, 1);
+  dds_qset_durability(q, DDS_DURABILITY_VOLATILE);
+  if (deadline_s > 0.0) dds_qset_deadline(q, static_cast<dds_duration_t>(deadline_s * 1e9));
+}
+
+// what changes rarely and a late joiner must get
+void Latched(dds_qos_t* q) {
+  dds_qset_reliability(q, DDS_RELIABILITY_RELIABLE, DDS_MSECS(100));
+  dds_qset_history(q, DDS_HISTORY_KEEP_LAST, 1);
+  dds_qset_durability(q, DDS_DURABILITY_TRANSIENT_LOCAL);
+}
+
+struct OutFeedback {
+  cell::CellFeedback feedback;
+  int joints = 0;
+  std::array<double, wire::kMaxJoints> q{}, q_dot{};
+};
+struct InCommand {
+  cell::OperatorCommand command;
+  Clock::time_point arrival;
+};
+struct InFeedback {
+  cell::CellFeedback feedback;
+  int joints = 0;
+  std::array<double, wire::kMaxJoints> q{};
+  Clock::time_point arrival;
+};
+
+char kFrame[] = "base_link";
+char kEmpty[] = "";
+
+}  // namespace
+
+struct DdsLink::Impl {
+  DdsLinkOptions options;
+  dds_entity_t participant = 0;
+  dds_entity_t command_writer = 0, command_reader = 0;
+  dds_entity_t status_writer = 0, status_reader = 0;
+  dds_entity_t joints_writer = 0, wrench_writer = 0, tool_writer = 0, workpiece_writer = 0;
+  dds_entity_t waitset = 0, guard = 0;
+
+  SpscRing<cell::OperatorCommand> out_commands{16};
+  SpscRing<OutFeedback> out_feedback{16};
+  SpscRing<InCommand> in_commands{64};
+  SpscRing<InFeedback> in_feedback{64};
+  std::counting_semaphore<> wake{0};
+  std::atomic<bool> pending{false}, quit{false};
+  std::thread sender, receiver;
+
+  // the loop's side
+  OutFeedback next;            // the joints of the next SendFeedback
+  std::array<double, wire::kMaxJoints> received_q{};
+  int received_joints = 0;
+
+  // the receiver's side: the other site's session and the newest counter taken of it
+  uint64_t peer = 0, newest = 0;
+  bool any = false;
+  uint32_t offset_aborts = 0, offset_resets = 0, offset_reregisters = 0;
+  uint32_t last_aborts = 0, last_resets = 0, last_reregisters = 0;
+  uint64_t last_workpiece_version = UINT64_MAX;
+  std::atomic<const char*> last_rejection{nullptr};
+
+  // the sender's messages, their strings and sequences pointing at storage of their own
+  std::vector<std::string> names;
+  std::vector<char*> name_pointers;
+  std::array<double, wire::kMaxJoints> position{}, velocity{};
+};
+
+DdsLink::DdsLink(Role role, const DdsLinkOptions& options) : role_(role), impl_(std::make_unique<Impl>()) {
+  Impl& m = *impl_;
+  m.options = options;
+  const std::string& src = options.source;
+  if (options.domain < 0 || options.domain > 232) {
+    throw ConfigError(src, "link.domain", "is " + std::to_string(options.domain) + ": a DDS domain is 0..232");
+  }
+  if (!PlainName(options.interface)) {
+    throw ConfigError(src, "link.interface", "must name a network interface (letters, digits, . _ - :)");
+  }
+  for (const auto& p : options.peers) {
+    if (!PlainName(p)) throw ConfigError(src, "link.peers", "each peer is an address or a host name (letters, digits, . _ - :)");
+  }
+  if (options.joint_names.size() > static_cast<size_t>(wire::kMaxJoints)) {
+    throw ConfigError(src, "robot", "the link carries at most 7 joints");
+  }
+  if (!(options.deadline_s >= 0.0) || !std::isfinite(options.deadline_s)) {
+    throw ConfigError(src, "link", "the deadline must be a finite time >= 0");
+  }
+  {
+    std::random_device random;
+    const uint64_t r = (static_cast<uint64_t>(random()) << 32) ^ random() ^
+                       static_cast<uint64_t>(Clock::now().time_since_epoch().count());
+    session_ = r ? r : 1;
+  }
+
+  // the domain with this site's network settings (a second link in the same process shares it)
+  const std::string xml = DomainConfig(options);
+  const dds_entity_t domain = dds_create_domain(static_cast<dds_domainid_t>(options.domain), xml.c_str());
+  if (domain < 0 && domain != DDS_RETCODE_PRECONDITION_NOT_MET) {
+    throw ConfigError(src, "link.interface",
+                      "DDS cannot start on interface '" + options.interface + "' (domain " + std::to_string(options.domain) +
+                          "): " + dds_strretcode(domain) + " — is the interface up? (ip link)");
+  }
+  m.participant = dds_create_participant(static_cast<dds_domainid_t>(options.domain), nullptr, nullptr);
+  if (m.participant < 0) {
+    throw ConfigError(src, "link.interface",
+                      "DDS cannot create a participant on '" + options.interface + "': " + dds_strretcode(m.participant));
+  }
+  const auto topic = [&](const dds_topic_descriptor_t* desc, const char* name) {
+    const dds_entity_t t = dds_create_topic(m.participant, desc, this->topic(name).c_str(), nullptr, nullptr);
+    if (t < 0) throw ConfigError(src, "link", std::string("DDS refused the topic ") + this->topic(name) + ": " + dds_strretcode(t));
+    return t;
+  };
+  const dds_entity_t command_topic = topic(&avteleop_msgs_msg_dds__OperatorCommand__desc, "operator_command");
+  const dds_entity_t status_topic = topic(&avteleop_msgs_msg_dds__CellStatus__desc, "cell_status");
+  const auto entity = [&](dds_entity_t e, const char* what) {
+    if (e < 0) throw ConfigError(src, "link", std::string("DDS refused the ") + what + ": " + dds_strretcode(e));
+    return e;
+  };
+  Qos periodic_read, periodic_write, latched;
+  Periodic(periodic_read.q, options.deadline_s);
+  Periodic(periodic_write.q, 0.0);  // offered: none (compatible with any requested deadline)
+  Latched(latched.q);
+  // a writer offers no deadline and a reader requests one: DDS matches those only when offered <=
+  // requested, so the writer offers the reader's (both sites read the same cell file)
+  Qos command_write;
+  Periodic(command_write.q, role == Role::kStation ? options.deadline_s : 0.0);
+  Qos status_write;
+  Periodic(status_write.q, role == Role::kCell ? options.deadline_s : 0.0);
+
+  m.waitset = entity(dds_create_waitset(m.participant), "waitset");
+  m.guard = entity(dds_create_guardcondition(m.participant), "guard condition");
+  dds_waitset_attach(m.waitset, m.guard, 0);
+  if (role == Role::kStation) {
+    m.command_writer = entity(dds_create_writer(m.participant, command_topic, command_write.q, nullptr), "command writer");
+    m.status_reader = entity(dds_create_reader(m.participant, status_topic, periodic_read.q, nullptr), "status reader");
+    const dds_entity_t rc = entity(dds_create_readcondition(m.status_reader, DDS_ANY_STATE), "read condition");
+    dds_waitset_attach(m.waitset, rc, 1);
+  } else {
+    m.command_reader = entity(dds_create_reader(m.participant, command_topic, periodic_read.q, nullptr), "command reader");
+    const dds_entity_t rc = entity(dds_create_readcondition(m.command_reader, DDS_ANY_STATE), "read condition");
+    dds_waitset_attach(m.waitset, rc, 1);
+    m.status_writer = entity(dds_create_writer(m.participant, status_topic, status_write.q, nullptr), "status writer");
+    const dds_entity_t joints_topic = topic(&sensor_msgs_msg_dds__JointState__desc, "joint_states");
+    const dds_entity_t wrench_topic = topic(&geometry_msgs_msg_dds__WrenchStamped__desc, "wrench");
+    const dds_entity_t tool_topic = topic(&geometry_msgs_msg_dds__PoseStamped__desc, "tool_pose");
+    const dds_entity_t workpiece_topic = topic(&geometry_msgs_msg_dds__PoseStamped__desc, "workpiece_pose");
+    m.joints_writer = entity(dds_create_writer(m.participant, joints_topic, periodic_write.q, nullptr), "joint state writer");
+    m.wrench_writer = entity(dds_create_writer(m.participant, wrench_topic, periodic_write.q, nullptr), "wrench writer");
+    m.tool_writer = entity(dds_create_writer(m.participant, tool_topic, periodic_write.q, nullptr), "tool pose writer");
+    m.workpiece_writer = entity(dds_create_writer(m.participant, workpiece_topic, latched.q, nullptr), "workpiece writer");
+    m.names = options.joint_names;
+    for (auto& n : m.names) m.name_pointers.push_back(n.data());
+  }
+
+  // the sender: what the loop pushed, newest first (older ones are superseded)
+  m.sender = std::thread([this] {
+    Impl& s = *impl_;
+    avteleop_msgs_msg_dds__OperatorCommand_ command{};
+    command.header.frame_id = kFrame;
+    avteleop_msgs_msg_dds__CellStatus_ status{};
+    status.header.frame_id = kFrame;
+    sensor_msgs_msg_dds__JointState_ joints{};
+    joints.header.frame_id = kFrame;
+    geometry_msgs_msg_dds__WrenchStamped_ wrench{};
+    wrench.header.frame_id = kFrame;
+    geometry_msgs_msg_dds__PoseStamped_ pose{};
+    pose.header.frame_id = kFrame;
+    while (!s.quit.load(std::memory_order_acquire)) {
+      if (!s.wake.try_acquire_for(std::chrono::milliseconds(100))) continue;
+      s.pending.store(false, std::memory_order_release);
+      const double wall = WallNow();
+      if (role_ == Role::kStation) {
+        cell::OperatorCommand c;
+        bool got = false;
+        while (s.out_commands.Pop(&c)) got = true;
+        if (!got) continue;
+        wire::ToWire(c, session_, wall, &command);
+        if (dds_write(s.command_writer, &command) >= 0) stats_.sent.fetch_add(1, std::memory_order_relaxed);
+        continue;
+      }
+      OutFeedback f;
+      bool got = false;
+      while (s.out_feedback.Pop(&f)) got = true;
+      if (!got) continue;
+      wire::ToWire(f.feedback, session_, wall, f.joints, f.q.data(), &status);
+      if (dds_write(s.status_writer, &status) >= 0) stats_.sent.fetch_add(1, std::memory_order_relaxed);
+      // the ROS 2 views of the same period
+      const auto n = static_cast<uint32_t>(std::min<size_t>(static_cast<size_t>(f.joints), s.name_pointers.size()));
+      s.position = f.q;
+      s.velocity = f.q_dot;
+      joints.header.stamp = wire::Stamp(wall);
+      joints.name = {n, n, s.name_pointers.data(), false};
+      joints.position = {n, n, s.position.data(), false};
+      joints.velocity = {n, n, s.velocity.data(), false};
+      joints.effort = {0, 0, nullptr, false};
+      dds_write(s.joints_writer, &joints);
+      wrench.header.stamp = wire::Stamp(wall);
+      wrench.wrench.force = {f.feedback.force.x(), f.feedback.force.y(), f.feedback.force.z()};
+      wrench.wrench.torque = {0.0, 0.0, 0.0};  // the compensated torque does not cross the seam
+      dds_write(s.wrench_writer, &wrench);
+      pose.header.stamp = wire::Stamp(wall);
+      pose.pose.position = {f.feedback.tool.p.x(), f.feedback.tool.p.y(), f.feedback.tool.p.z()};
+      pose.pose.orientation = {0.0, 0.0, 0.0, 1.0};  // the tool's position is what the feedback carries
+      dds_write(s.tool_writer, &pose);
+      if (f.feedback.workpiece_version != s.last_workpiece_version) {
+        s.last_workpiece_version = f.feedback.workpiece_version;
+        const Eigen::Quaterniond r(f.feedback.X_BW.linear());
+        const Eigen::Vector3d t = f.feedback.X_BW.translation();
+        pose.pose.position = {t.x(), t.y(), t.z()};
+        pose.pose.orientation = {r.x(), r.y(), r.z(), r.w()};
+        dds_write(s.workpiece_writer, &pose);
+      }
+    }
+    (void)kEmpty;
+  });
+
+  // the receiver: takes what arrived, checks it, hands the newest to the loop
+  m.receiver = std::thread([this] {
+    Impl& s = *impl_;
+    const dds_entity_t reader = role_ == Role::kCell ? s.command_reader : s.status_reader;
+    avteleop_msgs_msg_dds__OperatorCommand_ command{};
+    avteleop_msgs_msg_dds__CellStatus_ status{};
+    void* samples[1] = {role_ == Role::kCell ? static_cast<void*>(&command) : static_cast<void*>(&status)};
+    dds_sample_info_t info[1];
+    dds_attach_t triggered[4];
+    while (!s.quit.load(std::memory_order_acquire)) {
+      dds_waitset_wait(s.waitset, triggered, 4, DDS_MSECS(100));
+      while (dds_take(reader, samples, info, 1, 1) > 0) {
+        if (!info[0].valid_data) continue;
+        const uint64_t session = role_ == Role::kCell ? command.session : status.session;
+        const uint64_t counter = role_ == Role::kCell ? command.counter : status.counter;
+        if (!s.any || session != s.peer) {  // the other site, first seen or restarted
+          s.any = true;
+          s.peer = session;
+          s.newest = counter;
+          stats_.peer_sessions.fetch_add(1, std::memory_order_relaxed);
+          peer_session_.store(session, std::memory_order_relaxed);
+          // a restarted station counts its requests from 0 again: continue the counts the robot
+          // site has seen (a restart must neither repeat nor undo an abort)
+          s.offset_aborts = s.last_aborts;
+          s.offset_resets = s.last_resets;
+          s.offset_reregisters = s.last_reregisters;
+        } else if (counter <= s.newest) {
+          stats_.out_of_order.fetch_add(1, std::memory_order_relaxed);
+          continue;
+        } else {
+          s.newest = counter;
+        }
+        const char* why = nullptr;
+        if (role_ == Role::kCell) {
+          InCommand in;
+          if (!wire::FromWire(command, &in.command, &why)) {
+            stats_.rejected.fetch_add(1, std::memory_order_relaxed);
+            s.last_rejection.store(why, std::memory_order_relaxed);
+            continue;
+          }
+          in.command.aborts += s.offset_aborts;
+          in.command.resets += s.offset_resets;
+          in.command.reregisters += s.offset_reregisters;
+          s.last_aborts = in.command.aborts;
+          s.last_resets = in.command.resets;
+          s.last_reregisters = in.command.reregisters;
+          in.arrival = Clock::now();
+          s.in_commands.Push(in);
+        } else {
+          InFeedback in;
+          if (!wire::FromWire(status, &in.feedback, &in.joints, in.q.data(), &why)) {
+            stats_.rejected.fetch_add(1, std::memory_order_relaxed);
+            s.last_rejection.store(why, std::memory_order_relaxed);
+            continue;
+          }
+          in.arrival = Clock::now();
+          s.in_feedback.Push(in);
+        }
+      }
+      dds_subscription_matched_status_t matched{};
+      if (dds_get_subscription_matched_status(reader, &matched) == DDS_RETCODE_OK) {
+        stats_.peers_matched.store(static_cast<int>(matched.current_count), std::memory_order_relaxed);
+      }
+      dds_requested_deadline_missed_status_t missed{};
+      if (dds_get_requested_deadline_missed_status(reader, &missed) == DDS_RETCODE_OK) {
+        stats_.deadlines_missed.store(missed.total_count, std::memory_order_relaxed);
+      }
+    }
+    // the samples' strings were allocated by DDS on take
+    avteleop_msgs_msg_dds__OperatorCommand__free(&command, DDS_FREE_CONTENTS);
+    avteleop_msgs_msg_dds__CellStatus__free(&status, DDS_FREE_CONTENTS);
+  });
+}
+
+DdsLink::~DdsLink() {
+  Impl& m = *impl_;
+  m.quit.store(true, std::memory_order_release);
+  m.wake.release();
+  if (m.guard > 0) dds_set_guardcondition(m.guard, true);
+  if (m.sender.joinable()) m.sender.join();
+  if (m.receiver.joinable()) m.receiver.join();
+  if (m.participant > 0) dds_delete(m.participant);
+}
+
+std::string DdsLink::topic(const char* name) const { return "rt/" + impl_->options.name_space + "/" + name; }
+
+void DdsLink::SendCommand(double, const cell::OperatorCommand& command) {
+  if (role_ != Role::kStation) return;
+  if (!impl_->out_commands.Push(command)) stats_.dropped.fetch_add(1, std::memory_order_relaxed);
+  if (!impl_->pending.exchange(true, std::memory_order_acq_rel)) impl_->wake.release();
+}
+
+void DdsLink::SendFeedback(double, const cell::CellFeedback& feedback) {
+  if (role_ != Role::kCell) return;
+  Impl& m = *impl_;
+  m.next.feedback = feedback;
+  if (!m.out_feedback.Push(m.next)) stats_.dropped.fetch_add(1, std::memory_order_relaxed);
+  if (!m.pending.exchange(true, std::memory_order_acq_rel)) m.wake.release();
+}
+
+void DdsLink::SetJoints(int count, const double* q, const double* q_dot) {
+  Impl& m = *impl_;
+  m.next.joints = std::max(0, std::min(count, wire::kMaxJoints));
+  for (int i = 0; i < m.next.joints; ++i) {
+    m.next.q[static_cast<size_t>(i)] = q[i];
+    m.next.q_dot[static_cast<size_t>(i)] = q_dot ? q_dot[i] : 0.0;
+  }
+}
+
+int DdsLink::joints(double* q) const {
+  for (int i = 0; i < impl_->received_joints; ++i) q[i] = impl_->received_q[static_cast<size_t>(i)];
+  return impl_->received_joints;
+}
+
+bool DdsLink::ReceiveCommand(double now_s, cell::OperatorCommand* command) {
+  if (role_ != Role::kCell) return false;
+  InCommand in;
+  bool got = false;
+  while (impl_->in_commands.Pop(&in)) got = true;
+  if (!got) return false;
+  // onto this site's clock: sent when the receiver took it, the stylus reading as old as it was then
+  const double arrived = now_s - std::chrono::duration<double>(Clock::now() - in.arrival).count();
+  *command = in.command;
+  command->stamp_s = arrived;
+  command->stylus_stamp_s = arrived - (in.command.stamp_s - in.command.stylus_stamp_s);
+  stats_.received.fetch_add(1, std::memory_order_relaxed);
+  return true;
+}
+
+bool DdsLink::ReceiveFeedback(double now_s, cell::CellFeedback* feedback) {
+  if (role_ != Role::kStation) return false;
+  InFeedback in;
+  bool got = false;
+  while (impl_->in_feedback.Pop(&in)) got = true;
+  if (!got) return false;
+  const double arrived = now_s - std::chrono::duration<double>(Clock::now() - in.arrival).count();
+  *feedback = in.feedback;
+  feedback->stamp_s = arrived;
+  feedback->tool.stamp_s = arrived - (in.feedback.stamp_s - in.feedback.tool.stamp_s);
+  impl_->received_joints = in.joints;
+  impl_->received_q = in.q;
+  stats_.received.fetch_add(1, std::memory_order_relaxed);
+  return true;
+}
+
+const char* DdsLink::last_rejection() const { return impl_->last_rejection.load(std::memory_order_relaxed); }
+
+DdsLinkStats DdsLink::stats() const {
+  DdsLinkStats s;
+  s.sent = stats_.sent.load();
+  s.received = stats_.received.load();
+  s.rejected = stats_.rejected.load();
+  s.out_of_order = stats_.out_of_order.load();
+  s.dropped = stats_.dropped.load();
+  s.deadlines_missed = stats_.deadlines_missed.load();
+  s.peer_sessions = stats_.peer_sessions.load();
+  s.peers_matched = stats_.peers_matched.load();
+  return s;
+}
+
+}  // namespace avt::link
