@@ -6,7 +6,9 @@
 // directly: the sender puts its send time into the message (the station in the command's
 // stylus.x, the cell in the status's d — carriers for the benchmark only) and the receiver
 // subtracts it from the time its loop took the message.
-//   1. transport: both directions at 1 kHz for 12 s, each side polling its link every 0.1 ms;
+//   1. transport: both directions at 1 kHz for 12 s, each side polling its link every 0.1 ms
+//      (the loop's figure includes that polling; the link's receiver thread's arrival stamp, put
+//      on the loop's clock by ReceiveCommand, gives the transport without it);
 //   2. stylus -> robot command: the station at 1 kHz (the stylus's rate), the cell's loop at
 //      100 Hz (the paper's Ts): the age of the command the period uses, when the period writes
 //      the robot's command — what the operator's hand is behind the robot;
@@ -119,7 +121,7 @@ int BenchLink(const char* self) {
       std::printf("cannot start the station process: %s\n", command.c_str());
       return 1;
     }
-    std::vector<double> delays;
+    std::vector<double> delays, arrivals;
     {
       link::DdsLink cell(link::Role::kCell, Options());
       const double start = Now();
@@ -146,7 +148,10 @@ int BenchLink(const char* self) {
             cell.SendFeedback(now, f);
             next += period;
           }
-          if (cell.ReceiveCommand(now, &got)) delays.push_back(Now() - got.stylus.x());
+          if (cell.ReceiveCommand(now, &got)) {
+            delays.push_back(Now() - got.stylus.x());
+            arrivals.push_back(got.stamp_s - got.stylus.x());  // stamp_s: when the receiver thread took it
+          }
           std::this_thread::sleep_for(std::chrono::microseconds(100));
         } else {  // the control loop: one period every 10 ms; the robot's command is written now
           std::this_thread::sleep_until(Clock::time_point(std::chrono::duration_cast<Clock::duration>(
@@ -168,8 +173,9 @@ int BenchLink(const char* self) {
     pclose(peer);
     if (phase == 0) {
       std::printf("transport (both directions at 1 kHz, 12 s, the receiver polling every 0.1 ms):\n");
-      Print("station -> cell (operator command)", Summarise(delays));
-      Print("cell -> station (cell status)", back);
+      Print("station -> cell, taken by the link's thread", Summarise(arrivals));
+      Print("station -> cell, taken by the polling loop", Summarise(delays));
+      Print("cell -> station, taken by the polling loop", back);
     } else {
       std::printf("stylus -> robot command (stylus at 1 kHz, the cell's loop at 100 Hz, 30 s):\n");
       Print("age of the command a period writes", Summarise(delays));
