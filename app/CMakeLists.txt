@@ -12,6 +12,13 @@ if(TARGET avt_pcd)
   target_compile_definitions(avt_app PRIVATE AVT_HAVE_PCD=1)
 endif()
 
+# the two sites as two programs (avteleop cell / station) where the DDS link is built
+if(TARGET avt_link)
+  target_sources(avt_app PRIVATE src/sites.cpp)
+  target_link_libraries(avt_app PUBLIC avt::link)
+  target_compile_definitions(avt_app PUBLIC AVT_HAVE_DDS=1)
+endif()
+
 add_executable(avteleop src/main.cpp)
 target_link_libraries(avteleop PRIVATE avt::app)
 avt_set_warnings(avteleop)

@@ -145,7 +145,12 @@ CellRunSummary RunCell(const config::CellConfig& nominal_cell, const CellRunOpti
   journal.SetClock(&now);
 
   const plugin_host::PluginRegistry registry;
-  plugin_host::CellRuntime runtime(cell, registry, plugin_host::StderrLogSink, &scene);
+  const bool robot_only = options.remote != nullptr;  // `avteleop cell`: the station is elsewhere
+  if (robot_only && !options.realtime) {
+    throw ConfigError(cell.source.string(), "link", "the robot's site alone runs on the wall clock (realtime)");
+  }
+  plugin_host::CellRuntime runtime(cell, registry, plugin_host::StderrLogSink, &scene,
+                                   robot_only ? plugin_host::Site::kRobot : plugin_host::Site::kBoth);
   scene.SetClock(&runtime);
   runtime.SetRtLog(&cell::Journal::RtLog, &journal);
   cell::VisionRuntime vision(cell, runtime, chain, X_BW_nominal, register_at_start, options.realtime, options.cloud_out);
@@ -155,7 +160,7 @@ CellRunSummary RunCell(const config::CellConfig& nominal_cell, const CellRunOpti
                       "the scenario's workpiece.registered = true needs depth cameras in the cell (avt.depth/1 plugins, "
                       "e.g. assets/cells/vision.toml) to register the workpiece from");
   }
-  if (options.live && !runtime.has_haptic()) {
+  if (options.live && !robot_only && !runtime.has_haptic()) {
     throw ConfigError(cell.source.string(), "plugins", "the desktop stand-in drives a haptic device: the cell has none "
                                                        "(assets/cells/teleoperation.toml has the simulated stylus)");
   }
@@ -164,19 +169,35 @@ CellRunSummary RunCell(const config::CellConfig& nominal_cell, const CellRunOpti
   const double dt = runtime.base_period_s();
   cell::FaultInjector faults(options.faults);
   cell::InProcessLink wire(cell.teleop.link_delay, dt);
-  cell::FaultyLink link(&wire, &faults);
-  std::unique_ptr<geometry::MeshDistance> wall;
-  if (cell.teleop.wall) {
-    wall = std::make_unique<geometry::MeshDistance>(mesh);
-    wall->SetPose(X_BW_nominal);
+  cell::FaultyLink link(robot_only ? options.remote : &wire, &faults);
+  std::unique_ptr<cell::OperatorSite> operator_site;
+  bool has_operator = true, watch_stylus = false;
+  double stylus_period = dt;
+  if (robot_only) {  // the station's stylus: the cell's haptic device, if it names one, at its period
+    for (const auto& pc : cell.plugins) {
+      if (plugin_host::PluginKind(registry, pc.plugin_id) == AVT_PLUGIN_KIND_HAPTIC) {
+        watch_stylus = true;
+        stylus_period = pc.period_s;
+      }
+    }
+  } else {
+    std::unique_ptr<geometry::MeshDistance> wall;
+    if (cell.teleop.wall) {
+      wall = std::make_unique<geometry::MeshDistance>(mesh);
+      wall->SetPose(X_BW_nominal);
+    }
+    operator_site = std::make_unique<cell::OperatorSite>(cell.teleop, &runtime, options.operator_script, options.live,
+                                                         std::move(wall), &link, &faults);
+    has_operator = operator_site->has_operator();
+    watch_stylus = operator_site->haptic();
+    stylus_period = operator_site->stylus_period_s();
   }
-  cell::OperatorSite operator_site(cell.teleop, &runtime, options.operator_script, options.live, std::move(wall), &link,
-                                   &faults);
   cell::RobotSite robot_site(cell, &runtime, chain, sensor_chain ? &*sensor_chain : nullptr, &workpiece, &vision, &link,
-                             &faults, &journal, operator_site.has_operator(), operator_site.haptic(),
-                             operator_site.stylus_period_s());
+                             &faults, &journal, has_operator, watch_stylus, stylus_period,
+                             robot_only ? options.link_timeout_s : 0.0);
+  cell::CellPipeline pipeline(&runtime, &robot_site, operator_site.get(), &faults);
+  if (robot_only && options.wait_for_operator) options.wait_for_operator();
   robot_site.Start();
-  cell::CellPipeline pipeline(&runtime, &robot_site, &operator_site, &faults);
   runtime.SetPacedToWallClock(options.realtime);
   runtime.Activate();
   // the wall clock's pace from here: activation (cameras compile their shaders) is not time the
@@ -220,7 +241,7 @@ CellRunSummary RunCell(const config::CellConfig& nominal_cell, const CellRunOpti
       frame.d = r.d;
       frame.phi_d = r.phi_d;
       frame.force = r.has_force ? r.force_normal : 0.0;
-      frame.device_force = operator_site.haptic_output().force;
+      if (operator_site) frame.device_force = operator_site->haptic_output().force;
       frame.reason = robot_site.supervisor().output().reason;
       frame.holding = robot_site.holding();
       frame.intrusion = r.intrusion;
@@ -249,8 +270,10 @@ CellRunSummary RunCell(const config::CellConfig& nominal_cell, const CellRunOpti
   summary.max_force_n = rs.max_force_n;
   summary.stops = rs.stops;
   summary.collisions = rs.collisions;
-  summary.max_haptic_n = operator_site.stats().max_haptic_n;
-  summary.max_wall_penetration_m = operator_site.stats().max_wall_penetration_m;
+  if (operator_site) {
+    summary.max_haptic_n = operator_site->stats().max_haptic_n;
+    summary.max_wall_penetration_m = operator_site->stats().max_wall_penetration_m;
+  }
   summary.simulated_s = runtime.time_s();
   summary.dropped_frame_sets = vision.dropped_frame_sets();
   summary.X_BW_vision = vision.enabled() ? vision.X_BW() : X_BW_nominal;

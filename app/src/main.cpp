@@ -16,6 +16,9 @@
 #include "avt/app/platform.h"
 #include "avt/app/reach_study.h"
 #include "avt/app/report.h"
+#ifdef AVT_HAVE_DDS
+#include "avt/app/sites.h"
+#endif
 #include "avt/app/snapshot.h"
 #include "avt/base/error.h"
 #include "avt/base/version.h"
@@ -61,6 +64,20 @@ commands:
                          teleoperation cell), the simulated cell on the wall clock; the keyboard,
                          mouse or gamepad stand in for the stylus (docs/GUI.md). --xr asks for a
                          headset and falls back to the window, saying why, when there is none.
+  cell [--cell FILE | --scenario FILE] [--duration S] [--wait S] [--domain N]
+       [--interface IF] [--peer ADDR]... [--log FILE.csv] [--out DIR]
+                         the robot's site alone (headless, on the wall clock): the devices, the
+                         controller, the supervisor and vision, taking the operator's commands
+                         over DDS from `avteleop station` (docs/DEPLOYMENT.md). It waits up to
+                         --wait s (default 60) for the station, then runs --duration s (default:
+                         the scenario's, else 60). A scenario gives the cell's side of it (the
+                         workpiece's placement, objects, faults); its operator is the station's.
+  station --scenario FILE [--duration S] [--wait S] [--domain N] [--interface IF]
+          [--peer ADDR]...
+                         the operator's site alone: the scenario's scripted operator at the stylus
+                         (the cell's haptic device, if it has one), Eq. (10) from the cell's state,
+                         commands to `avteleop cell` over DDS. --domain, --interface and --peer
+                         override the cell's [link] on both programs.
   fk [--cell FILE] Q1 .. QN
                          the tool pose p = [x y z roll pitch yaw] (m, rad) at joint values (rad)
   plugins                list the plugin files found (file, id, kind, ABI version)
@@ -207,6 +224,58 @@ void WatchStopSignals() {
   for (int s : {SIGINT, SIGTERM, SIGHUP}) sigaction(s, &action, nullptr);
 }
 
+// The run's summary on stdout (problems on stderr); the exit code of the run.
+int PrintRunSummary(const avt::app::CellRunSummary& summary, const std::string& record_dir) {
+  std::printf("[avteleop] ran %.2f s simulated in %.2f s: %d control periods, automatic %.2f s, held %.2f s, "
+              "closest approach %.2f mm\n",
+              summary.simulated_s, summary.wall_s, summary.rows, summary.automatic_s, summary.holding_s,
+              summary.min_distance_m * 1e3);
+  if (summary.max_force_n > 0.0) std::printf("[avteleop] largest pressing force %.1f N\n", summary.max_force_n);
+  if (summary.stops > 0) {
+    std::printf("[avteleop] the supervisor stopped the robot %d time(s), %d of them for a collision (docs/SAFETY.md)\n",
+                summary.stops, summary.collisions);
+  }
+  if (summary.max_force_n > 17.0) {
+    std::printf("[avteleop] warning: the tool pressed %.1f N, above the 17 N an expert applies: a collision, or "
+                "the workpiece is not where the model says (register it)\n", summary.max_force_n);
+  }
+  if (summary.registrations > 0) {
+    std::printf("[avteleop] vision registered the workpiece %d time(s) (first at %.2f s, the last took %.2f s): at the "
+                "end %.2f mm / %.3f deg from where it really is\n", summary.registrations, summary.first_registration_s,
+                summary.registration_wall_s, summary.registration_error_m * 1e3,
+                summary.registration_error_rad * 180.0 / M_PI);
+  }
+  if (summary.checked_frames > 0) {
+    std::printf("[avteleop] vision checked %d frame sets for intrusions: %d with one (first at %.2f s), largest "
+                "unexplained cluster %zu points; the slowest check took %.0f ms\n", summary.checked_frames,
+                summary.intrusion_frames, summary.first_intrusion_s, summary.largest_unexplained_cluster,
+                summary.max_check_wall_s * 1e3);
+  }
+  if (summary.degraded_fit_checks > 0) {
+    std::printf("[avteleop] vision found the workpiece's fit degraded in %d check(s), first at %.2f s\n",
+                summary.degraded_fit_checks, summary.first_degraded_s);
+  }
+  if (summary.dropped_frame_sets > 0) {
+    std::printf("[avteleop] %llu camera frame sets arrived while the vision thread was busy (dropped)\n",
+                static_cast<unsigned long long>(summary.dropped_frame_sets));
+  }
+  if (summary.recorded_frames > 0) {
+    std::printf("[avteleop] recorded %d depth frames to %s (PCD)\n", summary.recorded_frames, record_dir.c_str());
+  }
+  if (summary.stopped_by_signal) {
+    std::fprintf(stderr, "[avteleop] stopped by signal %d at %.2f s: the robot %s, every plugin deactivated, the log closed\n",
+                 summary.stopped_by_signal, summary.simulated_s,
+                 summary.stop_rest_s >= 0.0 ? "at rest" : "still moving when the grace period ended");
+  }
+  if (!summary.log_error.empty()) {  // the robot's run was unaffected; the record of it is not whole
+    std::fprintf(stderr, "[avteleop] error: the log is incomplete (%d of %d control periods written): %s\n",
+                 summary.log_rows, summary.rows, summary.log_error.c_str());
+    return 1;
+  }
+  std::printf("[avteleop] outputs: %s\n", summary.log.c_str());
+  return summary.stopped_by_signal ? 128 + summary.stopped_by_signal : 0;
+}
+
 int Run(Args& args, bool reach_only) {
   std::string cell_file = avt::config::DefaultCellConfigPath().string();
   std::string out_dir = reach_only ? "avteleop-out/reach" : "avteleop-out/headless-demo";
@@ -281,55 +350,69 @@ int Run(Args& args, bool reach_only) {
   const std::filesystem::path log =
       log_file.empty() ? std::filesystem::path(out_dir) / "log.csv" : std::filesystem::path(log_file);
   const auto summary = avt::app::RunCell(cell, options, log);
-  std::printf("[avteleop] ran %.2f s simulated in %.2f s: %d control periods, automatic %.2f s, held %.2f s, "
-              "closest approach %.2f mm\n",
-              summary.simulated_s, summary.wall_s, summary.rows, summary.automatic_s, summary.holding_s,
-              summary.min_distance_m * 1e3);
-  if (summary.max_force_n > 0.0) std::printf("[avteleop] largest pressing force %.1f N\n", summary.max_force_n);
-  if (summary.stops > 0) {
-    std::printf("[avteleop] the supervisor stopped the robot %d time(s), %d of them for a collision (docs/SAFETY.md)\n",
-                summary.stops, summary.collisions);
-  }
-  if (summary.max_force_n > 17.0) {
-    std::printf("[avteleop] warning: the tool pressed %.1f N, above the 17 N an expert applies: a collision, or "
-                "the workpiece is not where the model says (register it)\n", summary.max_force_n);
-  }
-  if (summary.registrations > 0) {
-    std::printf("[avteleop] vision registered the workpiece %d time(s) (first at %.2f s, the last took %.2f s): at the "
-                "end %.2f mm / %.3f deg from where it really is\n", summary.registrations, summary.first_registration_s,
-                summary.registration_wall_s, summary.registration_error_m * 1e3,
-                summary.registration_error_rad * 180.0 / M_PI);
-  }
-  if (summary.checked_frames > 0) {
-    std::printf("[avteleop] vision checked %d frame sets for intrusions: %d with one (first at %.2f s), largest "
-                "unexplained cluster %zu points; the slowest check took %.0f ms\n", summary.checked_frames,
-                summary.intrusion_frames, summary.first_intrusion_s, summary.largest_unexplained_cluster,
-                summary.max_check_wall_s * 1e3);
-  }
-  if (summary.degraded_fit_checks > 0) {
-    std::printf("[avteleop] vision found the workpiece's fit degraded in %d check(s), first at %.2f s\n",
-                summary.degraded_fit_checks, summary.first_degraded_s);
-  }
-  if (summary.dropped_frame_sets > 0) {
-    std::printf("[avteleop] %llu camera frame sets arrived while the vision thread was busy (dropped)\n",
-                static_cast<unsigned long long>(summary.dropped_frame_sets));
-  }
-  if (summary.recorded_frames > 0) {
-    std::printf("[avteleop] recorded %d depth frames to %s (PCD)\n", summary.recorded_frames, record_dir.c_str());
-  }
-  if (summary.stopped_by_signal) {
-    std::fprintf(stderr, "[avteleop] stopped by signal %d at %.2f s: the robot %s, every plugin deactivated, the log closed\n",
-                 summary.stopped_by_signal, summary.simulated_s,
-                 summary.stop_rest_s >= 0.0 ? "at rest" : "still moving when the grace period ended");
-  }
-  if (!summary.log_error.empty()) {  // the robot's run was unaffected; the record of it is not whole
-    std::fprintf(stderr, "[avteleop] error: the log is incomplete (%d of %d control periods written): %s\n",
-                 summary.log_rows, summary.rows, summary.log_error.c_str());
-    return 1;
-  }
-  std::printf("[avteleop] outputs: %s\n", summary.log.c_str());
-  return summary.stopped_by_signal ? 128 + summary.stopped_by_signal : 0;
+  return PrintRunSummary(summary, record_dir);
 }
+
+#ifdef AVT_HAVE_DDS
+// `avteleop cell` and `avteleop station`
+int Site(Args& args, bool station) {
+  const char* name = station ? "station" : "cell";
+  std::string cell_file = avt::config::DefaultCellConfigPath().string(), scenario_file, log_file;
+  std::string out_dir = "avteleop-out/cell";
+  avt::app::SiteRunOptions site;
+  bool duration_given = false;
+  while (!args.empty()) {
+    const std::string a = args.take();
+    if (a == "--cell" && !station) cell_file = TakeValue(args, a);
+    else if (a == "--scenario") scenario_file = TakeValue(args, a);
+    else if (a == "--log" && !station) log_file = TakeValue(args, a);
+    else if (a == "--out" && !station) out_dir = TakeValue(args, a);
+    else if (a == "--duration") {
+      site.duration_s = TakeNumber(args, a, 0.001, 86400.0);
+      duration_given = true;
+    } else if (a == "--wait") site.wait_s = TakeNumber(args, a, 0.0, 86400.0);
+    else if (a == "--domain") site.link.domain = static_cast<int>(TakeNumber(args, a, 0.0, 232.0));
+    else if (a == "--interface") site.link.interface = TakeValue(args, a);
+    else if (a == "--peer") site.link.peers.push_back(TakeValue(args, a));
+    else UsageError(std::string(name) + ": unknown option '" + a + "'");
+  }
+  if (station && scenario_file.empty()) {
+    UsageError("station: --scenario FILE is required (its scripted operator is at the stylus; the station's GUI is "
+               "not built yet)");
+  }
+  avt::config::ScenarioConfig scenario;
+  avt::app::CellRunOptions options;
+  if (!scenario_file.empty()) {
+    scenario = avt::config::LoadScenarioConfig(scenario_file);
+    cell_file = scenario.cell.string();
+    if (!duration_given) site.duration_s = scenario.duration;
+    avt::app::ApplyScenario(scenario, &options);
+    std::printf("[avteleop] %s: scenario '%s' (%s)\n", name, scenario.name.c_str(), scenario_file.c_str());
+  }
+  const auto cell = avt::config::LoadCellConfig(cell_file);
+  if (cell.plugins.empty()) {
+    throw avt::ConfigError(cell_file, "plugins", "the cell has no [plugins.*]: a site runs the cell's plugins");
+  }
+  site.stop_signal = &g_stop_signal;
+  WatchStopSignals();
+  if (station) {
+    if (!scenario.has_operator) {
+      throw avt::ConfigError(scenario_file, "operator", "the station needs the scenario's [operator] script");
+    }
+    const auto s = avt::app::RunStation(cell, &scenario.operator_script, site);
+    std::printf("[avteleop] station: ran %.2f s: %llu commands sent, %llu cell statuses taken (%llu rejected), the cell "
+                "restarted %d time(s), silent %d time(s) (longest %.3f s), largest haptic force %.2f N\n",
+                s.wall_s, static_cast<unsigned long long>(s.commands_sent),
+                static_cast<unsigned long long>(s.statuses_received), static_cast<unsigned long long>(s.statuses_rejected),
+                s.cell_restarts, s.silences, s.longest_silence_s, s.max_haptic_n);
+    return s.stopped_by_signal ? 128 + s.stopped_by_signal : 0;
+  }
+  const std::filesystem::path log =
+      log_file.empty() ? std::filesystem::path(out_dir) / "log.csv" : std::filesystem::path(log_file);
+  const auto summary = avt::app::RunCellSite(cell, options, site, log);
+  return PrintRunSummary(summary, "");
+}
+#endif
 
 int ForwardKinematics(Args& args) {
   std::string cell_file = avt::config::DefaultCellConfigPath().string();
@@ -446,6 +529,16 @@ int main(int argc, char** argv) {
     if (command == "report") return Report(args);
     if (command == "snapshot") return Snapshot(args);
     if (command == "gui") return Gui(args, std::string());
+#ifdef AVT_HAVE_DDS
+    if (command == "cell") return Site(args, false);
+    if (command == "station") return Site(args, true);
+#else
+    if (command == "cell" || command == "station") {
+      std::fprintf(stderr, "[avteleop] %s: this build has no DDS link (Cyclone DDS: cyclonedds-dev, cyclonedds-tools)\n",
+                   command.c_str());
+      return 1;
+    }
+#endif
     if (command == "version" || command == "--version") {
       std::printf("avteleop %s\n", AVT_VERSION_STRING);
       return 0;

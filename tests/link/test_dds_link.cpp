@@ -104,8 +104,8 @@ TEST_CASE("dds link: the sites find each other on loopback and the seam's messag
   f.tool = {{0.5, 0.0, 0.3}, {0.0, 0.01, 0.0}, {0, 0, 0}, 0.0, true};
   f.state = safety::State::kNear;
   f.d = 0.012;
-  const double q[6] = {0.0, -1.57, 1.57, 0.0, 1.57, 0.1};
-  cell.SetJoints(6, q, nullptr);
+  f.joints = 6;
+  f.q = {0.0, -1.57, 1.57, 0.0, 1.57, 0.1, 0.0};
   cell::CellFeedback fb;
   uint64_t n = 0;
   REQUIRE(WaitFor(
@@ -120,9 +120,8 @@ TEST_CASE("dds link: the sites find each other on loopback and the seam's messag
   CHECK(fb.state == safety::State::kNear);
   CHECK(fb.d == 0.012);
   CHECK(fb.tool.p == f.tool.p);
-  double qs[7] = {};
-  CHECK(station.joints(qs) == 6);
-  CHECK(qs[5] == 0.1);
+  CHECK(fb.joints == 6);
+  CHECK(fb.q[5] == 0.1);
   CHECK(station.peer_session() == cell.session());
 
   // a stream of 200 commands at 1 kHz: every one that arrives is newer than the last, the newest last

@@ -45,20 +45,19 @@ TEST_CASE("wire: a command and a status survive the conversion both ways") {
   f.force = {0, 0, 5.8};
   f.X_BW = Eigen::Translation3d(0.5, 0, 0.27) * Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitZ());
   f.workpiece_version = 3;
-  const double q[6] = {0.1, -1.5, 1.5, 0.0, 1.5, 0.2};
+  f.joints = 6;
+  f.q = {0.1, -1.5, 1.5, 0.0, 1.5, 0.2, 0.0};
   avteleop_msgs_msg_dds__CellStatus_ ws{};
-  link::wire::ToWire(f, 5, 0.0, 6, q, &ws);
+  link::wire::ToWire(f, 5, 0.0, &ws);
   cell::CellFeedback fb;
-  int joints = 0;
-  double qb[7] = {};
-  REQUIRE(link::wire::FromWire(ws, &fb, &joints, qb, &why));
+  REQUIRE(link::wire::FromWire(ws, &fb, &why));
   CHECK(fb.state == safety::State::kEngaged);
   CHECK(fb.tool.p == f.tool.p);
   CHECK(fb.tool.valid);
   CHECK(fb.force == f.force);
   CHECK((fb.X_BW.matrix() - f.X_BW.matrix()).norm() < 1e-12);
-  CHECK(joints == 6);
-  CHECK(qb[5] == 0.2);
+  CHECK(fb.joints == 6);
+  CHECK(fb.q[5] == 0.2);
 }
 
 TEST_CASE("wire: what must not reach a site is refused, naming the field") {
@@ -85,23 +84,21 @@ TEST_CASE("wire: what must not reach a site is refused, naming the field") {
   avteleop_msgs_msg_dds__CellStatus_ s{};
   s.workpiece.orientation.w = 1.0;
   cell::CellFeedback f;
-  int joints = 0;
-  double q[7];
-  REQUIRE(link::wire::FromWire(s, &f, &joints, q, &why));
+  REQUIRE(link::wire::FromWire(s, &f, &why));
   s.state = 6;
-  CHECK_FALSE(link::wire::FromWire(s, &f, &joints, q, &why));
+  CHECK_FALSE(link::wire::FromWire(s, &f, &why));
   CHECK(std::string(why).find("state") != std::string::npos);
   s.state = 0;
   s.joints = 8;
-  CHECK_FALSE(link::wire::FromWire(s, &f, &joints, q, &why));
+  CHECK_FALSE(link::wire::FromWire(s, &f, &why));
   s.joints = 2;
   s.q[1] = nan;
-  CHECK_FALSE(link::wire::FromWire(s, &f, &joints, q, &why));
+  CHECK_FALSE(link::wire::FromWire(s, &f, &why));
   s.q[1] = 0.0;
   s.workpiece.orientation.w = 0.5;  // not a rotation
-  CHECK_FALSE(link::wire::FromWire(s, &f, &joints, q, &why));
+  CHECK_FALSE(link::wire::FromWire(s, &f, &why));
   s.workpiece.orientation.w = 1.0;
   s.force.z = nan;
-  CHECK_FALSE(link::wire::FromWire(s, &f, &joints, q, &why));
+  CHECK_FALSE(link::wire::FromWire(s, &f, &why));
   CHECK(std::string(why).find("force") != std::string::npos);
 }

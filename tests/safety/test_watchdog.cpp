@@ -84,3 +84,18 @@ TEST_CASE("a stream that recovers clears its fault; an old stamp is stale") {
   w.Sample(0.09, std::numeric_limits<double>::quiet_NaN(), true);
   CHECK(w.Check(0.09) == StreamFault::kNotFinite);
 }
+
+TEST_CASE("a watchdog from the first sample: silent before it, late after it as any other") {
+  // a network link's commands start when the other site is up: before the first one nothing can
+  // engage (the deadman travels in them), after it a gap is a lost link
+  StreamWatchdog w;
+  w.Configure(0.001, 0.05);
+  w.SetFromFirstSample(true);
+  w.Arm(0.0);
+  CHECK(w.Check(10.0) == StreamFault::kNone);
+  w.Sample(10.0, 10.0, true);
+  CHECK(w.Check(10.04) == StreamFault::kNone);
+  CHECK(w.Check(10.06) == StreamFault::kLate);
+  w.Sample(10.07, 10.07, false);
+  CHECK(w.Check(10.07) == StreamFault::kNotFinite);
+}

@@ -1,5 +1,6 @@
 #include "avt/cell/robot_site.h"
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -28,7 +29,7 @@ safety::SupervisorParams SupervisorParamsOf(const config::SafetyConfig& s) {
 RobotSite::RobotSite(const config::CellConfig& cell, plugin_host::CellRuntime* runtime, const kinematics::Chain& chain,
                      const kinematics::Chain* sensor_chain, geometry::MeshDistance* workpiece, VisionRuntime* vision,
                      Link* link, const FaultInjector* faults, Journal* journal, bool has_operator, bool watch_stylus,
-                     double stylus_period_s)
+                     double stylus_period_s, double link_timeout_s)
     : cell_(cell),
       runtime_(*runtime),
       workpiece_(*workpiece),
@@ -79,8 +80,13 @@ RobotSite::RobotSite(const config::CellConfig& cell, plugin_host::CellRuntime* r
   watch(safety::Stream::kRobotState, runtime_.robot_period_s());
   watch(safety::Stream::kVision, runtime_.controller_period_s());
   if (runtime_.has_wrench()) watch(safety::Stream::kWrench, runtime_.wrench_period_s());
-  if (watch_stylus_) watch(safety::Stream::kHaptic, stylus_period_s_);
-  if (has_operator_) watch(safety::Stream::kOperatorLink, watch_stylus_ ? stylus_period_s_ : dt_);
+  // what travels on the link: over a network, at least the link's timeout, and watched from the
+  // first command on (the station sends once it has the cell's state: until then nothing engages)
+  auto watch_link = [&](safety::Stream stream, double period) {
+    supervisor_.Watch(stream, period, std::max(wp * period, link_timeout_s), 0.0, link_timeout_s > 0.0);
+  };
+  if (watch_stylus_) watch_link(safety::Stream::kHaptic, stylus_period_s_);
+  if (has_operator_) watch_link(safety::Stream::kOperatorLink, watch_stylus_ ? stylus_period_s_ : dt_);
 }
 
 void RobotSite::Start() { supervisor_.Start(0.0); }
@@ -141,6 +147,8 @@ bool RobotSite::Sense(double t) {
   feedback_.force = contact_valid_ ? contact_ : Eigen::Vector3d::Zero();
   feedback_.X_BW = workpiece_.pose();
   feedback_.workpiece_version = workpiece_version_;
+  feedback_.joints = static_cast<int>(std::min<Eigen::Index>(k.q.size(), static_cast<Eigen::Index>(feedback_.q.size())));
+  for (int i = 0; i < feedback_.joints; ++i) feedback_.q[static_cast<size_t>(i)] = k.q[i];
   link_.SendFeedback(t, feedback_);
   return true;
 }

@@ -110,6 +110,17 @@ CellConfig LoadCellConfig(const std::filesystem::path& file) {
     if (!(s.operator_link_period > 0.0 && s.operator_link_period <= 1.0)) safety->Fail("operator_link_period", "must be in (0, 1] s");
   }
 
+  if (auto link = root.OptionalTable("link")) {
+    LinkConfig& l = cell.link;
+    l.line = root.LineOf("link");
+    l.domain = static_cast<int>(link->GetInt("domain", l.domain));
+    if (!(l.domain >= 0 && l.domain <= 232)) link->Fail("domain", "must be in [0, 232] (a DDS domain)");
+    l.interface = link->GetString("interface", l.interface);
+    if (l.interface.empty() || l.interface.size() > 15) link->Fail("interface", "must name a network interface (ip -br link)");
+    l.peers = link->GetStrings("peers", {});
+    l.timeout = link->GetDouble("timeout", l.timeout);
+    if (!(l.timeout >= 0.002 && l.timeout <= 1.0)) link->Fail("timeout", "must be in [0.002, 1] s");
+  }
   if (auto vision = root.OptionalTable("vision")) {
     VisionConfig& v = cell.vision;
     v.line = root.LineOf("vision");

@@ -73,8 +73,6 @@ void Latched(dds_qos_t* q) {
 
 struct OutFeedback {
   cell::CellFeedback feedback;
-  int joints = 0;
-  std::array<double, wire::kMaxJoints> q{}, q_dot{};
 };
 struct InCommand {
   cell::OperatorCommand command;
@@ -82,8 +80,6 @@ struct InCommand {
 };
 struct InFeedback {
   cell::CellFeedback feedback;
-  int joints = 0;
-  std::array<double, wire::kMaxJoints> q{};
   Clock::time_point arrival;
 };
 
@@ -109,9 +105,7 @@ struct DdsLink::Impl {
   std::thread sender, receiver;
 
   // the loop's side
-  OutFeedback next;            // the joints of the next SendFeedback
-  std::array<double, wire::kMaxJoints> received_q{};
-  int received_joints = 0;
+  OutFeedback next;
 
   // the receiver's side: the other site's session and the newest counter taken of it
   uint64_t peer = 0, newest = 0;
@@ -124,7 +118,7 @@ struct DdsLink::Impl {
   // the sender's messages, their strings and sequences pointing at storage of their own
   std::vector<std::string> names;
   std::vector<char*> name_pointers;
-  std::array<double, wire::kMaxJoints> position{}, velocity{};
+  std::array<double, wire::kMaxJoints> position{};
 };
 
 DdsLink::DdsLink(Role role, const DdsLinkOptions& options) : role_(role), impl_(std::make_unique<Impl>()) {
@@ -243,16 +237,16 @@ DdsLink::DdsLink(Role role, const DdsLinkOptions& options) : role_(role), impl_(
       bool got = false;
       while (s.out_feedback.Pop(&f)) got = true;
       if (!got) continue;
-      wire::ToWire(f.feedback, session_, wall, f.joints, f.q.data(), &status);
+      wire::ToWire(f.feedback, session_, wall, &status);
       if (dds_write(s.status_writer, &status) >= 0) stats_.sent.fetch_add(1, std::memory_order_relaxed);
       // the ROS 2 views of the same period
-      const auto n = static_cast<uint32_t>(std::min<size_t>(static_cast<size_t>(f.joints), s.name_pointers.size()));
-      s.position = f.q;
-      s.velocity = f.q_dot;
+      const auto n = static_cast<uint32_t>(
+          std::min<size_t>(static_cast<size_t>(std::clamp(f.feedback.joints, 0, wire::kMaxJoints)), s.name_pointers.size()));
+      for (size_t i = 0; i < s.position.size(); ++i) s.position[i] = f.feedback.q[i];
       joints.header.stamp = wire::Stamp(wall);
       joints.name = {n, n, s.name_pointers.data(), false};
       joints.position = {n, n, s.position.data(), false};
-      joints.velocity = {n, n, s.velocity.data(), false};
+      joints.velocity = {0, 0, nullptr, false};  // the seam carries positions
       joints.effort = {0, 0, nullptr, false};
       dds_write(s.joints_writer, &joints);
       wrench.header.stamp = wire::Stamp(wall);
@@ -325,7 +319,7 @@ DdsLink::DdsLink(Role role, const DdsLinkOptions& options) : role_(role), impl_(
           s.in_commands.Push(in);
         } else {
           InFeedback in;
-          if (!wire::FromWire(status, &in.feedback, &in.joints, in.q.data(), &why)) {
+          if (!wire::FromWire(status, &in.feedback, &why)) {
             stats_.rejected.fetch_add(1, std::memory_order_relaxed);
             s.last_rejection.store(why, std::memory_order_relaxed);
             continue;
@@ -375,20 +369,6 @@ void DdsLink::SendFeedback(double, const cell::CellFeedback& feedback) {
   if (!m.pending.exchange(true, std::memory_order_acq_rel)) m.wake.release();
 }
 
-void DdsLink::SetJoints(int count, const double* q, const double* q_dot) {
-  Impl& m = *impl_;
-  m.next.joints = std::max(0, std::min(count, wire::kMaxJoints));
-  for (int i = 0; i < m.next.joints; ++i) {
-    m.next.q[static_cast<size_t>(i)] = q[i];
-    m.next.q_dot[static_cast<size_t>(i)] = q_dot ? q_dot[i] : 0.0;
-  }
-}
-
-int DdsLink::joints(double* q) const {
-  for (int i = 0; i < impl_->received_joints; ++i) q[i] = impl_->received_q[static_cast<size_t>(i)];
-  return impl_->received_joints;
-}
-
 bool DdsLink::ReceiveCommand(double now_s, cell::OperatorCommand* command) {
   if (role_ != Role::kCell) return false;
   InCommand in;
@@ -414,8 +394,6 @@ bool DdsLink::ReceiveFeedback(double now_s, cell::CellFeedback* feedback) {
   *feedback = in.feedback;
   feedback->stamp_s = arrived;
   feedback->tool.stamp_s = arrived - (in.feedback.stamp_s - in.feedback.tool.stamp_s);
-  impl_->received_joints = in.joints;
-  impl_->received_q = in.q;
   stats_.received.fetch_add(1, std::memory_order_relaxed);
   return true;
 }

@@ -41,8 +41,7 @@ void ToWire(const cell::OperatorCommand& in, uint64_t session, double wall_s, av
   out->reregisters = in.reregisters;
 }
 
-void ToWire(const cell::CellFeedback& in, uint64_t session, double wall_s, int joints, const double* q,
-            avteleop_msgs_msg_dds__CellStatus_* out) {
+void ToWire(const cell::CellFeedback& in, uint64_t session, double wall_s, avteleop_msgs_msg_dds__CellStatus_* out) {
   out->header.stamp = Stamp(wall_s);
   out->session = session;
   out->counter = in.sequence;
@@ -60,9 +59,9 @@ void ToWire(const cell::CellFeedback& in, uint64_t session, double wall_s, int j
   const Eigen::Quaterniond r(in.X_BW.linear());
   out->workpiece.orientation = {r.x(), r.y(), r.z(), r.w()};
   out->workpiece_version = in.workpiece_version;
-  const int n = joints < 0 ? 0 : (joints > kMaxJoints ? kMaxJoints : joints);
+  const int n = in.joints < 0 ? 0 : (in.joints > kMaxJoints ? kMaxJoints : in.joints);
   out->joints = static_cast<uint8_t>(n);
-  for (int i = 0; i < kMaxJoints; ++i) out->q[i] = i < n ? q[i] : 0.0;
+  for (int i = 0; i < kMaxJoints; ++i) out->q[i] = i < n ? in.q[static_cast<size_t>(i)] : 0.0;
 }
 
 bool FromWire(const avteleop_msgs_msg_dds__OperatorCommand_& in, cell::OperatorCommand* out, const char** why) {
@@ -86,8 +85,7 @@ bool FromWire(const avteleop_msgs_msg_dds__OperatorCommand_& in, cell::OperatorC
   return true;
 }
 
-bool FromWire(const avteleop_msgs_msg_dds__CellStatus_& in, cell::CellFeedback* out, int* joints, double* q,
-              const char** why) {
+bool FromWire(const avteleop_msgs_msg_dds__CellStatus_& in, cell::CellFeedback* out, const char** why) {
   const double p[3] = {in.tool_position.x, in.tool_position.y, in.tool_position.z};
   const double v[3] = {in.tool_velocity.x, in.tool_velocity.y, in.tool_velocity.z};
   const double a[3] = {in.tool_acceleration.x, in.tool_acceleration.y, in.tool_acceleration.z};
@@ -120,8 +118,8 @@ bool FromWire(const avteleop_msgs_msg_dds__CellStatus_& in, cell::CellFeedback* 
   out->X_BW.linear() = Eigen::Quaterniond(o.w, o.x, o.y, o.z).normalized().toRotationMatrix();
   out->X_BW.translation() = Eigen::Vector3d(w[0], w[1], w[2]);
   out->workpiece_version = in.workpiece_version;
-  *joints = in.joints;
-  for (int i = 0; i < in.joints; ++i) q[i] = in.q[i];
+  out->joints = in.joints;
+  for (int i = 0; i < kMaxJoints; ++i) out->q[static_cast<size_t>(i)] = i < in.joints ? in.q[i] : 0.0;
   return true;
 }
 

@@ -9,17 +9,15 @@
 
 namespace avt::link::wire {
 
-// The cell's joints travel in CellStatus (q) beside the feedback.
+// The most joints CellStatus carries.
 inline constexpr int kMaxJoints = 7;
 
 void ToWire(const cell::OperatorCommand& in, uint64_t session, double wall_s, avteleop_msgs_msg_dds__OperatorCommand_* out);
-void ToWire(const cell::CellFeedback& in, uint64_t session, double wall_s, int joints, const double* q,
-            avteleop_msgs_msg_dds__CellStatus_* out);
+void ToWire(const cell::CellFeedback& in, uint64_t session, double wall_s, avteleop_msgs_msg_dds__CellStatus_* out);
 
 // False (and `why` says which field) when the message must not reach the site.
 bool FromWire(const avteleop_msgs_msg_dds__OperatorCommand_& in, cell::OperatorCommand* out, const char** why);
-bool FromWire(const avteleop_msgs_msg_dds__CellStatus_& in, cell::CellFeedback* out, int* joints, double* q,
-              const char** why);
+bool FromWire(const avteleop_msgs_msg_dds__CellStatus_& in, cell::CellFeedback* out, const char** why);
 
 // The ROS 2 stamp of a wall-clock time in seconds.
 builtin_interfaces_msg_dds__Time_ Stamp(double wall_s);

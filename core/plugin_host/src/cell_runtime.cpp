@@ -21,8 +21,14 @@ int Rank(const std::string& kind) { return kind == AVT_PLUGIN_KIND_CONTROLLER ? 
 
 }  // namespace
 
+std::string PluginKind(const PluginRegistry& registry, const std::string& plugin_id) {
+  const auto library = registry.LibraryFor(plugin_id);
+  const avt_plugin_descriptor_t* d = library->Find(plugin_id);
+  return d && d->kind ? d->kind : "";
+}
+
 CellRuntime::CellRuntime(const config::CellConfig& cell, const PluginRegistry& registry, LogSink sink,
-                         const SimScene* sim_scene)
+                         const SimScene* sim_scene, Site site)
     : sink_(std::move(sink)) {
   clock_.SetSimulated(true);
   const std::string file = cell.source.string();
@@ -36,6 +42,7 @@ CellRuntime::CellRuntime(const config::CellConfig& cell, const PluginRegistry& r
                  z = cr * cp * sy - sr * sp * cy;
     workpiece_pose = {{X.xyz[0], X.xyz[1], X.xyz[2]}, {w, x, y, z}};
   }
+  std::vector<const config::PluginConfig*> here;  // the plugins this site runs
   for (const auto& pc : cell.plugins) {
     std::shared_ptr<PluginLibrary> library;
     try {
@@ -43,6 +50,12 @@ CellRuntime::CellRuntime(const config::CellConfig& cell, const PluginRegistry& r
     } catch (const ConfigError& e) {
       throw ConfigError(file, "plugins." + pc.name + ".plugin", e.reason(), pc.line);
     }
+    if (site != Site::kBoth) {
+      const avt_plugin_descriptor_t* d = library->Find(pc.plugin_id);
+      const bool haptic = d && d->kind && std::strcmp(d->kind, AVT_PLUGIN_KIND_HAPTIC) == 0;
+      if (haptic != (site == Site::kOperator)) continue;  // the other site's
+    }
+    here.push_back(&pc);
     auto instance = PluginInstance::Create(library, pc.plugin_id, pc.name, pc.params, &clock_, sink_,
                                            [&](InstanceHost& host) {
                                              host.SetCellState(&last_valid_state_, &have_valid_state_);
@@ -87,8 +100,12 @@ CellRuntime::CellRuntime(const config::CellConfig& cell, const PluginRegistry& r
                    [](const auto& a, const auto& b) { return Rank(a->kind()) < Rank(b->kind()); });
 
   // every period must be a whole number of base periods
+  // (a site with none of the cell's plugins, e.g. a station with an ideal stylus, keeps the cell's)
   double shortest = 1e9;
-  for (const auto& pc : cell.plugins) shortest = std::min(shortest, pc.period_s);
+  for (const auto* pc : here) shortest = std::min(shortest, pc->period_s);
+  if (here.empty()) {
+    for (const auto& pc : cell.plugins) shortest = std::min(shortest, pc.period_s);
+  }
   if (!cell.plugins.empty()) base_period_s_ = shortest;
   for (const auto& instance : instances_) {
     const auto it = std::find_if(cell.plugins.begin(), cell.plugins.end(),

@@ -62,9 +62,10 @@ const char* FaultReason(Stream stream, StreamFault fault) {
 
 Supervisor::Supervisor(const SupervisorParams& params) : params_(params) {}
 
-void Supervisor::Watch(Stream stream, double period_s, double timeout_s, double max_age_s) {
+void Supervisor::Watch(Stream stream, double period_s, double timeout_s, double max_age_s, bool from_first_sample) {
   auto& w = watchdogs_[static_cast<int>(stream)];
   w.Configure(period_s, timeout_s, max_age_s);
+  w.SetFromFirstSample(from_first_sample);
   w.Arm(0.0);
 }
 

@@ -45,7 +45,10 @@ StreamFault StreamWatchdog::Check(double now_s) const {
   if (!armed_) return StreamFault::kNone;
   // a small tolerance so that "exactly 1.5 periods" in simulated time does not flip on round-off
   const double tolerance = 1e-9;
-  if (!seen_) return now_s - armed_at_s_ > timeout_s_ + tolerance ? StreamFault::kNeverSeen : StreamFault::kNone;
+  if (!seen_) {
+    if (from_first_sample_) return StreamFault::kNone;
+    return now_s - armed_at_s_ > timeout_s_ + tolerance ? StreamFault::kNeverSeen : StreamFault::kNone;
+  }
   if (!finite_) return StreamFault::kNotFinite;
   if (now_s - last_fresh_s_ > timeout_s_ + tolerance) return repeating_ ? StreamFault::kStale : StreamFault::kLate;
   if (max_age_s_ > 0.0 && now_s - last_stamp_s_ > max_age_s_ + tolerance) return StreamFault::kStale;

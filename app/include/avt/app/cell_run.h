@@ -21,6 +21,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include "avt/cell/link.h"
 #include "avt/cell/live_operator.h"
 #include "avt/cell/vision_runtime.h"
 #include "avt/config/cell_config.h"
@@ -81,6 +82,14 @@ struct CellRunOptions {
   // (at most kStopGraceS more of cell time), deactivates every plugin, ends the log with a line
   // saying why, and returns with `stopped_by_signal` set. Null: not watched.
   const volatile std::sig_atomic_t* stop_signal = nullptr;
+  // The robot's site alone (`avteleop cell`): the operator's commands come over `remote` (a network
+  // link: core/link), the cell's haptic device runs at the station, and the run is on the wall
+  // clock (`realtime` must be set). Null: the one-process run (both sites, the in-process link).
+  cell::Link* remote = nullptr;
+  double link_timeout_s = 0.0;  // the operator-link and stylus watchdogs over `remote` (RobotSite)
+  // With `remote`: called before the plugins are activated; returns when the operator's site is
+  // there (or throws, saying why it gave up).
+  std::function<void()> wait_for_operator;
 };
 
 // How long a stopping run goes on for the robot to come to rest (s of cell time).

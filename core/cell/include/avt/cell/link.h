@@ -52,6 +52,8 @@ struct CellFeedback {
   Eigen::Vector3d force = Eigen::Vector3d::Zero();  // N, B: the compensated contact force (0 without F/T)
   Eigen::Isometry3d X_BW = Eigen::Isometry3d::Identity();  // the workpiece where vision has it
   uint64_t workpiece_version = 0;   // increments when X_BW changes (a registration)
+  int joints = 0;                   // the robot's measured joints (the station renders the arm)
+  std::array<double, 7> q{};        // rad, the first `joints`
 };
 
 // What carries the seam's messages. An implementation decides delay, loss and order; Receive

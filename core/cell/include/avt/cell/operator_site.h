@@ -57,6 +57,12 @@ class OperatorSite {
   // The operator's columns of the period's record.
   void FillRecord(PeriodRecord* record);
 
+  // The robot's site restarted (a network link saw a new session): forget its state, anchor again
+  // on the next feedback (the script or the person starts from where the tool is now).
+  void Resync() {
+    anchored_ = false;
+    have_feedback_ = false;
+  }
   bool anchored() const { return anchored_; }
   const haptics::HapticOutput& haptic_output() const { return haptic_out_; }
   const CellFeedback& feedback() const { return feedback_; }

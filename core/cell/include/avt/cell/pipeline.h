@@ -19,8 +19,9 @@ namespace avt::cell {
 
 class CellPipeline {
  public:
+  // `op` null: the operator's site runs elsewhere (`avteleop cell`: its commands come over the link).
   CellPipeline(plugin_host::CellRuntime* runtime, RobotSite* robot, OperatorSite* op, FaultInjector* faults)
-      : runtime_(*runtime), robot_(*robot), op_(*op), faults_(*faults) {}
+      : runtime_(*runtime), robot_(*robot), op_(op), faults_(*faults) {}
 
   // The first half of a period; false when the robot has given no state yet (the period is over:
   // Finish() is still to be called and only ends it).
@@ -37,17 +38,19 @@ class CellPipeline {
       runtime_.EndStep();
       return false;
     }
-    op_.Step(t_);
+    if (op_) op_->Step(t_);
     robot_.Act(t_);
     runtime_.EndStep();
-    return robot_.Record(t_, [this](PeriodRecord* r) { op_.FillRecord(r); });
+    return robot_.Record(t_, [this](PeriodRecord* r) {
+      if (op_) op_->FillRecord(r);
+    });
   }
   double time_s() const { return t_; }
 
  private:
   plugin_host::CellRuntime& runtime_;
   RobotSite& robot_;
-  OperatorSite& op_;
+  OperatorSite* op_;
   FaultInjector& faults_;
   double t_ = 0.0;
   bool sensed_ = false;

@@ -46,11 +46,14 @@ class RobotSite {
  public:
   // `has_operator`: an operator site sends commands (else the automatic mode, if any, drives).
   // `watch_stylus`: the operator's stylus health travels in the commands and is watched here.
+  // `link_timeout_s` > 0: the link is a network (docs/DEPLOYMENT.md): the operator-link and
+  // stylus watchdogs fire after at least this long without a command, not after
+  // safety.watchdog_periods stylus periods (1.5 ms at 1 kHz: a network's jitter, not a lost link).
   // Checks the robot plugin's joint count against the cell's chain (throws avt::ConfigError).
   RobotSite(const config::CellConfig& cell, plugin_host::CellRuntime* runtime, const kinematics::Chain& chain,
             const kinematics::Chain* sensor_chain, geometry::MeshDistance* workpiece, VisionRuntime* vision,
             Link* link, const FaultInjector* faults, Journal* journal, bool has_operator, bool watch_stylus,
-            double stylus_period_s);
+            double stylus_period_s, double link_timeout_s = 0.0);
 
   // Arms the supervisor at t = 0. [before the loop]
   void Start();

@@ -103,6 +103,19 @@ struct PluginConfig {
   int line = 0;
 };
 
+// The two sites' network link (`avteleop cell` / `avteleop station`, docs/DEPLOYMENT.md). Both
+// sites read the same file.
+struct LinkConfig {
+  int domain = 0;                  // DDS domain, 0..232
+  std::string interface = "lo";    // the network interface; "lo": this machine only
+  std::vector<std::string> peers;  // unicast discovery addresses (default on "lo": 127.0.0.1)
+  // s: the robot site stops when no command (or no stylus sample) came for this long — the
+  // operator-link and stylus watchdogs over the network (the paper's budget: 50 ms stylus ->
+  // robot); also the DDS deadline of the command and of the status
+  double timeout = 0.05;
+  int line = 0;
+};
+
 struct CellConfig {
   std::filesystem::path source;  // the file this was read from
   std::string name;
@@ -114,6 +127,7 @@ struct CellConfig {
   TeleopConfig teleop;
   SafetyConfig safety;
   VisionConfig vision;
+  LinkConfig link;
 };
 
 // Reads and validates a cell config; throws avt::ConfigError naming the file, line and key.

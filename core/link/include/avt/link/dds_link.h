@@ -90,12 +90,6 @@ class DdsLink final : public cell::Link {
   void SendFeedback(double now_s, const cell::CellFeedback& feedback) override;
   bool ReceiveFeedback(double now_s, cell::CellFeedback* feedback) override;
 
-  // The robot's joints (the cell: JointState, and the station's rendering). [the site's loop]
-  // Travels with the next SendFeedback.
-  void SetJoints(int count, const double* q, const double* q_dot);
-  // The station: the joints that came with the last received feedback (count 0: none yet).
-  int joints(double* q) const;
-
   // True when a writer of the stream this site reads is matched (the other site is up).
   bool peer_present() const { return stats_.peers_matched.load(std::memory_order_relaxed) > 0; }
   // The other site's session: nonzero once a message came; it changes when the other site restarts.

@@ -17,6 +17,15 @@
 
 namespace avt::plugin_host {
 
+// Which of a cell's plugins a runtime runs: all of them (one process), the robot site's (every
+// plugin but the haptic devices: `avteleop cell`) or the operator site's (the haptic devices only:
+// `avteleop station`). Both sites read the same cell file.
+enum class Site { kBoth, kRobot, kOperator };
+
+// The kind (AVT_PLUGIN_KIND_*) of the plugin `plugin_id` names, from its file's descriptor,
+// without creating an instance. Throws avt::ConfigError as CellRuntime does for an unknown id.
+std::string PluginKind(const PluginRegistry& registry, const std::string& plugin_id);
+
 class CellRuntime {
  public:
   // Creates and initialises every [plugins.*] instance of `cell`. Throws avt::ConfigError naming
@@ -24,8 +33,9 @@ class CellRuntime {
   // multiple of the shortest one, init failed, ...).
   // `sim_scene`: the simulated cell's truth offered to plugins as avt.sim-scene/1 (null: not
   // offered); it must outlive the runtime.
+  // `site`: which of the plugins run here (the base period is the shortest of those).
   CellRuntime(const config::CellConfig& cell, const PluginRegistry& registry, LogSink sink = StderrLogSink,
-              const SimScene* sim_scene = nullptr);
+              const SimScene* sim_scene = nullptr, Site site = Site::kBoth);
   ~CellRuntime();
 
   // The cell will be stepped at the wall clock's pace (HostClock::SetPaced): plugins see

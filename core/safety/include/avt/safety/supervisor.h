@@ -98,7 +98,9 @@ class Supervisor {
 
   // Watch `stream` (period and optional timeout/age as StreamWatchdog::Configure). Streams that are
   // not watched never fire. [main-thread, before Start]
-  void Watch(Stream stream, double period_s, double timeout_s = 0.0, double max_age_s = 0.0);
+  // `from_first_sample`: StreamWatchdog::SetFromFirstSample.
+  void Watch(Stream stream, double period_s, double timeout_s = 0.0, double max_age_s = 0.0,
+             bool from_first_sample = false);
   // Arms every watched stream at `now_s` and starts in kFar.
   void Start(double now_s);
 

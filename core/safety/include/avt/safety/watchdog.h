@@ -29,6 +29,10 @@ class StreamWatchdog {
   // Starts watching at `now_s`; until the first sample the stream counts as not yet seen.
   void Arm(double now_s);
   void Disarm() { armed_ = false; }
+  // The stream is not late before its first sample, only after it: for a stream whose absence
+  // cannot move the robot (the operator's commands carry the deadman: none, no engagement) and
+  // that only starts once the other site is up (a network link).
+  void SetFromFirstSample(bool on) { from_first_sample_ = on; }
   bool armed() const { return armed_; }
 
   // One sample arrived at host time now_s, stamped stamp_s by its source.
@@ -46,6 +50,7 @@ class StreamWatchdog {
   double max_age_s_ = 0.0;
   bool armed_ = false;
   bool seen_ = false;
+  bool from_first_sample_ = false;
   bool finite_ = true;
   bool repeating_ = false;  // the last samples did not advance the stamp
   double armed_at_s_ = 0.0;

@@ -1,0 +1,54 @@
+// The two sites as two programs (docs/DEPLOYMENT.md): `avteleop cell` runs the robot's site (the
+// devices, the controller, the supervisor, vision; headless) and `avteleop station` the
+// operator's (the stylus, Eq. (10), the scripted operator), joined by the DDS link (core/link).
+// Built when Cyclone DDS is there (AVT_HAVE_DDS).
+#pragma once
+
+#include <csignal>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "avt/app/cell_run.h"
+#include "avt/config/cell_config.h"
+#include "avt/config/scenario_config.h"
+
+namespace avt::app {
+
+// What the command line may override of the cell's [link].
+struct LinkOverrides {
+  int domain = -1;         // < 0: the cell's
+  std::string interface;   // empty: the cell's
+  std::vector<std::string> peers;  // empty: the cell's
+};
+
+struct SiteRunOptions {
+  double duration_s = 60.0;  // s of wall time once the other site is there
+  double wait_s = 60.0;      // s to wait for the other site before giving up (exit 1)
+  LinkOverrides link;
+  const volatile std::sig_atomic_t* stop_signal = nullptr;
+};
+
+// The robot's site: RunCell with the operator's commands from the network, after the station is
+// there. Throws std::runtime_error when no station appeared within `wait_s`.
+CellRunSummary RunCellSite(const config::CellConfig& cell, CellRunOptions options, const SiteRunOptions& site,
+                           const std::filesystem::path& log_file);
+
+struct StationRunSummary {
+  double wall_s = 0.0;             // s of the station's loop
+  uint64_t commands_sent = 0;
+  uint64_t statuses_received = 0;
+  uint64_t statuses_rejected = 0;  // dropped on arrival: a bad value
+  int cell_restarts = 0;           // the cell's session changed during the run
+  int silences = 0;                // times the cell went silent for longer than [link] timeout
+  double longest_silence_s = 0.0;
+  double max_haptic_n = 0.0;
+  int stopped_by_signal = 0;
+};
+
+// The operator's site, headless, with the scenario's scripted operator at the stylus (the
+// scenario names the cell; the cell's haptic device, if any, runs here).
+StationRunSummary RunStation(const config::CellConfig& cell, const config::OperatorScript* script,
+                             const SiteRunOptions& site);
+
+}  // namespace avt::app

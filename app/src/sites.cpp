@@ -1,0 +1,201 @@
+// The two sites as two programs: the wiring of RunCell for the robot's site over the DDS link, and
+// the operator's site's own loop.
+#include "avt/app/sites.h"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <memory>
+#include <stdexcept>
+#include <thread>
+
+#include "avt/cell/fault_injector.h"
+#include "avt/cell/journal.h"
+#include "avt/cell/operator_site.h"
+#include "avt/geometry/mesh.h"
+#include "avt/geometry/mesh_distance.h"
+#include "avt/kinematics/chain.h"
+#include "avt/link/dds_link.h"
+#include "avt/plugin_host/cell_runtime.h"
+#include "placement.h"
+
+namespace avt::app {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+link::DdsLinkOptions LinkOptions(const config::CellConfig& cell, const LinkOverrides& o, double deadline_s) {
+  link::DdsLinkOptions l;
+  l.domain = o.domain >= 0 ? o.domain : cell.link.domain;
+  l.interface = o.interface.empty() ? cell.link.interface : o.interface;
+  l.peers = o.peers.empty() ? cell.link.peers : o.peers;
+  l.deadline_s = deadline_s;
+  l.source = cell.source.string();
+  return l;
+}
+
+std::string Where(const link::DdsLinkOptions& l) {
+  return "domain " + std::to_string(l.domain) + ", interface " + l.interface;
+}
+
+// Waits for the other site's writer; false when `wait_s` passed or a stop signal came.
+bool WaitForPeer(const link::DdsLink& link, const SiteRunOptions& site, const char* who, const std::string& where) {
+  const auto t0 = Clock::now();
+  double next_note = 0.0;
+  while (!link.peer_present()) {
+    const double waited = std::chrono::duration<double>(Clock::now() - t0).count();
+    if (site.stop_signal && *site.stop_signal) return false;
+    if (waited >= site.wait_s) return false;
+    if (waited >= next_note) {
+      std::printf("[avteleop] waiting for %s (%s)%s\n", who, where.c_str(), next_note == 0.0 ? "" : " ...");
+      std::fflush(stdout);
+      next_note += 5.0;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  return true;
+}
+
+}  // namespace
+
+CellRunSummary RunCellSite(const config::CellConfig& cell, CellRunOptions options, const SiteRunOptions& site,
+                           const std::filesystem::path& log_file) {
+  const link::DdsLinkOptions lo = LinkOptions(cell, site.link, cell.link.timeout);
+  auto joint_names = [&] {
+    const auto chain = kinematics::Chain::FromUrdfFile(cell.robot.urdf, cell.robot.base_link, cell.robot.tip_link,
+                                                        cell.robot.joints);
+    std::vector<std::string> names;
+    for (int i = 0; i < chain.num_joints(); ++i) names.push_back(chain.joint(i).name);
+    return names;
+  };
+  link::DdsLinkOptions with_names = lo;
+  with_names.joint_names = joint_names();
+  link::DdsLink dds(link::Role::kCell, with_names);
+  std::printf("[avteleop] cell: the robot's site on DDS (%s); topics rt/avteleop/*\n", Where(lo).c_str());
+  options.remote = &dds;
+  options.realtime = true;
+  options.link_timeout_s = cell.link.timeout;
+  options.operator_script = nullptr;  // the operator is at the station
+  options.live = nullptr;
+  options.wait_for_operator = [&] {
+    if (!WaitForPeer(dds, site, "the operator station (avteleop station)", Where(lo))) {
+      if (site.stop_signal && *site.stop_signal) throw std::runtime_error("stopped while waiting for the operator station");
+      char why[256];
+      std::snprintf(why, sizeof why,
+                    "no operator station appeared within %.0f s (%s): start `avteleop station` with the same cell "
+                    "file, or check [link] and the firewall (docs/DEPLOYMENT.md)",
+                    site.wait_s, Where(lo).c_str());
+      throw std::runtime_error(why);
+    }
+    std::printf("[avteleop] cell: the operator station is there; the robot moves when the operator engages\n");
+    std::fflush(stdout);
+  };
+  options.duration_s = site.duration_s;
+  options.stop_signal = site.stop_signal;
+  CellRunSummary summary = RunCell(cell, options, log_file);
+  const link::DdsLinkStats s = dds.stats();
+  std::printf("[avteleop] cell: link: %llu statuses sent, %llu commands taken, %llu rejected (%s), %llu out of order, "
+              "%llu DDS deadlines missed, %llu station session(s)\n",
+              static_cast<unsigned long long>(s.sent), static_cast<unsigned long long>(s.received),
+              static_cast<unsigned long long>(s.rejected), dds.last_rejection() ? dds.last_rejection() : "none",
+              static_cast<unsigned long long>(s.out_of_order), static_cast<unsigned long long>(s.deadlines_missed),
+              static_cast<unsigned long long>(s.peer_sessions));
+  return summary;
+}
+
+StationRunSummary RunStation(const config::CellConfig& cell, const config::OperatorScript* script,
+                             const SiteRunOptions& site) {
+  StationRunSummary summary;
+  const link::DdsLinkOptions lo = LinkOptions(cell, site.link, cell.link.timeout);
+  const plugin_host::PluginRegistry registry;
+  plugin_host::CellRuntime runtime(cell, registry, plugin_host::StderrLogSink, nullptr, plugin_host::Site::kOperator);
+  cell::Journal journal;  // the loop's messages, printed by the journal's writer thread
+  double now = 0.0;
+  journal.SetClock(&now);
+  runtime.SetRtLog(&cell::Journal::RtLog, &journal);
+  cell::FaultInjector faults(nullptr);
+  std::unique_ptr<geometry::MeshDistance> wall;
+  if (cell.teleop.wall) {  // the virtual workpiece, posed from the cell's status
+    wall = std::make_unique<geometry::MeshDistance>(geometry::LoadMesh(cell.workpiece.mesh));
+    wall->SetPose(ToIsometry(cell.workpiece.X_BO));
+  }
+  link::DdsLink dds(link::Role::kStation, lo);
+  cell::OperatorSite op(cell.teleop, &runtime, script, nullptr, std::move(wall), &dds, &faults);
+  std::printf("[avteleop] station: the operator's site on DDS (%s), %s\n", Where(lo).c_str(),
+              runtime.has_haptic() ? "the cell's haptic device at the stylus" : "an ideal stylus (no haptic device)");
+  if (!WaitForPeer(dds, site, "the robot cell (avteleop cell)", Where(lo))) {
+    if (site.stop_signal && *site.stop_signal) {
+      summary.stopped_by_signal = static_cast<int>(*site.stop_signal);
+      return summary;
+    }
+    char why[256];
+    std::snprintf(why, sizeof why,
+                  "no robot cell appeared within %.0f s (%s): start `avteleop cell` with the same cell file, or check "
+                  "[link] and the firewall (docs/DEPLOYMENT.md)",
+                  site.wait_s, Where(lo).c_str());
+    throw std::runtime_error(why);
+  }
+  std::printf("[avteleop] station: the robot cell is there\n");
+  std::fflush(stdout);
+
+  const double dt = runtime.base_period_s();
+  runtime.SetPacedToWallClock(true);
+  runtime.Activate();
+  journal.Start();
+  const auto pace_start = Clock::now();
+  const auto ticks = static_cast<uint64_t>(std::llround(site.duration_s / dt));
+  cell::PeriodRecord scratch;  // the operator's columns of a period (the station keeps no log yet)
+  uint64_t last_session = 0, last_sequence = 0;
+  double last_status_t = 0.0, silence_from = -1.0;
+  for (uint64_t k = 0; k < ticks; ++k) {
+    std::this_thread::sleep_until(pace_start + std::chrono::duration_cast<Clock::duration>(
+                                                   std::chrono::duration<double>(runtime.time_s())));
+    if (site.stop_signal && *site.stop_signal) {
+      summary.stopped_by_signal = static_cast<int>(*site.stop_signal);
+      break;
+    }
+    runtime.BeginStep();
+    const double t = now = runtime.time_s();
+    // a restarted cell: its state starts over; anchor again on it
+    const uint64_t session = dds.peer_session();
+    if (session != last_session) {
+      if (last_session != 0) {
+        ++summary.cell_restarts;
+        op.Resync();
+        journal.Message(t, AVT_LOG_WARNING, "station", "the robot cell restarted: ", "anchoring again on its state");
+      }
+      last_session = session;
+    }
+    op.Step(t);
+    runtime.EndStep();
+    op.FillRecord(&scratch);
+    // the cell's silence (its status is the station's only news of it)
+    if (op.feedback().sequence != last_sequence) {
+      last_sequence = op.feedback().sequence;
+      last_status_t = t;
+      if (silence_from >= 0.0) {
+        journal.Message(t, AVT_LOG_INFO, "station", "the robot cell is heard again", nullptr);
+        summary.longest_silence_s = std::max(summary.longest_silence_s, t - silence_from);
+        silence_from = -1.0;
+      }
+    } else if (last_sequence != 0 && silence_from < 0.0 && t - last_status_t > cell.link.timeout) {
+      silence_from = last_status_t;
+      ++summary.silences;
+      journal.Message(t, AVT_LOG_WARNING, "station", "the robot cell is silent: ",
+                      "no status for longer than [link] timeout (the robot stops on its side)");
+    }
+  }
+  if (silence_from >= 0.0) summary.longest_silence_s = std::max(summary.longest_silence_s, now - silence_from);
+  runtime.Deactivate();
+  journal.Finish();
+  summary.wall_s = std::chrono::duration<double>(Clock::now() - pace_start).count();
+  const link::DdsLinkStats s = dds.stats();
+  summary.commands_sent = s.sent;
+  summary.statuses_received = s.received;
+  summary.statuses_rejected = s.rejected;
+  summary.max_haptic_n = op.stats().max_haptic_n;
+  return summary;
+}
+
+}  // namespace avt::app
