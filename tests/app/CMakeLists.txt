@@ -2,3 +2,9 @@ avt_add_test(test_app SOURCES test_assets.cpp test_cli.cpp test_scenarios.cpp te
 # the CLI tests run the real executable
 add_dependencies(test_app avteleop test_plugin_activate_hang)
 target_compile_definitions(test_app PRIVATE AVT_EXECUTABLE="$<TARGET_FILE:avteleop>")
+
+# the two programs in network namespaces, joined by avt-wire (tests/link), where DDS is built
+if(TARGET avt_link)
+  avt_add_test(test_sites SOURCES test_sites.cpp)
+  add_dependencies(test_sites avteleop avt-wire)
+endif()

@@ -5,3 +5,8 @@ if(TARGET avt_link)
   # generated types' headers from the build
   target_include_directories(test_link PRIVATE ${PROJECT_SOURCE_DIR}/core/link/src ${PROJECT_BINARY_DIR}/core/link)
 endif()
+
+# avt-wire: delay, jitter, reordering and loss between two network namespaces, in user space
+# (the kernel has no netem). A tool of the tests (tests/app/test_sites.cpp); root to run.
+add_executable(avt-wire avt_wire.cpp)
+avt_set_warnings(avt-wire)

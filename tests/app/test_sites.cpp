@@ -1,0 +1,383 @@
+// The two programs, `avteleop cell` and `avteleop station`, in network namespaces this test makes
+// (root): the cell in one, the station in another, joined through a third by avt-wire — a
+// user-space cable that delays, jitters, reorders and drops Ethernet frames (the kernel has no
+// netem). Addresses 10.77.0.1 (cell) and 10.77.0.2 (station) exist only inside those namespaces.
+// Every wait is bounded; the namespaces are removed whatever happens.
+#include <fcntl.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <doctest/doctest.h>
+
+#include "test_support.h"
+
+extern char** environ;
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+std::string Bin(const char* name) { return (avt::test::BinaryDir() / "bin" / name).string(); }
+std::string Scenario(const char* name) {
+  return (avt::test::SourceDir() / "assets/scenarios" / (std::string(name) + ".toml")).string();
+}
+
+int Shell(const std::string& command) { return std::system(command.c_str()); }
+
+std::string ReadAll(const std::filesystem::path& file) {
+  std::ifstream in(file);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+// A child process whose stdout and stderr go to a file.
+class Process {
+ public:
+  Process(const std::vector<std::string>& args, const std::filesystem::path& out) : out_(out) {
+    std::vector<char*> argv;
+    for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    posix_spawn_file_actions_t actions;
+    posix_spawn_file_actions_init(&actions);
+    posix_spawn_file_actions_addopen(&actions, 1, out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    posix_spawn_file_actions_adddup2(&actions, 1, 2);
+    if (posix_spawn(&pid_, argv[0], &actions, nullptr, argv.data(), environ) != 0) pid_ = 0;
+    posix_spawn_file_actions_destroy(&actions);
+  }
+  ~Process() {
+    if (pid_ > 0) {
+      Kill(SIGKILL);
+      Wait(5.0);
+    }
+  }
+  void Kill(int signal) {
+    if (pid_ > 0) kill(pid_, signal);
+  }
+  // The exit status (128 + signal when killed); -1 when it did not end within `seconds`.
+  int Wait(double seconds) {
+    const auto until = Clock::now() + std::chrono::duration<double>(seconds);
+    while (pid_ > 0) {
+      int status = 0;
+      if (waitpid(pid_, &status, WNOHANG) == pid_) {
+        pid_ = 0;
+        status_ = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+        break;
+      }
+      if (Clock::now() > until) return -1;
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    return status_;
+  }
+  std::string Output() const { return ReadAll(out_); }
+  // Waits until the output holds `text`; false after `seconds`.
+  bool WaitFor(const std::string& text, double seconds) const {
+    const auto until = Clock::now() + std::chrono::duration<double>(seconds);
+    while (Clock::now() < until) {
+      if (Output().find(text) != std::string::npos) return true;
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    return false;
+  }
+  bool started() const { return pid_ > 0 || status_ >= 0; }
+
+ private:
+  std::filesystem::path out_;
+  pid_t pid_ = 0;
+  int status_ = -1;
+};
+
+// Three namespaces: cell <-> wire <-> station.
+class Namespaces {
+ public:
+  Namespaces() : id_(std::to_string(getpid() % 100000)), cell_("avtc" + id_), station_("avts" + id_), wire_("avtw" + id_) {
+    if (geteuid() != 0) return;
+    const std::string q = " >/dev/null 2>&1";
+    ok_ = Shell("ip netns add " + cell_ + q) == 0 && Shell("ip netns add " + station_ + q) == 0 &&
+          Shell("ip netns add " + wire_ + q) == 0 &&
+          Shell("ip link add vc netns " + cell_ + " type veth peer name wc netns " + wire_ + q) == 0 &&
+          Shell("ip link add vs netns " + station_ + " type veth peer name ws netns " + wire_ + q) == 0 &&
+          Shell("ip -n " + cell_ + " addr add 10.77.0.1/24 dev vc" + q) == 0 &&
+          Shell("ip -n " + station_ + " addr add 10.77.0.2/24 dev vs" + q) == 0;
+    for (const auto& [ns, dev] : {std::pair{cell_, "vc"}, {station_, "vs"}, {wire_, "wc"}, {wire_, "ws"}}) {
+      ok_ = ok_ && Shell("ip -n " + ns + " link set " + dev + " up" + q) == 0 && Shell("ip -n " + ns + " link set lo up" + q) == 0;
+    }
+  }
+  ~Namespaces() {
+    for (const auto& ns : {cell_, station_, wire_}) Shell("ip netns del " + ns + " >/dev/null 2>&1");
+  }
+  bool ok() const { return ok_; }
+  std::vector<std::string> In(const std::string& ns, std::vector<std::string> args) const {
+    args.insert(args.begin(), {"/usr/sbin/ip", "netns", "exec", ns});
+    return args;
+  }
+  const std::string& cell() const { return cell_; }
+  const std::string& station() const { return station_; }
+  const std::string& wire() const { return wire_; }
+
+ private:
+  std::string id_, cell_, station_, wire_;
+  bool ok_ = false;
+};
+
+std::vector<std::string> Wire(const Namespaces& ns, double delay, double jitter, double loss, double seconds) {
+  return ns.In(ns.wire(), {Bin("avt-wire"), "--a", "wc", "--b", "ws", "--delay", std::to_string(delay), "--jitter",
+                           std::to_string(jitter), "--loss", std::to_string(loss), "--seed", "7", "--duration",
+                           std::to_string(seconds)});
+}
+
+std::vector<std::string> CellSite(const Namespaces& ns, const std::string& scenario, double duration,
+                                  const std::filesystem::path& log) {
+  return ns.In(ns.cell(), {Bin("avteleop"), "cell", "--scenario", scenario, "--duration", std::to_string(duration),
+                           "--wait", "20", "--interface", "vc", "--domain", "7", "--log", log.string()});
+}
+
+std::vector<std::string> StationSite(const Namespaces& ns, const std::string& scenario, double duration) {
+  return ns.In(ns.station(), {Bin("avteleop"), "station", "--scenario", scenario, "--duration",
+                              std::to_string(duration), "--wait", "20", "--interface", "vs", "--domain", "7"});
+}
+
+#define REQUIRE_NAMESPACES(ns)                                                           \
+  if (!(ns).ok()) {                                                                      \
+    if (geteuid() != 0) {                                                                \
+      MESSAGE("skipped: network namespaces need root (ip netns); run the suite as root"); \
+      return;                                                                            \
+    }                                                                                    \
+    FAIL("could not make the test's network namespaces (ip netns, veth)");               \
+  }
+
+struct Experiment1Figures {
+  double closest[3] = {1e9, 1e9, 1e9};
+  double min_d = 1e9, mean_force = 0.0, max_force = 0.0;
+  int contact = 0;
+};
+
+Experiment1Figures Figures(const std::vector<avt::test::CsvRow>& rows) {
+  const double goals[3][3] = {{0.600, -0.150, 0.2639}, {0.500, 0.050, 0.2697}, {0.340, 0.180, 0.2816}};
+  Experiment1Figures f;
+  double sum = 0.0;
+  for (const auto& r : rows) {
+    for (int g = 0; g < 3; ++g) {
+      const double dx = r.Number("x") - goals[g][0], dy = r.Number("y") - goals[g][1], dz = r.Number("z") - goals[g][2];
+      f.closest[g] = std::min(f.closest[g], std::sqrt(dx * dx + dy * dy + dz * dz));
+    }
+    f.min_d = std::min(f.min_d, r.Number("d"));
+    if (!r["force_normal"].empty() && r.Number("force_normal") > 0.5) {
+      sum += r.Number("force_normal");
+      f.max_force = std::max(f.max_force, r.Number("force_normal"));
+      ++f.contact;
+    }
+  }
+  f.mean_force = f.contact ? sum / f.contact : 0.0;
+  return f;
+}
+
+// After the link went away mid-motion: the cell's log shows the stop within the link's timeout of
+// the last new command, and no motion and no engagement after it.
+void CheckStoppedAfterLoss(const std::vector<avt::test::CsvRow>& rows, double timeout_s) {
+  double last_new = -1.0, stop = -1.0;
+  size_t stop_row = 0;
+  std::string previous;
+  bool engaged = false;
+  for (size_t i = 0; i < rows.size(); ++i) {
+    const auto& r = rows[i];
+    const std::string stylus = r["stylus_x"] + r["stylus_y"] + r["stylus_z"];
+    if (r["indicator"] == "engaged") engaged = true;
+    if (engaged && stop < 0.0) {
+      if (stylus != previous) last_new = r.Number("t");
+      if (r["indicator"] == "stopped") {
+        stop = r.Number("t");
+        stop_row = i;
+      }
+    }
+    previous = stylus;
+  }
+  REQUIRE(engaged);
+  REQUIRE(stop > 0.0);
+  MESSAGE("last new command at " << last_new << " s, stopped at " << stop << " s");
+  CHECK(stop - last_new <= timeout_s + 0.02);  // the rows are 10 ms apart
+  // stopped for good: the operator never re-armed (the script holds the deadman), and the tool
+  // comes to rest within a second and stays there
+  double x0 = 0, y0 = 0, z0 = 0;
+  bool have_rest = false;
+  for (size_t i = stop_row; i < rows.size(); ++i) {
+    const auto& r = rows[i];
+    CHECK_MESSAGE(r["indicator"] != "engaged", "engaged again at " << r["t"] << " s");
+    if (r.Number("t") < stop + 1.0) continue;
+    if (!have_rest) {
+      x0 = r.Number("x");
+      y0 = r.Number("y");
+      z0 = r.Number("z");
+      have_rest = true;
+    }
+    const double moved = std::sqrt(std::pow(r.Number("x") - x0, 2) + std::pow(r.Number("y") - y0, 2) +
+                                   std::pow(r.Number("z") - z0, 2));
+    CHECK_MESSAGE(moved < 1e-4, "moved " << moved << " m at " << r["t"] << " s");
+    if (moved >= 1e-4) break;
+  }
+  CHECK(have_rest);
+}
+
+}  // namespace
+
+// Experiment 1 in one process (simulated time), for comparison.
+Experiment1Figures OneProcess(const std::filesystem::path& dir, const std::string& scenario) {
+  const int status = Shell(Bin("avteleop") + " run --headless --scenario " + scenario + " --log " +
+                           (dir / "one.csv").string() + " >" + (dir / "one.out").string() + " 2>&1");
+  REQUIRE(status == 0);
+  return Figures(avt::test::ReadCsvLog(dir / "one.csv"));
+}
+
+void Print(const char* what, const Experiment1Figures& f) {
+  MESSAGE(std::string(what) << ": closest " << f.closest[0] * 1e3 << ", " << f.closest[1] * 1e3 << ", " << f.closest[2] * 1e3
+               << " mm; min d " << f.min_d * 1e3 << " mm; contact " << f.contact * 0.01 << " s at " << f.mean_force
+               << " N (max " << f.max_force << " N)");
+}
+
+TEST_CASE("two sites: experiment 1 as two programs on one machine gives the one-process figures") {
+  const auto dir = avt::test::ScratchDir("sites_experiment1_lo");
+  const std::string scenario = Scenario("experiment1_three_points");
+  const std::string domain = std::to_string(150 + getpid() % 50);
+  Process cell({Bin("avteleop"), "cell", "--scenario", scenario, "--wait", "20", "--domain", domain, "--log",
+                (dir / "cell.csv").string()},
+               dir / "cell.out");
+  Process station({Bin("avteleop"), "station", "--scenario", scenario, "--wait", "20", "--domain", domain},
+                  dir / "station.out");
+  const int cell_status = cell.Wait(140.0);
+  const int station_status = station.Wait(20.0);
+  INFO("cell:\n" << cell.Output() << "\nstation:\n" << station.Output());
+  REQUIRE(cell_status == 0);
+  CHECK(station_status == 0);
+  const Experiment1Figures two = Figures(avt::test::ReadCsvLog(dir / "cell.csv"));
+  const Experiment1Figures one = OneProcess(dir, scenario);
+  Print("two programs (loopback)", two);
+  Print("one process", one);
+  // the same run within the wall clock's jitter (the station's script and the cell's loop are
+  // paced by two clocks: a period's worth of offset, no more)
+  for (int g = 0; g < 3; ++g) CHECK(std::abs(two.closest[g] - one.closest[g]) < 0.0003);
+  CHECK(std::abs(two.min_d - one.min_d) < 0.0002);
+  CHECK(std::abs(two.contact - one.contact) < 0.02 * one.contact);
+  CHECK(std::abs(two.mean_force - one.mean_force) < 0.2);
+  CHECK(std::abs(two.max_force - one.max_force) < 0.5);
+}
+
+TEST_CASE("two sites: experiment 1 over 20 ms +- 5 ms and 1 % loss reaches its goals, never closer than eps_d") {
+  Namespaces ns;
+  REQUIRE_NAMESPACES(ns);
+  const auto dir = avt::test::ScratchDir("sites_experiment1");
+  const std::string scenario = Scenario("experiment1_three_points");
+  Process wire(Wire(ns, 0.020, 0.005, 0.01, 150.0), dir / "wire.out");
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));  // the cable first
+  Process cell(CellSite(ns, scenario, 95.0, dir / "cell.csv"), dir / "cell.out");
+  Process station(StationSite(ns, scenario, 95.0), dir / "station.out");
+  const int cell_status = cell.Wait(140.0);
+  const int station_status = station.Wait(20.0);
+  wire.Kill(SIGTERM);
+  INFO("cell:\n" << cell.Output() << "\nstation:\n" << station.Output());
+  REQUIRE(cell_status == 0);
+  CHECK(station_status == 0);
+  const Experiment1Figures two = Figures(avt::test::ReadCsvLog(dir / "cell.csv"));
+  const Experiment1Figures one = OneProcess(dir, scenario);
+  Print("two programs, 20 +- 5 ms, 1 % loss", two);
+  Print("one process", one);
+  // 40 ms round trip: the operator feels the tool later (Eq. (10) on delayed feedback) and the
+  // treatment is a little shorter; the goals and the safety are the same
+  for (int g = 0; g < 3; ++g) {
+    CHECK(two.closest[g] < 0.003);  // eps_d = 2 mm above each goal, within 1 mm
+    CHECK(std::abs(two.closest[g] - one.closest[g]) < 0.001);
+  }
+  CHECK(two.min_d > 0.002 - 1e-4);  // never closer than eps_d
+  CHECK(two.contact > 0.7 * one.contact);
+  CHECK(std::abs(two.mean_force - one.mean_force) < 0.5);
+  CHECK(two.max_force < 17.0);
+  CHECK(cell.Output().find("0 rejected") != std::string::npos);
+}
+
+TEST_CASE("two sites: the link cut mid-motion stops the robot within the link's timeout, for good") {
+  Namespaces ns;
+  REQUIRE_NAMESPACES(ns);
+  const auto dir = avt::test::ScratchDir("sites_cut");
+  const std::string scenario = Scenario("experiment1_three_points");
+  auto wire = std::make_unique<Process>(Wire(ns, 0.002, 0.0, 0.0, 60.0), dir / "wire1.out");
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  Process cell(CellSite(ns, scenario, 12.0, dir / "cell.csv"), dir / "cell.out");
+  Process station(StationSite(ns, scenario, 12.0), dir / "station.out");
+  REQUIRE(cell.WaitFor("near -> engaged", 25.0));
+  std::this_thread::sleep_for(std::chrono::seconds(2));  // moving towards the first goal
+  wire.reset();  // the cable is pulled (the wire process killed)
+  std::this_thread::sleep_for(std::chrono::seconds(2));
+  Process wire2(Wire(ns, 0.002, 0.0, 0.0, 60.0), dir / "wire2.out");  // and plugged in again
+  const int cell_status = cell.Wait(30.0);
+  station.Wait(10.0);
+  INFO("cell:\n" << cell.Output() << "\nstation:\n" << station.Output());
+  REQUIRE(cell_status == 0);
+  CHECK(cell.Output().find("watchdog: operator_link late") != std::string::npos);
+  CheckStoppedAfterLoss(avt::test::ReadCsvLog(dir / "cell.csv"), 0.05);
+  CHECK(station.Output().find("the robot cell is silent") != std::string::npos);
+}
+
+TEST_CASE("two sites: the station killed mid-motion stops the robot within the link's timeout, for good") {
+  Namespaces ns;
+  REQUIRE_NAMESPACES(ns);
+  const auto dir = avt::test::ScratchDir("sites_station_killed");
+  const std::string scenario = Scenario("experiment1_three_points");
+  Process wire(Wire(ns, 0.002, 0.0, 0.0, 60.0), dir / "wire.out");
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  Process cell(CellSite(ns, scenario, 10.0, dir / "cell.csv"), dir / "cell.out");
+  Process station(StationSite(ns, scenario, 30.0), dir / "station.out");
+  REQUIRE(cell.WaitFor("near -> engaged", 25.0));
+  std::this_thread::sleep_for(std::chrono::seconds(2));
+  station.Kill(SIGKILL);
+  CHECK(station.Wait(5.0) == 128 + SIGKILL);
+  const int cell_status = cell.Wait(30.0);
+  INFO("cell:\n" << cell.Output());
+  REQUIRE(cell_status == 0);
+  CheckStoppedAfterLoss(avt::test::ReadCsvLog(dir / "cell.csv"), 0.05);
+}
+
+TEST_CASE("two sites: a restarted cell is announced at the station, which anchors again and drives it") {
+  Namespaces ns;
+  REQUIRE_NAMESPACES(ns);
+  const auto dir = avt::test::ScratchDir("sites_cell_restart");
+  const std::string scenario = Scenario("experiment1_three_points");
+  Process wire(Wire(ns, 0.002, 0.0, 0.0, 60.0), dir / "wire.out");
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  Process station(StationSite(ns, scenario, 25.0), dir / "station.out");
+  {
+    Process cell(CellSite(ns, scenario, 30.0, dir / "cell1.csv"), dir / "cell1.out");
+    REQUIRE(cell.WaitFor("near -> engaged", 25.0));
+    std::this_thread::sleep_for(std::chrono::seconds(1));
+    cell.Kill(SIGKILL);  // the robot's PC loses power
+    CHECK(cell.Wait(5.0) == 128 + SIGKILL);
+  }
+  REQUIRE(station.WaitFor("the robot cell is silent", 5.0));
+  Process cell(CellSite(ns, scenario, 5.0, dir / "cell2.csv"), dir / "cell2.out");
+  const int cell_status = cell.Wait(30.0);
+  INFO("cell 2:\n" << cell.Output() << "\nstation:\n" << station.Output());
+  REQUIRE(cell_status == 0);
+  CHECK(station.WaitFor("the robot cell restarted", 5.0));
+  // the new cell took the station's commands; it does not engage on a deadman held through the
+  // restart (the operator must release and press it again)
+  const auto rows = avt::test::ReadCsvLog(dir / "cell2.csv");
+  REQUIRE(!rows.empty());
+  bool commanded = false;
+  for (const auto& r : rows) {
+    commanded = commanded || !r["stylus_x"].empty();
+    CHECK(r["indicator"] != "engaged");
+  }
+  CHECK(commanded);
+  station.Kill(SIGTERM);
+  CHECK(station.Wait(10.0) == 128 + SIGTERM);
+}
