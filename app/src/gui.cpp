@@ -52,7 +52,7 @@ namespace {
 // What the cell thread hands the GUI thread each control period: plain words (avt::Latest).
 struct GuiFrame {
   double t, q[7], tool[3], stylus[3], d, phi_d, force, device_force[3];
-  const char* reason;  // static text
+  char reason[96];  // a copy: the station's comes from the network
   int joints, indicator;
   bool has_stylus, holding, intrusion;
 };
@@ -69,7 +69,10 @@ GuiFrame ToWire(const CellFrameState& s) {
   w.d = s.d;
   w.phi_d = s.phi_d;
   w.force = s.force;
-  w.reason = s.reason;
+  const char* why = s.reason ? s.reason : "";
+  size_t n = 0;
+  for (; why[n] && n + 1 < sizeof w.reason; ++n) w.reason[n] = why[n];
+  w.reason[n] = '\0';
   w.joints = s.joints;
   w.indicator = s.indicator;
   w.has_stylus = s.has_stylus;
@@ -88,7 +91,7 @@ CellFrameState FromWire(const GuiFrame& w) {
   s.d = w.d;
   s.phi_d = w.phi_d;
   s.force = w.force;
-  s.reason = w.reason ? w.reason : "";
+  s.reason = w.reason;  // valid while `w` is
   s.joints = w.joints;
   s.indicator = w.indicator;
   s.has_stylus = w.has_stylus;
@@ -147,8 +150,12 @@ GuiResult RunGui(Platform& platform, const GuiOptions& o) {
   std::atomic<bool> cell_failed{false};
   std::thread cell_thread([&] {
     try {
-      const auto summary = RunCell(cell, run, o.log);
-      if (!summary.log_error.empty()) throw std::runtime_error("the log stopped: " + summary.log_error);
+      if (o.backend) {  // the robot's site is elsewhere (avteleop gui --station)
+        o.backend(&live, run.on_period);
+      } else {
+        const auto summary = RunCell(cell, run, o.log);
+        if (!summary.log_error.empty()) throw std::runtime_error("the log stopped: " + summary.log_error);
+      }
     } catch (const std::exception& e) {
       cell_error = e.what();
       cell_failed.store(true, std::memory_order_release);
@@ -260,7 +267,11 @@ GuiResult RunGui(Platform& platform, const GuiOptions& o) {
     for (const auto& p : cell.plugins) {
       ImGui::BulletText("%s  %s  %.0f Hz", p.name.c_str(), p.plugin_id.c_str(), 1.0 / p.period_s);
     }
-    ImGui::BulletText("control periods logged: %.0f /s (100 nominal)", static_cast<double>(period_count) / elapsed);
+    if (o.backend) {
+      ImGui::BulletText("cell statuses over the link: %.0f /s", static_cast<double>(period_count) / elapsed);
+    } else {
+      ImGui::BulletText("control periods logged: %.0f /s (100 nominal)", static_cast<double>(period_count) / elapsed);
+    }
     ImGui::BulletText("render: %.0f FPS (%d cloud stride)", result.frames / elapsed, renderer.cloud_stride());
     if (has_vision) ImGui::BulletText("cameras' cloud: %zu points (%d clouds)", camera_cloud_points, camera_clouds);
     ImGui::Separator();

@@ -7,6 +7,7 @@
 #include <cstring>
 #include <exception>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -60,10 +61,13 @@ commands:
                          coloured by distance to the model (default), depth or height.
   gui [--cell FILE] [--duration S] [--inject T:KEY[:up],...] [--screenshot F.png]
       [--screenshot-at T] [--points N] [--size WxH] [--log FILE.csv] [--xr]
+      [--station [--domain N] [--interface IF] [--peer ADDR]... [--wait S]]
                          the desktop GUI on a cell with a haptic device (default: the
                          teleoperation cell), the simulated cell on the wall clock; the keyboard,
                          mouse or gamepad stand in for the stylus (docs/GUI.md). --xr asks for a
                          headset and falls back to the window, saying why, when there is none.
+                         --station: the operator's site of a two-program run: the robot is
+                         `avteleop cell`'s, over DDS (docs/DEPLOYMENT.md).
   cell [--cell FILE | --scenario FILE] [--duration S] [--wait S] [--domain N]
        [--interface IF] [--peer ADDR]... [--log FILE.csv] [--out DIR]
                          the robot's site alone (headless, on the wall clock): the devices, the
@@ -153,13 +157,56 @@ int Snapshot(Args& args) {
   return 0;
 }
 
+// Ctrl-C, SIGTERM, SIGHUP during a run: the first asks the cell for a controlled stop (RunCell
+// watches g_stop_signal); a second exits at once.
+volatile std::sig_atomic_t g_stop_signal = 0;
+
+extern "C" void OnStopSignal(int signal) {
+  if (g_stop_signal != 0) _exit(128 + signal);
+  g_stop_signal = signal;
+  static const char kText[] = "\n[avteleop] stopping the robot (press Ctrl-C again to quit at once)\n";
+  [[maybe_unused]] const ssize_t written = write(2, kText, sizeof kText - 1);
+}
+
+void WatchStopSignals() {
+  struct sigaction action {};
+  action.sa_handler = &OnStopSignal;
+  sigemptyset(&action.sa_mask);
+  for (int s : {SIGINT, SIGTERM, SIGHUP}) sigaction(s, &action, nullptr);
+}
+
 int Gui(Args& args, const std::string& cell_default) {
   avt::app::GuiOptions o;
   o.cell = cell_default;
   int width = 1280, height = 720;
-  bool xr = false;
+  bool xr = false, station = false;
+#ifdef AVT_HAVE_DDS
+  avt::app::SiteRunOptions site;
+#endif
   while (!args.empty()) {
     const std::string a = args.take();
+#ifdef AVT_HAVE_DDS
+    if (a == "--station") {
+      station = true;
+      continue;
+    }
+    if (station && a == "--wait") {
+      site.wait_s = TakeNumber(args, a, 0.0, 86400.0);
+      continue;
+    }
+    if (station && a == "--domain") {
+      site.link.domain = static_cast<int>(TakeNumber(args, a, 0.0, 232.0));
+      continue;
+    }
+    if (station && a == "--interface") {
+      site.link.interface = TakeValue(args, a);
+      continue;
+    }
+    if (station && a == "--peer") {
+      site.link.peers.push_back(TakeValue(args, a));
+      continue;
+    }
+#endif
     if (a == "--cell") o.cell = TakeValue(args, a);
     else if (a == "--duration") o.duration = TakeNumber(args, a, 0.1, 36000.0);
     else if (a == "--inject") {
@@ -186,6 +233,26 @@ int Gui(Args& args, const std::string& cell_default) {
     std::string why;
     if (!avt::app::OpenXrAvailable(&why)) std::printf("[avteleop] --xr: %s: using the desktop window\n", why.c_str());
   }
+#ifdef AVT_HAVE_DDS
+  std::optional<avt::config::CellConfig> station_cell;
+  if (station) {  // the operator's site of a two-program run: the robot is `avteleop cell`'s
+    station_cell = avt::config::LoadCellConfig(o.cell.empty() ? avt::config::DefaultCellConfigPath().parent_path() /
+                                                                    "teleoperation.toml"
+                                                              : o.cell);
+    if (!o.log.empty()) UsageError("gui --station: the log is the cell's (avteleop cell --log)");
+    site.duration_s = o.duration > 0.0 ? o.duration + 1.0 : 86400.0;
+    site.stop_signal = &g_stop_signal;
+    o.backend = [&](avt::app::LiveOperator* live,
+                    const std::function<void(const avt::app::CellFrameState&)>& on_period) {
+      const auto s = avt::app::RunStation(*station_cell, nullptr, site, live, on_period);
+      std::printf("[avteleop] station: %llu commands sent, %llu cell statuses taken, the cell restarted %d time(s), "
+                  "silent %d time(s)\n", static_cast<unsigned long long>(s.commands_sent),
+                  static_cast<unsigned long long>(s.statuses_received), s.cell_restarts, s.silences);
+    };
+  }
+#else
+  if (station) UsageError("gui --station: this build has no DDS link (Cyclone DDS)");
+#endif
   auto platform = avt::app::MakeGlfwPlatform(width, height, "avteleop");
   const auto r = avt::app::RunGui(*platform, o);
   std::printf("[avteleop] gui: %d frames in %.1f s (%.1f FPS) on %s; simulated %.2f s; state at the end: %s\n",
@@ -206,23 +273,6 @@ int Reach(const std::string& cell_file, const std::string& out_dir) {
   return 0;
 }
 
-// Ctrl-C, SIGTERM, SIGHUP during a run: the first asks the cell for a controlled stop (RunCell
-// watches g_stop_signal); a second exits at once.
-volatile std::sig_atomic_t g_stop_signal = 0;
-
-extern "C" void OnStopSignal(int signal) {
-  if (g_stop_signal != 0) _exit(128 + signal);
-  g_stop_signal = signal;
-  static const char kText[] = "\n[avteleop] stopping the robot (press Ctrl-C again to quit at once)\n";
-  [[maybe_unused]] const ssize_t written = write(2, kText, sizeof kText - 1);
-}
-
-void WatchStopSignals() {
-  struct sigaction action {};
-  action.sa_handler = &OnStopSignal;
-  sigemptyset(&action.sa_mask);
-  for (int s : {SIGINT, SIGTERM, SIGHUP}) sigaction(s, &action, nullptr);
-}
 
 // The run's summary on stdout (problems on stderr); the exit code of the run.
 int PrintRunSummary(const avt::app::CellRunSummary& summary, const std::string& record_dir) {

@@ -105,7 +105,8 @@ CellRunSummary RunCellSite(const config::CellConfig& cell, CellRunOptions option
 }
 
 StationRunSummary RunStation(const config::CellConfig& cell, const config::OperatorScript* script,
-                             const SiteRunOptions& site) {
+                             const SiteRunOptions& site, LiveOperator* live,
+                             const std::function<void(const CellFrameState&)>& on_period) {
   StationRunSummary summary;
   const link::DdsLinkOptions lo = LinkOptions(cell, site.link, cell.link.timeout);
   const plugin_host::PluginRegistry registry;
@@ -120,8 +121,12 @@ StationRunSummary RunStation(const config::CellConfig& cell, const config::Opera
     wall = std::make_unique<geometry::MeshDistance>(geometry::LoadMesh(cell.workpiece.mesh));
     wall->SetPose(ToIsometry(cell.workpiece.X_BO));
   }
+  if (live && !runtime.has_haptic()) {
+    throw ConfigError(cell.source.string(), "plugins", "the desktop stand-in drives a haptic device: the cell has none "
+                                                       "(assets/cells/teleoperation.toml has the simulated stylus)");
+  }
   link::DdsLink dds(link::Role::kStation, lo);
-  cell::OperatorSite op(cell.teleop, &runtime, script, nullptr, std::move(wall), &dds, &faults);
+  cell::OperatorSite op(cell.teleop, &runtime, live ? nullptr : script, live, std::move(wall), &dds, &faults);
   std::printf("[avteleop] station: the operator's site on DDS (%s), %s\n", Where(lo).c_str(),
               runtime.has_haptic() ? "the cell's haptic device at the stylus" : "an ideal stylus (no haptic device)");
   if (!WaitForPeer(dds, site, "the robot cell (avteleop cell)", Where(lo))) {
@@ -155,6 +160,7 @@ StationRunSummary RunStation(const config::CellConfig& cell, const config::Opera
       summary.stopped_by_signal = static_cast<int>(*site.stop_signal);
       break;
     }
+    if (live && live->stop.load()) break;
     runtime.BeginStep();
     const double t = now = runtime.time_s();
     // a restarted cell: its state starts over; anchor again on it
@@ -173,6 +179,22 @@ StationRunSummary RunStation(const config::CellConfig& cell, const config::Opera
     // the cell's silence (its status is the station's only news of it)
     if (op.feedback().sequence != last_sequence) {
       last_sequence = op.feedback().sequence;
+      if (on_period) {  // what the cell looks like, from its status
+        const cell::CellFeedback& f = op.feedback();
+        CellFrameState frame;
+        frame.t = t;
+        frame.joints = std::min<int>(f.joints, static_cast<int>(frame.q.size()));
+        for (int i = 0; i < frame.joints; ++i) frame.q[static_cast<size_t>(i)] = f.q[static_cast<size_t>(i)];
+        frame.tool = f.tool.p;
+        frame.indicator = static_cast<int>(f.state);
+        frame.has_stylus = op.anchored();
+        frame.stylus = op.command().stylus;
+        frame.d = f.d;
+        frame.force = f.force.norm();
+        frame.device_force = op.haptic_output().force;
+        frame.reason = f.reason;  // valid until the next status: the GUI copies the frame at once
+        on_period(frame);
+      }
       last_status_t = t;
       if (silence_from >= 0.0) {
         journal.Message(t, AVT_LOG_INFO, "station", "the robot cell is heard again", nullptr);

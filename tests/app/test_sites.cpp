@@ -21,6 +21,8 @@
 
 #include <doctest/doctest.h>
 
+#include "avt/render/image.h"
+#include "avt/safety/supervisor.h"
 #include "test_support.h"
 
 extern char** environ;
@@ -264,12 +266,13 @@ TEST_CASE("two sites: experiment 1 as two programs on one machine gives the one-
   const Experiment1Figures one = OneProcess(dir, scenario);
   Print("two programs (loopback)", two);
   Print("one process", one);
-  // the same run within the wall clock's jitter (the station's script and the cell's loop are
-  // paced by two clocks: a period's worth of offset, no more)
-  for (int g = 0; g < 3; ++g) CHECK(std::abs(two.closest[g] - one.closest[g]) < 0.0003);
+  // the same run within the wall clock's jitter: the station's script and the cell's loop are
+  // paced by two clocks on a 2-core machine (alone: within 0.01 mm and 0.5 % of contact time;
+  // beside a busy process the contact ends up to ~10 % shorter)
+  for (int g = 0; g < 3; ++g) CHECK(std::abs(two.closest[g] - one.closest[g]) < 0.0005);
   CHECK(std::abs(two.min_d - one.min_d) < 0.0002);
-  CHECK(std::abs(two.contact - one.contact) < 0.02 * one.contact);
-  CHECK(std::abs(two.mean_force - one.mean_force) < 0.2);
+  CHECK(std::abs(two.contact - one.contact) < 0.1 * one.contact);
+  CHECK(std::abs(two.mean_force - one.mean_force) < 0.3);
   CHECK(std::abs(two.max_force - one.max_force) < 0.5);
 }
 
@@ -380,4 +383,58 @@ TEST_CASE("two sites: a restarted cell is announced at the station, which anchor
   CHECK(commanded);
   station.Kill(SIGTERM);
   CHECK(station.Wait(10.0) == 128 + SIGTERM);
+}
+
+TEST_CASE("two sites: the desktop GUI as the station drives the cell, and shows it from its status") {
+  // on one machine (loopback), the GUI under a virtual X server with scripted key presses
+  const auto dir = avt::test::ScratchDir("sites_gui_station");
+  const std::string domain = std::to_string(150 + getpid() % 50);
+  const std::string cell_file = (avt::test::SourceDir() / "assets/cells/teleoperation.toml").string();
+  Process cell({Bin("avteleop"), "cell", "--cell", cell_file, "--duration", "9", "--wait", "20", "--domain", domain,
+                "--log", (dir / "cell.csv").string()},
+               dir / "cell.out");
+  const auto png = dir / "shot.png";
+  // the deadman at 1 s, forward (w) from 2 s to 4 s
+  Process gui({"/usr/bin/xvfb-run", "-a", "-s", "-screen 0 1280x800x24", Bin("avteleop"), "gui", "--station",
+               "--domain", domain, "--duration", "7", "--points", "20000", "--inject", "1:space,2:w,4:w:up",
+               "--screenshot", png.string()},
+              dir / "gui.out");
+  const int gui_status = gui.Wait(60.0);
+  const int cell_status = cell.Wait(30.0);
+  INFO("gui:\n" << gui.Output() << "\ncell:\n" << cell.Output());
+  REQUIRE(gui_status == 0);
+  REQUIRE(cell_status == 0);
+  CHECK(gui.Output().find("state at the end: engaged") != std::string::npos);
+  // the robot moved where the keys said: forward is +x in the base frame, the hand at 5 cm/s for ~2 s
+  const auto rows = avt::test::ReadCsvLog(dir / "cell.csv");
+  REQUIRE(rows.size() > 100);
+  double x_engaged = 0.0, x_max = -1e9;
+  bool engaged = false;
+  for (const auto& r : rows) {
+    if (!engaged && r["indicator"] == "engaged") {
+      engaged = true;
+      x_engaged = r.Number("x");
+    }
+    if (engaged) x_max = std::max(x_max, r.Number("x"));
+  }
+  REQUIRE(engaged);
+  MESSAGE("the tool went " << (x_max - x_engaged) * 1e3 << " mm forward");
+  CHECK(x_max - x_engaged > 0.03);
+  CHECK(x_max - x_engaged < 0.15);
+  // the screenshot: the state indicator's engaged colour on the tool, drawn from the cell's status
+  REQUIRE(std::filesystem::exists(png));
+  const avt::render::Image shot = avt::render::ReadPng(png);
+  const avt::safety::Rgb engaged_colour = avt::safety::StateColor(avt::safety::State::kEngaged);
+  const avt::safety::Rgb near_colour = avt::safety::StateColor(avt::safety::State::kNear);
+  int engaged_pixels = 0, near_pixels = 0;
+  for (int y = 0; y < shot.height; ++y) {
+    for (int x = 0; x < shot.width; ++x) {
+      const uint8_t* p = shot.At(x, y);
+      engaged_pixels += p[0] == engaged_colour.r && p[1] == engaged_colour.g && p[2] == engaged_colour.b;
+      near_pixels += p[0] == near_colour.r && p[1] == near_colour.g && p[2] == near_colour.b;
+    }
+  }
+  MESSAGE(engaged_pixels << " pixels of the engaged colour, " << near_pixels << " of the near colour");
+  CHECK(engaged_pixels > 200);
+  CHECK(near_pixels == 0);
 }

@@ -149,6 +149,12 @@ bool RobotSite::Sense(double t) {
   feedback_.workpiece_version = workpiece_version_;
   feedback_.joints = static_cast<int>(std::min<Eigen::Index>(k.q.size(), static_cast<Eigen::Index>(feedback_.q.size())));
   for (int i = 0; i < feedback_.joints; ++i) feedback_.q[static_cast<size_t>(i)] = k.q[i];
+  {  // the supervisor's reason of the last period (static text), bounded
+    const char* why = supervisor_.output().reason ? supervisor_.output().reason : "";
+    size_t n = 0;
+    for (; why[n] && n + 1 < sizeof feedback_.reason; ++n) feedback_.reason[n] = why[n];
+    feedback_.reason[n] = '\0';
+  }
   link_.SendFeedback(t, feedback_);
   return true;
 }

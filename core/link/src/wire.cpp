@@ -1,6 +1,7 @@
 #include "wire.h"
 
 #include <cmath>
+#include <cstring>
 
 namespace avt::link::wire {
 
@@ -62,6 +63,9 @@ void ToWire(const cell::CellFeedback& in, uint64_t session, double wall_s, avtel
   const int n = in.joints < 0 ? 0 : (in.joints > kMaxJoints ? kMaxJoints : in.joints);
   out->joints = static_cast<uint8_t>(n);
   for (int i = 0; i < kMaxJoints; ++i) out->q[i] = i < n ? in.q[static_cast<size_t>(i)] : 0.0;
+  static_assert(sizeof out->reason >= sizeof in.reason, "the reason fits");
+  std::memcpy(out->reason, in.reason, sizeof in.reason);
+  out->reason[sizeof in.reason - 1] = '\0';
 }
 
 bool FromWire(const avteleop_msgs_msg_dds__OperatorCommand_& in, cell::OperatorCommand* out, const char** why) {
@@ -120,6 +124,13 @@ bool FromWire(const avteleop_msgs_msg_dds__CellStatus_& in, cell::CellFeedback* 
   out->workpiece_version = in.workpiece_version;
   out->joints = in.joints;
   for (int i = 0; i < kMaxJoints; ++i) out->q[static_cast<size_t>(i)] = i < in.joints ? in.q[i] : 0.0;
+  // text from the network, shown to the operator: printable ASCII only, always terminated
+  size_t n = 0;
+  for (; n + 1 < sizeof out->reason && in.reason[n]; ++n) {
+    const char c = in.reason[n];
+    out->reason[n] = (c >= 0x20 && c < 0x7f) ? c : '?';
+  }
+  out->reason[n] = '\0';
   return true;
 }
 

@@ -5,9 +5,11 @@
 #pragma once
 
 #include <filesystem>
+#include <functional>
 #include <string>
 #include <vector>
 
+#include "avt/app/cell_run.h"
 #include "avt/app/platform.h"
 
 namespace avt::app {
@@ -26,6 +28,10 @@ struct GuiOptions {
   double screenshot_at = -1.0;      // s; < 0: at the end
   size_t cloud_points = 200000;
   std::filesystem::path log;        // the run's log (empty: none)
+  // Runs the cell side instead of RunCell on the GUI's cell thread: the station of a two-program
+  // run (`avteleop gui --station`: RunStation, the robot's site over DDS). It drives the stylus
+  // from `live` until live->stop, and hands the GUI a frame per new cell status.
+  std::function<void(LiveOperator* live, const std::function<void(const CellFrameState&)>& on_period)> backend;
 };
 
 struct GuiResult {

@@ -46,9 +46,12 @@ struct StationRunSummary {
   int stopped_by_signal = 0;
 };
 
-// The operator's site, headless, with the scenario's scripted operator at the stylus (the
-// scenario names the cell; the cell's haptic device, if any, runs here).
+// The operator's site: the scenario's scripted operator at the stylus (headless), or a person at
+// the desktop (`live`, written by the GUI: `avteleop gui --station`); the cell's haptic device, if
+// any, runs here. `on_period`: what the cell looks like, from its status, once per new status (the
+// GUI's frame; on the station's loop: keep it short). `live->stop` ends the run.
 StationRunSummary RunStation(const config::CellConfig& cell, const config::OperatorScript* script,
-                             const SiteRunOptions& site);
+                             const SiteRunOptions& site, LiveOperator* live = nullptr,
+                             const std::function<void(const CellFrameState&)>& on_period = {});
 
 }  // namespace avt::app

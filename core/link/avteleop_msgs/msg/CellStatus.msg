@@ -17,3 +17,4 @@ geometry_msgs/Pose workpiece
 uint64 workpiece_version
 uint8 joints
 float64[7] q
+string<=95 reason

@@ -54,6 +54,7 @@ struct CellFeedback {
   uint64_t workpiece_version = 0;   // increments when X_BW changes (a registration)
   int joints = 0;                   // the robot's measured joints (the station renders the arm)
   std::array<double, 7> q{};        // rad, the first `joints`
+  char reason[96] = {};             // why the supervisor stopped or holds the robot ("" when it does not)
 };
 
 // What carries the seam's messages. An implementation decides delay, loss and order; Receive

@@ -66,6 +66,7 @@ class OperatorSite {
   bool anchored() const { return anchored_; }
   const haptics::HapticOutput& haptic_output() const { return haptic_out_; }
   const CellFeedback& feedback() const { return feedback_; }
+  const OperatorCommand& command() const { return command_; }  // the last one sent
   const OperatorSiteStats& stats() const { return stats_; }
 
  private:
