@@ -151,7 +151,7 @@ GuiResult RunGui(Platform& platform, const GuiOptions& o) {
   std::thread cell_thread([&] {
     try {
       if (o.backend) {  // the robot's site is elsewhere (avteleop gui --station)
-        o.backend(&live, run.on_period);
+        o.backend(&live, run.on_period, &camera_cloud);
       } else {
         const auto summary = RunCell(cell, run, o.log);
         if (!summary.log_error.empty()) throw std::runtime_error("the log stopped: " + summary.log_error);

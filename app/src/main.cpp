@@ -69,7 +69,7 @@ commands:
                          --station: the operator's site of a two-program run: the robot is
                          `avteleop cell`'s, over DDS (docs/DEPLOYMENT.md).
   cell [--cell FILE | --scenario FILE] [--duration S] [--wait S] [--domain N]
-       [--interface IF] [--peer ADDR]... [--log FILE.csv] [--out DIR]
+       [--interface IF] [--peer ADDR]... [--cloud-mbps M] [--log FILE.csv] [--out DIR]
                          the robot's site alone (headless, on the wall clock): the devices, the
                          controller, the supervisor and vision, taking the operator's commands
                          over DDS from `avteleop station` (docs/DEPLOYMENT.md). It waits up to
@@ -242,9 +242,9 @@ int Gui(Args& args, const std::string& cell_default) {
     if (!o.log.empty()) UsageError("gui --station: the log is the cell's (avteleop cell --log)");
     site.duration_s = o.duration > 0.0 ? o.duration + 1.0 : 86400.0;
     site.stop_signal = &g_stop_signal;
-    o.backend = [&](avt::app::LiveOperator* live,
-                    const std::function<void(const avt::app::CellFrameState&)>& on_period) {
-      const auto s = avt::app::RunStation(*station_cell, nullptr, site, live, on_period);
+    o.backend = [&](avt::app::LiveOperator* live, const std::function<void(const avt::app::CellFrameState&)>& on_period,
+                    avt::app::CloudExchange* cloud) {
+      const auto s = avt::app::RunStation(*station_cell, nullptr, site, live, on_period, cloud);
       std::printf("[avteleop] station: %llu commands sent, %llu cell statuses taken, the cell restarted %d time(s), "
                   "silent %d time(s)\n", static_cast<unsigned long long>(s.commands_sent),
                   static_cast<unsigned long long>(s.statuses_received), s.cell_restarts, s.silences);
@@ -424,6 +424,7 @@ int Site(Args& args, bool station) {
     else if (a == "--domain") site.link.domain = static_cast<int>(TakeNumber(args, a, 0.0, 232.0));
     else if (a == "--interface") site.link.interface = TakeValue(args, a);
     else if (a == "--peer") site.link.peers.push_back(TakeValue(args, a));
+    else if (a == "--cloud-mbps" && !station) site.link.cloud_mbps = TakeNumber(args, a, 0.0, 10000.0);
     else UsageError(std::string(name) + ": unknown option '" + a + "'");
   }
   if (station && scenario_file.empty()) {
@@ -455,6 +456,14 @@ int Site(Args& args, bool station) {
                 s.wall_s, static_cast<unsigned long long>(s.commands_sent),
                 static_cast<unsigned long long>(s.statuses_received), static_cast<unsigned long long>(s.statuses_rejected),
                 s.cell_restarts, s.silences, s.longest_silence_s, s.max_haptic_n);
+    std::printf("[avteleop] station: the cell's statuses' delay (its wall clock to ours): p50 %.2f ms, p99 %.2f ms, max "
+                "%.2f ms over %zu\n", s.status_delay.p50_s * 1e3, s.status_delay.p99_s * 1e3, s.status_delay.max_s * 1e3,
+                s.status_delay.samples);
+    if (s.clouds > 0 || s.cloud_chunks_lost > 0) {
+      std::printf("[avteleop] station: %llu clouds from the cell's cameras, %.0f points each on average, %llu chunks lost\n",
+                  static_cast<unsigned long long>(s.clouds), s.clouds ? static_cast<double>(s.cloud_points) / s.clouds : 0.0,
+                  static_cast<unsigned long long>(s.cloud_chunks_lost));
+    }
     return s.stopped_by_signal ? 128 + s.stopped_by_signal : 0;
   }
   const std::filesystem::path log =

@@ -2,6 +2,7 @@
 // the operator's site's own loop.
 #include "avt/app/sites.h"
 
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -32,6 +33,7 @@ link::DdsLinkOptions LinkOptions(const config::CellConfig& cell, const LinkOverr
   l.peers = o.peers.empty() ? cell.link.peers : o.peers;
   l.deadline_s = deadline_s;
   l.source = cell.source.string();
+  l.cloud_bits_per_s = (o.cloud_mbps >= 0.0 ? o.cloud_mbps : cell.link.cloud_mbps) * 1e6;
   return l;
 }
 
@@ -93,8 +95,69 @@ CellRunSummary RunCellSite(const config::CellConfig& cell, CellRunOptions option
   };
   options.duration_s = site.duration_s;
   options.stop_signal = site.stop_signal;
-  CellRunSummary summary = RunCell(cell, options, log_file);
+  // the cameras' checked cloud (vision's thread hands it over) to the station, paced, on a thread
+  // of its own: never the control loop's
+  CloudExchange cloud;
+  std::atomic<bool> cloud_quit{false};
+  std::thread cloud_thread;
+  uint64_t clouds_sent = 0, points_sent = 0, camera_points = 0;
+  if (cell.vision.line > 0 && lo.cloud_bits_per_s > 0.0) {
+    options.cloud_out = &cloud;
+    double rate = 1e9;  // the registration cameras' rate: the fastest depth camera's period
+    for (const auto& pc : cell.plugins) {
+      if (plugin_host::PluginKind(plugin_host::PluginRegistry(), pc.plugin_id) == AVT_PLUGIN_KIND_DEPTH) {
+        rate = std::min(rate, 1.0 / pc.period_s);
+      }
+    }
+    cloud_thread = std::thread([&, rate] {
+      std::vector<float> xyzd;
+      double clouds_rate = rate;  // the clouds' own rate, measured (vision may check fewer sets)
+      auto last = Clock::now();
+      bool first = true;
+      while (!cloud_quit.load()) {
+        if (!cloud.Take()) {
+          std::this_thread::sleep_for(std::chrono::milliseconds(5));
+          continue;
+        }
+        const auto now = Clock::now();
+        const double interval = std::chrono::duration<double>(now - last).count();
+        if (!first && interval > 1e-3) clouds_rate = 0.7 * clouds_rate + 0.3 * std::min(rate, 1.0 / interval);
+        first = false;
+        last = now;
+        const auto& points = cloud.Read();
+        xyzd.resize(points.size() * 4);
+        for (size_t i = 0; i < points.size(); ++i) {
+          xyzd[4 * i] = points[i].x;
+          xyzd[4 * i + 1] = points[i].y;
+          xyzd[4 * i + 2] = points[i].z;
+          xyzd[4 * i + 3] = points[i].distance;
+        }
+        points_sent += dds.PublishCloud(xyzd.data(), points.size(), clouds_rate);
+        camera_points += points.size();
+        ++clouds_sent;
+      }
+    });
+  }
+  CellRunSummary summary;
+  try {
+    summary = RunCell(cell, options, log_file);
+  } catch (...) {
+    cloud_quit.store(true);
+    if (cloud_thread.joinable()) cloud_thread.join();
+    throw;
+  }
+  cloud_quit.store(true);
+  if (cloud_thread.joinable()) cloud_thread.join();
+  if (clouds_sent > 0) {
+    std::printf("[avteleop] cell: %llu clouds to the station, %.0f points each on average (of %.0f from the cameras; "
+                "within %.1f Mbit/s)\n",
+                static_cast<unsigned long long>(clouds_sent), static_cast<double>(points_sent) / clouds_sent,
+                static_cast<double>(camera_points) / clouds_sent, lo.cloud_bits_per_s * 1e-6);
+  }
   const link::DdsLinkStats s = dds.stats();
+  const link::DelayFigures delay = dds.delays();
+  std::printf("[avteleop] cell: commands' delay (station's wall clock to here): p50 %.2f ms, p99 %.2f ms, max %.2f ms "
+              "over %zu\n", delay.p50_s * 1e3, delay.p99_s * 1e3, delay.max_s * 1e3, delay.samples);
   std::printf("[avteleop] cell: link: %llu statuses sent, %llu commands taken, %llu rejected (%s), %llu out of order, "
               "%llu DDS deadlines missed, %llu station session(s)\n",
               static_cast<unsigned long long>(s.sent), static_cast<unsigned long long>(s.received),
@@ -106,7 +169,7 @@ CellRunSummary RunCellSite(const config::CellConfig& cell, CellRunOptions option
 
 StationRunSummary RunStation(const config::CellConfig& cell, const config::OperatorScript* script,
                              const SiteRunOptions& site, LiveOperator* live,
-                             const std::function<void(const CellFrameState&)>& on_period) {
+                             const std::function<void(const CellFrameState&)>& on_period, CloudExchange* cloud_out) {
   StationRunSummary summary;
   const link::DdsLinkOptions lo = LinkOptions(cell, site.link, cell.link.timeout);
   const plugin_host::PluginRegistry registry;
@@ -143,6 +206,33 @@ StationRunSummary RunStation(const config::CellConfig& cell, const config::Opera
   }
   std::printf("[avteleop] station: the robot cell is there\n");
   std::fflush(stdout);
+
+  // the cameras' cloud from the cell, gathered by the link, to the GUI (or only counted)
+  std::atomic<bool> cloud_quit{false};
+  uint64_t cloud_points = 0;
+  std::thread cloud_thread([&] {
+    std::vector<float> xyzd;
+    while (!cloud_quit.load()) {
+      if (!dds.TakeCloud(&xyzd)) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(5));
+        continue;
+      }
+      cloud_points += xyzd.size() / 4;
+      if (!cloud_out) continue;
+      auto& out = cloud_out->WriteBuffer();
+      out.resize(xyzd.size() / 4);
+      for (size_t i = 0; i < out.size(); ++i) out[i] = {xyzd[4 * i], xyzd[4 * i + 1], xyzd[4 * i + 2], xyzd[4 * i + 3]};
+      cloud_out->Publish();
+    }
+  });
+  struct JoinCloud {
+    std::atomic<bool>& quit;
+    std::thread& thread;
+    ~JoinCloud() {
+      quit.store(true);
+      if (thread.joinable()) thread.join();
+    }
+  } join_cloud{cloud_quit, cloud_thread};
 
   const double dt = runtime.base_period_s();
   runtime.SetPacedToWallClock(true);
@@ -217,6 +307,12 @@ StationRunSummary RunStation(const config::CellConfig& cell, const config::Opera
   summary.statuses_received = s.received;
   summary.statuses_rejected = s.rejected;
   summary.max_haptic_n = op.stats().max_haptic_n;
+  summary.status_delay = dds.delays();
+  cloud_quit.store(true);
+  if (cloud_thread.joinable()) cloud_thread.join();
+  summary.clouds = dds.clouds_received();
+  summary.cloud_points = cloud_points;
+  summary.cloud_chunks_lost = dds.cloud_chunks_lost();
   return summary;
 }
 

@@ -438,3 +438,62 @@ TEST_CASE("two sites: the desktop GUI as the station drives the cell, and shows 
   CHECK(engaged_pixels > 200);
   CHECK(near_pixels == 0);
 }
+
+namespace {
+
+// "p50 X ms, p99 Y ms" after `key` in `output`: Y (ms); -1 when absent.
+double P99AfterMs(const std::string& output, const std::string& key) {
+  const auto at = output.find(key);
+  if (at == std::string::npos) return -1.0;
+  const auto p99 = output.find("p99 ", at);
+  return p99 == std::string::npos ? -1.0 : std::stod(output.substr(p99 + 4));
+}
+
+}  // namespace
+
+TEST_CASE("two sites: the cameras' cloud on a slow link thins out to fit, and the state is not behind it") {
+  Namespaces ns;
+  REQUIRE_NAMESPACES(ns);
+  const auto dir = avt::test::ScratchDir("sites_cloud_cap");
+  // the vision cell (four simulated Kinects: ~11 000 checked points a cloud at ~2.5 clouds/s, ~4.5
+  // Mbit/s paced — whole on a 20 Mbit/s link), its cloud allowed 40 Mbit/s on a link of 5 that the
+  // state (~1.9 Mbit/s: the status at 500 Hz, the ROS 2 views at 100 Hz) shares (tbf on the wire's
+  // side towards the station: the direction the cloud goes)
+  REQUIRE(Shell("tc -n " + ns.wire() + " qdisc add dev ws root tbf rate 5mbit burst 16kb latency 50ms") == 0);
+  const std::string scenario = Scenario("vision_no_intrusion");
+  Process wire(Wire(ns, 0.0, 0.0, 0.0, 60.0), dir / "wire.out");
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  auto cell_args = CellSite(ns, scenario, 12.0, dir / "cell.csv");
+  cell_args.insert(cell_args.end(), {"--cloud-mbps", "40"});
+  Process cell(cell_args, dir / "cell.out");
+  Process station(StationSite(ns, scenario, 16.0), dir / "station.out");
+  const int cell_status = cell.Wait(60.0);
+  const int station_status = station.Wait(30.0);
+  INFO("cell:\n" << cell.Output() << "\nstation:\n" << station.Output());
+  REQUIRE(cell_status == 0);
+  REQUIRE(station_status == 0);
+  const std::string out = station.Output();
+  const auto at = out.find(" clouds from the cell's cameras, ");
+  REQUIRE(at != std::string::npos);
+  const double clouds = std::stod(out.substr(out.rfind("station: ", at) + 9));
+  const double points = std::stod(out.substr(at + 33));
+  const std::string cell_out = cell.Output();
+  const auto of = cell_out.find("each on average (of ");
+  REQUIRE(of != std::string::npos);
+  const double camera_points = std::stod(cell_out.substr(of + 20));
+  const double status_p99 = P99AfterMs(out, "the cell's statuses' delay");
+  const double command_p99 = P99AfterMs(cell.Output(), "commands' delay");
+  MESSAGE(clouds << " clouds whole at the station, " << points << " points each of " << camera_points
+                 << " from the cameras; status delay p99 " << status_p99 << " ms, command delay p99 " << command_p99
+                 << " ms");
+  CHECK(clouds >= 10);  // of ~30 the cameras made in 12 s
+  // fewer points than the cameras gave (and the 40 Mbit/s budget allowed): the clouds shrank to
+  // what 5 Mbit/s carries beside the state
+  CHECK(points < 0.6 * camera_points);
+  CHECK(points > 300);
+  // the state was not queued behind the cloud: its delay stays within a few milliseconds
+  CHECK(status_p99 >= 0.0);
+  CHECK(status_p99 < 10.0);
+  CHECK(command_p99 < 10.0);
+  CHECK(cell.Output().find("operator_link late") == std::string::npos);
+}

@@ -120,6 +120,8 @@ CellConfig LoadCellConfig(const std::filesystem::path& file) {
     l.peers = link->GetStrings("peers", {});
     l.timeout = link->GetDouble("timeout", l.timeout);
     if (!(l.timeout >= 0.002 && l.timeout <= 1.0)) link->Fail("timeout", "must be in [0.002, 1] s");
+    l.cloud_mbps = link->GetDouble("cloud_mbps", l.cloud_mbps);
+    if (!(l.cloud_mbps >= 0.0 && l.cloud_mbps <= 10000.0)) link->Fail("cloud_mbps", "must be in [0, 10000] Mbit/s");
   }
   if (auto vision = root.OptionalTable("vision")) {
     VisionConfig& v = cell.vision;

@@ -1,9 +1,11 @@
 #include "avt/link/dds_link.h"
 
+#include <algorithm>
 #include <array>
 #include <chrono>
 #include <cmath>
 #include <cstring>
+#include <mutex>
 #include <random>
 #include <semaphore>
 #include <thread>
@@ -85,6 +87,12 @@ struct InFeedback {
 
 char kFrame[] = "base_link";
 char kEmpty[] = "";
+char kX[] = "x", kY[] = "y", kZ[] = "z", kDistance[] = "distance";
+constexpr uint32_t kChunkPoints = 512, kPointStep = 16;  // 4 float32 per point
+
+double StampSeconds(const builtin_interfaces_msg_dds__Time_& t) {
+  return static_cast<double>(t.sec) + 1e-9 * static_cast<double>(t.nanosec);
+}
 
 }  // namespace
 
@@ -94,6 +102,7 @@ struct DdsLink::Impl {
   dds_entity_t command_writer = 0, command_reader = 0;
   dds_entity_t status_writer = 0, status_reader = 0;
   dds_entity_t joints_writer = 0, wrench_writer = 0, tool_writer = 0, workpiece_writer = 0;
+  dds_entity_t cloud_writer = 0, cloud_reader = 0;
   dds_entity_t waitset = 0, guard = 0;
 
   SpscRing<cell::OperatorCommand> out_commands{16};
@@ -119,6 +128,37 @@ struct DdsLink::Impl {
   std::vector<std::string> names;
   std::vector<char*> name_pointers;
   std::array<double, wire::kMaxJoints> position{};
+
+  // the delays of what this site reads (the receiver thread writes, delays() reads)
+  mutable std::mutex delay_mutex;
+  std::vector<double> delays = std::vector<double>(4096, 0.0);
+  size_t delay_count = 0;
+
+  // the cloud: the cell's chunk being sent, the station's cloud being gathered and the last whole one
+  avteleop_msgs_msg_dds__CloudChunk_ chunk{};
+  sensor_msgs_msg_dds__PointField_ fields[4]{};
+  std::vector<uint8_t> chunk_bytes;
+  uint64_t cloud_counter = 0;
+  std::vector<float> gathering;
+  uint64_t gathering_cloud = 0;
+  uint16_t gathering_next = 0, gathering_count = 0;
+  std::mutex cloud_mutex;
+  std::vector<float> latest_cloud;
+  bool have_cloud = false;
+  // the cell: what the station says it received, and the share of the budget used now
+  std::atomic<uint32_t> peer_clouds{0}, peer_chunks_lost{0}, peer_queue_us{0};
+  uint32_t seen_clouds = 0, seen_chunks_lost = 0;
+  size_t cloud_limit = 2048, last_keep = 0;  // starts small: a link's capacity is learnt, not assumed
+  // the station: the statuses' queueing delay (receiver thread)
+  double base_delay = 1e9, queue_window = 0.0;
+  int base_age = 0, queue_samples = 0;
+  std::atomic<uint32_t> queue_us{0};
+
+  void RecordDelay(double d) {
+    std::lock_guard<std::mutex> lock(delay_mutex);
+    delays[delay_count % delays.size()] = d;
+    ++delay_count;
+  }
 };
 
 DdsLink::DdsLink(Role role, const DdsLinkOptions& options) : role_(role), impl_(std::make_unique<Impl>()) {
@@ -185,7 +225,15 @@ DdsLink::DdsLink(Role role, const DdsLinkOptions& options) : role_(role), impl_(
   m.waitset = entity(dds_create_waitset(m.participant), "waitset");
   m.guard = entity(dds_create_guardcondition(m.participant), "guard condition");
   dds_waitset_attach(m.waitset, m.guard, 0);
+  const dds_entity_t cloud_topic = topic(&avteleop_msgs_msg_dds__CloudChunk__desc, "cloud");
+  Qos cloud_qos;  // best effort; a few chunks may wait at the reader between takes
+  dds_qset_reliability(cloud_qos.q, DDS_RELIABILITY_BEST_EFFORT, 0);
+  dds_qset_history(cloud_qos.q, DDS_HISTORY_KEEP_LAST, 8);
+  dds_qset_durability(cloud_qos.q, DDS_DURABILITY_VOLATILE);
   if (role == Role::kStation) {
+    m.cloud_reader = entity(dds_create_reader(m.participant, cloud_topic, cloud_qos.q, nullptr), "cloud reader");
+    const dds_entity_t cc = entity(dds_create_readcondition(m.cloud_reader, DDS_ANY_STATE), "read condition");
+    dds_waitset_attach(m.waitset, cc, 2);
     m.command_writer = entity(dds_create_writer(m.participant, command_topic, command_write.q, nullptr), "command writer");
     m.status_reader = entity(dds_create_reader(m.participant, status_topic, periodic_read.q, nullptr), "status reader");
     const dds_entity_t rc = entity(dds_create_readcondition(m.status_reader, DDS_ANY_STATE), "read condition");
@@ -203,8 +251,19 @@ DdsLink::DdsLink(Role role, const DdsLinkOptions& options) : role_(role), impl_(
     m.wrench_writer = entity(dds_create_writer(m.participant, wrench_topic, periodic_write.q, nullptr), "wrench writer");
     m.tool_writer = entity(dds_create_writer(m.participant, tool_topic, periodic_write.q, nullptr), "tool pose writer");
     m.workpiece_writer = entity(dds_create_writer(m.participant, workpiece_topic, latched.q, nullptr), "workpiece writer");
+    m.cloud_writer = entity(dds_create_writer(m.participant, cloud_topic, cloud_qos.q, nullptr), "cloud writer");
     m.names = options.joint_names;
     for (auto& n : m.names) m.name_pointers.push_back(n.data());
+    // the cloud's fields: float32 x, y, z, distance
+    char* names[4] = {kX, kY, kZ, kDistance};
+    for (uint32_t i = 0; i < 4; ++i) m.fields[i] = {names[i], 4 * i, 7, 1};
+    m.chunk.points.header.frame_id = kFrame;
+    m.chunk.points.height = 1;
+    m.chunk.points.fields = {4, 4, m.fields, false};
+    m.chunk.points.point_step = kPointStep;
+    m.chunk.points.is_dense = true;
+    m.chunk.session = session_;
+    m.chunk_bytes.resize(static_cast<size_t>(kChunkPoints) * kPointStep);
   }
 
   // the sender: what the loop pushed, newest first (older ones are superseded)
@@ -220,6 +279,7 @@ DdsLink::DdsLink(Role role, const DdsLinkOptions& options) : role_(role), impl_(
     wrench.header.frame_id = kFrame;
     geometry_msgs_msg_dds__PoseStamped_ pose{};
     pose.header.frame_id = kFrame;
+    double last_views = 0.0;
     while (!s.quit.load(std::memory_order_acquire)) {
       if (!s.wake.try_acquire_for(std::chrono::milliseconds(100))) continue;
       s.pending.store(false, std::memory_order_release);
@@ -230,6 +290,9 @@ DdsLink::DdsLink(Role role, const DdsLinkOptions& options) : role_(role), impl_(
         while (s.out_commands.Pop(&c)) got = true;
         if (!got) continue;
         wire::ToWire(c, session_, wall, &command);
+        command.clouds_received = static_cast<uint32_t>(clouds_.load(std::memory_order_relaxed));
+        command.cloud_chunks_lost = static_cast<uint32_t>(chunks_lost_.load(std::memory_order_relaxed));
+        command.status_queue_us = s.queue_us.load(std::memory_order_relaxed);
         if (dds_write(s.command_writer, &command) >= 0) stats_.sent.fetch_add(1, std::memory_order_relaxed);
         continue;
       }
@@ -239,7 +302,9 @@ DdsLink::DdsLink(Role role, const DdsLinkOptions& options) : role_(role), impl_(
       if (!got) continue;
       wire::ToWire(f.feedback, session_, wall, &status);
       if (dds_write(s.status_writer, &status) >= 0) stats_.sent.fetch_add(1, std::memory_order_relaxed);
-      // the ROS 2 views of the same period
+      // the ROS 2 views of the same period, at most at 100 Hz (the workpiece's pose when it changes)
+      const bool views = wall - last_views >= 0.01;
+      if (views) last_views = wall;
       const auto n = static_cast<uint32_t>(
           std::min<size_t>(static_cast<size_t>(std::clamp(f.feedback.joints, 0, wire::kMaxJoints)), s.name_pointers.size()));
       for (size_t i = 0; i < s.position.size(); ++i) s.position[i] = f.feedback.q[i];
@@ -248,15 +313,15 @@ DdsLink::DdsLink(Role role, const DdsLinkOptions& options) : role_(role), impl_(
       joints.position = {n, n, s.position.data(), false};
       joints.velocity = {0, 0, nullptr, false};  // the seam carries positions
       joints.effort = {0, 0, nullptr, false};
-      dds_write(s.joints_writer, &joints);
+      if (views) dds_write(s.joints_writer, &joints);
       wrench.header.stamp = wire::Stamp(wall);
       wrench.wrench.force = {f.feedback.force.x(), f.feedback.force.y(), f.feedback.force.z()};
       wrench.wrench.torque = {0.0, 0.0, 0.0};  // the compensated torque does not cross the seam
-      dds_write(s.wrench_writer, &wrench);
+      if (views) dds_write(s.wrench_writer, &wrench);
       pose.header.stamp = wire::Stamp(wall);
       pose.pose.position = {f.feedback.tool.p.x(), f.feedback.tool.p.y(), f.feedback.tool.p.z()};
       pose.pose.orientation = {0.0, 0.0, 0.0, 1.0};  // the tool's position is what the feedback carries
-      dds_write(s.tool_writer, &pose);
+      if (views) dds_write(s.tool_writer, &pose);
       if (f.feedback.workpiece_version != s.last_workpiece_version) {
         s.last_workpiece_version = f.feedback.workpiece_version;
         const Eigen::Quaterniond r(f.feedback.X_BW.linear());
@@ -275,11 +340,50 @@ DdsLink::DdsLink(Role role, const DdsLinkOptions& options) : role_(role), impl_(
     const dds_entity_t reader = role_ == Role::kCell ? s.command_reader : s.status_reader;
     avteleop_msgs_msg_dds__OperatorCommand_ command{};
     avteleop_msgs_msg_dds__CellStatus_ status{};
+    avteleop_msgs_msg_dds__CloudChunk_ chunk{};
     void* samples[1] = {role_ == Role::kCell ? static_cast<void*>(&command) : static_cast<void*>(&status)};
+    void* chunk_samples[1] = {&chunk};
     dds_sample_info_t info[1];
     dds_attach_t triggered[4];
     while (!s.quit.load(std::memory_order_acquire)) {
       dds_waitset_wait(s.waitset, triggered, 4, DDS_MSECS(100));
+      while (s.cloud_reader && dds_take(s.cloud_reader, chunk_samples, info, 1, 1) > 0) {
+        if (!info[0].valid_data) continue;
+        const auto& p = chunk.points;
+        const bool shaped = p.point_step == kPointStep && p.data._length == p.width * kPointStep && p.width <= kChunkPoints &&
+                            chunk.count > 0 && chunk.index < chunk.count && p.fields._length == 4;
+        if (!shaped) {
+          stats_.rejected.fetch_add(1, std::memory_order_relaxed);
+          s.last_rejection.store("a cloud chunk is not 4 float32 per point, at most 512 points", std::memory_order_relaxed);
+          continue;
+        }
+        if (chunk.cloud != s.gathering_cloud || chunk.index != s.gathering_next) {
+          if (s.gathering_count > 0 && s.gathering_next < s.gathering_count) {  // the last cloud lost a chunk
+            chunks_lost_.fetch_add(s.gathering_count - s.gathering_next, std::memory_order_relaxed);
+          }
+          s.gathering.clear();
+          s.gathering_cloud = chunk.cloud;
+          s.gathering_count = chunk.count;
+          s.gathering_next = 0;
+          if (chunk.index != 0) {  // joined in the middle of a cloud: wait for the next one
+            s.gathering_count = 0;
+            continue;
+          }
+        }
+        const size_t floats = static_cast<size_t>(p.width) * 4;
+        const size_t at = s.gathering.size();
+        s.gathering.resize(at + floats);
+        std::memcpy(s.gathering.data() + at, p.data._buffer, floats * sizeof(float));
+        ++s.gathering_next;
+        if (s.gathering_next == s.gathering_count) {
+          std::lock_guard<std::mutex> lock(s.cloud_mutex);
+          s.latest_cloud.swap(s.gathering);
+          s.have_cloud = true;
+          clouds_.fetch_add(1, std::memory_order_relaxed);
+          s.gathering.clear();
+          s.gathering_count = 0;
+        }
+      }
       while (dds_take(reader, samples, info, 1, 1) > 0) {
         if (!info[0].valid_data) continue;
         const uint64_t session = role_ == Role::kCell ? command.session : status.session;
@@ -302,6 +406,24 @@ DdsLink::DdsLink(Role role, const DdsLinkOptions& options) : role_(role), impl_(
           s.newest = counter;
         }
         const char* why = nullptr;
+        {
+          const double delay = WallNow() - StampSeconds(role_ == Role::kCell ? command.header.stamp : status.header.stamp);
+          s.RecordDelay(delay);
+          // the queueing delay: above the least delay of the last ~2 s (clock offsets cancel); the
+          // largest of the last 50 messages is what the station reports
+          if (delay < s.base_delay || s.base_age > 1000) {
+            s.base_delay = delay;
+            s.base_age = 0;
+          }
+          ++s.base_age;
+          const double queue = std::max(0.0, delay - s.base_delay);
+          s.queue_window = std::max(s.queue_window, queue);
+          if (++s.queue_samples >= 50) {
+            s.queue_us.store(static_cast<uint32_t>(std::min(4e9, s.queue_window * 1e6)), std::memory_order_relaxed);
+            s.queue_window = 0.0;
+            s.queue_samples = 0;
+          }
+        }
         if (role_ == Role::kCell) {
           InCommand in;
           if (!wire::FromWire(command, &in.command, &why)) {
@@ -317,6 +439,9 @@ DdsLink::DdsLink(Role role, const DdsLinkOptions& options) : role_(role), impl_(
           s.last_reregisters = in.command.reregisters;
           in.arrival = Clock::now();
           s.in_commands.Push(in);
+          s.peer_clouds.store(command.clouds_received, std::memory_order_relaxed);
+          s.peer_chunks_lost.store(command.cloud_chunks_lost, std::memory_order_relaxed);
+          s.peer_queue_us.store(command.status_queue_us, std::memory_order_relaxed);
         } else {
           InFeedback in;
           if (!wire::FromWire(status, &in.feedback, &why)) {
@@ -340,6 +465,7 @@ DdsLink::DdsLink(Role role, const DdsLinkOptions& options) : role_(role), impl_(
     // the samples' strings were allocated by DDS on take
     avteleop_msgs_msg_dds__OperatorCommand__free(&command, DDS_FREE_CONTENTS);
     avteleop_msgs_msg_dds__CellStatus__free(&status, DDS_FREE_CONTENTS);
+    avteleop_msgs_msg_dds__CloudChunk__free(&chunk, DDS_FREE_CONTENTS);
   });
 }
 
@@ -396,6 +522,89 @@ bool DdsLink::ReceiveFeedback(double now_s, cell::CellFeedback* feedback) {
   feedback->tool.stamp_s = arrived - (in.feedback.stamp_s - in.feedback.tool.stamp_s);
   stats_.received.fetch_add(1, std::memory_order_relaxed);
   return true;
+}
+
+size_t DdsLink::PublishCloud(const float* xyzd, size_t points, double rate_hz) {
+  Impl& m = *impl_;
+  if (role_ != Role::kCell || points == 0 || !(rate_hz > 0.0)) return 0;
+  // the budget: bits per second over the camera's rate, 16 bytes a point (the chunks' headers, ~100
+  // bytes per 512 points, are within the margin a budget below the link's capacity leaves)
+  // adapted to what the link carries, from what the station reports: chunks lost, or its statuses
+  // queueing behind the cloud (> 4 ms above their least delay), cut the next cloud to 70 % of the
+  // last; a quiet link (< 1.5 ms, nothing lost) lets it grow by 25 % a cloud, up to the budget. The
+  // first cloud has at most 2048 points (a link's capacity is learnt, not assumed)
+  const size_t budget = static_cast<size_t>(m.options.cloud_bits_per_s / 8.0 / rate_hz / kPointStep);
+  const uint32_t lost = m.peer_chunks_lost.load(std::memory_order_relaxed);
+  const uint32_t got = m.peer_clouds.load(std::memory_order_relaxed);
+  const uint32_t queue_us = m.peer_queue_us.load(std::memory_order_relaxed);
+  if (m.last_keep > 0) {
+    if (lost != m.seen_chunks_lost || queue_us > 4000) {
+      m.cloud_limit = std::max<size_t>(200, m.last_keep * 7 / 10);
+    } else if (queue_us < 1500 && got != m.seen_clouds && m.cloud_limit < budget) {
+      m.cloud_limit = std::max(m.cloud_limit, m.last_keep) * 5 / 4;
+    }
+  }
+  m.seen_chunks_lost = lost;
+  m.seen_clouds = got;
+  const size_t keep = std::max<size_t>(1, std::min({points, budget, m.cloud_limit}));
+  m.last_keep = keep;
+  const double stride = static_cast<double>(points) / static_cast<double>(keep);
+  const auto chunks = static_cast<uint16_t>(std::min<size_t>(65535, (keep + kChunkPoints - 1) / kChunkPoints));
+  // spread over 80 % of the camera's period
+  const auto spacing = std::chrono::duration<double>(0.8 / rate_hz / chunks);
+  const auto start = Clock::now();
+  ++m.cloud_counter;
+  const double wall = WallNow();
+  size_t sent = 0;
+  for (uint16_t c = 0; c < chunks; ++c) {
+    const size_t first = static_cast<size_t>(c) * kChunkPoints;
+    const size_t n = std::min<size_t>(kChunkPoints, keep - first);
+    auto* out = reinterpret_cast<float*>(m.chunk_bytes.data());
+    for (size_t i = 0; i < n; ++i) {
+      const size_t from = std::min(points - 1, static_cast<size_t>(static_cast<double>(first + i) * stride));
+      std::memcpy(out + 4 * i, xyzd + 4 * from, 4 * sizeof(float));
+    }
+    m.chunk.cloud = m.cloud_counter;
+    m.chunk.index = c;
+    m.chunk.count = chunks;
+    m.chunk.total_points = static_cast<uint32_t>(keep);
+    m.chunk.camera_points = static_cast<uint32_t>(std::min<size_t>(points, UINT32_MAX));
+    m.chunk.points.header.stamp = wire::Stamp(wall);
+    m.chunk.points.width = static_cast<uint32_t>(n);
+    m.chunk.points.row_step = static_cast<uint32_t>(n) * kPointStep;
+    m.chunk.points.data = {static_cast<uint32_t>(n * kPointStep), static_cast<uint32_t>(n * kPointStep),
+                           m.chunk_bytes.data(), false};
+    if (dds_write(m.cloud_writer, &m.chunk) >= 0) sent += n;
+    if (m.quit.load(std::memory_order_acquire)) break;
+    std::this_thread::sleep_until(start + std::chrono::duration_cast<Clock::duration>(spacing * (c + 1)));
+  }
+  return sent;
+}
+
+bool DdsLink::TakeCloud(std::vector<float>* xyzd) {
+  Impl& m = *impl_;
+  std::lock_guard<std::mutex> lock(m.cloud_mutex);
+  if (!m.have_cloud) return false;
+  xyzd->swap(m.latest_cloud);
+  m.have_cloud = false;
+  return true;
+}
+
+DelayFigures DdsLink::delays() const {
+  std::vector<double> d;
+  {
+    std::lock_guard<std::mutex> lock(impl_->delay_mutex);
+    const size_t n = std::min(impl_->delay_count, impl_->delays.size());
+    d.assign(impl_->delays.begin(), impl_->delays.begin() + static_cast<std::ptrdiff_t>(n));
+  }
+  DelayFigures f;
+  if (d.empty()) return f;
+  std::sort(d.begin(), d.end());
+  f.samples = d.size();
+  f.p50_s = d[d.size() / 2];
+  f.p99_s = d[std::min(d.size() - 1, d.size() * 99 / 100)];
+  f.max_s = d.back();
+  return f;
 }
 
 const char* DdsLink::last_rejection() const { return impl_->last_rejection.load(std::memory_order_relaxed); }

@@ -31,7 +31,10 @@ struct GuiOptions {
   // Runs the cell side instead of RunCell on the GUI's cell thread: the station of a two-program
   // run (`avteleop gui --station`: RunStation, the robot's site over DDS). It drives the stylus
   // from `live` until live->stop, and hands the GUI a frame per new cell status.
-  std::function<void(LiveOperator* live, const std::function<void(const CellFrameState&)>& on_period)> backend;
+  // `cloud`: where the cameras' cloud from the cell goes (the GUI shows it).
+  std::function<void(LiveOperator* live, const std::function<void(const CellFrameState&)>& on_period,
+                     CloudExchange* cloud)>
+      backend;
 };
 
 struct GuiResult {

@@ -12,6 +12,7 @@
 #include "avt/app/cell_run.h"
 #include "avt/config/cell_config.h"
 #include "avt/config/scenario_config.h"
+#include "avt/link/dds_link.h"
 
 namespace avt::app {
 
@@ -20,6 +21,7 @@ struct LinkOverrides {
   int domain = -1;         // < 0: the cell's
   std::string interface;   // empty: the cell's
   std::vector<std::string> peers;  // empty: the cell's
+  double cloud_mbps = -1.0;        // < 0: the cell's
 };
 
 struct SiteRunOptions {
@@ -44,6 +46,10 @@ struct StationRunSummary {
   double longest_silence_s = 0.0;
   double max_haptic_n = 0.0;
   int stopped_by_signal = 0;
+  // the cell's statuses' one-way delay (the cell's wall clock to the station's: one machine, or
+  // clocks synchronised)
+  link::DelayFigures status_delay;
+  uint64_t clouds = 0, cloud_points = 0, cloud_chunks_lost = 0;  // the cameras' cloud received whole
 };
 
 // The operator's site: the scenario's scripted operator at the stylus (headless), or a person at
@@ -52,6 +58,7 @@ struct StationRunSummary {
 // GUI's frame; on the station's loop: keep it short). `live->stop` ends the run.
 StationRunSummary RunStation(const config::CellConfig& cell, const config::OperatorScript* script,
                              const SiteRunOptions& site, LiveOperator* live = nullptr,
-                             const std::function<void(const CellFrameState&)>& on_period = {});
+                             const std::function<void(const CellFrameState&)>& on_period = {},
+                             CloudExchange* cloud_out = nullptr);
 
 }  // namespace avt::app

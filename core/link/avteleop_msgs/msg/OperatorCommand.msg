@@ -12,3 +12,6 @@ float64 speed_factor
 uint32 aborts
 uint32 resets
 uint32 reregisters
+uint32 clouds_received
+uint32 cloud_chunks_lost
+uint32 status_queue_us

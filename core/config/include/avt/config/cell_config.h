@@ -113,6 +113,8 @@ struct LinkConfig {
   // operator-link and stylus watchdogs over the network (the paper's budget: 50 ms stylus ->
   // robot); also the DDS deadline of the command and of the status
   double timeout = 0.05;
+  // Mbit/s the cameras' cloud may take on the link (decimated to fit; the state goes first)
+  double cloud_mbps = 16.0;
   int line = 0;
 };
 

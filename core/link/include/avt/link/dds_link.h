@@ -8,6 +8,12 @@
 //   rt/avteleop/wrench               geometry_msgs::msg::dds_::WrenchStamped_   cell     best effort, keep last 1
 //   rt/avteleop/tool_pose            geometry_msgs::msg::dds_::PoseStamped_     cell     best effort, keep last 1
 //   rt/avteleop/workpiece_pose       geometry_msgs::msg::dds_::PoseStamped_     cell     reliable, transient local, keep last 1
+//   rt/avteleop/cloud                sensor_msgs::msg::dds_::PointCloud2_       cell     best effort, keep last 8
+//
+// The ROS 2 views (joint_states, wrench, tool_pose) go out at most at 100 Hz; the status at every
+// period of the cell (the station's Eq. (10) needs it). The cameras' cloud is paced: decimated to
+// a bit rate (`cloud_bits_per_s`) and sent in chunks of at most 512 points spread over the
+// camera's period, so a cloud never queues in front of the state on a slow link.
 //
 // Best effort for what is superseded every period (a late sample is worse than none: the next one
 // is 10 ms behind it); reliable and transient-local for the workpiece pose, which changes rarely
@@ -59,6 +65,16 @@ struct DdsLinkOptions {
   std::string name_space = "avteleop";
   // The file the options came from (the cell), for messages.
   std::string source;
+  // The cameras' cloud: at most this many bits per second on the wire ([link] cloud_mbps).
+  double cloud_bits_per_s = 16e6;
+};
+
+// One-way delays of the stream this site reads, from the sender's wall clock (the message's
+// header stamp) to the receiver thread taking it: meaningful when the two clocks agree (one
+// machine, or machines synchronised by NTP/PTP). Over the last 4096 messages.
+struct DelayFigures {
+  size_t samples = 0;
+  double p50_s = 0.0, p99_s = 0.0, max_s = 0.0;
 };
 
 // Read from any thread.
@@ -96,6 +112,22 @@ class DdsLink final : public cell::Link {
   uint64_t peer_session() const { return peer_session_.load(std::memory_order_relaxed); }
   uint64_t session() const { return session_; }
   DdsLinkStats stats() const;
+  DelayFigures delays() const;
+
+  // The cameras' cloud (the cell), 4 floats per point: x, y, z (m, B) and the distance to the
+  // modelled surfaces (m). Decimated evenly to fit `cloud_bits_per_s` at `rate_hz` (the clouds'
+  // rate) — and less when the station reports lost chunks or its statuses queueing behind the
+  // cloud (the next cloud 30 % smaller; 25 % larger per quiet cloud, from 2048 points at the
+  // start) — published in chunks
+  // paced over 80 % of 1 / rate_hz: this call takes that long, on a thread of its own (never the
+  // loop's). Returns the points sent.
+  size_t PublishCloud(const float* xyzd, size_t points, double rate_hz);
+  // The station: the newest whole cloud since the last call (its chunks gathered); false: none.
+  // [one thread]
+  bool TakeCloud(std::vector<float>* xyzd);
+  // Clouds and points the station took whole; chunks lost on the way (their cloud is dropped).
+  uint64_t clouds_received() const { return clouds_.load(); }
+  uint64_t cloud_chunks_lost() const { return chunks_lost_.load(); }
   // Why the last rejected message was rejected (a field; null: none was).
   const char* last_rejection() const;
   Role role() const { return role_; }
@@ -113,6 +145,7 @@ class DdsLink final : public cell::Link {
   uint64_t session_;
   AtomicStats stats_;
   std::atomic<uint64_t> peer_session_{0};
+  std::atomic<uint64_t> clouds_{0}, chunks_lost_{0};
   std::unique_ptr<Impl> impl_;
 };
 
