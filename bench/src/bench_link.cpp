@@ -12,8 +12,12 @@
 //   2. stylus -> robot command: the station at 1 kHz (the stylus's rate), the cell's loop at
 //      100 Hz (the paper's Ts): the age of the command the period uses, when the period writes
 //      the robot's command — what the operator's hand is behind the robot;
-//   3. ddsperf ping/pong (size 12 B) on the same interface: its round trip, halved.
+//   3. the cameras' cloud: a synthetic 60 000-point cloud at 30 Hz under the default 16 Mbit/s
+//      budget for 12 s beside the status at 500 Hz: what reaches the station (Mbit/s, points a
+//      cloud) and the statuses' delay meanwhile;
+//   4. ddsperf ping/pong (size 12 B) on the same interface: its round trip, halved.
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -80,6 +84,9 @@ int BenchLinkPeer(double seconds) {
   std::vector<double> delays;
   delays.reserve(static_cast<size_t>(seconds * 1000.0 * 1.2));
   cell::CellFeedback fb;
+  std::vector<float> cloud;
+  uint64_t clouds = 0, cloud_points = 0;
+  double first_cloud = 0.0, last_cloud = 0.0;
   uint64_t k = 0;
   const double t0 = Now();
   double next_send = t0;
@@ -95,10 +102,18 @@ int BenchLinkPeer(double seconds) {
       next_send += 0.001;
     }
     if (station.ReceiveFeedback(now, &fb) && fb.d > 0.0) delays.push_back(Now() - fb.d);
+    if (station.TakeCloud(&cloud)) {
+      if (clouds == 0) first_cloud = Now();
+      last_cloud = Now();
+      ++clouds;
+      cloud_points += cloud.size() / 4;
+    }
     std::this_thread::sleep_for(std::chrono::microseconds(100));
   }
   const Stats s = Summarise(delays);
-  std::printf("peer %zu %.9f %.9f %.9f\n", s.n, s.p50, s.p99, s.max);
+  const double span = last_cloud - first_cloud;
+  std::printf("peer %zu %.9f %.9f %.9f %llu %llu %.6f\n", s.n, s.p50, s.p99, s.max, static_cast<unsigned long long>(clouds),
+              static_cast<unsigned long long>(cloud_points), span);
   return 0;
 #else
   (void)seconds;
@@ -113,8 +128,8 @@ int BenchLink(const char* self) {
   return 2;
 #else
   std::printf("avteleop-bench link: the DDS link between two processes on loopback (interface lo, domain %d)\n", kDomain);
-  for (int phase = 0; phase < 2; ++phase) {
-    const double seconds = phase == 0 ? 12.0 : 30.0;
+  for (int phase = 0; phase < 3; ++phase) {
+    const double seconds = phase == 1 ? 30.0 : 12.0;
     const std::string command = std::string(self) + " link-peer " + std::to_string(seconds + 1.0);
     FILE* peer = popen(command.c_str(), "r");
     if (!peer) {
@@ -137,9 +152,28 @@ int BenchLink(const char* self) {
       uint64_t k = 0;
       const double t0 = Now();
       double next = t0;
-      const double period = phase == 0 ? 0.001 : 0.01;
+      const double period = phase == 0 ? 0.001 : (phase == 1 ? 0.01 : 0.002);
+      std::atomic<bool> cloud_quit{false};
+      std::thread cloud_thread;
+      if (phase == 2) {  // a cloud of 60 000 points on a 1 m x 0.6 m patch at 30 Hz
+        cloud_thread = std::thread([&] {
+          std::vector<float> xyzd(60000 * 4);
+          for (size_t i = 0; i < 60000; ++i) {
+            xyzd[4 * i] = 0.3f + static_cast<float>(i % 300) / 300.0f;
+            xyzd[4 * i + 1] = -0.3f + static_cast<float>(i / 300) / 333.0f;
+            xyzd[4 * i + 2] = 0.27f;
+            xyzd[4 * i + 3] = 0.001f;
+          }
+          auto next_cloud = Clock::now();
+          while (!cloud_quit.load()) {
+            cell.PublishCloud(xyzd.data(), 60000, 30.0);
+            next_cloud += std::chrono::microseconds(33333);
+            std::this_thread::sleep_until(next_cloud);
+          }
+        });
+      }
       while (Now() - t0 < seconds) {
-        if (phase == 0) {
+        if (phase == 0 || phase == 2) {
           const double now = Now();
           if (now >= next) {
             f.sequence = ++k;
@@ -164,11 +198,16 @@ int BenchLink(const char* self) {
           next += period;
         }
       }
+      cloud_quit.store(true);
+      if (cloud_thread.joinable()) cloud_thread.join();
     }
     char line[256] = {};
     Stats back;
+    unsigned long long clouds = 0, cloud_points = 0;
+    double span = 0.0;
     while (std::fgets(line, sizeof line, peer)) {
-      std::sscanf(line, "peer %zu %lf %lf %lf", &back.n, &back.p50, &back.p99, &back.max);
+      std::sscanf(line, "peer %zu %lf %lf %lf %llu %llu %lf", &back.n, &back.p50, &back.p99, &back.max, &clouds,
+                  &cloud_points, &span);
     }
     pclose(peer);
     if (phase == 0) {
@@ -176,9 +215,16 @@ int BenchLink(const char* self) {
       Print("station -> cell, taken by the link's thread", Summarise(arrivals));
       Print("station -> cell, taken by the polling loop", Summarise(delays));
       Print("cell -> station, taken by the polling loop", back);
-    } else {
+    } else if (phase == 1) {
       std::printf("stylus -> robot command (stylus at 1 kHz, the cell's loop at 100 Hz, 30 s):\n");
       Print("age of the command a period writes", Summarise(delays));
+    } else {
+      std::printf("the cameras' cloud (60 000 points at 30 Hz, budget 16 Mbit/s) beside the status at 500 Hz, 12 s:\n");
+      const double rate = span > 0.0 && clouds > 1 ? static_cast<double>(clouds - 1) / span : 0.0;
+      const double per = clouds ? static_cast<double>(cloud_points) / static_cast<double>(clouds) : 0.0;
+      std::printf("  %-44s %6llu clouds    %.1f clouds/s, %.0f points each: %.1f Mbit/s of points\n",
+                  "received whole at the station", clouds, rate, per, per * 16.0 * 8.0 * rate * 1e-6);
+      Print("cell -> station status meanwhile", back);
     }
   }
 

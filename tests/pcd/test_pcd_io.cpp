@@ -85,6 +85,9 @@ TEST_CASE("PCD files that reached PCL's reader past the old header check now sto
   // more points claimed than the data holds (PCL: heap overflow under ASan)
   std::ofstream(dir / "short_ascii.pcd") << head << "WIDTH 5\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 5\nDATA ascii\n1 2 3\n4 5 6\n";
   CHECK_THROWS_WITH_AS(pcd::ReadCloud(dir / "short_ascii.pcd"), doctest::Contains("the data holds 2"), ConfigError);
+  // a row PCL cannot parse as numbers (it would leave the cloud short)
+  std::ofstream(dir / "bad_row.pcd") << head << "WIDTH 2\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 2\nDATA ascii\n1 2 3\nfoo 5 6\n";
+  CHECK_THROWS_WITH_AS(pcd::ReadCloud(dir / "bad_row.pcd"), doctest::Contains("row 2 has 'foo', not a number"), ConfigError);
   // a device is not a PCD file
   CHECK_THROWS_WITH_AS(pcd::ReadCloud("/dev/zero"), doctest::Contains("character device"), ConfigError);
 }
@@ -93,5 +96,13 @@ TEST_CASE("a PCD whose ASCII rows PCL cannot parse is refused before PCL's conve
   // tests/fuzz/fuzz_pcd found it: header lines after DATA read as rows; PCL's ASCII reader then wrote
   // past its buffer (valgrind) and its conversion read past it (ASan)
   const auto file = test::TestDataDir() / "pcd/data/pcl_ascii_short_data.pcd";
-  CHECK_THROWS_WITH_AS(pcd::ReadCloud(file), doctest::Contains("row 1 has 'SIZE', not a number"), ConfigError);
+  // (now refused one step earlier: its header lines after DATA are a second header, below)
+  CHECK_THROWS_WITH_AS(pcd::ReadCloud(file), doctest::Contains("a header line follows DATA ('SIZE"), ConfigError);
+}
+
+TEST_CASE("a PCD with a second header after its DATA line is refused before PCL reads that one (a fuzz finding)") {
+  // tests/fuzz/fuzz_pcd found it: DATA binary, then a whole binary_compressed header; PCL's reader
+  // goes on reading header lines after DATA, took the second one and copied from a null block
+  const auto file = test::TestDataDir() / "pcd/data/pcl_second_header_after_data.pcd";
+  CHECK_THROWS_WITH_AS(pcd::ReadCloud(file), doctest::Contains("a header line follows DATA"), ConfigError);
 }

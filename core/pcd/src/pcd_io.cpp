@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <cstring>
 #include <fstream>
 #include <limits>
 #include <map>
@@ -54,6 +55,28 @@ void CheckHeader(const std::filesystem::path& file) {
   }
   for (const char* key : {"FIELDS", "SIZE", "TYPE", "WIDTH", "HEIGHT", "POINTS", "DATA"}) {
     if (!header.count(key) || header[key].empty()) throw ConfigError(file.string(), key, "missing from the PCD header");
+  }
+  // PCL's reader (1.13) goes on reading header lines after DATA — it stops at the first line that
+  // is not one, skipping empty lines and comments — and uses the last DATA it saw: a second header
+  // there is what PCL would read, not the one checked here (fuzz_pcd: a binary file with a
+  // binary_compressed header after its DATA line crashed PCL's reader). PCL compares prefixes.
+  {
+    static const char* kPclKeys[] = {"VERSION", "FIELDS", "COLUMNS", "SIZE", "TYPE", "COUNT",
+                                     "WIDTH", "HEIGHT", "VIEWPOINT", "POINTS", "DATA"};
+    std::ifstream after(file, std::ios::binary);
+    after.seekg(data_at);
+    for (int n = 0; n < 64 && std::getline(after, line); ++n) {
+      const size_t start = line.find_first_not_of(" \t\r");
+      if (start == std::string::npos || line[start] == '#') continue;
+      for (const char* key : kPclKeys) {
+        if (line.compare(start, std::strlen(key), key) == 0) {
+          throw ConfigError(file.string(), "DATA",
+                            "a header line follows DATA ('" + Excerpt(line.substr(start), 24) +
+                                "'): a second header, which PCL would read instead of the first");
+        }
+      }
+      break;
+    }
   }
   const size_t fields = header["FIELDS"].size();
   if (header["SIZE"].size() != fields || header["TYPE"].size() != fields ||
