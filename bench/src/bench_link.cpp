@@ -222,8 +222,8 @@ int BenchLink(const char* self) {
       std::printf("the cameras' cloud (60 000 points at 30 Hz, budget 16 Mbit/s) beside the status at 500 Hz, 12 s:\n");
       const double rate = span > 0.0 && clouds > 1 ? static_cast<double>(clouds - 1) / span : 0.0;
       const double per = clouds ? static_cast<double>(cloud_points) / static_cast<double>(clouds) : 0.0;
-      std::printf("  %-44s %6llu clouds    %.1f clouds/s, %.0f points each: %.1f Mbit/s of points\n",
-                  "received whole at the station", clouds, rate, per, per * 16.0 * 8.0 * rate * 1e-6);
+      std::printf("  %-44s %6llu clouds    %.1f clouds/s, %.0f points each: %.1f Mbit/s of points (8 B each)\n",
+                  "received whole at the station", clouds, rate, per, per * 8.0 * 8.0 * rate * 1e-6);
       Print("cell -> station status meanwhile", back);
     }
   }

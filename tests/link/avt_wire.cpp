@@ -19,6 +19,7 @@
 #include <sys/socket.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -112,11 +113,13 @@ int main(int argc, char** argv) {
   const double start = Now();
   unsigned char buffer[65536];
   while (Now() - start < duration) {
-    // wait for a frame or for the next release, whichever comes first
-    int timeout_ms = 50;
-    if (!in_flight.empty()) timeout_ms = std::max(0, static_cast<int>((in_flight.top().release - Now()) * 1000.0));
+    // wait for a frame or for the next release, whichever comes first (to the microsecond: a
+    // millisecond poll would spin through the last millisecond before every release)
+    double wait = 0.05;
+    if (!in_flight.empty()) wait = std::clamp(in_flight.top().release - Now(), 0.0, 0.05);
+    timespec timeout{0, static_cast<long>(wait * 1e9)};
     pollfd p[2] = {{fd[0], POLLIN, 0}, {fd[1], POLLIN, 0}};
-    poll(p, 2, std::min(timeout_ms, 50));
+    ppoll(p, 2, &timeout, nullptr);
     for (int side = 0; side < 2; ++side) {
       if (!(p[side].revents & POLLIN)) continue;
       for (int burst = 0; burst < 256; ++burst) {

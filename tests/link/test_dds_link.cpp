@@ -285,3 +285,42 @@ TEST_CASE("dds link: a station in another process, through the loopback network"
     FAIL("the station process did not finish");
   }
 }
+
+TEST_CASE("dds link: the cameras' cloud crosses quantised to 1 mm, decimated to its budget, whole") {
+  const int domain = TestDomain();
+  auto cell_options = Options(domain);
+  cell_options.cloud_bits_per_s = 8e6;  // at 10 clouds/s: 100 000 bytes, 12 500 points a cloud
+  link::DdsLink cell(link::Role::kCell, cell_options);
+  link::DdsLink station(link::Role::kStation, Options(domain));
+  REQUIRE(WaitFor([&] { return cell.peer_present() && station.peer_present(); }, 5.0));
+  // 3 000 points: under the budget and the first cloud's 2 048-point start, then whole
+  std::vector<float> xyzd;
+  for (int i = 0; i < 3000; ++i) {
+    xyzd.insert(xyzd.end(), {0.3f + 0.0001f * static_cast<float>(i), -0.2f, 0.27f + 0.00001f * static_cast<float>(i),
+                             0.0123f});
+  }
+  const auto t0 = Clock::now();
+  uint64_t k = 0;
+  std::vector<float> got;
+  size_t sent = 0;
+  bool whole = false;
+  for (int attempt = 0; attempt < 30 && !whole; ++attempt) {
+    sent = cell.PublishCloud(xyzd.data(), 3000, 10.0);  // takes 80 ms, paced
+    // the station reports what it got in its commands: keep them coming
+    cell::OperatorCommand c = Command(++k, Since(t0));
+    station.SendCommand(Since(t0), c);
+    cell::OperatorCommand ignored;
+    cell.ReceiveCommand(Since(t0), &ignored);
+    if (WaitFor([&] { return station.TakeCloud(&got); }, 1.0)) whole = got.size() == 3000 * 4;
+  }
+  REQUIRE(whole);
+  CHECK(sent == 3000);
+  for (size_t i = 0; i < 3000; ++i) {
+    for (int a = 0; a < 3; ++a) CHECK(std::abs(got[4 * i + a] - xyzd[4 * i + a]) <= 0.0005f + 1e-6f);
+    CHECK(std::abs(got[4 * i + 3] - 0.0123f) <= 0.00005f + 1e-6f);
+  }
+  // a cloud bigger than the budget is thinned evenly to it
+  std::vector<float> big(40000 * 4, 0.5f);
+  CHECK(cell.PublishCloud(big.data(), 40000, 10.0) <= 12500);
+  CHECK(station.clouds_received() >= 1);
+}

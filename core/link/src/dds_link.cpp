@@ -87,8 +87,21 @@ struct InFeedback {
 
 char kFrame[] = "base_link";
 char kEmpty[] = "";
-char kX[] = "x", kY[] = "y", kZ[] = "z", kDistance[] = "distance";
-constexpr uint32_t kChunkPoints = 512, kPointStep = 16;  // 4 float32 per point
+// The cloud's points, quantised: x, y, z as int16 millimetres in B (±32.7 m), the distance to the
+// modelled surfaces as uint16 tenths of a millimetre (0 to 6.55 m, saturated): 8 bytes a point,
+// half of float32's, so twice the points in the same bit rate. The field names carry the units
+// (a consumer taking "x" for metres would be wrong by 1000).
+char kX[] = "x_mm", kY[] = "y_mm", kZ[] = "z_mm", kDistance[] = "distance_dmm";
+constexpr uint32_t kChunkPoints = 1024, kPointStep = 8;
+
+int16_t Millimetres(float m) {
+  const float mm = std::round(m * 1000.0f);
+  return static_cast<int16_t>(std::clamp(std::isfinite(mm) ? mm : 0.0f, -32767.0f, 32767.0f));
+}
+uint16_t TenthsOfMillimetre(float m) {
+  const float d = std::round(m * 10000.0f);
+  return static_cast<uint16_t>(std::clamp(std::isfinite(d) ? d : 65535.0f, 0.0f, 65535.0f));
+}
 
 double StampSeconds(const builtin_interfaces_msg_dds__Time_& t) {
   return static_cast<double>(t.sec) + 1e-9 * static_cast<double>(t.nanosec);
@@ -254,9 +267,9 @@ DdsLink::DdsLink(Role role, const DdsLinkOptions& options) : role_(role), impl_(
     m.cloud_writer = entity(dds_create_writer(m.participant, cloud_topic, cloud_qos.q, nullptr), "cloud writer");
     m.names = options.joint_names;
     for (auto& n : m.names) m.name_pointers.push_back(n.data());
-    // the cloud's fields: float32 x, y, z, distance
+    // the cloud's fields: int16 x_mm, y_mm, z_mm, uint16 distance_dmm
     char* names[4] = {kX, kY, kZ, kDistance};
-    for (uint32_t i = 0; i < 4; ++i) m.fields[i] = {names[i], 4 * i, 7, 1};
+    for (uint32_t i = 0; i < 4; ++i) m.fields[i] = {names[i], 2 * i, static_cast<uint8_t>(i < 3 ? 3 : 4), 1};  // INT16, UINT16
     m.chunk.points.header.frame_id = kFrame;
     m.chunk.points.height = 1;
     m.chunk.points.fields = {4, 4, m.fields, false};
@@ -354,7 +367,7 @@ DdsLink::DdsLink(Role role, const DdsLinkOptions& options) : role_(role), impl_(
                             chunk.count > 0 && chunk.index < chunk.count && p.fields._length == 4;
         if (!shaped) {
           stats_.rejected.fetch_add(1, std::memory_order_relaxed);
-          s.last_rejection.store("a cloud chunk is not 4 float32 per point, at most 512 points", std::memory_order_relaxed);
+          s.last_rejection.store("a cloud chunk is not 8 bytes a point, at most 1024 points", std::memory_order_relaxed);
           continue;
         }
         if (chunk.cloud != s.gathering_cloud || chunk.index != s.gathering_next) {
@@ -370,10 +383,17 @@ DdsLink::DdsLink(Role role, const DdsLinkOptions& options) : role_(role), impl_(
             continue;
           }
         }
-        const size_t floats = static_cast<size_t>(p.width) * 4;
         const size_t at = s.gathering.size();
-        s.gathering.resize(at + floats);
-        std::memcpy(s.gathering.data() + at, p.data._buffer, floats * sizeof(float));
+        s.gathering.resize(at + static_cast<size_t>(p.width) * 4);
+        for (uint32_t i = 0; i < p.width; ++i) {  // back to metres
+          int16_t xyz[3];
+          uint16_t d;
+          std::memcpy(xyz, p.data._buffer + i * kPointStep, sizeof xyz);
+          std::memcpy(&d, p.data._buffer + i * kPointStep + 6, sizeof d);
+          float* out = s.gathering.data() + at + 4 * i;
+          for (int k = 0; k < 3; ++k) out[k] = 0.001f * static_cast<float>(xyz[k]);
+          out[3] = 1e-4f * static_cast<float>(d);
+        }
         ++s.gathering_next;
         if (s.gathering_next == s.gathering_count) {
           std::lock_guard<std::mutex> lock(s.cloud_mutex);
@@ -527,8 +547,8 @@ bool DdsLink::ReceiveFeedback(double now_s, cell::CellFeedback* feedback) {
 size_t DdsLink::PublishCloud(const float* xyzd, size_t points, double rate_hz) {
   Impl& m = *impl_;
   if (role_ != Role::kCell || points == 0 || !(rate_hz > 0.0)) return 0;
-  // the budget: bits per second over the camera's rate, 16 bytes a point (the chunks' headers, ~100
-  // bytes per 512 points, are within the margin a budget below the link's capacity leaves)
+  // the budget: bits per second over the clouds' rate, 8 bytes a point (the chunks' headers, ~150
+  // bytes per 1024 points, are within the margin a budget below the link's capacity leaves)
   // adapted to what the link carries, from what the station reports: chunks lost, or its statuses
   // queueing behind the cloud (> 4 ms above their least delay), cut the next cloud to 70 % of the
   // last; a quiet link (< 1.5 ms, nothing lost) lets it grow by 25 % a cloud, up to the budget. The
@@ -559,10 +579,13 @@ size_t DdsLink::PublishCloud(const float* xyzd, size_t points, double rate_hz) {
   for (uint16_t c = 0; c < chunks; ++c) {
     const size_t first = static_cast<size_t>(c) * kChunkPoints;
     const size_t n = std::min<size_t>(kChunkPoints, keep - first);
-    auto* out = reinterpret_cast<float*>(m.chunk_bytes.data());
     for (size_t i = 0; i < n; ++i) {
       const size_t from = std::min(points - 1, static_cast<size_t>(static_cast<double>(first + i) * stride));
-      std::memcpy(out + 4 * i, xyzd + 4 * from, 4 * sizeof(float));
+      const float* p = xyzd + 4 * from;
+      const int16_t xyz[3] = {Millimetres(p[0]), Millimetres(p[1]), Millimetres(p[2])};
+      const uint16_t d = TenthsOfMillimetre(p[3]);
+      std::memcpy(m.chunk_bytes.data() + i * kPointStep, xyz, sizeof xyz);
+      std::memcpy(m.chunk_bytes.data() + i * kPointStep + 6, &d, sizeof d);
     }
     m.chunk.cloud = m.cloud_counter;
     m.chunk.index = c;

@@ -1,5 +1,6 @@
-# cell -> station: one chunk (at most 512 points) of the cameras' cloud (core/link/idl/avteleop_msgs.idl)
-# points: float32 x, y, z (m, base frame) and distance (m to the modelled surfaces)
+# cell -> station: one chunk (at most 1024 points) of the cameras' cloud (core/link/idl/avteleop_msgs.idl)
+# points, quantised: int16 x_mm, y_mm, z_mm (mm, base frame) and uint16 distance_dmm (0.1 mm to the
+# modelled surfaces, saturated at 6.5535 m): 8 bytes a point
 uint64 session
 uint64 cloud
 uint16 index

@@ -12,7 +12,8 @@
 //
 // The ROS 2 views (joint_states, wrench, tool_pose) go out at most at 100 Hz; the status at every
 // period of the cell (the station's Eq. (10) needs it). The cameras' cloud is paced: decimated to
-// a bit rate (`cloud_bits_per_s`) and sent in chunks of at most 512 points spread over the
+// a bit rate (`cloud_bits_per_s`), quantised (int16 mm, the distance in uint16 0.1 mm: 8 bytes a
+// point) and sent in chunks of at most 1024 points spread over the
 // camera's period, so a cloud never queues in front of the state on a slow link.
 //
 // Best effort for what is superseded every period (a late sample is worse than none: the next one
