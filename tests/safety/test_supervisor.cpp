@@ -248,3 +248,28 @@ TEST_CASE("a supervisor period allocates nothing") {
   CHECK(counter.count() == 0);
   CHECK(s.sup.transitions() > 5);
 }
+
+TEST_CASE("a deadman not yet known is no release: a robot site starting while it is held does not engage") {
+  avt::safety::Supervisor sup{avt::safety::SupervisorParams{}};
+  sup.Start(0.0);
+  avt::safety::SupervisorInput in;
+  in.tool = Eigen::Vector3d(0.5, 0.0, 0.3);
+  in.stylus = in.tool;
+  in.deadman = false;
+  in.deadman_known = false;  // no command yet
+  for (int k = 0; k < 10; ++k) {
+    in.time_s = 0.01 * k;
+    sup.Step(in);
+  }
+  in.deadman = in.deadman_known = true;  // the first command: held
+  for (int k = 10; k < 20; ++k) {
+    in.time_s = 0.01 * k;
+    CHECK_FALSE(sup.Step(in).engaged);
+  }
+  in.deadman = false;  // released ...
+  in.time_s = 0.2;
+  sup.Step(in);
+  in.deadman = true;  // ... and pressed: now it engages
+  in.time_s = 0.21;
+  CHECK(sup.Step(in).engaged);
+}

@@ -40,6 +40,7 @@ RobotSite::RobotSite(const config::CellConfig& cell, plugin_host::CellRuntime* r
       has_operator_(has_operator),
       watch_stylus_(watch_stylus),
       stylus_period_s_(stylus_period_s),
+      link_timeout_s_(link_timeout_s),
       kin_(chain, sensor_chain),
       supervisor_(SupervisorParamsOf(cell.safety)),
       limiter_(cell.teleop.max_speed),
@@ -151,9 +152,9 @@ bool RobotSite::Sense(double t) {
   for (int i = 0; i < feedback_.joints; ++i) feedback_.q[static_cast<size_t>(i)] = k.q[i];
   {  // the supervisor's reason of the last period (static text), bounded
     const char* why = supervisor_.output().reason ? supervisor_.output().reason : "";
-    size_t n = 0;
-    for (; why[n] && n + 1 < sizeof feedback_.reason; ++n) feedback_.reason[n] = why[n];
-    feedback_.reason[n] = '\0';
+    size_t length = 0;
+    for (; why[length] && length + 1 < sizeof feedback_.reason; ++length) feedback_.reason[length] = why[length];
+    feedback_.reason[length] = '\0';
   }
   link_.SendFeedback(t, feedback_);
   return true;
@@ -187,6 +188,10 @@ void RobotSite::Act(double t) {
   in.tool = k.tool;
   in.stylus = have_command_ ? stylus_ : k.tool;
   in.deadman = have_command_ && deadman_;
+  // over a network the robot site can start (or restart) while the operator holds the deadman: the
+  // time before the first command is no release (the one-process run keeps its behaviour: its first
+  // command comes in the first period)
+  in.deadman_known = have_command_ || link_timeout_s_ <= 0.0;
   in.force = contact_;
   in.force_valid = contact_valid_;
   in.vision_stop = vision_ ? vision_->stop_reason() : nullptr;

@@ -92,7 +92,7 @@ State Supervisor::Idle(const SupervisorInput& in) const {
 
 const SupervisorOutput& Supervisor::Step(const SupervisorInput& in) {
   const double now = in.time_s;
-  if (!in.deadman) rearm_ = false;
+  if (!in.deadman && in.deadman_known) rearm_ = false;
   out_.p_ref = in.tool;
   out_.engaged = false;
   out_.feedback = false;

@@ -69,6 +69,10 @@ struct SupervisorInput {
   double time_s = 0.0;
   Eigen::Vector3d stylus = Eigen::Vector3d::Zero();  // m, B: the operator's reference, mapped
   bool deadman = false;
+  // false: the deadman's state is not known (no command has come yet): `deadman` is false, but it
+  // does not count as the release that engaging needs first (a robot site that starts, or
+  // restarts, while the operator holds the deadman must not engage on it)
+  bool deadman_known = true;
   Eigen::Vector3d tool = Eigen::Vector3d::Zero();    // m, B: measured
   Eigen::Vector3d force = Eigen::Vector3d::Zero();   // N, B: compensated force of the surroundings on the tool
   bool force_valid = false;  // false: no F/T sensor in the cell, or no compensated reading yet
