@@ -103,6 +103,25 @@ TEST_CASE("a PCD whose ASCII rows PCL cannot parse is refused before PCL's conve
 TEST_CASE("a PCD with a second header after its DATA line is refused before PCL reads that one (a fuzz finding)") {
   // tests/fuzz/fuzz_pcd found it: DATA binary, then a whole binary_compressed header; PCL's reader
   // goes on reading header lines after DATA, took the second one and copied from a null block
+  // (the file itself is now refused one step earlier: its DATA line has more than one word)
   const auto file = test::TestDataDir() / "pcd/data/pcl_second_header_after_data.pcd";
-  CHECK_THROWS_WITH_AS(pcd::ReadCloud(file), doctest::Contains("a header line follows DATA"), ConfigError);
+  CHECK_THROWS_WITH_AS(pcd::ReadCloud(file), doctest::Contains("must be one word"), ConfigError);
+  // a clean DATA line and then a second header
+  const auto dir = test::ScratchDir("pcd_second_header");
+  const std::string header = "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 10\nHEIGHT 1\n"
+                             "VIEWPOINT 0 0 0 1 0 0 0\nPOINTS 10\n";
+  std::ofstream(dir / "second.pcd") << header << "DATA binary\n" << header << "DATA binary_compressed\n"
+                                    << std::string(200, '\0');
+  CHECK_THROWS_WITH_AS(pcd::ReadCloud(dir / "second.pcd"), doctest::Contains("a header line follows DATA"), ConfigError);
+}
+
+TEST_CASE("a PCD header with bytes that are not text is refused before PCL parses it (a fuzz finding)") {
+  // tests/fuzz/fuzz_pcd found it: a VERSION line with NUL and control bytes, and a DATA line with
+  // more words than its one; PCL's reader then asked for a 106 TB allocation (ASan)
+  const auto file = test::TestDataDir() / "pcd/data/pcl_header_with_nul_bytes.pcd";
+  CHECK_THROWS_WITH_AS(pcd::ReadCloud(file), doctest::Contains("a byte that is not text"), ConfigError);
+  const auto dir = test::ScratchDir("pcd_data_words");
+  std::ofstream(dir / "two_words.pcd") << "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 1\n"
+                                          "HEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 1\nDATA ascii extra\n1 2 3\n";
+  CHECK_THROWS_WITH_AS(pcd::ReadCloud(dir / "two_words.pcd"), doctest::Contains("must be one word"), ConfigError);
 }

@@ -37,6 +37,15 @@ void CheckHeader(const std::filesystem::path& file) {
   std::string line;
   std::streamoff data_at = -1;
   for (int n = 0; n < 64 && std::getline(in, line); ++n) {
+    // a PCD header is text: a control byte in it (NUL included) is refused before PCL parses the
+    // line (fuzz_pcd: a VERSION line with NULs in it made PCL's reader allocate a garbage size)
+    for (const char c : line) {
+      const auto u = static_cast<unsigned char>(c);
+      if ((u < 0x20 && c != '\t' && c != '\r') || u >= 0x7f) {
+        throw ConfigError(file.string(), "", "the PCD header has a byte that is not text (" + std::to_string(u) +
+                                                 ") in line " + std::to_string(n + 1));
+      }
+    }
     if (line.empty() || line[0] == '#') continue;
     std::istringstream words(line);
     std::string key;
@@ -48,6 +57,10 @@ void CheckHeader(const std::filesystem::path& file) {
       throw ConfigError(file.string(), "", "not a PCD file (line '" + line.substr(0, 40) + "' is not a PCD header key)");
     }
     header[key] = values;
+    if (key == "DATA" && values.size() != 1) {
+      throw ConfigError(file.string(), "DATA", "must be one word (ascii, binary or binary_compressed), not '" +
+                                                   Excerpt(line, 40) + "'");
+    }
     if (key == "DATA") {
       data_at = in.tellg();
       break;
