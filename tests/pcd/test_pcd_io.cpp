@@ -125,3 +125,16 @@ TEST_CASE("a PCD header with bytes that are not text is refused before PCL parse
                                           "HEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 1\nDATA ascii extra\n1 2 3\n";
   CHECK_THROWS_WITH_AS(pcd::ReadCloud(dir / "two_words.pcd"), doctest::Contains("must be one word"), ConfigError);
 }
+
+TEST_CASE("a PCD without points, or with a TYPE PCD does not have, is refused (a fuzz finding)") {
+  // tests/fuzz/fuzz_pcd found it: POINTS 0 and TYPE 1: PCL's conversion bound a reference to the
+  // empty cloud's first point (UBSan)
+  const auto file = test::TestDataDir() / "pcd/data/pcl_no_points_bad_type.pcd";
+  CHECK_THROWS_AS(pcd::ReadCloud(file), ConfigError);
+  const auto dir = test::ScratchDir("pcd_points_type");
+  const std::string head = "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\n";
+  std::ofstream(dir / "empty.pcd") << head << "TYPE F F F\nCOUNT 1 1 1\nWIDTH 0\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 0\nDATA ascii\n";
+  CHECK_THROWS_WITH_AS(pcd::ReadCloud(dir / "empty.pcd"), doctest::Contains("without points"), ConfigError);
+  std::ofstream(dir / "type.pcd") << head << "TYPE F 1 F\nCOUNT 1 1 1\nWIDTH 1\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 1\nDATA ascii\n1 2 3\n";
+  CHECK_THROWS_WITH_AS(pcd::ReadCloud(dir / "type.pcd"), doctest::Contains("must be F (with SIZE 4 or 8), I or U"), ConfigError);
+}

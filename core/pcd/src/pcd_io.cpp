@@ -109,6 +109,9 @@ void CheckHeader(const std::filesystem::path& file) {
   if (width > kMaxPoints || height > kMaxPoints || width * height != points || points > kMaxPoints) {
     throw ConfigError(file.string(), "POINTS", "must be WIDTH x HEIGHT (and at most 1e8)");
   }
+  // no points: nothing to use, and PCL's conversion of an empty cloud binds a reference to its
+  // (null) first point (fuzz_pcd, UBSan)
+  if (points == 0) throw ConfigError(file.string(), "POINTS", "is 0: a PCD file without points");
   unsigned long long point_bytes = 0;
   for (size_t i = 0; i < fields; ++i) {
     unsigned long long size = 0, count = 1;
@@ -116,6 +119,10 @@ void CheckHeader(const std::filesystem::path& file) {
     if (header.count("COUNT")) count = number("COUNT", header["COUNT"][i]);
     if (count == 0 || count > 4096) throw ConfigError(file.string(), "COUNT", "must be 1 to 4096 per field");
     if (size != 1 && size != 2 && size != 4 && size != 8) throw ConfigError(file.string(), "SIZE", "must be 1, 2, 4 or 8 bytes");
+    const std::string& type = header["TYPE"][i];  // PCD v0.7: F (float: 4 or 8 bytes), I or U
+    if (!(type == "I" || type == "U" || (type == "F" && (size == 4 || size == 8)))) {
+      throw ConfigError(file.string(), "TYPE", "must be F (with SIZE 4 or 8), I or U, not '" + Excerpt(type, 8) + "'");
+    }
     point_bytes += size * count;
   }
   if (point_bytes == 0 || point_bytes > (1ull << 20)) {
