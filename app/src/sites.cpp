@@ -41,16 +41,25 @@ std::string Where(const link::DdsLinkOptions& l) {
   return "domain " + std::to_string(l.domain) + ", interface " + l.interface;
 }
 
-// Waits for the other site's writer; false when `wait_s` passed or a stop signal came.
-bool WaitForPeer(const link::DdsLink& link, const SiteRunOptions& site, const char* who, const std::string& where) {
+// Waits for the other site's writer; false when a stop signal came. Throws std::runtime_error
+// saying what to start (`program`) when `wait_s` passed without it.
+bool WaitForPeer(const link::DdsLink& link, const SiteRunOptions& site, const char* who, const char* program,
+                 const std::string& where) {
   const auto t0 = Clock::now();
   double next_note = 0.0;
   while (!link.peer_present()) {
     const double waited = std::chrono::duration<double>(Clock::now() - t0).count();
     if (site.stop_signal && *site.stop_signal) return false;
-    if (waited >= site.wait_s) return false;
+    if (waited >= site.wait_s) {
+      char why[320];
+      std::snprintf(why, sizeof why,
+                    "no %s appeared within %.0f s (%s): start `%s` with the same cell file, or check [link] and the "
+                    "firewall (docs/DEPLOYMENT.md)",
+                    who, site.wait_s, where.c_str(), program);
+      throw std::runtime_error(why);
+    }
     if (waited >= next_note) {
-      std::printf("[avteleop] waiting for %s (%s)%s\n", who, where.c_str(), next_note == 0.0 ? "" : " ...");
+      std::printf("[avteleop] waiting for the %s (%s, %s)%s\n", who, program, where.c_str(), next_note == 0.0 ? "" : " ...");
       std::fflush(stdout);
       next_note += 5.0;
     }
@@ -81,14 +90,8 @@ CellRunSummary RunCellSite(const config::CellConfig& cell, CellRunOptions option
   options.operator_script = nullptr;  // the operator is at the station
   options.live = nullptr;
   options.wait_for_operator = [&] {
-    if (!WaitForPeer(dds, site, "the operator station (avteleop station)", Where(lo))) {
-      if (site.stop_signal && *site.stop_signal) throw std::runtime_error("stopped while waiting for the operator station");
-      char why[256];
-      std::snprintf(why, sizeof why,
-                    "no operator station appeared within %.0f s (%s): start `avteleop station` with the same cell "
-                    "file, or check [link] and the firewall (docs/DEPLOYMENT.md)",
-                    site.wait_s, Where(lo).c_str());
-      throw std::runtime_error(why);
+    if (!WaitForPeer(dds, site, "operator station", "avteleop station", Where(lo))) {
+      throw std::runtime_error("stopped while waiting for the operator station");
     }
     std::printf("[avteleop] cell: the operator station is there; the robot moves when the operator engages\n");
     std::fflush(stdout);
@@ -104,8 +107,9 @@ CellRunSummary RunCellSite(const config::CellConfig& cell, CellRunOptions option
   if (cell.vision.line > 0 && lo.cloud_bits_per_s > 0.0) {
     options.cloud_out = &cloud;
     double rate = 1e9;  // the registration cameras' rate: the fastest depth camera's period
+    const plugin_host::PluginRegistry registry;
     for (const auto& pc : cell.plugins) {
-      if (plugin_host::PluginKind(plugin_host::PluginRegistry(), pc.plugin_id) == AVT_PLUGIN_KIND_DEPTH) {
+      if (plugin_host::PluginKind(registry, pc.plugin_id) == AVT_PLUGIN_KIND_DEPTH) {
         rate = std::min(rate, 1.0 / pc.period_s);
       }
     }
@@ -192,17 +196,9 @@ StationRunSummary RunStation(const config::CellConfig& cell, const config::Opera
   cell::OperatorSite op(cell.teleop, &runtime, live ? nullptr : script, live, std::move(wall), &dds, &faults);
   std::printf("[avteleop] station: the operator's site on DDS (%s), %s\n", Where(lo).c_str(),
               runtime.has_haptic() ? "the cell's haptic device at the stylus" : "an ideal stylus (no haptic device)");
-  if (!WaitForPeer(dds, site, "the robot cell (avteleop cell)", Where(lo))) {
-    if (site.stop_signal && *site.stop_signal) {
-      summary.stopped_by_signal = static_cast<int>(*site.stop_signal);
-      return summary;
-    }
-    char why[256];
-    std::snprintf(why, sizeof why,
-                  "no robot cell appeared within %.0f s (%s): start `avteleop cell` with the same cell file, or check "
-                  "[link] and the firewall (docs/DEPLOYMENT.md)",
-                  site.wait_s, Where(lo).c_str());
-    throw std::runtime_error(why);
+  if (!WaitForPeer(dds, site, "robot cell", "avteleop cell", Where(lo))) {  // a stop signal
+    summary.stopped_by_signal = static_cast<int>(*site.stop_signal);
+    return summary;
   }
   std::printf("[avteleop] station: the robot cell is there\n");
   std::fflush(stdout);

@@ -140,6 +140,14 @@ std::vector<std::string> Wire(const Namespaces& ns, double delay, double jitter,
                            std::to_string(seconds)});
 }
 
+// The cable, started before the sites (their first discovery messages go through it).
+std::unique_ptr<Process> StartWire(const Namespaces& ns, double delay, double jitter, double loss,
+                                   const std::filesystem::path& out) {
+  auto wire = std::make_unique<Process>(Wire(ns, delay, jitter, loss, 150.0), out);
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  return wire;
+}
+
 std::vector<std::string> CellSite(const Namespaces& ns, const std::string& scenario, double duration,
                                   const std::filesystem::path& log) {
   return ns.In(ns.cell(), {Bin("avteleop"), "cell", "--scenario", scenario, "--duration", std::to_string(duration),
@@ -281,13 +289,12 @@ TEST_CASE("two sites: experiment 1 over 20 ms +- 5 ms and 1 % loss reaches its g
   REQUIRE_NAMESPACES(ns);
   const auto dir = avt::test::ScratchDir("sites_experiment1");
   const std::string scenario = Scenario("experiment1_three_points");
-  Process wire(Wire(ns, 0.020, 0.005, 0.01, 150.0), dir / "wire.out");
-  std::this_thread::sleep_for(std::chrono::milliseconds(300));  // the cable first
+  const auto wire = StartWire(ns, 0.020, 0.005, 0.01, dir / "wire.out");
   Process cell(CellSite(ns, scenario, 95.0, dir / "cell.csv"), dir / "cell.out");
   Process station(StationSite(ns, scenario, 95.0), dir / "station.out");
   const int cell_status = cell.Wait(140.0);
   const int station_status = station.Wait(20.0);
-  wire.Kill(SIGTERM);
+  wire->Kill(SIGTERM);
   INFO("cell:\n" << cell.Output() << "\nstation:\n" << station.Output());
   REQUIRE(cell_status == 0);
   CHECK(station_status == 0);
@@ -313,8 +320,7 @@ TEST_CASE("two sites: the link cut mid-motion stops the robot within the link's 
   REQUIRE_NAMESPACES(ns);
   const auto dir = avt::test::ScratchDir("sites_cut");
   const std::string scenario = Scenario("experiment1_three_points");
-  auto wire = std::make_unique<Process>(Wire(ns, 0.002, 0.0, 0.0, 60.0), dir / "wire1.out");
-  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  auto wire = StartWire(ns, 0.002, 0.0, 0.0, dir / "wire1.out");
   Process cell(CellSite(ns, scenario, 12.0, dir / "cell.csv"), dir / "cell.out");
   Process station(StationSite(ns, scenario, 12.0), dir / "station.out");
   REQUIRE(cell.WaitFor("near -> engaged", 25.0));
@@ -336,8 +342,7 @@ TEST_CASE("two sites: the station killed mid-motion stops the robot within the l
   REQUIRE_NAMESPACES(ns);
   const auto dir = avt::test::ScratchDir("sites_station_killed");
   const std::string scenario = Scenario("experiment1_three_points");
-  Process wire(Wire(ns, 0.002, 0.0, 0.0, 60.0), dir / "wire.out");
-  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  const auto wire = StartWire(ns, 0.002, 0.0, 0.0, dir / "wire.out");
   Process cell(CellSite(ns, scenario, 10.0, dir / "cell.csv"), dir / "cell.out");
   Process station(StationSite(ns, scenario, 30.0), dir / "station.out");
   REQUIRE(cell.WaitFor("near -> engaged", 25.0));
@@ -355,8 +360,7 @@ TEST_CASE("two sites: a restarted cell is announced at the station, which anchor
   REQUIRE_NAMESPACES(ns);
   const auto dir = avt::test::ScratchDir("sites_cell_restart");
   const std::string scenario = Scenario("experiment1_three_points");
-  Process wire(Wire(ns, 0.002, 0.0, 0.0, 60.0), dir / "wire.out");
-  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  const auto wire = StartWire(ns, 0.002, 0.0, 0.0, dir / "wire.out");
   Process station(StationSite(ns, scenario, 25.0), dir / "station.out");
   {
     Process cell(CellSite(ns, scenario, 30.0, dir / "cell1.csv"), dir / "cell1.out");
@@ -461,8 +465,7 @@ TEST_CASE("two sites: the cameras' cloud on a slow link thins out to fit, and th
   // side towards the station: the direction the cloud goes)
   REQUIRE(Shell("tc -n " + ns.wire() + " qdisc add dev ws root tbf rate 5mbit burst 16kb latency 50ms") == 0);
   const std::string scenario = Scenario("vision_no_intrusion");
-  Process wire(Wire(ns, 0.0, 0.0, 0.0, 60.0), dir / "wire.out");
-  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  const auto wire = StartWire(ns, 0.0, 0.0, 0.0, dir / "wire.out");
   auto cell_args = CellSite(ns, scenario, 12.0, dir / "cell.csv");
   cell_args.insert(cell_args.end(), {"--cloud-mbps", "40"});
   Process cell(cell_args, dir / "cell.out");

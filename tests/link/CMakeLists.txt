@@ -4,6 +4,11 @@ if(TARGET avt_link)
   # the wire conversions are private to avt::link: the test reads them from the source and the
   # generated types' headers from the build
   target_include_directories(test_link PRIVATE ${PROJECT_SOURCE_DIR}/core/link/src ${PROJECT_BINARY_DIR}/core/link)
+  # the station of the cross-process test, in a process of its own
+  add_executable(test_link_peer link_station_peer.cpp)
+  target_link_libraries(test_link_peer PRIVATE avt::link)
+  avt_set_warnings(test_link_peer)
+  add_dependencies(test_link test_link_peer)
 endif()
 
 # avt-wire: delay, jitter, reordering and loss between two network namespaces, in user space

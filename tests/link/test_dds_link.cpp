@@ -218,38 +218,15 @@ TEST_CASE("dds link: options DDS cannot use are refused naming the key") {
   }
 }
 
-// The station's side of the next test, in a process of its own (this binary, run again with
-// AVT_LINK_PEER set and --no-skip): sends commands for a bounded time, echoing into stylus.z the d
-// of the last status it received. Skipped in a plain run: it is the other process of the next test.
-TEST_CASE("dds link peer process" * doctest::skip()) {
-  const char* env = std::getenv("AVT_LINK_PEER");
-  REQUIRE(env);
-  link::DdsLink station(link::Role::kStation, Options(std::atoi(env)));
-  const auto t0 = Clock::now();
-  cell::CellFeedback fb;
-  double echo = -1.0;
-  for (uint64_t k = 1; Since(t0) < 8.0; ++k) {
-    if (station.ReceiveFeedback(Since(t0), &fb)) echo = fb.d;
-    cell::OperatorCommand c = Command(k, Since(t0));
-    c.stylus.z() = echo;
-    station.SendCommand(Since(t0), c);
-    if (echo == 123.0) break;  // the cell's last word
-    std::this_thread::sleep_for(std::chrono::milliseconds(1));
-  }
-}
-
 TEST_CASE("dds link: a station in another process, through the loopback network") {
   const int domain = TestDomain() + 100;  // not the other tests' domain
   link::DdsLink cell(link::Role::kCell, Options(domain));
-  const std::string domain_env = "AVT_LINK_PEER=" + std::to_string(domain);
-  std::vector<char*> env;
-  for (char** e = environ; *e; ++e) env.push_back(*e);
-  env.push_back(const_cast<char*>(domain_env.c_str()));
-  env.push_back(nullptr);
-  char arg0[] = "test_link", arg1[] = "--test-case=dds link peer process", arg2[] = "--no-skip";
-  char* argv[] = {arg0, arg1, arg2, nullptr};
+  // the station: tests/link/link_station_peer.cpp, a program of its own
+  const std::string program = (avt::test::BinaryDir() / "bin/test_link_peer").string();
+  std::string domain_arg = std::to_string(domain);
+  char* argv[] = {const_cast<char*>(program.c_str()), domain_arg.data(), nullptr};
   pid_t child = 0;
-  REQUIRE(posix_spawn(&child, "/proc/self/exe", nullptr, nullptr, argv, env.data()) == 0);
+  REQUIRE(posix_spawn(&child, program.c_str(), nullptr, nullptr, argv, environ) == 0);
   const auto t0 = Clock::now();
   // the station echoes the d we send: a round trip through two processes
   cell::CellFeedback f;

@@ -40,7 +40,6 @@ RobotSite::RobotSite(const config::CellConfig& cell, plugin_host::CellRuntime* r
       has_operator_(has_operator),
       watch_stylus_(watch_stylus),
       stylus_period_s_(stylus_period_s),
-      link_timeout_s_(link_timeout_s),
       kin_(chain, sensor_chain),
       supervisor_(SupervisorParamsOf(cell.safety)),
       limiter_(cell.teleop.max_speed),
@@ -188,10 +187,9 @@ void RobotSite::Act(double t) {
   in.tool = k.tool;
   in.stylus = have_command_ ? stylus_ : k.tool;
   in.deadman = have_command_ && deadman_;
-  // over a network the robot site can start (or restart) while the operator holds the deadman: the
-  // time before the first command is no release (the one-process run keeps its behaviour: its first
-  // command comes in the first period)
-  in.deadman_known = have_command_ || link_timeout_s_ <= 0.0;
+  // before the first command the deadman's state is unknown, and unknown is no release: a robot site
+  // that starts (or restarts) while the operator holds the deadman must not engage on it
+  in.deadman_known = have_command_;
   in.force = contact_;
   in.force_valid = contact_valid_;
   in.vision_stop = vision_ ? vision_->stop_reason() : nullptr;

@@ -73,9 +73,6 @@ void Latched(dds_qos_t* q) {
   dds_qset_durability(q, DDS_DURABILITY_TRANSIENT_LOCAL);
 }
 
-struct OutFeedback {
-  cell::CellFeedback feedback;
-};
 struct InCommand {
   cell::OperatorCommand command;
   Clock::time_point arrival;
@@ -86,7 +83,6 @@ struct InFeedback {
 };
 
 char kFrame[] = "base_link";
-char kEmpty[] = "";
 // The cloud's points, quantised: x, y, z as int16 millimetres in B (±32.7 m), the distance to the
 // modelled surfaces as uint16 tenths of a millimetre (0 to 6.55 m, saturated): 8 bytes a point,
 // half of float32's, so twice the points in the same bit rate. The field names carry the units
@@ -119,15 +115,13 @@ struct DdsLink::Impl {
   dds_entity_t waitset = 0, guard = 0;
 
   SpscRing<cell::OperatorCommand> out_commands{16};
-  SpscRing<OutFeedback> out_feedback{16};
+  SpscRing<cell::CellFeedback> out_feedback{16};
   SpscRing<InCommand> in_commands{64};
   SpscRing<InFeedback> in_feedback{64};
   std::counting_semaphore<> wake{0};
   std::atomic<bool> pending{false}, quit{false};
   std::thread sender, receiver;
 
-  // the loop's side
-  OutFeedback next;
 
   // the receiver's side: the other site's session and the newest counter taken of it
   uint64_t peer = 0, newest = 0;
@@ -309,18 +303,18 @@ DdsLink::DdsLink(Role role, const DdsLinkOptions& options) : role_(role), impl_(
         if (dds_write(s.command_writer, &command) >= 0) stats_.sent.fetch_add(1, std::memory_order_relaxed);
         continue;
       }
-      OutFeedback f;
+      cell::CellFeedback feedback;
       bool got = false;
-      while (s.out_feedback.Pop(&f)) got = true;
+      while (s.out_feedback.Pop(&feedback)) got = true;
       if (!got) continue;
-      wire::ToWire(f.feedback, session_, wall, &status);
+      wire::ToWire(feedback, session_, wall, &status);
       if (dds_write(s.status_writer, &status) >= 0) stats_.sent.fetch_add(1, std::memory_order_relaxed);
       // the ROS 2 views of the same period, at most at 100 Hz (the workpiece's pose when it changes)
       const bool views = wall - last_views >= 0.01;
       if (views) last_views = wall;
       const auto n = static_cast<uint32_t>(
-          std::min<size_t>(static_cast<size_t>(std::clamp(f.feedback.joints, 0, wire::kMaxJoints)), s.name_pointers.size()));
-      for (size_t i = 0; i < s.position.size(); ++i) s.position[i] = f.feedback.q[i];
+          std::min<size_t>(static_cast<size_t>(std::clamp(feedback.joints, 0, wire::kMaxJoints)), s.name_pointers.size()));
+      for (size_t i = 0; i < s.position.size(); ++i) s.position[i] = feedback.q[i];
       joints.header.stamp = wire::Stamp(wall);
       joints.name = {n, n, s.name_pointers.data(), false};
       joints.position = {n, n, s.position.data(), false};
@@ -328,23 +322,22 @@ DdsLink::DdsLink(Role role, const DdsLinkOptions& options) : role_(role), impl_(
       joints.effort = {0, 0, nullptr, false};
       if (views) dds_write(s.joints_writer, &joints);
       wrench.header.stamp = wire::Stamp(wall);
-      wrench.wrench.force = {f.feedback.force.x(), f.feedback.force.y(), f.feedback.force.z()};
+      wrench.wrench.force = {feedback.force.x(), feedback.force.y(), feedback.force.z()};
       wrench.wrench.torque = {0.0, 0.0, 0.0};  // the compensated torque does not cross the seam
       if (views) dds_write(s.wrench_writer, &wrench);
       pose.header.stamp = wire::Stamp(wall);
-      pose.pose.position = {f.feedback.tool.p.x(), f.feedback.tool.p.y(), f.feedback.tool.p.z()};
+      pose.pose.position = {feedback.tool.p.x(), feedback.tool.p.y(), feedback.tool.p.z()};
       pose.pose.orientation = {0.0, 0.0, 0.0, 1.0};  // the tool's position is what the feedback carries
       if (views) dds_write(s.tool_writer, &pose);
-      if (f.feedback.workpiece_version != s.last_workpiece_version) {
-        s.last_workpiece_version = f.feedback.workpiece_version;
-        const Eigen::Quaterniond r(f.feedback.X_BW.linear());
-        const Eigen::Vector3d t = f.feedback.X_BW.translation();
+      if (feedback.workpiece_version != s.last_workpiece_version) {
+        s.last_workpiece_version = feedback.workpiece_version;
+        const Eigen::Quaterniond r(feedback.X_BW.linear());
+        const Eigen::Vector3d t = feedback.X_BW.translation();
         pose.pose.position = {t.x(), t.y(), t.z()};
         pose.pose.orientation = {r.x(), r.y(), r.z(), r.w()};
         dds_write(s.workpiece_writer, &pose);
       }
     }
-    (void)kEmpty;
   });
 
   // the receiver: takes what arrived, checks it, hands the newest to the loop
@@ -510,19 +503,29 @@ void DdsLink::SendCommand(double, const cell::OperatorCommand& command) {
 void DdsLink::SendFeedback(double, const cell::CellFeedback& feedback) {
   if (role_ != Role::kCell) return;
   Impl& m = *impl_;
-  m.next.feedback = feedback;
-  if (!m.out_feedback.Push(m.next)) stats_.dropped.fetch_add(1, std::memory_order_relaxed);
+  if (!m.out_feedback.Push(feedback)) stats_.dropped.fetch_add(1, std::memory_order_relaxed);
   if (!m.pending.exchange(true, std::memory_order_acq_rel)) m.wake.release();
 }
 
-bool DdsLink::ReceiveCommand(double now_s, cell::OperatorCommand* command) {
-  if (role_ != Role::kCell) return false;
-  InCommand in;
+namespace {
+
+// The newest item the receiver thread handed over, and when it took it on the loop's clock (`now_s`
+// is the loop's time now); false: none since the last call.
+template <typename In>
+bool TakeNewest(SpscRing<In>& ring, double now_s, In* in, double* arrived) {
   bool got = false;
-  while (impl_->in_commands.Pop(&in)) got = true;
-  if (!got) return false;
+  while (ring.Pop(in)) got = true;
+  if (got) *arrived = now_s - std::chrono::duration<double>(Clock::now() - in->arrival).count();
+  return got;
+}
+
+}  // namespace
+
+bool DdsLink::ReceiveCommand(double now_s, cell::OperatorCommand* command) {
+  InCommand in;
+  double arrived = 0.0;
+  if (role_ != Role::kCell || !TakeNewest(impl_->in_commands, now_s, &in, &arrived)) return false;
   // onto this site's clock: sent when the receiver took it, the stylus reading as old as it was then
-  const double arrived = now_s - std::chrono::duration<double>(Clock::now() - in.arrival).count();
   *command = in.command;
   command->stamp_s = arrived;
   command->stylus_stamp_s = arrived - (in.command.stamp_s - in.command.stylus_stamp_s);
@@ -531,12 +534,9 @@ bool DdsLink::ReceiveCommand(double now_s, cell::OperatorCommand* command) {
 }
 
 bool DdsLink::ReceiveFeedback(double now_s, cell::CellFeedback* feedback) {
-  if (role_ != Role::kStation) return false;
   InFeedback in;
-  bool got = false;
-  while (impl_->in_feedback.Pop(&in)) got = true;
-  if (!got) return false;
-  const double arrived = now_s - std::chrono::duration<double>(Clock::now() - in.arrival).count();
+  double arrived = 0.0;
+  if (role_ != Role::kStation || !TakeNewest(impl_->in_feedback, now_s, &in, &arrived)) return false;
   *feedback = in.feedback;
   feedback->stamp_s = arrived;
   feedback->tool.stamp_s = arrived - (in.feedback.stamp_s - in.feedback.tool.stamp_s);

@@ -93,7 +93,6 @@ class RobotSite {
   Journal& journal_;
   bool has_operator_, watch_stylus_;
   double stylus_period_s_;
-  double link_timeout_s_ = 0.0;
   KinematicStage kin_;
   std::optional<WrenchCompensation> compensation_;
   safety::Supervisor supervisor_;
