@@ -1,11 +1,12 @@
 # libFuzzer targets (clang, AVT_FUZZ=ON; scripts/fuzz builds and runs them). The libraries they
-# link are compiled with -fsanitize=fuzzer-no-link,address,undefined by scripts/fuzz.
+# link are compiled with -fsanitize=fuzzer-no-link,<AVT_FUZZ_SANITIZERS> by scripts/fuzz.
+set(AVT_FUZZ_SANITIZERS "address,undefined" CACHE STRING "The sanitizers of the fuzz targets")
 function(avt_add_fuzzer name)
   cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_DEPS})
-  target_link_options(${name} PRIVATE -fsanitize=fuzzer,address,undefined)
-  target_compile_options(${name} PRIVATE -fsanitize=fuzzer,address,undefined)
+  target_link_options(${name} PRIVATE -fsanitize=fuzzer,${AVT_FUZZ_SANITIZERS})
+  target_compile_options(${name} PRIVATE -fsanitize=fuzzer,${AVT_FUZZ_SANITIZERS})
 endfunction()
 avt_add_fuzzer(fuzz_config SOURCES fuzz_config.cpp DEPS avt::config)
 avt_add_fuzzer(fuzz_urdf SOURCES fuzz_urdf.cpp DEPS avt::kinematics)

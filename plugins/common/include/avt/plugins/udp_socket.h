@@ -1,0 +1,105 @@
+// A UDP socket for the device drivers of this tree and their simulators: numeric IPv4 addresses
+// only (a device network has fixed addresses, and name resolution has no place on a real-time
+// path), a receive with a sub-millisecond timeout that reports a datagram larger than the buffer
+// instead of cutting it, no allocation after Bind.
+#pragma once
+
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <poll.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <string>
+
+namespace avt::plugins {
+
+inline bool ParseIpv4(const std::string& address, uint16_t port, sockaddr_in* out) {
+  std::memset(out, 0, sizeof *out);
+  out->sin_family = AF_INET;
+  out->sin_port = htons(port);
+  return inet_pton(AF_INET, address.c_str(), &out->sin_addr) == 1;
+}
+
+inline bool SameEndpoint(const sockaddr_in& a, const sockaddr_in& b) {
+  return a.sin_addr.s_addr == b.sin_addr.s_addr && a.sin_port == b.sin_port;
+}
+
+inline std::string ToString(const sockaddr_in& a) {
+  char text[INET_ADDRSTRLEN] = "?";
+  inet_ntop(AF_INET, &a.sin_addr, text, sizeof text);
+  return std::string(text) + ":" + std::to_string(ntohs(a.sin_port));
+}
+
+class UdpSocket {
+ public:
+  UdpSocket() = default;
+  UdpSocket(const UdpSocket&) = delete;
+  UdpSocket& operator=(const UdpSocket&) = delete;
+  ~UdpSocket() { Close(); }
+
+  // Bind to address:port (port 0: any free one). false with *error saying why.
+  bool Bind(const std::string& address, uint16_t port, std::string* error) {
+    Close();
+    sockaddr_in local;
+    if (!ParseIpv4(address, port, &local)) {
+      *error = "'" + address + "' is not a numeric IPv4 address";
+      return false;
+    }
+    fd_ = ::socket(AF_INET, SOCK_DGRAM | SOCK_CLOEXEC, 0);
+    if (fd_ < 0) {
+      *error = std::string("socket: ") + std::strerror(errno);
+      return false;
+    }
+    if (::bind(fd_, reinterpret_cast<const sockaddr*>(&local), sizeof local) != 0) {
+      *error = "cannot bind udp " + address + ":" + std::to_string(port) + ": " + std::strerror(errno);
+      Close();
+      return false;
+    }
+    return true;
+  }
+
+  void Close() {
+    if (fd_ >= 0) ::close(fd_);
+    fd_ = -1;
+  }
+
+  bool open() const { return fd_ >= 0; }
+
+  uint16_t local_port() const {
+    sockaddr_in local{};
+    socklen_t length = sizeof local;
+    if (fd_ < 0 || ::getsockname(fd_, reinterpret_cast<sockaddr*>(&local), &length) != 0) return 0;
+    return ntohs(local.sin_port);
+  }
+
+  // Waits up to timeout_s for one datagram. Returns its size (which may exceed capacity: then
+  // only capacity bytes were stored and the caller refuses it), 0 on timeout, -1 on an error, -2
+  // for an empty datagram.
+  long Receive(char* buffer, size_t capacity, double timeout_s, sockaddr_in* from) {
+    pollfd p{fd_, POLLIN, 0};
+    timespec wait{};
+    const double t = std::max(0.0, timeout_s);
+    wait.tv_sec = static_cast<time_t>(t);
+    wait.tv_nsec = static_cast<long>((t - static_cast<double>(wait.tv_sec)) * 1e9);
+    const int ready = ::ppoll(&p, 1, &wait, nullptr);
+    if (ready <= 0) return ready == 0 || errno == EINTR ? 0 : -1;
+    socklen_t length = sizeof *from;
+    const ssize_t n = ::recvfrom(fd_, buffer, capacity, MSG_TRUNC, reinterpret_cast<sockaddr*>(from), &length);
+    if (n < 0) return errno == EAGAIN || errno == EINTR ? 0 : -1;
+    return n == 0 ? -2 : static_cast<long>(n);  // -2: an empty datagram
+  }
+
+  bool SendTo(const char* data, size_t size, const sockaddr_in& to) {
+    return ::sendto(fd_, data, size, 0, reinterpret_cast<const sockaddr*>(&to), sizeof to) == static_cast<ssize_t>(size);
+  }
+
+ private:
+  int fd_ = -1;
+};
+
+}  // namespace avt::plugins

@@ -1,0 +1,273 @@
+// The PC's side of RSI against the controller's (the simulator behind `avteleop-sim rsi`), both
+// on loopback in this process, and against a raw socket playing a controller that misbehaves.
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <string>
+#include <thread>
+
+#include <doctest/doctest.h>
+
+#include "avt/kuka/rsi_client.h"
+#include "avt/kuka/rsi_simulator.h"
+
+using namespace avt::kuka;
+
+namespace {
+
+double g_start = RsiClient::WallNow();
+double TestClock(void*) { return RsiClient::WallNow() - g_start; }
+
+void Sleep(double s) { std::this_thread::sleep_for(std::chrono::duration<double>(s)); }
+
+// A client on a free port and a simulator sending to it
+struct Pair {
+  RsiClient client;
+  RsiSimulator sim;
+  std::atomic<bool> stop{false};
+  std::thread thread;
+  std::string ended;
+
+  explicit Pair(RsiSimConfig sim_config, RsiClientConfig client_config = {}) {
+    std::string error;
+    client_config.bind_address = "127.0.0.1";
+    client_config.port = 0;
+    REQUIRE_MESSAGE(client.Open(client_config, &error), error);
+    sim_config.client_port = client.local_port();
+    REQUIRE_MESSAGE(sim.Open(sim_config, &error), error);
+    client.Start(&TestClock, nullptr);
+    thread = std::thread([this] { ended = sim.Run(stop); });
+  }
+  ~Pair() {
+    stop = true;
+    thread.join();
+    client.Stop();
+  }
+  // the command to hold where the robot is (rad)
+  RsiCommand Hold(const RsiState& s) {
+    RsiCommand c;
+    std::memcpy(c.q, s.q, sizeof c.q);
+    c.stamp_s = TestClock(nullptr);
+    return c;
+  }
+};
+
+}  // namespace
+
+TEST_CASE("the robot follows the commands, never faster than the step limit") {
+  RsiSimConfig sim;
+  RsiClientConfig config;
+  for (double& s : config.max_step_deg) s = 0.02;  // 5 deg/s at 4 ms
+  Pair pair(sim, config);
+  REQUIRE(pair.client.WaitForRobot(2.0));
+  RsiState s;
+  REQUIRE(pair.client.ReadState(&s));
+  CHECK(s.q[1] == doctest::Approx(-M_PI / 2).epsilon(1e-6));  // the simulator's initial A2 -90 deg
+  // a step of 5 deg on A1, commanded every 10 ms for 0.5 s
+  RsiCommand c = pair.Hold(s);
+  c.q[0] += 5.0 * M_PI / 180.0;
+  const double t0 = RsiClient::WallNow();
+  for (int k = 0; k < 50; ++k) {
+    c.stamp_s = TestClock(nullptr);
+    pair.client.WriteCommand(c);
+    Sleep(0.01);
+  }
+  RsiSimStatus st;
+  REQUIRE(pair.sim.Status(&st));
+  INFO("simulator: " << st.reason << ", " << st.cycles << " cycles, " << st.answers << " answers, "
+                     << st.late_total << " late");
+  CHECK_FALSE(st.stopped);
+  CHECK(st.max_correction_step_deg[0] <= 0.02 + 1e-4);  // the answers' corrections: 0.02 deg per cycle at most
+  // at the limit all the way: 0.02 deg per 4 ms cycle (the sleeps above last at least 0.5 s)
+  const double elapsed = RsiClient::WallNow() - t0;
+  CHECK(st.correction_deg[0] == doctest::Approx(std::min(5.0, 0.02 * elapsed / 0.004)).epsilon(0.1));
+  CHECK(pair.client.stats().step_limited > 50);
+  // then the rest, and the joint follows the command with the joint loop's lag
+  for (int k = 0; k < 200; ++k) {
+    c.stamp_s = TestClock(nullptr);
+    pair.client.WriteCommand(c);
+    Sleep(0.01);
+  }
+  REQUIRE(pair.client.ReadState(&s));
+  CHECK(s.q[0] == doctest::Approx(5.0 * M_PI / 180.0).epsilon(1e-3));
+  CHECK(pair.client.stats().answers > 500);
+  CHECK(pair.client.stats().rejected == 0);
+}
+
+TEST_CASE("a controller that goes silent is a fault within two cycles; the next telegram starts a new session") {
+  RsiSimConfig sim;
+  sim.silent_after_s = 0.4;
+  Pair pair(sim);
+  REQUIRE(pair.client.WaitForRobot(2.0));
+  double fault_at = -1.0;
+  const double until = RsiClient::WallNow() + 2.0;
+  while (RsiClient::WallNow() < until) {
+    if (pair.client.Silent(RsiClient::WallNow())) {
+      fault_at = RsiClient::WallNow();
+      break;
+    }
+    Sleep(0.0002);
+  }
+  REQUIRE(fault_at > 0.0);
+  RsiState s;
+  REQUIRE(pair.client.ReadState(&s));
+  // two cycles (8 ms) after the last telegram, measured by the poll above (0.2 ms)
+  CHECK(fault_at - s.arrival_wall_s == doctest::Approx(0.008).epsilon(0.15));
+  CHECK(s.session == 1);
+}
+
+TEST_CASE("a silence past the controller's timeout ends the session; a short one keeps its corrections") {
+  RsiClientConfig config;
+  config.bind_address = "127.0.0.1";
+  config.port = 0;
+  config.rsi_timeout = 25;  // 100 ms
+  RsiClient client;
+  std::string error;
+  REQUIRE(client.Open(config, &error));
+  client.Start(&TestClock, nullptr);
+  avt::plugins::UdpSocket robot;
+  REQUIRE(robot.Bind("127.0.0.1", 0, &error));
+  sockaddr_in to;
+  REQUIRE(avt::plugins::ParseIpv4("127.0.0.1", client.local_port(), &to));
+  char buffer[kMaxTelegramBytes + 1];
+  auto exchange = [&](uint64_t ipoc, double a1, SensorTelegram* answer) {
+    RobotTelegram t;
+    t.ipoc = ipoc;
+    t.actual_deg[0] = a1;
+    t.has_setpoint = true;
+    t.setpoint_deg[0] = a1;
+    const size_t n = FormatRobotTelegram(t, buffer, sizeof buffer);
+    REQUIRE(robot.SendTo(buffer, n, to));
+    sockaddr_in from;
+    const long m = robot.Receive(buffer, sizeof buffer, 0.05, &from);
+    REQUIRE(m > 0);
+    REQUIRE(ParseSensorTelegram(buffer, static_cast<size_t>(m), answer) == TelegramError::kNone);
+  };
+  SensorTelegram a;
+  exchange(1000, 10.0, &a);  // the session starts at A1 = 10 deg
+  RsiCommand c;
+  c.q[0] = 11.0 * M_PI / 180.0;
+  c.stamp_s = TestClock(nullptr);
+  client.WriteCommand(c);
+  exchange(1004, 10.0, &a);
+  exchange(1008, 10.0, &a);
+  CHECK(a.correction_deg[0] == doctest::Approx(1.0));  // toward A1 = 11: +1 deg from the start
+  Sleep(0.05);  // 12 cycles: a fault for the host, not the end of RSI
+  exchange(1060, 10.9, &a);
+  CHECK(a.correction_deg[0] == doctest::Approx(1.0));  // the same session, the same correction
+  Sleep(0.15);  // past the timeout: RSI has stopped; a new RSI_ON at A1 = 12
+  exchange(5000, 12.0, &a);
+  CHECK(a.correction_deg[0] == 0.0);
+  RsiState s;
+  REQUIRE(client.ReadState(&s));
+  CHECK(s.session == 2);
+  exchange(5004, 12.0, &a);
+  CHECK(a.correction_deg[0] == 0.0);  // the command from before the restart is not followed
+  client.Stop();
+}
+
+TEST_CASE("late answers past the limit: the controller stops the robot, as RSI does") {
+  RsiSimConfig sim;
+  sim.timeout_count = 10;
+  sim.late = 1.0;      // every telegram leaves after the window has closed: no answer can be in time
+  sim.late_s = 0.0038;
+  Pair pair(sim);
+  Sleep(0.5);
+  RsiSimStatus st;
+  REQUIRE(pair.sim.Status(&st));
+  CHECK(st.stopped);
+  CHECK(std::string(st.reason) == "RSI stopped: 10 late answers in a row (the ETHERNET object's Timeout 10)");
+  CHECK(pair.client.Silent(RsiClient::WallNow()));
+  RsiState s;
+  REQUIRE(pair.client.ReadState(&s));
+  CHECK(s.controller_late == 9);  // the last telegram's Delay: the nine before it
+}
+
+TEST_CASE("garbled, truncated, oversized, duplicated, reordered and foreign telegrams are refused and move nothing") {
+  RsiClientConfig config;
+  config.bind_address = "127.0.0.1";
+  config.port = 0;
+  config.rt_priority = 0;
+  config.robot_address = "127.0.0.1";
+  config.silence_cycles = 1000;  // 4 s: the exchanges below wait for answers that do not come
+  RsiClient client;
+  std::string error;
+  REQUIRE(client.Open(config, &error));
+  client.Start(&TestClock, nullptr);
+  avt::plugins::UdpSocket robot;
+  REQUIRE(robot.Bind("127.0.0.1", 0, &error));
+  sockaddr_in to;
+  REQUIRE(avt::plugins::ParseIpv4("127.0.0.1", client.local_port(), &to));
+  auto telegram = [](uint64_t ipoc, double a1) {
+    RobotTelegram t;
+    t.ipoc = ipoc;
+    t.actual_deg[0] = a1;
+    char buffer[kMaxTelegramBytes];
+    return std::string(buffer, FormatRobotTelegram(t, buffer, sizeof buffer));
+  };
+  char answer[kMaxTelegramBytes + 1];
+  auto exchange = [&](const std::string& datagram) {  // sends; true when an answer came
+    REQUIRE(robot.SendTo(datagram.data(), datagram.size(), to));
+    sockaddr_in from;
+    return robot.Receive(answer, sizeof answer, 0.05, &from) > 0;
+  };
+  CHECK(exchange(telegram(1000, 10.0)));
+  SensorTelegram a;
+  REQUIRE(ParseSensorTelegram(answer, std::strlen(answer), &a) == TelegramError::kNone);
+  CHECK(a.ipoc == 1000u);
+
+  const std::string good = telegram(1004, 10.0);
+  CHECK_FALSE(exchange(good.substr(0, good.size() - 9)));                   // truncated
+  CHECK_FALSE(exchange("#" + good.substr(1)));                              // garbled
+  CHECK_FALSE(exchange(std::string(3000, '<')));                            // oversized
+  CHECK_FALSE(exchange(telegram(1004, 10.0).replace(good.find("10.0000"), 7, "nan")));  // not finite
+  CHECK_FALSE(exchange(std::string()));                                     // empty
+  CHECK(exchange(telegram(1008, 11.0)));
+  CHECK_FALSE(exchange(telegram(1008, 99.0)));                              // duplicate IPOC
+  CHECK_FALSE(exchange(telegram(1004, 99.0)));                              // older IPOC
+  RsiState s;
+  REQUIRE(client.ReadState(&s));
+  CHECK(s.q[0] == doctest::Approx(11.0 * M_PI / 180.0));                    // only good telegrams count
+  CHECK(s.ipoc == 1008u);
+
+  const RsiStats st = client.stats();
+  CHECK(st.telegrams == 2);
+  CHECK(st.answers == 2);
+  CHECK(st.rejected == 5);
+  CHECK(st.rejected_by[static_cast<size_t>(TelegramError::kTooLong)] == 1);
+  CHECK(st.rejected_by[static_cast<size_t>(TelegramError::kEmpty)] == 1);
+  CHECK(st.rejected_by[static_cast<size_t>(TelegramError::kNotFinite)] == 1);
+  CHECK(st.duplicates == 1);
+  CHECK(st.out_of_order == 1);
+  client.Stop();
+}
+
+TEST_CASE("on the wire's faults the simulated controller and the client keep their counts") {
+  RsiSimConfig sim;
+  sim.drop = 0.02;
+  sim.duplicate = 0.02;
+  sim.reorder = 0.02;
+  sim.garble = 0.02;
+  sim.seed = 3;
+  Pair pair(sim);
+  REQUIRE(pair.client.WaitForRobot(2.0));
+  RsiState s;
+  REQUIRE(pair.client.ReadState(&s));
+  const RsiCommand hold = pair.Hold(s);
+  for (int k = 0; k < 150; ++k) {
+    RsiCommand c = hold;
+    c.stamp_s = TestClock(nullptr);
+    pair.client.WriteCommand(c);
+    Sleep(0.01);
+  }
+  const RsiStats st = pair.client.stats();
+  RsiSimStatus sst;
+  REQUIRE(pair.sim.Status(&sst));
+  CHECK(st.rejected > 0);
+  CHECK(st.duplicates > 0);
+  CHECK(st.out_of_order > 0);
+  CHECK(st.missed > 0);
+  CHECK_FALSE(sst.stopped);  // a few lost answers in a row never reach the limit
+  for (int i = 0; i < kAxes; ++i) CHECK(std::fabs(sst.correction_deg[i]) < 1e-9);  // held: nothing moved
+}
