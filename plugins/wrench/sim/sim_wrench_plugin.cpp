@@ -2,11 +2,9 @@
 // the flange and the polisher (paper Section 5.1), reading the contact of the polishing pad with
 // the workpiece, the tool's weight, a bias and noise, every period (10 ms in the paper).
 //
-// Contact model (documented in README.md): the compliant pad extends `pad_thickness` beyond the
-// TCP along the tool axis; its compression is c = pad_thickness - d (d: the TCP's distance to the
-// workpiece mesh, the same {d, n} query as the controller's); the normal force is a Kelvin-Voigt
-// spring-damper, F_n = max(0, k c + b dc/dt); friction opposes the TCP's sliding, |F_t| = mu F_n
-// (smoothed below 1 mm/s). The robot's pose comes from the host (avt.cell-state/1).
+// Contact model (plugins/common's pad_contact.h, documented in README.md): the compliant pad
+// against the workpiece mesh (the same {d, n} query as the controller's), the tool's weight. The
+// robot's pose comes from the host (avt.cell-state/1).
 #include <array>
 #include <cmath>
 #include <optional>
@@ -18,23 +16,19 @@
 #include "avt/kinematics/chain.h"
 #include "avt/kinematics/rpy.h"
 #include "avt/plugins/chain_params.h"
+#include "avt/plugins/pad_contact.h"
 #include "avt/sdk/sdk.h"
 
 namespace {
 
 class SimWrench final : public avt::sdk::WrenchPlugin {
  public:
-  // How far behind the sheet a TCP may be and still be pressing into it (m): ten pads. The
-  // controller keeps the tool 2 mm off; a collision stops the robot at 20 N (4 mm into the pad).
-  static constexpr double kMaxPenetration = 0.03;
-
- public:
   using WrenchPlugin::WrenchPlugin;
 
   bool Init() override {
-    tcp_chain_ = avt::plugins::ChainFromParams(host(), "tip_link");
-    sensor_chain_ = avt::plugins::ChainFromParams(host(), "sensor_link");
-    if (!tcp_chain_ || !sensor_chain_) return false;
+    auto tcp_chain = avt::plugins::ChainFromParams(host(), "tip_link");
+    auto sensor_chain = avt::plugins::ChainFromParams(host(), "sensor_link");
+    if (!tcp_chain || !sensor_chain) return false;
     cell_ = static_cast<const avt_host_cell_state_t*>(host().raw()->get_extension(host().raw(), AVT_EXT_CELL_STATE));
     if (!cell_) {
       host().Log(AVT_LOG_ERROR, "the host has no avt.cell-state/1: a simulated F/T sensor needs the robot's pose");
@@ -53,8 +47,9 @@ class SimWrench final : public avt::sdk::WrenchPlugin {
       }
       mesh = path;
     }
+    std::optional<avt::geometry::MeshDistance> distance;
     try {
-      distance_.emplace(avt::geometry::LoadMesh(mesh));
+      distance.emplace(avt::geometry::LoadMesh(mesh));
     } catch (const std::exception& e) {
       host().Reject("workpiece", e.what());
       return false;
@@ -72,16 +67,17 @@ class SimWrench final : public avt::sdk::WrenchPlugin {
       X_BW.linear() = avt::kinematics::RotationFromRpy({rpy[0], rpy[1], rpy[2]});
       X_BW.translation() = Eigen::Vector3d(xyz[0], xyz[1], xyz[2]);
     }
-    distance_->SetPose(X_BW);
+    distance->SetPose(X_BW);
     // a simulation's truth: the workpiece where it is now (a scenario may bump it during the run)
     if (from_cell) {
       scene_truth_ = static_cast<const avt_host_sim_scene_t*>(host().raw()->get_extension(host().raw(), AVT_EXT_SIM_SCENE));
     }
-    pad_ = host().Number("pad_thickness", 0.003);
-    stiffness_ = host().Number("stiffness", 4700.0);
-    damping_ = host().Number("damping", 30.0);
-    friction_ = host().Number("friction", 0.3);
-    mass_ = host().Number("tool_mass", 1.2);
+    avt::plugins::PadParams pad;
+    pad.pad = host().Number("pad_thickness", 0.003);
+    pad.stiffness = host().Number("stiffness", 4700.0);
+    pad.damping = host().Number("damping", 30.0);
+    pad.friction = host().Number("friction", 0.3);
+    pad.mass = host().Number("tool_mass", 1.2);
     const auto com = host().Numbers("tool_com", {0.0, 0.0, 0.08});
     const auto bias = host().Numbers("bias", {0.8, -0.5, 1.5, 0.02, -0.01, 0.005});
     noise_ = host().Number("noise", 0.05);
@@ -90,21 +86,22 @@ class SimWrench final : public avt::sdk::WrenchPlugin {
       host().Reject(com.size() != 3 ? "tool_com" : "bias", com.size() != 3 ? "needs 3 numbers" : "needs 6 numbers");
       return false;
     }
-    if (!(pad_ >= 0 && stiffness_ > 0 && damping_ >= 0 && friction_ >= 0 && mass_ >= 0 && noise_ >= 0)) {
+    if (!(pad.pad >= 0 && pad.stiffness > 0 && pad.damping >= 0 && pad.friction >= 0 && pad.mass >= 0 && noise_ >= 0)) {
       host().Reject("stiffness", "pad_thickness, damping, friction, tool_mass, noise must be >= 0, stiffness > 0");
       return false;
     }
-    com_ = Eigen::Vector3d(com[0], com[1], com[2]);
+    pad.com = Eigen::Vector3d(com[0], com[1], com[2]);
     for (int i = 0; i < 6; ++i) bias_[static_cast<size_t>(i)] = bias[static_cast<size_t>(i)];
     rng_.seed(static_cast<uint32_t>(seed));
-    q_.resize(tcp_chain_->num_joints());
+    q_.resize(tcp_chain->num_joints());
+    contact_.emplace(std::move(*tcp_chain), std::move(*sensor_chain), std::move(*distance), pad);
     return true;
   }
 
   bool Activate(double period_s) override {
     period_s_ = period_s;
     have_sample_ = false;
-    have_previous_ = false;
+    contact_->Reset();
     sequence_ = 0;
     return true;
   }
@@ -112,45 +109,14 @@ class SimWrench final : public avt::sdk::WrenchPlugin {
   avt_status_t Update(const avt_update_context_t& context) override {
     avt_joint_state_t state;
     if (cell_->robot_state(host().raw(), &state) != AVT_OK) return AVT_OK;  // no robot yet: no sample
-    if (static_cast<int>(state.joint_count) != tcp_chain_->num_joints()) return AVT_ERROR_BAD_ARGUMENT;
+    if (static_cast<int>(state.joint_count) != contact_->num_joints()) return AVT_ERROR_BAD_ARGUMENT;
     for (int i = 0; i < q_.size(); ++i) q_[i] = state.q[i];
     if (scene_truth_) {
       avt_pose_t pose;
-      if (scene_truth_->workpiece_pose(host().raw(), &pose) == AVT_OK) distance_->SetPose(avt::geometry::FromAbiPose(pose));
+      if (scene_truth_->workpiece_pose(host().raw(), &pose) == AVT_OK) contact_->SetWorkpiecePose(avt::geometry::FromAbiPose(pose));
     }
-    const Eigen::Isometry3d X_BT = tcp_chain_->ForwardKinematics(q_);
-    const Eigen::Isometry3d X_BS = sensor_chain_->ForwardKinematics(q_);
-    // signed distance near the surface: a TCP pushed through it is behind it, and the pad only more
-    // compressed. The door is an open sheet, not a closed solid: "behind" it by more than a pad
-    // could ever be pressed is the other side of the sheet (the tool below or beyond the door),
-    // not a penetration — there the distance is unsigned (before: 0.215 m behind read 2364 N)
-    const avt::geometry::ClosestPoint nearest = distance_->Query(X_BT.translation(), hint_);
-    hint_ = nearest.triangle;
-    const double d = (nearest.side >= 0 || nearest.distance > kMaxPenetration) ? nearest.distance : -nearest.distance;
-    const Eigen::Vector3d outward = nearest.normal;
-
-    // the pad: Kelvin-Voigt normal force and Coulomb friction against the TCP's sliding
-    const double compression = pad_ - d;
-    const Eigen::Vector3d v = have_previous_ ? Eigen::Vector3d((X_BT.translation() - previous_tcp_) / period_s_)
-                                             : Eigen::Vector3d::Zero();
-    const double compression_rate = have_previous_ ? (compression - previous_compression_) / period_s_ : 0.0;
-    Eigen::Vector3d contact = Eigen::Vector3d::Zero();  // force of the surface on the tool, in B
-    if (compression > 0.0) {
-      const double normal = std::max(0.0, stiffness_ * compression + damping_ * compression_rate);
-      const Eigen::Vector3d v_t = v - v.dot(outward) * outward;
-      contact = outward * normal - friction_ * normal * v_t / std::max(v_t.norm(), 1e-3);
-    }
-    previous_tcp_ = X_BT.translation();
-    previous_compression_ = compression;
-    have_previous_ = true;
-
-    // what the sensor feels from the tool: the contact load and the tool's weight, in its frame
-    const Eigen::Vector3d gravity = mass_ * Eigen::Vector3d(0, 0, -9.81);
-    const Eigen::Matrix3d R_SB = X_BS.linear().transpose();
-    const Eigen::Vector3d r_tcp = X_BT.translation() - X_BS.translation();
-    const Eigen::Vector3d r_com = X_BS.linear() * com_;
-    const Eigen::Vector3d force = R_SB * (contact + gravity);
-    const Eigen::Vector3d torque = R_SB * (r_tcp.cross(contact) + r_com.cross(gravity));
+    Eigen::Vector3d force, torque;
+    contact_->Compute(q_, period_s_, &force, &torque);
     std::normal_distribution<double> noise(0.0, noise_);
     sample_.struct_size = sizeof(avt_wrench_sample_t);
     sample_.flags = AVT_WRENCH_VALID;
@@ -171,20 +137,16 @@ class SimWrench final : public avt::sdk::WrenchPlugin {
   }
 
  private:
-  std::optional<avt::kinematics::Chain> tcp_chain_, sensor_chain_;
-  std::optional<avt::geometry::MeshDistance> distance_;
+  std::optional<avt::plugins::PadContact> contact_;
   const avt_host_cell_state_t* cell_ = nullptr;
   const avt_host_sim_scene_t* scene_truth_ = nullptr;
   avt::kinematics::JointVector q_;
-  int32_t hint_ = -1;
-  double pad_ = 0.003, stiffness_ = 4700.0, damping_ = 30.0, friction_ = 0.3, mass_ = 1.2, noise_ = 0.05;
-  double period_s_ = 0.01, previous_compression_ = 0.0;
-  Eigen::Vector3d com_ = Eigen::Vector3d(0, 0, 0.08), previous_tcp_ = Eigen::Vector3d::Zero();
+  double noise_ = 0.05, period_s_ = 0.01;
   std::array<double, 6> bias_{};
   std::mt19937 rng_;
   avt_wrench_sample_t sample_{};
   uint64_t sequence_ = 0;
-  bool have_sample_ = false, have_previous_ = false;
+  bool have_sample_ = false;
 };
 
 const avt_plugin_descriptor_t kSimWrench = {
