@@ -24,6 +24,7 @@ target_link_libraries(avteleop PRIVATE avt::app)
 avt_set_warnings(avteleop)
 # the plugins the build makes are part of what `avteleop` runs with
 add_dependencies(avteleop avt_template_robot avt_controller_task_priority avt_robot_sim avt_wrench_sim avt_haptic_sim
+  avt_kuka_rsi avt_ati_netft
   avt_depth_sim)
 foreach(optional avt_depth_pcd avt_depth_freenect)
   if(TARGET ${optional})
@@ -31,3 +32,11 @@ foreach(optional avt_depth_pcd avt_depth_freenect)
   endif()
 endforeach()
 install(TARGETS avteleop RUNTIME DESTINATION bin)
+
+# avteleop-sim: the robot site's devices on the wire (KUKA RSI, ATI Net F/T), for a site without
+# hardware and for the drivers' tests
+add_executable(avteleop-sim sim/avteleop_sim.cpp)
+target_link_libraries(avteleop-sim PRIVATE avt::config avt::kinematics avt::geometry avt::kuka_rsi_protocol
+  avt::ati_netft_protocol avt::plugins_common)
+avt_set_warnings(avteleop-sim)
+install(TARGETS avteleop-sim RUNTIME DESTINATION bin)

@@ -42,8 +42,8 @@ commands:
                          (default 60 s). With a display and without --headless or a scenario it
                          opens the GUI instead (see gui).
                          A scenario (docs/SCENARIOS.md) names its cell and duration (--duration
-                         overrides it) and scripts the operator. A cell without plugins runs
-                         the reach study instead.
+                         overrides it; --cell runs it on another cell) and scripts the
+                         operator. A cell without plugins runs the reach study instead.
                          --realtime paces the run to the wall clock. --record-clouds writes
                          every depth camera's frames to DIR/<camera>/<n>.pcd (org.avteleop.pcd
                          replays them). (default command)
@@ -371,7 +371,8 @@ int Run(Args& args, bool reach_only) {
   avt::config::ScenarioConfig scenario;
   if (!scenario_file.empty()) {
     scenario = avt::config::LoadScenarioConfig(scenario_file);
-    cell_file = scenario.cell.string();
+    // --cell runs the scenario's operator on another cell (e.g. the real-hardware one)
+    if (!cell_given) cell_file = scenario.cell.string();
     if (!duration_given) duration = scenario.duration;  // --duration shortens (or lengthens) a scenario
     ApplyScenario(scenario, &options);
     if (scenario.misplaced) {

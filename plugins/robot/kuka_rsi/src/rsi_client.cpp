@@ -147,9 +147,12 @@ void RsiClient::Run() {
       }
     }
     sockaddr_in from{};
-    const long n = socket_.Receive(datagram_, sizeof datagram_, config_.cycle_s, &from);
+    double kernel_in = 0.0;  // when the telegram reached this machine (CLOCK_REALTIME)
+    const long n = socket_.Receive(datagram_, sizeof datagram_, config_.cycle_s, &from, &kernel_in);
     if (n == 0 || n == -1) continue;
-    const double t_in = WallNow();
+    // the arrival on the monotonic clock, from the kernel's stamp: the time this thread took to
+    // be scheduled counts against the answer
+    const double t_in = WallNow() - std::max(0.0, plugins::UdpSocket::RealtimeNow() - kernel_in);
     if (robot_known_ && from.sin_addr.s_addr != robot_.sin_addr.s_addr) {
       Count(foreign_);
       continue;

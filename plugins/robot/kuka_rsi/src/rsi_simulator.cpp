@@ -140,7 +140,9 @@ std::string RsiSimulator::Run(const std::atomic<bool>& stop) {
         telegram[0] = '#';
       }
     }
-    if (config_.late > 0.0 && uniform(rng_) < config_.late) SleepUntil(cycle_start + config_.late_s);
+    const bool late = config_.late > 0.0 && uniform(rng_) < config_.late;
+    if (late) SleepUntil(cycle_start + config_.late_s);
+    const double sent_at = late ? cycle_start : Now();  // a late telegram's lateness is the wire's
     const bool drop = config_.drop > 0.0 && uniform(rng_) < config_.drop;
     const bool reorder = !drop && config_.reorder > 0.0 && uniform(rng_) < config_.reorder && held_size == 0;
     if (reorder) {
@@ -155,8 +157,9 @@ std::string RsiSimulator::Run(const std::atomic<bool>& stop) {
       }
     }
 
-    // the answer with this IPOC, within the window
-    const double deadline = cycle_start + config_.answer_window * config_.cycle_s;
+    // the answer with this IPOC, within the window: from the cycle's start, or from when the
+    // telegram left if this process was late to send it (the PC is not blamed for our own delay)
+    const double deadline = std::max(cycle_start, sent_at) + config_.answer_window * config_.cycle_s;
     bool answered = false;
     SensorTelegram in;
     for (;;) {

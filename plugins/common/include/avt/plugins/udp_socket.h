@@ -8,6 +8,8 @@
 #include <netinet/in.h>
 #include <poll.h>
 #include <sys/socket.h>
+#include <sys/uio.h>
+#include <time.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -55,6 +57,8 @@ class UdpSocket {
       *error = std::string("socket: ") + std::strerror(errno);
       return false;
     }
+    const int on = 1;  // the kernel's arrival time of each datagram (Receive's kernel_time_s)
+    ::setsockopt(fd_, SOL_SOCKET, SO_TIMESTAMPNS, &on, sizeof on);
     if (::bind(fd_, reinterpret_cast<const sockaddr*>(&local), sizeof local) != 0) {
       *error = "cannot bind udp " + address + ":" + std::to_string(port) + ": " + std::strerror(errno);
       Close();
@@ -80,7 +84,9 @@ class UdpSocket {
   // Waits up to timeout_s for one datagram. Returns its size (which may exceed capacity: then
   // only capacity bytes were stored and the caller refuses it), 0 on timeout, -1 on an error, -2
   // for an empty datagram.
-  long Receive(char* buffer, size_t capacity, double timeout_s, sockaddr_in* from) {
+  // kernel_time_s (optional): when the kernel took the datagram in, CLOCK_REALTIME (compare with
+  // RealtimeNow()): a receiving thread that was not scheduled at once still measures from there.
+  long Receive(char* buffer, size_t capacity, double timeout_s, sockaddr_in* from, double* kernel_time_s = nullptr) {
     pollfd p{fd_, POLLIN, 0};
     timespec wait{};
     const double t = std::max(0.0, timeout_s);
@@ -88,10 +94,34 @@ class UdpSocket {
     wait.tv_nsec = static_cast<long>((t - static_cast<double>(wait.tv_sec)) * 1e9);
     const int ready = ::ppoll(&p, 1, &wait, nullptr);
     if (ready <= 0) return ready == 0 || errno == EINTR ? 0 : -1;
-    socklen_t length = sizeof *from;
-    const ssize_t n = ::recvfrom(fd_, buffer, capacity, MSG_TRUNC, reinterpret_cast<sockaddr*>(from), &length);
+    iovec io{buffer, capacity};
+    alignas(cmsghdr) char control[CMSG_SPACE(sizeof(timespec))];
+    msghdr m{};
+    m.msg_name = from;
+    m.msg_namelen = sizeof *from;
+    m.msg_iov = &io;
+    m.msg_iovlen = 1;
+    m.msg_control = control;
+    m.msg_controllen = sizeof control;
+    const ssize_t n = ::recvmsg(fd_, &m, MSG_TRUNC);
     if (n < 0) return errno == EAGAIN || errno == EINTR ? 0 : -1;
+    if (kernel_time_s) {
+      *kernel_time_s = RealtimeNow();
+      for (cmsghdr* c = CMSG_FIRSTHDR(&m); c; c = CMSG_NXTHDR(&m, c)) {
+        if (c->cmsg_level == SOL_SOCKET && c->cmsg_type == SCM_TIMESTAMPNS) {
+          timespec stamp;
+          std::memcpy(&stamp, CMSG_DATA(c), sizeof stamp);
+          *kernel_time_s = static_cast<double>(stamp.tv_sec) + 1e-9 * static_cast<double>(stamp.tv_nsec);
+        }
+      }
+    }
     return n == 0 ? -2 : static_cast<long>(n);  // -2: an empty datagram
+  }
+
+  static double RealtimeNow() {
+    timespec t;
+    clock_gettime(CLOCK_REALTIME, &t);
+    return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
   }
 
   bool SendTo(const char* data, size_t size, const sockaddr_in& to) {

@@ -79,7 +79,7 @@ struct RsiCommand {
 struct RsiStats {
   uint64_t telegrams = 0;     // accepted telegrams
   uint64_t answers = 0;
-  uint64_t late_answers = 0;  // answers slower than late_after_s
+  uint64_t late_answers = 0;  // answers slower than late_after_s (from the kernel's arrival stamp)
   uint64_t rejected = 0;      // malformed telegrams (by reason: rejected_by[TelegramError])
   uint64_t duplicates = 0;    // an IPOC seen before
   uint64_t out_of_order = 0;  // an IPOC older than the last
@@ -121,7 +121,8 @@ class RsiClient {
   // Whether the robot has stopped talking: no telegram for silence_cycles cycles after one came.
   bool Silent(double wall_now_s) const;
   RsiStats stats() const;
-  // Reply times so far (telegram received to answer sent): bins of 1 us, the last one the rest.
+  // Reply times so far (telegram taken in by the kernel to answer sent: the thread's wake-up
+  // counts): bins of 1 us, the last one the rest.
   void ReplyHistogram(uint64_t* bins) const;
   const RsiClientConfig& config() const { return config_; }
   bool realtime_granted() const { return realtime_granted_.load(); }
