@@ -1,0 +1,1 @@
+<?xml version="1.0"?><Rob Type='KUKA'><Tech C11='1'/><AIPos A6='6' A5='5' A4='4' A3='3' A2='2' A1='1'/><IPOC> 12 </IPOC></Rob>

@@ -1,0 +1,1 @@
+<Rob Type="KUKA"><AIPos A1="1" A2="2" A3="3" A4="4" A5="5" A6="6"/><IPOC>1</IPOC></Rob>
