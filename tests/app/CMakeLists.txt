@@ -10,3 +10,8 @@ if(TARGET avt_link)
   # two real-time programs on 2 cores: alone, so neither they nor the wall-clock GUI tests starve
   set_tests_properties(test_sites PROPERTIES RUN_SERIAL TRUE)
 endif()
+
+# the robot site on the KUKA RSI and Net F/T drivers against avteleop-sim: real-time, alone
+avt_add_test(test_drivers SOURCES test_drivers.cpp DEPS avt::base)
+add_dependencies(test_drivers avteleop avteleop-sim avt_kuka_rsi avt_ati_netft)
+set_tests_properties(test_drivers PROPERTIES RUN_SERIAL TRUE)

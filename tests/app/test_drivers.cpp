@@ -1,0 +1,139 @@
+// The robot site on its real-hardware drivers — org.avteleop.kuka.rsi and org.avteleop.ati.netft —
+// against the devices' simulators (`avteleop-sim rsi netft`, a separate process on loopback), as
+// an integrator with a KR C4 and a Net F/T would run it: experiment 1 at both RSI cycles against
+// the simulated cell's figures, and the faults the robot controller itself produces. The host
+// starts first and waits for the controller (as it waits for RSI_ON on a real one).
+#include <cstdio>
+#include <fstream>
+#include <regex>
+#include <string>
+
+#include <doctest/doctest.h>
+
+#include "processes.h"
+#include "test_support.h"
+
+using namespace avt::test::processes;
+
+namespace {
+
+// The shipped RSI cell with absolute paths (and, for 12 ms, the 12 ms cycle), in `dir`
+std::string Cell(const std::filesystem::path& dir, double cycle) {
+  std::string text = ReadAll(avt::test::SourceDir() / "assets/cells/kuka_rsi.toml");
+  const std::string assets = (avt::test::SourceDir() / "assets").string() + "/";
+  for (size_t at = text.find("\"../"); at != std::string::npos; at = text.find("\"../", at)) text.replace(at + 1, 3, assets);
+  const auto at = text.find("cycle = 0.004");
+  REQUIRE(at != std::string::npos);
+  if (cycle != 0.004) text.replace(at, 13, "cycle = 0.012");
+  const auto file = dir / "kuka_rsi.toml";
+  std::ofstream(file) << text;
+  return file.string();
+}
+
+struct DriverRun {
+  std::string host, sim;
+  int host_status = -1, sim_status = -1;
+};
+
+// The host (`avteleop run --realtime`) on `cell` with `scenario`, then the simulators with `sim_args`
+DriverRun Run(const std::filesystem::path& dir, const std::string& cell, const std::string& scenario, double duration,
+              std::vector<std::string> sim_args) {
+  Process host({Bin("avteleop"), "run", "--headless", "--realtime", "--cell", cell, "--scenario", scenario, "--duration",
+                std::to_string(duration), "--log", (dir / "log.csv").string()},
+               dir / "host.out");
+  REQUIRE(host.WaitFor("cell '", 20.0));  // the plugins are up and listening
+  std::vector<std::string> args = {Bin("avteleop-sim"), "--cell", cell, "--duration", std::to_string(duration + 15.0)};
+  args.insert(args.end(), sim_args.begin(), sim_args.end());
+  Process sim(args, dir / "sim.out");
+  DriverRun r;
+  r.host_status = host.Wait(duration + 40.0);
+  sim.Kill(SIGTERM);
+  r.sim_status = sim.Wait(10.0);
+  r.host = host.Output();
+  r.sim = sim.Output();
+  return r;
+}
+
+uint64_t Count(const std::string& text, const std::string& pattern) {
+  std::smatch m;
+  if (!std::regex_search(text, m, std::regex(pattern))) return ~0ull;
+  return std::stoull(m[1].str());
+}
+
+void Experiment1(double cycle) {
+  const auto dir = avt::test::ScratchDir(cycle == 0.004 ? "drivers_experiment1_4ms" : "drivers_experiment1_12ms");
+  const std::string scenario = Scenario("experiment1_three_points");
+  const std::string cell = Cell(dir, cycle);
+  const DriverRun run = Run(dir, cell, scenario, 95.0,
+                            {"rsi", "--cycle", cycle == 0.004 ? "0.004" : "0.012", "netft"});
+  INFO("host:\n" << run.host << "\nsimulators:\n" << run.sim);
+  REQUIRE(run.host_status == 0);
+  const Experiment1Figures drivers = Figures(avt::test::ReadCsvLog(dir / "log.csv"));
+  const Experiment1Figures one = OneProcess(dir, scenario);
+  Print(cycle == 0.004 ? "RSI 4 ms + Net F/T" : "RSI 12 ms + Net F/T", drivers);
+  Print("simulated cell", one);
+  const uint64_t late = Count(run.host, R"(answers \((\d+) late)");
+  const uint64_t rejected = Count(run.host, R"((\d+) rejected)");
+  MESSAGE("RSI late answers: " << late << "; rejected telegrams " << rejected << "; the controller counted "
+                               << Count(run.sim, R"((\d+) late)") << " late");
+  // the goals and the treatment as in the simulated cell: the robot behind RSI tracks its
+  // setpoints through a 4 (12) ms interpolation, the sensor is read at 10 ms from a 1 kHz stream
+  for (int g = 0; g < 3; ++g) {
+    CHECK(drivers.closest[g] < 0.003);  // eps_d = 2 mm above each goal, within 1 mm
+    CHECK(std::abs(drivers.closest[g] - one.closest[g]) < 0.001);
+  }
+  CHECK(drivers.min_d > 0.002 - 2e-4);
+  CHECK(std::abs(drivers.contact - one.contact) < 0.1 * one.contact);
+  CHECK(std::abs(drivers.mean_force - one.mean_force) < 0.5);
+  CHECK(drivers.max_force < 17.0);
+  CHECK(rejected == 0);
+  if (cycle == 0.004) CHECK(late == 0);
+  CHECK(run.host.find("the supervisor stopped the robot") == std::string::npos);
+}
+
+}  // namespace
+
+TEST_CASE("drivers: experiment 1 on KUKA RSI (4 ms) and a Net F/T gives the simulated cell's figures") { Experiment1(0.004); }
+
+TEST_CASE("drivers: experiment 1 on KUKA RSI (12 ms) and a Net F/T gives the simulated cell's figures") { Experiment1(0.012); }
+
+TEST_CASE("drivers: the controller goes quiet while engaged: the plugin's fault within two cycles stops the robot") {
+  const auto dir = avt::test::ScratchDir("drivers_silent");
+  const std::string cell = Cell(dir, 0.004);
+  const DriverRun run = Run(dir, cell, Scenario("experiment1_three_points"), 12.0, {"rsi", "--silent-after", "6", "netft"});
+  INFO("host:\n" << run.host << "\nsimulators:\n" << run.sim);
+  CHECK(run.host.find("the robot controller stopped sending RSI telegrams") != std::string::npos);
+  CHECK(run.host.find("robot held: robot: its controller reports a fault or a stop") != std::string::npos);
+  // in the log: the last row whose joints changed, then the stop within two cycles and a host
+  // period (8 ms + 10 ms)
+  const auto rows = avt::test::ReadCsvLog(dir / "log.csv");
+  double last_motion = -1.0, stopped = -1.0;
+  std::string previous;
+  bool engaged = false;
+  for (const auto& r : rows) {
+    if (r["indicator"] == "engaged") engaged = true;
+    if (!engaged) continue;
+    const std::string q = r["q1"] + r["q2"] + r["q3"] + r["q4"] + r["q5"] + r["q6"];
+    if (stopped < 0.0 && q != previous) last_motion = r.Number("t");
+    previous = q;
+    if (stopped < 0.0 && r["indicator"] == "stopped") stopped = r.Number("t");
+  }
+  REQUIRE(engaged);
+  REQUIRE(stopped > 0.0);
+  MESSAGE("last new joint state at " << last_motion << " s, stopped at " << stopped << " s");
+  CHECK(stopped - last_motion <= 0.008 + 0.010 + 0.0011);
+  CHECK(stopped > 5.9);
+}
+
+TEST_CASE("drivers: late answers past RSI's limit: the controller stops the robot and the host says why") {
+  const auto dir = avt::test::ScratchDir("drivers_late");
+  const std::string cell = Cell(dir, 0.004);
+  // every telegram leaves the controller 3.8 ms into its 4 ms cycle: no answer can be in time
+  const DriverRun run = Run(dir, cell, Scenario("experiment1_three_points"), 4.0,
+                            {"rsi", "--late", "1:0.0038", "--timeout", "25", "netft"});
+  INFO("host:\n" << run.host << "\nsimulators:\n" << run.sim);
+  CHECK(run.sim.find("RSI stopped: 25 late answers in a row (the ETHERNET object's Timeout 25)") != std::string::npos);
+  CHECK(run.host.find("the robot controller stopped sending RSI telegrams") != std::string::npos);
+  CHECK(run.host.find("it counted 24 late answers") != std::string::npos);
+  CHECK(run.host.find("robot held") != std::string::npos);
+}
