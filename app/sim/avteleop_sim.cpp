@@ -278,7 +278,7 @@ int main(int argc, char** argv) {
       rsi_sim.Status(&s);
       std::printf("[avteleop-sim] rsi: %s; %llu cycles, %llu answers, %llu late%s%s\n", rsi_end.c_str(),
                   static_cast<unsigned long long>(s.cycles), static_cast<unsigned long long>(s.answers),
-                  static_cast<unsigned long long>(s.late_total), s.stopped ? "; RSI stopped: " : "",
+                  static_cast<unsigned long long>(s.late_total), s.stopped ? "; the robot stopped: " : "",
                   s.stopped ? s.reason : "");
     }
     if (netft) {

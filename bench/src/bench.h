@@ -54,5 +54,6 @@ int BenchRegistration(bool peers);  // peers: PCL's and Open3D's ICP too (minute
 int BenchCell();
 int BenchLink(const char* self);  // starts `self link-peer` as the station
 int BenchLinkPeer(double seconds);
+int BenchRsi(long cycles);  // KUKA RSI's reply time against the simulated controller
 
 }  // namespace avt::bench

@@ -30,6 +30,19 @@ std::string Cell(const std::filesystem::path& dir, double cycle) {
   return file.string();
 }
 
+// Whether a UDP socket is bound to `port` on this machine (/proc/net/udp): the host's plugins are
+// up and listening once RSI's port is
+bool UdpBound(uint16_t port) {
+  std::ifstream in("/proc/net/udp");
+  char hex[8];
+  std::snprintf(hex, sizeof hex, ":%04X ", port);
+  for (std::string line; std::getline(in, line);) {
+    const auto local = line.find(':', line.find(':') + 1);  // "sl: local_address ..."
+    if (local != std::string::npos && line.compare(local, 6, hex) == 0) return true;
+  }
+  return false;
+}
+
 struct DriverRun {
   std::string host, sim;
   int host_status = -1, sim_status = -1;
@@ -41,7 +54,9 @@ DriverRun Run(const std::filesystem::path& dir, const std::string& cell, const s
   Process host({Bin("avteleop"), "run", "--headless", "--realtime", "--cell", cell, "--scenario", scenario, "--duration",
                 std::to_string(duration), "--log", (dir / "log.csv").string()},
                dir / "host.out");
-  REQUIRE(host.WaitFor("cell '", 20.0));  // the plugins are up and listening
+  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+  while (!UdpBound(49152) && std::chrono::steady_clock::now() < until) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  REQUIRE_MESSAGE(UdpBound(49152), host.Output());  // the robot plugin listens: the controller may start
   std::vector<std::string> args = {Bin("avteleop-sim"), "--cell", cell, "--duration", std::to_string(duration + 15.0)};
   args.insert(args.end(), sim_args.begin(), sim_args.end());
   Process sim(args, dir / "sim.out");
