@@ -6,10 +6,12 @@
 #include <cstring>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include <doctest/doctest.h>
 
 #include "avt/kuka/rsi_client.h"
+#include "avt/alloc_counter.h"
 #include "avt/kuka/rsi_simulator.h"
 
 using namespace avt::kuka;
@@ -270,4 +272,53 @@ TEST_CASE("on the wire's faults the simulated controller and the client keep the
   CHECK(st.missed > 0);
   CHECK_FALSE(sst.stopped);  // a few lost answers in a row never reach the limit
   for (int i = 0; i < kAxes; ++i) CHECK(std::fabs(sst.correction_deg[i]) < 1e-9);  // held: nothing moved
+}
+
+TEST_CASE("the network thread's turn (receive, check, answer, publish, prepare) allocates nothing") {
+  RsiClientConfig config;
+  config.bind_address = "127.0.0.1";
+  config.port = 0;
+  config.rt_priority = 0;
+  RsiClient client;
+  std::string error;
+  REQUIRE(client.Open(config, &error));
+  client.SetClock(&TestClock, nullptr);
+  avt::plugins::UdpSocket robot;
+  REQUIRE(robot.Bind("127.0.0.1", 0, &error));
+  sockaddr_in to;
+  REQUIRE(avt::plugins::ParseIpv4("127.0.0.1", client.local_port(), &to));
+  std::vector<std::string> telegrams;  // made before counting
+  for (int k = 0; k < 200; ++k) {
+    RobotTelegram t;
+    t.ipoc = 1000 + 4 * static_cast<uint64_t>(k);
+    t.actual_deg[0] = 0.01 * k;
+    t.has_setpoint = true;
+    t.setpoint_deg[0] = 0.01 * k;
+    t.late = 0;
+    char buffer[kMaxTelegramBytes];
+    telegrams.emplace_back(buffer, FormatRobotTelegram(t, buffer, sizeof buffer));
+  }
+  telegrams.push_back("<Rob><IPOC>nonsense</IPOC></Rob>");
+  char answer[kMaxTelegramBytes + 1];
+  sockaddr_in from;
+  REQUIRE(robot.SendTo(telegrams[0].data(), telegrams[0].size(), to));
+  REQUIRE(client.ServeOne(0.1));  // the session's start
+  REQUIRE(robot.Receive(answer, sizeof answer, 0.1, &from) > 0);
+  RsiCommand c;
+  c.q[0] = 0.1;
+  size_t answered = 0, allocations = 0;
+  {
+    avt::test::AllocationCounter counter;
+    for (size_t k = 1; k < telegrams.size(); ++k) {
+      c.stamp_s = TestClock(nullptr);
+      if (k % 3 == 0) client.WriteCommand(c);  // the host's side, too
+      robot.SendTo(telegrams[k].data(), telegrams[k].size(), to);
+      client.ServeOne(0.1);
+      if (robot.Receive(answer, sizeof answer, k + 1 == telegrams.size() ? 0.01 : 0.1, &from) > 0) ++answered;
+    }
+    allocations = counter.count();
+  }
+  CHECK(allocations == 0);
+  CHECK(answered == telegrams.size() - 2);  // every telegram but the malformed last one
+  CHECK(client.stats().rejected == 1);
 }

@@ -136,7 +136,6 @@ void RsiClient::Run() {
   }
   Prepare(0.0);
   double stop_deadline = -1.0;
-  const double cycle_ms = config_.cycle_s * 1000.0;
   for (;;) {
     if (stop_requested_.load(std::memory_order_relaxed)) {
       if (stop_deadline < 0.0) {
@@ -146,112 +145,118 @@ void RsiClient::Run() {
         break;
       }
     }
-    sockaddr_in from{};
-    double kernel_in = 0.0;  // when the telegram reached this machine (CLOCK_REALTIME)
-    const long n = socket_.Receive(datagram_, sizeof datagram_, config_.cycle_s, &from, &kernel_in);
-    if (n == 0 || n == -1) continue;
-    // the arrival on the monotonic clock, from the kernel's stamp: the time this thread took to
-    // be scheduled counts against the answer
-    const double t_in = WallNow() - std::max(0.0, plugins::UdpSocket::RealtimeNow() - kernel_in);
-    if (robot_known_ && from.sin_addr.s_addr != robot_.sin_addr.s_addr) {
-      Count(foreign_);
-      continue;
-    }
-    RobotTelegram t;
-    TelegramError e = TelegramError::kEmpty;
-    if (n > 0) {
-      e = static_cast<size_t>(n) > kMaxTelegramBytes ? TelegramError::kTooLong
-                                                     : ParseRobotTelegram(datagram_, static_cast<size_t>(n), &t);
-    }
-    if (e != TelegramError::kNone) {
-      Count(rejected_);
-      rejected_by_[static_cast<size_t>(e)].fetch_add(1, std::memory_order_relaxed);
-      last_error_.store(static_cast<uint8_t>(e), std::memory_order_relaxed);
-      continue;
-    }
-    const bool have = have_telegram_.load(std::memory_order_relaxed);
-    const bool new_session =
-        !in_session_ || (have && t_in - last_arrival_wall_s_.load(std::memory_order_relaxed) >
-                                     std::max(config_.rsi_timeout, config_.silence_cycles) * config_.cycle_s);
-    if (!new_session) {
-      if (t.ipoc == last_ipoc_) {
-        Count(duplicates_);
-        continue;
-      }
-      if (t.ipoc < last_ipoc_) {
-        Count(out_of_order_);
-        continue;
-      }
-      if (config_.resync_from_setpoint && t.has_setpoint) {
-        // did the controller apply the last answer? (4 decimals each way: 5e-4 deg apart is not it)
-        bool applied = true;
-        for (int i = 0; i < kAxes; ++i) {
-          if (std::fabs(t.setpoint_deg[i] - start_deg_[i] - sent_deg_[i]) > 5e-4) applied = false;
-        }
-        if (!applied) {
-          for (int i = 0; i < kAxes; ++i) sent_deg_[i] = t.setpoint_deg[i] - start_deg_[i];
-          Prepare(clock_(clock_context_));
-          Count(resynced_);
-        }
-      }
-    } else {
-      // RSI_ON #ABSOLUTE: corrections are offsets from where the axes were when RSI started
-      for (int i = 0; i < kAxes; ++i) {
-        start_deg_[i] = t.has_setpoint ? t.setpoint_deg[i] : t.actual_deg[i];
-        sent_deg_[i] = 0.0;
-        previous_q_[i] = config_.convention.ToUrdf(i, t.actual_deg[i]);
-      }
-      ++session_;
-      in_session_ = true;
-      session_start_s_ = clock_(clock_context_);
-      robot_ = from;
-      robot_known_ = true;
-      Prepare(0.0);  // no correction yet
-    }
-
-    // the answer: the prepared corrections and this telegram's IPOC
-    const auto [end, ec] = std::to_chars(answer_ + answer_prefix_, answer_ + sizeof answer_ - 16, t.ipoc);
-    size_t length = 0;
-    if (ec == std::errc()) {
-      std::memcpy(end, "</IPOC></Sen>", 13);
-      length = static_cast<size_t>(end + 13 - answer_);
-    }
-    if (length && socket_.SendTo(answer_, length, from)) Count(answers_);
-    const double reply = WallNow() - t_in;
-    const auto bin = static_cast<size_t>(std::min(reply * 1e6, static_cast<double>(kHistogramBins - 1)));
-    histogram_[bin].fetch_add(1, std::memory_order_relaxed);
-    if (reply > config_.late_after_s) Count(late_);
-    if (reply > max_reply_s_.load(std::memory_order_relaxed)) max_reply_s_.store(reply, std::memory_order_relaxed);
-    std::memcpy(sent_deg_, next_deg_, sizeof sent_deg_);
-    const bool sent_stop = next_stop_;
-
-    // the state, in the URDF's joints
-    uint64_t cycles = 1;
-    if (!new_session && cycle_ms > 0.0) {
-      cycles = std::max<uint64_t>(1, static_cast<uint64_t>(static_cast<double>(t.ipoc - last_ipoc_) / cycle_ms + 0.5));
-      if (cycles > 1) missed_.fetch_add(cycles - 1, std::memory_order_relaxed);
-    }
-    RsiState s;
-    for (int i = 0; i < kAxes; ++i) {
-      s.q[i] = config_.convention.ToUrdf(i, t.actual_deg[i]);
-      s.q_dot[i] = new_session ? 0.0 : (s.q[i] - previous_q_[i]) / (static_cast<double>(cycles) * config_.cycle_s);
-      previous_q_[i] = s.q[i];
-    }
-    s.stamp_s = clock_(clock_context_);
-    s.arrival_wall_s = t_in;
-    s.ipoc = t.ipoc;
-    s.session = session_;
-    s.controller_late = t.late;
-    s.at_limit = next_at_limit_;
-    state_.Write(s);
-    last_ipoc_ = t.ipoc;
-    last_arrival_wall_s_.store(t_in, std::memory_order_release);
-    have_telegram_.store(true, std::memory_order_release);
-    Count(telegrams_);
-    if (sent_stop) break;
-    Prepare(s.stamp_s + config_.cycle_s);
+    if (!ServeOne(config_.cycle_s)) break;
   }
   running_ = false;
+}
+
+bool RsiClient::ServeOne(double wait_s) {
+  const double cycle_ms = config_.cycle_s * 1000.0;
+  sockaddr_in from{};
+  double kernel_in = 0.0;  // when the telegram reached this machine (CLOCK_REALTIME)
+  const long n = socket_.Receive(datagram_, sizeof datagram_, wait_s, &from, &kernel_in);
+  if (n == 0 || n == -1) return true;
+  // the arrival on the monotonic clock, from the kernel's stamp: the time this thread took to
+  // be scheduled counts against the answer
+  const double t_in = WallNow() - std::max(0.0, plugins::UdpSocket::RealtimeNow() - kernel_in);
+  if (robot_known_ && from.sin_addr.s_addr != robot_.sin_addr.s_addr) {
+    Count(foreign_);
+    return true;
+  }
+  RobotTelegram t;
+  TelegramError e = TelegramError::kEmpty;
+  if (n > 0) {
+    e = static_cast<size_t>(n) > kMaxTelegramBytes ? TelegramError::kTooLong
+                                                   : ParseRobotTelegram(datagram_, static_cast<size_t>(n), &t);
+  }
+  if (e != TelegramError::kNone) {
+    Count(rejected_);
+    rejected_by_[static_cast<size_t>(e)].fetch_add(1, std::memory_order_relaxed);
+    last_error_.store(static_cast<uint8_t>(e), std::memory_order_relaxed);
+    return true;
+  }
+  const bool have = have_telegram_.load(std::memory_order_relaxed);
+  const bool new_session =
+      !in_session_ || (have && t_in - last_arrival_wall_s_.load(std::memory_order_relaxed) >
+                                   std::max(config_.rsi_timeout, config_.silence_cycles) * config_.cycle_s);
+  if (!new_session) {
+    if (t.ipoc == last_ipoc_) {
+      Count(duplicates_);
+      return true;
+    }
+    if (t.ipoc < last_ipoc_) {
+      Count(out_of_order_);
+      return true;
+    }
+    if (config_.resync_from_setpoint && t.has_setpoint) {
+      // did the controller apply the last answer? (4 decimals each way: 5e-4 deg apart is not it)
+      bool applied = true;
+      for (int i = 0; i < kAxes; ++i) {
+        if (std::fabs(t.setpoint_deg[i] - start_deg_[i] - sent_deg_[i]) > 5e-4) applied = false;
+      }
+      if (!applied) {
+        for (int i = 0; i < kAxes; ++i) sent_deg_[i] = t.setpoint_deg[i] - start_deg_[i];
+        Prepare(clock_(clock_context_));
+        Count(resynced_);
+      }
+    }
+  } else {
+    // RSI_ON #ABSOLUTE: corrections are offsets from where the axes were when RSI started
+    for (int i = 0; i < kAxes; ++i) {
+      start_deg_[i] = t.has_setpoint ? t.setpoint_deg[i] : t.actual_deg[i];
+      sent_deg_[i] = 0.0;
+      previous_q_[i] = config_.convention.ToUrdf(i, t.actual_deg[i]);
+    }
+    ++session_;
+    in_session_ = true;
+    session_start_s_ = clock_(clock_context_);
+    robot_ = from;
+    robot_known_ = true;
+    Prepare(0.0);  // no correction yet
+  }
+
+  // the answer: the prepared corrections and this telegram's IPOC
+  const auto [end, ec] = std::to_chars(answer_ + answer_prefix_, answer_ + sizeof answer_ - 16, t.ipoc);
+  size_t length = 0;
+  if (ec == std::errc()) {
+    std::memcpy(end, "</IPOC></Sen>", 13);
+    length = static_cast<size_t>(end + 13 - answer_);
+  }
+  if (length && socket_.SendTo(answer_, length, from)) Count(answers_);
+  const double reply = WallNow() - t_in;
+  const auto bin = static_cast<size_t>(std::min(reply * 1e6, static_cast<double>(kHistogramBins - 1)));
+  histogram_[bin].fetch_add(1, std::memory_order_relaxed);
+  if (reply > config_.late_after_s) Count(late_);
+  if (reply > max_reply_s_.load(std::memory_order_relaxed)) max_reply_s_.store(reply, std::memory_order_relaxed);
+  std::memcpy(sent_deg_, next_deg_, sizeof sent_deg_);
+  const bool sent_stop = next_stop_;
+
+  // the state, in the URDF's joints
+  uint64_t cycles = 1;
+  if (!new_session && cycle_ms > 0.0) {
+    cycles = std::max<uint64_t>(1, static_cast<uint64_t>(static_cast<double>(t.ipoc - last_ipoc_) / cycle_ms + 0.5));
+    if (cycles > 1) missed_.fetch_add(cycles - 1, std::memory_order_relaxed);
+  }
+  RsiState s;
+  for (int i = 0; i < kAxes; ++i) {
+    s.q[i] = config_.convention.ToUrdf(i, t.actual_deg[i]);
+    s.q_dot[i] = new_session ? 0.0 : (s.q[i] - previous_q_[i]) / (static_cast<double>(cycles) * config_.cycle_s);
+    previous_q_[i] = s.q[i];
+  }
+  s.stamp_s = clock_(clock_context_);
+  s.arrival_wall_s = t_in;
+  s.ipoc = t.ipoc;
+  s.session = session_;
+  s.controller_late = t.late;
+  s.at_limit = next_at_limit_;
+  state_.Write(s);
+  last_ipoc_ = t.ipoc;
+  last_arrival_wall_s_.store(t_in, std::memory_order_release);
+  have_telegram_.store(true, std::memory_order_release);
+  Count(telegrams_);
+  if (sent_stop) return false;
+  Prepare(s.stamp_s + config_.cycle_s);
+  return true;
 }
 
 }  // namespace avt::kuka

@@ -130,6 +130,16 @@ class RsiClient {
 
   static double WallNow();  // CLOCK_MONOTONIC, s
 
+  // One turn of the network thread: waits up to wait_s for a datagram, answers it when it is a
+  // telegram. false once the answer carried <Stop>1</Stop>. Public for the tests (which run it on
+  // their own thread to count its allocations); Start runs it in a loop. [the network thread]
+  bool ServeOne(double wait_s);
+  // The clock before Start (for ServeOne on the caller's thread). [before Start]
+  void SetClock(Clock clock, void* context) {
+    clock_ = clock;
+    clock_context_ = context;
+  }
+
  private:
   void Run();
   void Prepare(double next_time_s);
