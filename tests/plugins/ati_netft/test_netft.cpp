@@ -10,6 +10,7 @@
 
 #include "avt/ati/netft.h"
 #include "avt/ati/rdt.h"
+#include "avt/alloc_counter.h"
 
 using namespace avt::ati;
 
@@ -147,4 +148,48 @@ TEST_CASE("a status word other than 0 is kept and counted") {
   REQUIRE(pair.client.ReadSample(&s));
   CHECK(s.status == 0x20000000u);
   CHECK(pair.client.stats().bad_status > 0);
+}
+
+TEST_CASE("the receiving thread's turn allocates nothing") {
+  avt::plugins::UdpSocket sensor;
+  std::string error;
+  REQUIRE(sensor.Bind("127.0.0.1", 0, &error));
+  NetFtClientConfig c;
+  c.sensor_address = "127.0.0.1";
+  c.sensor_port = sensor.local_port();
+  c.bind_address = "127.0.0.1";
+  NetFtClient client;
+  REQUIRE(client.Open(c, &error));
+  client.SetClock(&Clock, nullptr);
+  client.Begin();
+  char request[16];
+  sockaddr_in from;
+  REQUIRE(sensor.Receive(request, sizeof request, 0.5, &from) == 8);  // the start request
+  uint8_t records[100][kRdtRecordBytes];
+  for (int k = 0; k < 100; ++k) {
+    RdtRecord r;
+    r.rdt_sequence = static_cast<uint32_t>(k + 1 + (k >= 50 ? 3 : 0));  // three lost after the 50th
+    r.counts[2] = 1000 * k;
+    EncodeRecord(r, records[k]);
+  }
+  size_t allocations = 0;
+  {
+    avt::test::AllocationCounter counter;
+    for (int k = 0; k < 100; ++k) {
+      sensor.SendTo(reinterpret_cast<const char*>(records[k]), kRdtRecordBytes, from);
+      client.ServeOne(0.1);
+    }
+    sensor.SendTo("short", 5, from);
+    client.ServeOne(0.1);
+    allocations = counter.count();
+  }
+  CHECK(allocations == 0);
+  const NetFtStats st = client.stats();
+  CHECK(st.records == 100);
+  CHECK(st.lost == 3);
+  CHECK(st.malformed == 1);
+  NetFtSample s;
+  REQUIRE(client.ReadSample(&s));
+  CHECK(s.force[2] == doctest::Approx(0.099));
+  CHECK(s.sequence == 103u);
 }

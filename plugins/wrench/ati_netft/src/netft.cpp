@@ -112,69 +112,70 @@ NetFtStats NetFtClient::stats() const {
 
 void NetFtClient::Run() {
   SetRealTime(config_.rt_priority);
-  Request(RdtCommand::kStartRealTime);
-  double last_request = WallNow();
-  bool requested_since_record = true;
-  bool have_sequence = false;
-  uint32_t last_sequence = 0;
-  uint64_t base = 0;  // the sequence of the records before the current stream
-  uint8_t datagram[64];
+  Begin();
   const double wait = std::max(0.001, config_.silence_s / 2.0);
-  while (!stop_requested_.load(std::memory_order_relaxed)) {
-    sockaddr_in from{};
-    const long n = socket_.Receive(reinterpret_cast<char*>(datagram), sizeof datagram, wait, &from);
-    const double now = WallNow();
-    if (n == 0 || n == -1) {
-      const bool stopped = !have_data_.load(std::memory_order_relaxed) || Silent(now);
-      if (stopped && now - last_request > config_.restart_s) {
-        Request(RdtCommand::kStartRealTime);
-        last_request = now;
-        requested_since_record = true;
-      }
-      continue;
-    }
-    if (from.sin_addr.s_addr != sensor_.sin_addr.s_addr || from.sin_port != sensor_.sin_port) {
-      foreign_.fetch_add(1, std::memory_order_relaxed);
-      continue;
-    }
-    RdtRecord r;
-    if (n < 0 || static_cast<size_t>(n) > sizeof datagram ||
-        !DecodeRecord(datagram, static_cast<size_t>(n), &r)) {
-      malformed_.fetch_add(1, std::memory_order_relaxed);
-      continue;
-    }
-    if (have_sequence) {
-      if (r.rdt_sequence > last_sequence) {
-        if (r.rdt_sequence > last_sequence + 1) {
-          gaps_.fetch_add(1, std::memory_order_relaxed);
-          lost_.fetch_add(r.rdt_sequence - last_sequence - 1, std::memory_order_relaxed);
-        }
-      } else if (requested_since_record) {
-        base += last_sequence;  // a new stream after our request: its records count from 1 again
-      } else {
-        repeated_.fetch_add(1, std::memory_order_relaxed);
-        continue;
-      }
-    }
-    have_sequence = true;
-    last_sequence = r.rdt_sequence;
-    requested_since_record = false;
-    NetFtSample s;
-    for (int i = 0; i < 3; ++i) {
-      s.force[i] = static_cast<double>(r.counts[i]) / config_.counts_per_force;
-      s.torque[i] = static_cast<double>(r.counts[3 + i]) / config_.counts_per_torque;
-    }
-    s.stamp_s = clock_(clock_context_);
-    s.arrival_wall_s = now;
-    s.sequence = base + r.rdt_sequence;
-    s.status = r.status;
-    if (r.status != 0) bad_status_.fetch_add(1, std::memory_order_relaxed);
-    sample_.Write(s);
-    records_.fetch_add(1, std::memory_order_relaxed);
-    last_arrival_wall_s_.store(now, std::memory_order_release);
-    have_data_.store(true, std::memory_order_release);
-  }
+  while (!stop_requested_.load(std::memory_order_relaxed)) ServeOne(wait);
   running_ = false;
+}
+
+void NetFtClient::Begin() {
+  Request(RdtCommand::kStartRealTime);
+  last_request_ = WallNow();
+  requested_since_record_ = true;
+}
+
+void NetFtClient::ServeOne(double wait_s) {
+  sockaddr_in from{};
+  const long n = socket_.Receive(reinterpret_cast<char*>(datagram_), sizeof datagram_, wait_s, &from);
+  const double now = WallNow();
+  if (n == 0 || n == -1) {
+    const bool stopped = !have_data_.load(std::memory_order_relaxed) || Silent(now);
+    if (stopped && now - last_request_ > config_.restart_s) {
+      Request(RdtCommand::kStartRealTime);
+      last_request_ = now;
+      requested_since_record_ = true;
+    }
+    return;
+  }
+  if (from.sin_addr.s_addr != sensor_.sin_addr.s_addr || from.sin_port != sensor_.sin_port) {
+    foreign_.fetch_add(1, std::memory_order_relaxed);
+    return;
+  }
+  RdtRecord r;
+  if (n < 0 || static_cast<size_t>(n) > sizeof datagram_ || !DecodeRecord(datagram_, static_cast<size_t>(n), &r)) {
+    malformed_.fetch_add(1, std::memory_order_relaxed);
+    return;
+  }
+  if (have_sequence_) {
+    if (r.rdt_sequence > last_sequence_) {
+      if (r.rdt_sequence > last_sequence_ + 1) {
+        gaps_.fetch_add(1, std::memory_order_relaxed);
+        lost_.fetch_add(r.rdt_sequence - last_sequence_ - 1, std::memory_order_relaxed);
+      }
+    } else if (requested_since_record_) {
+      base_ += last_sequence_;  // a new stream after our request: its records count from 1 again
+    } else {
+      repeated_.fetch_add(1, std::memory_order_relaxed);
+      return;
+    }
+  }
+  have_sequence_ = true;
+  last_sequence_ = r.rdt_sequence;
+  requested_since_record_ = false;
+  NetFtSample s;
+  for (int i = 0; i < 3; ++i) {
+    s.force[i] = static_cast<double>(r.counts[i]) / config_.counts_per_force;
+    s.torque[i] = static_cast<double>(r.counts[3 + i]) / config_.counts_per_torque;
+  }
+  s.stamp_s = clock_(clock_context_);
+  s.arrival_wall_s = now;
+  s.sequence = base_ + r.rdt_sequence;
+  s.status = r.status;
+  if (r.status != 0) bad_status_.fetch_add(1, std::memory_order_relaxed);
+  sample_.Write(s);
+  records_.fetch_add(1, std::memory_order_relaxed);
+  last_arrival_wall_s_.store(now, std::memory_order_release);
+  have_data_.store(true, std::memory_order_release);
 }
 
 bool NetFtSimulator::Open(const NetFtSimConfig& config, std::string* error) {

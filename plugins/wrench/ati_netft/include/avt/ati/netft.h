@@ -73,6 +73,16 @@ class NetFtClient {
   uint16_t local_port() const { return socket_.local_port(); }
   static double WallNow();
 
+  // The thread's work, public for the tests (which run it on their own thread to count its
+  // allocations): Begin asks the sensor to stream; ServeOne waits up to wait_s for one record
+  // and takes it (or asks again when the stream has stopped). [the receiving thread]
+  void SetClock(Clock clock, void* context) {
+    clock_ = clock;
+    clock_context_ = context;
+  }
+  void Begin();
+  void ServeOne(double wait_s);
+
  private:
   void Run();
   bool Request(RdtCommand command);
@@ -86,6 +96,12 @@ class NetFtClient {
   std::atomic<bool> running_{false}, stop_requested_{false}, have_data_{false};
   std::atomic<double> last_arrival_wall_s_{0.0};
   Latest<NetFtSample> sample_;
+  // the receiving thread's own
+  uint8_t datagram_[64];
+  double last_request_ = 0.0;
+  bool requested_since_record_ = true, have_sequence_ = false;
+  uint32_t last_sequence_ = 0;
+  uint64_t base_ = 0;  // the sequence of the records before the current stream
   std::atomic<uint64_t> records_{0}, lost_{0}, gaps_{0}, repeated_{0}, malformed_{0}, foreign_{0}, requests_{0},
       biases_{0}, bad_status_{0};
 };
