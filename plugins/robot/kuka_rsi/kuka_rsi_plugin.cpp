@@ -47,8 +47,13 @@ class KukaRsi final : public avt::sdk::RobotPlugin {
     c.silence_cycles = host().Number("silence_cycles", 2.0);
     c.rsi_timeout = host().Number("rsi_timeout", 100.0);
     c.resync_from_setpoint = host().Bool("resync_from_setpoint", true);
+    c.velocity_window_s = host().Number("velocity_window", 0.0);
+    if (!(c.velocity_window_s >= 0.0 && c.velocity_window_s <= 0.06)) {
+      host().Reject("velocity_window", "must be in [0, 0.06] s (0: the difference of two telegrams)");
+      return false;
+    }
     c.late_after_s = host().Number("late_after", 0.001);
-    c.rt_priority = static_cast<int>(host().Integer("rt_priority", 80));
+    c.rt_priority = static_cast<int>(host().Integer("rt_priority", 90));
     c.sen_type = host().String("sen_type", "avteleop");
     connect_timeout_s_ = host().Number("connect_timeout", 5.0);
     if (!(c.rsi_timeout >= 1.0)) {

@@ -38,6 +38,11 @@ bool RsiClient::Open(const RsiClientConfig& config, std::string* error) {
     *error = "sen_type must be 1 to 64 characters without quotes or markup";
     return false;
   }
+  if (!(config_.velocity_window_s >= 0.0)) {
+    *error = "the velocity window must be >= 0 s";
+    return false;
+  }
+  window_size_ = std::clamp(static_cast<int>(std::lround(config_.velocity_window_s / config_.cycle_s)) + 1, 2, kMaxWindow);
   return socket_.Bind(config_.bind_address, config_.port, error);
 }
 
@@ -97,6 +102,7 @@ void RsiClient::ReplyHistogram(uint64_t* bins) const {
 // The answer for the next telegram, up to its IPOC: corrections moved toward the latest command
 void RsiClient::Prepare(double next_time_s) {
   RsiCommand command;
+  prepared_commands_ = command_.writes();
   const bool have = in_session_ && command_.Read(&command);
   const bool stop = stop_requested_.load(std::memory_order_relaxed);
   bool at_limit = false, limited = false;
@@ -205,8 +211,8 @@ bool RsiClient::ServeOne(double wait_s) {
     for (int i = 0; i < kAxes; ++i) {
       start_deg_[i] = t.has_setpoint ? t.setpoint_deg[i] : t.actual_deg[i];
       sent_deg_[i] = 0.0;
-      previous_q_[i] = config_.convention.ToUrdf(i, t.actual_deg[i]);
     }
+    window_count_ = 0;
     ++session_;
     in_session_ = true;
     session_start_s_ = clock_(clock_context_);
@@ -214,6 +220,10 @@ bool RsiClient::ServeOne(double wait_s) {
     robot_known_ = true;
     Prepare(0.0);  // no correction yet
   }
+
+  // a command that came after the answer was prepared: prepared again (a few microseconds), so
+  // that a command reaches the robot in the next cycle, not the one after
+  if (!new_session && command_.writes() != prepared_commands_) Prepare(clock_(clock_context_));
 
   // the answer: the prepared corrections and this telegram's IPOC
   const auto [end, ec] = std::to_chars(answer_ + answer_prefix_, answer_ + sizeof answer_ - 16, t.ipoc);
@@ -238,10 +248,34 @@ bool RsiClient::ServeOne(double wait_s) {
     if (cycles > 1) missed_.fetch_add(cycles - 1, std::memory_order_relaxed);
   }
   RsiState s;
-  for (int i = 0; i < kAxes; ++i) {
-    s.q[i] = config_.convention.ToUrdf(i, t.actual_deg[i]);
-    s.q_dot[i] = new_session ? 0.0 : (s.q[i] - previous_q_[i]) / (static_cast<double>(cycles) * config_.cycle_s);
-    previous_q_[i] = s.q[i];
+  for (int i = 0; i < kAxes; ++i) s.q[i] = config_.convention.ToUrdf(i, t.actual_deg[i]);
+  // the velocity: a least-squares slope through the window's positions, one cycle apart (a
+  // missed cycle starts the window again from the difference across the gap)
+  if (new_session) {
+    window_count_ = 0;
+  } else if (cycles > 1) {
+    const int last = (window_next_ + kMaxWindow - 1) % kMaxWindow;
+    for (int i = 0; i < kAxes; ++i) s.q_dot[i] = (s.q[i] - window_q_[last][i]) / (static_cast<double>(cycles) * config_.cycle_s);
+    window_count_ = 0;
+  }
+  std::memcpy(window_q_[window_next_], s.q, sizeof s.q);
+  window_next_ = (window_next_ + 1) % kMaxWindow;
+  window_count_ = std::min(window_count_ + 1, window_size_);
+  if (window_count_ >= 2 && !(cycles > 1 && !new_session)) {
+    const int count = window_count_;
+    const double mean_index = 0.5 * (count - 1);
+    double denominator = 0.0;
+    for (int k = 0; k < count; ++k) denominator += (k - mean_index) * (k - mean_index);
+    for (int i = 0; i < kAxes; ++i) {
+      double numerator = 0.0;
+      for (int k = 0; k < count; ++k) {  // k = 0 the oldest
+        const int slot = (window_next_ - count + k + 2 * kMaxWindow) % kMaxWindow;
+        numerator += (k - mean_index) * window_q_[slot][i];
+      }
+      s.q_dot[i] = numerator / denominator / config_.cycle_s;
+    }
+  } else if (window_count_ < 2) {
+    for (int i = 0; i < kAxes; ++i) s.q_dot[i] = 0.0;
   }
   s.stamp_s = clock_(clock_context_);
   s.arrival_wall_s = t_in;

@@ -8,7 +8,8 @@
 // telegram's time (at most one command period ahead: a host that stops commanding stops the
 // target), and the correction sent moves toward it by at most max_step_deg per cycle, inside the
 // correction limits (those of the robot's AXISCORR object). The answer for the next telegram is
-// prepared as soon as one is sent; when a telegram arrives only its IPOC is written in. Where the
+// prepared as soon as one is sent; when a telegram arrives only its IPOC is written in (and, when
+// the host wrote a new command in between, the corrections are prepared again: a few microseconds). Where the
 // telegram's ASPos shows that the controller did not apply the last answer (it came late and the
 // controller held the one before), the step is taken from what it applies instead, so that a lost
 // answer never makes a double step on the robot (resync_from_setpoint; this assumes ASPos is the
@@ -47,6 +48,13 @@ struct RsiClientConfig {
   double command_period_s = 0.01; // the host's control period (how far a command is extrapolated)
   double silence_cycles = 2.0;    // no telegram for this long: the robot stopped talking
   bool resync_from_setpoint = true;
+  // the joint velocity: the slope of a least-squares line through the axis positions of the last
+  // velocity_window seconds; 0: the difference of the last two telegrams. RSI sends positions
+  // only, at 4 decimals of a degree: one 4 ms difference carries +-4.4e-4 rad/s of quantisation
+  // (measured: 6.7e-4 rad/s rms on a ramp; a 16 ms window, 2.1e-4). But the window's lag is worse
+  // for the controller than the noise: with 16 ms, experiment 1's approach constraint (K2 = 2.5 s)
+  // limit-cycled 10 mm above the door; with 0 it rests 2.2-2.8 mm above it (eps_d = 2 mm).
+  double velocity_window_s = 0.0;
   double rsi_timeout = 100.0;     // the ETHERNET object's Timeout (cycles): a longer silence is a new session
   double late_after_s = 0.001;    // an answer slower than this (telegram in to answer out) is late
   double max_step_deg[kAxes] = {1, 1, 1, 1, 1, 1};  // the largest change of correction per cycle
@@ -54,7 +62,8 @@ struct RsiClientConfig {
   double upper_deg[kAxes] = {90, 90, 90, 90, 90, 90};
   JointConvention convention;
   std::string sen_type = "avteleop";  // <Sen Type=...>: the Ethernet configuration's SENTYPE
-  int rt_priority = 80;               // SCHED_FIFO priority of the thread (0: do not ask)
+  int rt_priority = 90;               // SCHED_FIFO priority of the thread (0: do not ask): above the
+                                      // haptic loop's 80 (its deadline is the robot's, and its work tiny)
 };
 
 // What the host reads: the latest telegram, in the URDF's joints.
@@ -165,7 +174,10 @@ class RsiClient {
   double next_deg_[kAxes] = {};   // the correction prepared for the next telegram
   bool next_at_limit_ = false, next_stop_ = false;
   double session_start_s_ = 0.0;  // host clock when this session's first telegram came
-  double previous_q_[kAxes] = {};
+  uint64_t prepared_commands_ = 0;  // the command's write count when the answer was prepared
+  static constexpr int kMaxWindow = 16;
+  double window_q_[kMaxWindow][kAxes] = {};  // the last positions (rad), a ring
+  int window_count_ = 0, window_next_ = 0, window_size_ = 2;
   uint64_t last_ipoc_ = 0;
   uint64_t session_ = 0;
   bool in_session_ = false;
