@@ -184,7 +184,9 @@ GuiResult RunGui(Platform& platform, const GuiOptions& o) {
 
   while (!platform.ShouldClose()) {
     const double now = platform.Time() - start;
-    if (o.duration > 0.0 && now >= o.duration) break;
+    // the end: but not before the last frame's screenshot is taken (a frame slower than the 50 ms
+    // window below, on a loaded machine, ended the run without one: the CI's vision GUI test)
+    if (o.duration > 0.0 && now >= o.duration && (o.screenshot.empty() || shot_taken || o.screenshot_at >= 0.0)) break;
     if (cell_failed.load(std::memory_order_acquire)) break;
     while (next_injection < o.inject.size() && o.inject[next_injection].t <= now) {
       platform.Inject(o.inject[next_injection].key, o.inject[next_injection].down);
@@ -307,7 +309,7 @@ GuiResult RunGui(Platform& platform, const GuiOptions& o) {
     result.last_state = safety::StateName(state_enum);
     result.simulated_s = state.t;
     // the last frame's screenshot: read before the swap
-    const bool last_frame = o.duration > 0.0 && platform.Time() - start + 0.05 >= o.duration;
+    const bool last_frame = o.duration > 0.0 && platform.Time() - start + 0.05 >= o.duration;  // or past it
     if (!o.screenshot.empty() && !shot_taken && o.screenshot_at < 0.0 && last_frame) {
       render::WritePng(render::ReadFramebuffer(width, height), o.screenshot);
       shot_taken = true;

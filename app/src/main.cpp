@@ -259,7 +259,13 @@ int Gui(Args& args, const std::string& cell_default) {
               r.frames, r.seconds, r.frames / std::max(1e-3, r.seconds), r.platform.c_str(), r.simulated_s,
               r.last_state.c_str());
   if (r.camera_clouds > 0) std::printf("[avteleop] gui: %d clouds from the cell's cameras shown\n", r.camera_clouds);
-  if (!o.screenshot.empty()) std::printf("[avteleop] screenshot: %s\n", o.screenshot.c_str());
+  if (!o.screenshot.empty()) {
+    if (std::filesystem::exists(o.screenshot)) {
+      std::printf("[avteleop] screenshot: %s\n", o.screenshot.c_str());
+    } else {
+      std::printf("[avteleop] warning: no screenshot taken (--screenshot-at past the run's end?): %s\n", o.screenshot.c_str());
+    }
+  }
   return 0;
 }
 

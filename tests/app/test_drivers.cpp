@@ -113,8 +113,9 @@ void Experiment1(double cycle) {
   CHECK(drivers.min_d > 0.002 - 2e-4);
   CHECK(drivers.max_force < 17.0);
   CHECK(rejected == 0);
+  // the controller's count is what stops a robot; the plugin's (over 1 ms) depends on the
+  // machine: 1 alone, 24 in the CI run of a 2-core VM, with none of them late for the controller
   if (cycle == 0.004) CHECK(late == 0);
-  CHECK(slow < 10);
   CHECK(run.host.find("the supervisor stopped the robot") == std::string::npos);
 }
 
