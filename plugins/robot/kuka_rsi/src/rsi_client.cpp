@@ -1,4 +1,5 @@
 #include "avt/kuka/rsi_client.h"
+#include "avt/plugins/rt_thread.h"
 
 #include <pthread.h>
 #include <sched.h>
@@ -13,11 +14,7 @@
 
 namespace avt::kuka {
 
-double RsiClient::WallNow() {
-  timespec t;
-  clock_gettime(CLOCK_MONOTONIC, &t);
-  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
-}
+double RsiClient::WallNow() { return plugins::MonotonicNow(); }
 
 bool RsiClient::Open(const RsiClientConfig& config, std::string* error) {
   config_ = config;
@@ -135,11 +132,7 @@ void RsiClient::Prepare(double next_time_s) {
 }
 
 void RsiClient::Run() {
-  if (config_.rt_priority > 0) {
-    sched_param p{};
-    p.sched_priority = config_.rt_priority;
-    realtime_granted_ = pthread_setschedparam(pthread_self(), SCHED_FIFO, &p) == 0;
-  }
+  realtime_granted_ = plugins::RequestFifo(config_.rt_priority);
   Prepare(0.0);
   double stop_deadline = -1.0;
   for (;;) {

@@ -1,4 +1,5 @@
 #include "avt/kuka/rsi_simulator.h"
+#include "avt/plugins/rt_thread.h"
 
 #include <pthread.h>
 #include <sched.h>
@@ -11,23 +12,9 @@
 
 namespace avt::kuka {
 
-namespace {
-
-double Now() {
-  timespec t;
-  clock_gettime(CLOCK_MONOTONIC, &t);
-  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
-}
-
-void SleepUntil(double t) {
-  timespec ts;
-  ts.tv_sec = static_cast<time_t>(t);
-  ts.tv_nsec = static_cast<long>((t - static_cast<double>(ts.tv_sec)) * 1e9);
-  while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
-  }
-}
-
-}  // namespace
+using plugins::MonotonicNow;
+using plugins::SleepUntil;
+const auto Now = MonotonicNow;
 
 bool RsiSimulator::Open(const RsiSimConfig& config, std::string* error) {
   config_ = config;
@@ -71,11 +58,7 @@ void RsiSimulator::Step(const double* setpoint_deg, const double* setpoint_rate)
 }
 
 std::string RsiSimulator::Run(const std::atomic<bool>& stop) {
-  if (config_.rt_priority > 0) {
-    sched_param p{};
-    p.sched_priority = config_.rt_priority;
-    pthread_setschedparam(pthread_self(), SCHED_FIFO, &p);  // best effort: without, cycles jitter
-  }
+  plugins::RequestFifo(config_.rt_priority);  // best effort: without, cycles jitter
   std::uniform_real_distribution<double> uniform(0.0, 1.0);
   const double start = Now();
   double cycle_start = start;

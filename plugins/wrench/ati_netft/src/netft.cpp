@@ -1,4 +1,5 @@
 #include "avt/ati/netft.h"
+#include "avt/plugins/rt_thread.h"
 
 #include <pthread.h>
 #include <sched.h>
@@ -12,30 +13,9 @@
 
 namespace avt::ati {
 
-namespace {
+using plugins::SleepUntil;
 
-void SetRealTime(int priority) {
-  if (priority <= 0) return;
-  sched_param p{};
-  p.sched_priority = priority;
-  pthread_setschedparam(pthread_self(), SCHED_FIFO, &p);  // best effort
-}
-
-void SleepUntil(double t) {
-  timespec ts;
-  ts.tv_sec = static_cast<time_t>(t);
-  ts.tv_nsec = static_cast<long>((t - static_cast<double>(ts.tv_sec)) * 1e9);
-  while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) == EINTR) {
-  }
-}
-
-}  // namespace
-
-double NetFtClient::WallNow() {
-  timespec t;
-  clock_gettime(CLOCK_MONOTONIC, &t);
-  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
-}
+double NetFtClient::WallNow() { return plugins::MonotonicNow(); }
 
 bool NetFtClient::Open(const NetFtClientConfig& config, std::string* error) {
   config_ = config;
@@ -111,7 +91,7 @@ NetFtStats NetFtClient::stats() const {
 }
 
 void NetFtClient::Run() {
-  SetRealTime(config_.rt_priority);
+  plugins::RequestFifo(config_.rt_priority);  // best effort
   Begin();
   const double wait = std::max(0.001, config_.silence_s / 2.0);
   while (!stop_requested_.load(std::memory_order_relaxed)) ServeOne(wait);
@@ -190,7 +170,7 @@ bool NetFtSimulator::Open(const NetFtSimConfig& config, std::string* error) {
 }
 
 std::string NetFtSimulator::Run(const std::atomic<bool>& stop) {
-  SetRealTime(config_.rt_priority);
+  plugins::RequestFifo(config_.rt_priority);  // best effort
   std::uniform_real_distribution<double> uniform(0.0, 1.0);
   const double period = 1.0 / config_.rate_hz;
   const double start = NetFtClient::WallNow();
