@@ -13,6 +13,7 @@
 #include "avt/geometry/mesh_distance.h"
 #include "avt/haptics/haptic_loop.h"
 #include "bench.h"
+#include "render_load.h"
 
 namespace avt::bench {
 
@@ -73,24 +74,7 @@ Result RunOnce(bool realtime, double seconds) {
     }
   });
   // the render load: 25 ms busy of every 33 ms
-  std::thread render([&] {
-    std::mt19937 rng(3);
-    std::uniform_real_distribution<double> u(-0.4, 0.4);
-    std::vector<Eigen::Vector3d> cloud(20000);
-    for (auto& p : cloud) p = Eigen::Vector3d(u(rng), u(rng), 0.1 + 0.2 * u(rng));
-    auto next = std::chrono::steady_clock::now();
-    volatile double sink = 0.0;
-    while (!stop.load()) {
-      next += std::chrono::microseconds(33333);
-      const auto busy_until = std::chrono::steady_clock::now() + std::chrono::milliseconds(25);
-      size_t i = 0;
-      while (std::chrono::steady_clock::now() < busy_until) {
-        sink = sink + surface.Query(cloud[i++ % cloud.size()]).distance;
-      }
-      render_frames.fetch_add(1);
-      std::this_thread::sleep_until(next);
-    }
-  });
+  std::thread render([&] { RenderLoad(surface, stop, &render_frames); });
   const size_t expected = static_cast<size_t>(seconds * 1000.0);
   loop.Start(realtime, expected + 100);
   std::this_thread::sleep_for(std::chrono::duration<double>(seconds));

@@ -17,6 +17,7 @@
 #include "avt/kuka/rsi_client.h"
 #include "avt/kuka/rsi_simulator.h"
 #include "bench.h"
+#include "render_load.h"
 
 namespace avt::bench {
 
@@ -94,23 +95,9 @@ int BenchRsi(long cycles) {
       client.WriteCommand(c);
     }
   });
-  render_thread = std::thread([&] {
-    const geometry::DoorPanel door;
-    const geometry::MeshDistance surface(door.MakeMesh());
-    std::mt19937 rng(3);
-    std::uniform_real_distribution<double> u(-0.4, 0.4);
-    std::vector<Eigen::Vector3d> cloud(20000);
-    for (auto& p : cloud) p = Eigen::Vector3d(u(rng), u(rng), 0.1 + 0.2 * u(rng));
-    auto next = std::chrono::steady_clock::now();
-    volatile double sink = 0.0;
-    while (!stop.load()) {
-      next += std::chrono::microseconds(33333);
-      const auto busy_until = std::chrono::steady_clock::now() + std::chrono::milliseconds(25);
-      size_t i = 0;
-      while (std::chrono::steady_clock::now() < busy_until) sink = sink + surface.Query(cloud[i++ % cloud.size()]).distance;
-      std::this_thread::sleep_until(next);
-    }
-  });
+  const geometry::DoorPanel door;
+  const geometry::MeshDistance surface(door.MakeMesh());
+  render_thread = std::thread([&] { RenderLoad(surface, stop); });
   while (client.stats().answers < static_cast<uint64_t>(cycles)) {
     std::this_thread::sleep_for(std::chrono::milliseconds(100));
     kuka::RsiSimStatus st;
