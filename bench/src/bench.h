@@ -55,5 +55,6 @@ int BenchCell();
 int BenchLink(const char* self);  // starts `self link-peer` as the station
 int BenchLinkPeer(double seconds);
 int BenchRsi(long cycles);  // KUKA RSI's reply time against the simulated controller
+int BenchWakeup(double seconds);  // how late this machine wakes a SCHED_FIFO thread
 
 }  // namespace avt::bench

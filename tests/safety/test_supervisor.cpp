@@ -205,6 +205,27 @@ TEST_CASE("the abort always wins, holds the robot by the host, and stays until r
   CHECK(sup.Step(in).state == State::kStopped);
   CHECK(sup.output().fault == StreamFault::kNeverSeen);
   CHECK(sup.output().stop == StopKind::kHold);
+  // the robot's own fault report (fresh, finite) is said as such, not as bad numbers
+  Supervisor reported;
+  reported.Watch(Stream::kRobotState, 0.002);
+  reported.Start(0.0);
+  reported.Feed(Stream::kRobotState, 0.001, 0.001, true);
+  in.time_s = 0.001;
+  CHECK(reported.Step(in).fault == StreamFault::kNone);
+  reported.Feed(Stream::kRobotState, 0.002, 0.002, true, /*device_fault=*/true);
+  in.time_s = 0.002;
+  CHECK(reported.Step(in).state == State::kStopped);
+  CHECK(reported.output().fault == StreamFault::kDeviceFault);
+  CHECK(std::string(reported.output().reason) == "watchdog: robot_state device fault");
+  CHECK(reported.output().stop == StopKind::kHold);
+  // NaN in a state is not finite
+  Supervisor nan;
+  nan.Watch(Stream::kRobotState, 0.002);
+  nan.Start(0.0);
+  nan.Feed(Stream::kRobotState, 0.001, 0.001, false);
+  in.time_s = 0.001;
+  CHECK(nan.Step(in).fault == StreamFault::kNotFinite);
+  CHECK(std::string(nan.output().reason) == "watchdog: robot_state not finite");
 }
 
 TEST_CASE("vision's stop (an intrusion, a workpiece being re-registered) stops while it lasts and needs a re-arm") {

@@ -99,7 +99,8 @@ bool RobotSite::Sense(double t) {
     supervisor_.Feed(safety::Stream::kRobotState, t, rs.stamp_s, true);
     kin_.Update(rs);
   } else if (runtime_.robot_state_read()) {
-    supervisor_.Feed(safety::Stream::kRobotState, t, runtime_.robot_state().stamp_s, false);
+    // read but not usable: the controller's own fault report, or a NaN / a state without VALID
+    supervisor_.Feed(safety::Stream::kRobotState, t, runtime_.robot_state().stamp_s, fault, fault);
   }
   const KinematicSnapshot& k = kin_.snapshot();
   if (!k.valid) return false;

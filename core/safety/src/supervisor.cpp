@@ -43,17 +43,17 @@ namespace {
 
 // Static reason texts: one per stream and fault, so that Step() never formats a string.
 const char* FaultReason(Stream stream, StreamFault fault) {
-  static const char* const kText[kNumStreams][5] = {
+  static const char* const kText[kNumStreams][6] = {
       {"", "watchdog: robot_state late", "watchdog: robot_state stale", "watchdog: robot_state not finite",
-       "watchdog: robot_state never seen"},
+       "watchdog: robot_state never seen", "watchdog: robot_state device fault"},
       {"", "watchdog: wrench late", "watchdog: wrench stale", "watchdog: wrench not finite",
-       "watchdog: wrench never seen"},
+       "watchdog: wrench never seen", "watchdog: wrench device fault"},
       {"", "watchdog: vision late", "watchdog: vision stale", "watchdog: vision not finite",
-       "watchdog: vision never seen"},
+       "watchdog: vision never seen", "watchdog: vision device fault"},
       {"", "watchdog: haptic late", "watchdog: haptic stale", "watchdog: haptic not finite",
-       "watchdog: haptic never seen"},
+       "watchdog: haptic never seen", "watchdog: haptic device fault"},
       {"", "watchdog: operator_link late", "watchdog: operator_link stale", "watchdog: operator_link not finite",
-       "watchdog: operator_link never seen"},
+       "watchdog: operator_link never seen", "watchdog: operator_link device fault"},
   };
   return kText[static_cast<int>(stream)][static_cast<int>(fault)];
 }

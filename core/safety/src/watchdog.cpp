@@ -9,6 +9,7 @@ const char* StreamFaultText(StreamFault fault) {
     case StreamFault::kStale: return "stale (the stamp stopped advancing or is too old)";
     case StreamFault::kNotFinite: return "not finite (NaN or infinity)";
     case StreamFault::kNeverSeen: return "never seen (no sample since the start)";
+    case StreamFault::kDeviceFault: return "the device reports a fault";
   }
   return "unknown";
 }
@@ -23,14 +24,16 @@ void StreamWatchdog::Arm(double now_s) {
   armed_ = true;
   seen_ = false;
   finite_ = true;
+  device_fault_ = false;
   repeating_ = false;
   armed_at_s_ = now_s;
   last_fresh_s_ = now_s;
 }
 
-void StreamWatchdog::Sample(double now_s, double stamp_s, bool finite) {
+void StreamWatchdog::Sample(double now_s, double stamp_s, bool finite, bool device_fault) {
   if (!armed_) return;
   finite_ = finite && stamp_s == stamp_s;
+  device_fault_ = device_fault;
   if (!seen_ || stamp_s > last_stamp_s_) {
     seen_ = true;
     repeating_ = false;
@@ -49,6 +52,7 @@ StreamFault StreamWatchdog::Check(double now_s) const {
     if (from_first_sample_) return StreamFault::kNone;
     return now_s - armed_at_s_ > timeout_s_ + tolerance ? StreamFault::kNeverSeen : StreamFault::kNone;
   }
+  if (device_fault_) return StreamFault::kDeviceFault;
   if (!finite_) return StreamFault::kNotFinite;
   if (now_s - last_fresh_s_ > timeout_s_ + tolerance) return repeating_ ? StreamFault::kStale : StreamFault::kLate;
   if (max_age_s_ > 0.0 && now_s - last_stamp_s_ > max_age_s_ + tolerance) return StreamFault::kStale;

@@ -193,3 +193,46 @@ TEST_CASE("the receiving thread's turn allocates nothing") {
   CHECK(s.force[2] == doctest::Approx(0.099));
   CHECK(s.sequence == 103u);
 }
+
+TEST_CASE("records waiting for a late receiving thread are not a stopped stream; none waiting is") {
+  avt::plugins::UdpSocket sensor;
+  std::string error;
+  REQUIRE(sensor.Bind("127.0.0.1", 0, &error));
+  NetFtClientConfig c;
+  c.sensor_address = "127.0.0.1";
+  c.sensor_port = sensor.local_port();
+  c.bind_address = "127.0.0.1";
+  c.silence_s = 0.02;
+  c.restart_s = 0.2;
+  NetFtClient client;
+  REQUIRE(client.Open(c, &error));
+  client.SetClock(&Clock, nullptr);  // no thread: this test is the receiving thread, and late
+  client.Begin();
+  char request[16];
+  sockaddr_in from;
+  REQUIRE(sensor.Receive(request, sizeof request, 0.5, &from) == 8);
+  uint32_t sequence = 0;
+  auto send = [&] {
+    RdtRecord r;
+    r.rdt_sequence = ++sequence;
+    uint8_t bytes[kRdtRecordBytes];
+    EncodeRecord(r, bytes);
+    REQUIRE(sensor.SendTo(reinterpret_cast<const char*>(bytes), kRdtRecordBytes, from));
+  };
+  send();
+  client.ServeOne(0.1);
+  CHECK_FALSE(client.Silent(NetFtClient::WallNow()));
+  Sleep(0.001);
+  send();        // the next record arrives ...
+  Sleep(0.03);   // ... and the thread is 30 ms late to read it
+  CHECK_FALSE(client.Silent(NetFtClient::WallNow()));
+  client.ServeOne(0.1);
+  send();
+  client.ServeOne(0.1);
+  CHECK_FALSE(client.Silent(NetFtClient::WallNow()));
+  Sleep(0.03);  // nothing more from the sensor
+  CHECK(client.Silent(NetFtClient::WallNow()));
+  send();  // a thread stuck past the restart time: silence, whatever waits
+  Sleep(0.25);
+  CHECK(client.Silent(NetFtClient::WallNow()));
+}

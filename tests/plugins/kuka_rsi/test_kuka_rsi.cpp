@@ -119,6 +119,47 @@ TEST_CASE("a controller that goes silent is a fault within two cycles; the next 
   CHECK(s.session == 1);
 }
 
+TEST_CASE("a telegram waiting for a late network thread is not the robot's silence; none waiting is") {
+  RsiClientConfig config;
+  config.bind_address = "127.0.0.1";
+  config.port = 0;
+  config.rt_priority = 0;
+  config.rsi_timeout = 25;  // 100 ms
+  RsiClient client;
+  std::string error;
+  REQUIRE(client.Open(config, &error));
+  client.SetClock(&TestClock, nullptr);  // no thread: this test is the network thread, and late
+  avt::plugins::UdpSocket robot;
+  REQUIRE(robot.Bind("127.0.0.1", 0, &error));
+  sockaddr_in to;
+  REQUIRE(avt::plugins::ParseIpv4("127.0.0.1", client.local_port(), &to));
+  char buffer[kMaxTelegramBytes + 1];
+  auto send = [&](uint64_t ipoc) {
+    RobotTelegram t;
+    t.ipoc = ipoc;
+    t.has_setpoint = true;
+    const size_t n = FormatRobotTelegram(t, buffer, sizeof buffer);
+    REQUIRE(robot.SendTo(buffer, n, to));
+  };
+  send(1000);
+  REQUIRE(client.ServeOne(0.1));
+  CHECK(!client.Silent(RsiClient::WallNow()));
+  Sleep(0.004);
+  send(1004);   // the robot's next telegram arrives ...
+  Sleep(0.012); // ... and the thread is 12 ms late to read it: three cycles
+  CHECK(!client.Silent(RsiClient::WallNow()));
+  REQUIRE(client.ServeOne(0.1));
+  send(1008);  // the thread catches up
+  REQUIRE(client.ServeOne(0.1));
+  CHECK(!client.Silent(RsiClient::WallNow()));
+  Sleep(0.012);  // nothing more from the robot: silent after two cycles
+  CHECK(client.Silent(RsiClient::WallNow()));
+  // a thread stuck past the controller's Timeout: silence, whatever waits in the socket
+  send(1020);
+  Sleep(0.11);
+  CHECK(client.Silent(RsiClient::WallNow()));
+}
+
 TEST_CASE("a silence past the controller's timeout ends the session; a short one keeps its corrections") {
   RsiClientConfig config;
   config.bind_address = "127.0.0.1";

@@ -68,8 +68,16 @@ void RsiClient::Stop() {
 }
 
 bool RsiClient::Silent(double wall_now_s) const {
-  return have_telegram_.load(std::memory_order_acquire) &&
-         wall_now_s - last_arrival_wall_s_.load(std::memory_order_acquire) > config_.silence_cycles * config_.cycle_s;
+  if (!have_telegram_.load(std::memory_order_acquire)) return false;
+  const double quiet = wall_now_s - last_arrival_wall_s_.load(std::memory_order_acquire);
+  if (quiet <= config_.silence_cycles * config_.cycle_s) return false;
+  // A telegram is in the socket that the network thread has not read yet: the robot is talking,
+  // this PC is late (the controller counts that, and past its Timeout stops RSI, after which
+  // nothing more arrives). Measured in CI on a loaded 2-core VM: the thread 5 ms late once in
+  // 95 s, which without this check was taken for the robot's silence and stopped the run. A
+  // thread stuck longer than the controller's Timeout is silence whatever waits.
+  if (quiet <= config_.rsi_timeout * config_.cycle_s && socket_.Readable()) return false;
+  return true;
 }
 
 RsiStats RsiClient::stats() const {

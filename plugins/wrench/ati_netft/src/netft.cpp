@@ -72,8 +72,13 @@ void NetFtClient::Stop() {
 }
 
 bool NetFtClient::Silent(double wall_now_s) const {
-  return have_data_.load(std::memory_order_acquire) &&
-         wall_now_s - last_arrival_wall_s_.load(std::memory_order_acquire) > config_.silence_s;
+  if (!have_data_.load(std::memory_order_acquire)) return false;
+  const double quiet = wall_now_s - last_arrival_wall_s_.load(std::memory_order_acquire);
+  if (quiet <= config_.silence_s) return false;
+  // records in the socket that the network thread has not read yet: the sensor streams, this PC
+  // is late (as for RSI); a thread stuck past the restart time is silence whatever waits
+  if (quiet <= config_.restart_s && socket_.Readable()) return false;
+  return true;
 }
 
 NetFtStats NetFtClient::stats() const {

@@ -109,8 +109,8 @@ class Supervisor {
   void Start(double now_s);
 
   // A sample of `stream` arrived (see StreamWatchdog::Sample).
-  void Feed(Stream stream, double now_s, double stamp_s, bool finite) {
-    watchdogs_[static_cast<int>(stream)].Sample(now_s, stamp_s, finite);
+  void Feed(Stream stream, double now_s, double stamp_s, bool finite, bool device_fault = false) {
+    watchdogs_[static_cast<int>(stream)].Sample(now_s, stamp_s, finite, device_fault);
   }
   // The operator's abort: latched until Reset(). Always stops the robot by a host hold.
   void Abort() { aborted_ = true; }

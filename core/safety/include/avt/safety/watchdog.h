@@ -7,7 +7,10 @@
 //   - kStale:     samples arrive but their stamp does not advance (a frozen source repeating itself)
 //                 for longer than the timeout, or the newest stamp is older than max_age,
 //   - kNotFinite: the newest sample has a NaN or an infinity,
-//   - kNeverSeen: nothing has arrived since the watchdog was armed and the timeout has passed.
+//   - kNeverSeen: nothing has arrived since the watchdog was armed and the timeout has passed,
+//   - kDeviceFault: the newest sample is the device's own fault report (a robot controller that
+//                 stopped talking to its driver, a sensor with an error status): the data may be
+//                 finite and fresh, the device says it is not to be trusted.
 // The timeout defaults to 1.5 stream periods: checked every base period of the cell (the
 // shortest plugin period), a fault fires within two periods of its stream. Sample() and Check()
 // allocate nothing and take no lock (they run on the loop that owns the stream).
@@ -17,7 +20,7 @@
 
 namespace avt::safety {
 
-enum class StreamFault : uint8_t { kNone = 0, kLate, kStale, kNotFinite, kNeverSeen };
+enum class StreamFault : uint8_t { kNone = 0, kLate, kStale, kNotFinite, kNeverSeen, kDeviceFault };
 const char* StreamFaultText(StreamFault fault);
 
 class StreamWatchdog {
@@ -35,8 +38,9 @@ class StreamWatchdog {
   void SetFromFirstSample(bool on) { from_first_sample_ = on; }
   bool armed() const { return armed_; }
 
-  // One sample arrived at host time now_s, stamped stamp_s by its source.
-  void Sample(double now_s, double stamp_s, bool finite);
+  // One sample arrived at host time now_s, stamped stamp_s by its source; device_fault: the
+  // source flagged it as a fault.
+  void Sample(double now_s, double stamp_s, bool finite, bool device_fault = false);
 
   StreamFault Check(double now_s) const;
 
@@ -52,6 +56,7 @@ class StreamWatchdog {
   bool seen_ = false;
   bool from_first_sample_ = false;
   bool finite_ = true;
+  bool device_fault_ = false;
   bool repeating_ = false;  // the last samples did not advance the stamp
   double armed_at_s_ = 0.0;
   double last_stamp_s_ = 0.0;

@@ -81,6 +81,14 @@ class UdpSocket {
     return ntohs(local.sin_port);
   }
 
+  // A datagram waits to be read (a zero-timeout poll: safe from another thread than the reader's,
+  // no allocation).
+  bool Readable() const {
+    if (fd_ < 0) return false;
+    pollfd p{fd_, POLLIN, 0};
+    return ::poll(&p, 1, 0) > 0 && (p.revents & POLLIN);
+  }
+
   // Waits up to timeout_s for one datagram. Returns its size (which may exceed capacity: then
   // only capacity bytes were stored and the caller refuses it), 0 on timeout, -1 on an error, -2
   // for an empty datagram.

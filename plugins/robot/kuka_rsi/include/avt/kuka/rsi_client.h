@@ -127,7 +127,9 @@ class RsiClient {
   // [any thread, lock-free]
   bool ReadState(RsiState* state) const { return state_.Read(state); }
   void WriteCommand(const RsiCommand& command) { command_.Write(command); }
-  // Whether the robot has stopped talking: no telegram for silence_cycles cycles after one came.
+  // Whether the robot has stopped talking: no telegram for silence_cycles cycles after one came,
+  // and none waiting in the socket (a network thread behind is this PC late, not the robot
+  // silent, up to the controller's Timeout: rsi_timeout cycles).
   bool Silent(double wall_now_s) const;
   RsiStats stats() const;
   // Reply times so far (telegram taken in by the kernel to answer sent: the thread's wake-up
