@@ -16,6 +16,8 @@
 #include "avt/base/error.h"
 #include "avt/cell/fault_injector.h"
 #include "avt/cell/journal.h"
+#include "avt/record/session_recorder.h"
+#include "avt/base/version.h"
 #include "avt/cell/link.h"
 #include "avt/cell/operator_site.h"
 #include "avt/cell/pipeline.h"
@@ -143,6 +145,21 @@ CellRunSummary RunCell(const config::CellConfig& nominal_cell, const CellRunOpti
   }
   double now = 0.0;
   journal.SetClock(&now);
+  record::SessionRecorder session;
+  if (!options.record_file.empty()) {
+    record::SessionInfo info;
+    for (int i = 0; i < chain.num_joints(); ++i) info.joint_names.push_back(chain.joint(i).name);
+    info.base_frame = cell.robot.base_link;
+    info.tool_frame = cell.robot.tip_link;
+    info.attachments = options.record_attachments;
+    if (info.attachments.empty() && !cell.source.empty()) info.attachments.push_back(cell.source);
+    info.start_epoch_s =
+        std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+    info.metadata = {{"avteleop", AVT_VERSION_STRING}, {"cell", cell.name}, {"cell_file", cell.source.string()}};
+    std::string error;
+    if (!session.Open(options.record_file, info, &error)) throw ConfigError(options.record_file.string(), "", error);
+    journal.SetSink(&session);
+  }
 
   const plugin_host::PluginRegistry registry;
   const bool robot_only = options.remote != nullptr;  // `avteleop cell`: the station is elsewhere
@@ -258,6 +275,15 @@ CellRunSummary RunCell(const config::CellConfig& nominal_cell, const CellRunOpti
     journal.SetLastLine(why);
   }
   journal.Finish();
+  if (!options.record_file.empty()) {
+    session.Close();
+    summary.record_summary = session.Summary();
+    if (session.failed()) summary.record_error = session.error();
+    summary.record_messages = session.messages();
+    summary.record_bytes = session.bytes();
+    summary.record_message_bytes = session.message_bytes();
+    summary.record_dropped = session.dropped();
+  }
 
   const cell::RobotSiteStats& rs = robot_site.stats();
   summary.log = log_file;

@@ -29,6 +29,8 @@
 #include "avt/kinematics/rpy.h"
 #include "avt/plugin_host/conformance.h"
 #include "avt/plugin_host/discovery.h"
+#include "avt/mcap/mcap.h"
+#include "avt/record/session_recorder.h"
 
 namespace {
 
@@ -36,7 +38,7 @@ constexpr const char* kUsage = R"(usage: avteleop [COMMAND] [OPTIONS]
 
 commands:
   run [--headless] [--cell FILE | --scenario FILE] [--out DIR] [--log FILE.csv]
-      [--duration S] [--realtime] [--record-clouds DIR]
+      [--duration S] [--realtime] [--record-clouds DIR] [--record F.mcap]
                          the main job on a cell (default: the embedded simulated cell): its
                          plugins in closed loop, in simulated time, logged to DIR/log.csv
                          (default 60 s). With a display and without --headless or a scenario it
@@ -46,13 +48,18 @@ commands:
                          operator. A cell without plugins runs the reach study instead.
                          --realtime paces the run to the wall clock. --record-clouds writes
                          every depth camera's frames to DIR/<camera>/<n>.pcd (org.avteleop.pcd
-                         replays them). (default command)
+                         replays them). --record writes the run as MCAP (Foxglove opens it;
+                         docs/RECORDING.md). (default command)
   reach [--cell FILE] [--out DIR]
                          the reach study: can the tool be put perpendicular on every part of the
                          workpiece within the joint limits?
-  report LOG.csv [--out DIR]
+  report LOG.csv|F.mcap [--out DIR]
                          the figures (PNG) and numbers (summary.json, report.md) of a run's log,
-                         in the manner of the paper's Figs. 9-13 and 20 (default DIR: LOG's folder)
+                         in the manner of the paper's Figs. 9-13 and 20 (default DIR: LOG's folder);
+                         of a recording, from its periods
+  recover F.mcap [--out G.mcap]
+                         a recording cut short (killed, a power cut, a full disk) rewritten whole:
+                         everything up to its last valid chunk, indexed, with its summary
   snapshot [--scenario FILE | --cell FILE] [--time T] --out FILE.png [--size WxH]
            [--view NAME] [--zoom Z] [--color depth|height|distance] [--points N] [--no-legend]
                          the AV scene at simulated time T (default 0), rendered offscreen through
@@ -70,6 +77,7 @@ commands:
                          `avteleop cell`'s, over DDS (docs/DEPLOYMENT.md).
   cell [--cell FILE | --scenario FILE] [--duration S] [--wait S] [--domain N]
        [--interface IF] [--peer ADDR]... [--cloud-mbps M] [--log FILE.csv] [--out DIR]
+       [--record F.mcap]
                          the robot's site alone (headless, on the wall clock): the devices, the
                          controller, the supervisor and vision, taking the operator's commands
                          over DDS from `avteleop station` (docs/DEPLOYMENT.md). It waits up to
@@ -323,11 +331,16 @@ int PrintRunSummary(const avt::app::CellRunSummary& summary, const std::string& 
                  summary.stopped_by_signal, summary.simulated_s,
                  summary.stop_rest_s >= 0.0 ? "at rest" : "still moving when the grace period ended");
   }
+  if (!summary.record_summary.empty()) {
+    std::fprintf(summary.record_error.empty() ? stdout : stderr, "[avteleop] %s%s\n",
+                 summary.record_error.empty() ? "" : "error: ", summary.record_summary.c_str());
+  }
   if (!summary.log_error.empty()) {  // the robot's run was unaffected; the record of it is not whole
     std::fprintf(stderr, "[avteleop] error: the log is incomplete (%d of %d control periods written): %s\n",
                  summary.log_rows, summary.rows, summary.log_error.c_str());
     return 1;
   }
+  if (!summary.record_error.empty()) return 1;  // the same for the recording
   std::printf("[avteleop] outputs: %s\n", summary.log.c_str());
   return summary.stopped_by_signal ? 128 + summary.stopped_by_signal : 0;
 }
@@ -337,7 +350,7 @@ int Run(Args& args, bool reach_only) {
   std::string out_dir = reach_only ? "avteleop-out/reach" : "avteleop-out/headless-demo";
   double duration = 60.0;
   bool duration_given = false;
-  std::string scenario_file, log_file, record_dir;
+  std::string scenario_file, log_file, record_dir, record_file;
   bool realtime = false;
   bool headless = false;
   bool cell_given = false;
@@ -353,6 +366,7 @@ int Run(Args& args, bool reach_only) {
     else if (a == "--log" && !reach_only) log_file = TakeValue(args, a);
     else if (a == "--realtime" && !reach_only) realtime = true;
     else if (a == "--record-clouds" && !reach_only) record_dir = TakeValue(args, a);
+    else if (a == "--record" && !reach_only) record_file = TakeValue(args, a);
     else if (a == "--out") out_dir = TakeValue(args, a);
     else if (a == "--duration" && !reach_only) {
       const std::string value = TakeValue(args, a);
@@ -402,6 +416,9 @@ int Run(Args& args, bool reach_only) {
   options.duration_s = duration;
   options.realtime = realtime;
   options.record_dir = record_dir;
+  options.record_file = record_file;
+  options.record_attachments = {cell_file};
+  if (!scenario_file.empty()) options.record_attachments.push_back(scenario_file);
   options.stop_signal = &g_stop_signal;
   WatchStopSignals();
   const std::filesystem::path log =
@@ -417,6 +434,7 @@ int Site(Args& args, bool station) {
   std::string cell_file = avt::config::DefaultCellConfigPath().string(), scenario_file, log_file;
   std::string out_dir = "avteleop-out/cell";
   avt::app::SiteRunOptions site;
+  std::string record_file;
   bool duration_given = false;
   while (!args.empty()) {
     const std::string a = args.take();
@@ -432,6 +450,7 @@ int Site(Args& args, bool station) {
     else if (a == "--interface") site.link.interface = TakeValue(args, a);
     else if (a == "--peer") site.link.peers.push_back(TakeValue(args, a));
     else if (a == "--cloud-mbps" && !station) site.link.cloud_mbps = TakeNumber(args, a, 0.0, 10000.0);
+    else if (a == "--record" && !station) record_file = TakeValue(args, a);
     else UsageError(std::string(name) + ": unknown option '" + a + "'");
   }
   if (station && scenario_file.empty()) {
@@ -475,6 +494,9 @@ int Site(Args& args, bool station) {
   }
   const std::filesystem::path log =
       log_file.empty() ? std::filesystem::path(out_dir) / "log.csv" : std::filesystem::path(log_file);
+  options.record_file = record_file;
+  options.record_attachments = {cell_file};
+  if (!scenario_file.empty()) options.record_attachments.push_back(scenario_file);
   const auto summary = avt::app::RunCellSite(cell, options, site, log);
   return PrintRunSummary(summary, "");
 }
@@ -559,11 +581,53 @@ int Report(Args& args) {
     else UsageError("report: unknown option '" + a + "'");
   }
   if (out_dir.empty()) out_dir = ".";
-  const auto s = avt::app::WriteReport(log, out_dir);
+  std::string csv = log;
+  if (std::filesystem::path(log).extension() == ".mcap") {  // a recording: its periods are the log's rows
+    csv = (std::filesystem::path(out_dir) / (std::filesystem::path(log).stem().string() + ".csv")).string();
+    std::string error, note;
+    if (!avt::record::RecordingToCsv(log, csv, &error, &note)) throw avt::ConfigError(log, "", error);
+    if (!note.empty()) std::fprintf(stderr, "[avteleop] warning: %s: %s\n", log.c_str(), note.c_str());
+    std::printf("[avteleop] the log of %s rebuilt from its /avteleop/period messages: %s\n", log.c_str(), csv.c_str());
+  }
+  const auto s = avt::app::WriteReport(csv, out_dir);
   std::printf("[avteleop] report of %s: closest approach %.2f mm, constraint active %.1f s\n", log.c_str(),
               s.min_distance_mm, s.constraint_active_s);
   std::printf("[avteleop] outputs: %s/summary.json, report.md, distance.png, pose.png, trajectory.png, "
               "trajectory_side.png, accelerations.png, force.png, haptic.png (with an operator)\n", out_dir.c_str());
+  return 0;
+}
+
+// `avteleop recover F.mcap [--out G.mcap]`: a recording cut short (SIGKILL, a power cut, a full
+// disk) rewritten whole: every record up to the last valid one, with new indexes and a summary.
+// Without --out the file is replaced and the original kept beside it as F.mcap.truncated.
+int Recover(Args& args) {
+  if (args.empty()) UsageError("recover needs a recording (F.mcap)");
+  const std::filesystem::path in = args.take();
+  std::filesystem::path out;
+  while (!args.empty()) {
+    const std::string a = args.take();
+    if (a == "--out") out = TakeValue(args, a);
+    else UsageError("recover: unknown option '" + a + "'");
+  }
+  avt::mcap::McapContent content;
+  std::string error;
+  if (!avt::mcap::McapRead(in, &content, &error)) throw avt::ConfigError(in.string(), "", error);
+  std::printf("[avteleop] %s: %s; %zu messages on %zu channels in %u chunks, %zu attachments, %llu of %llu bytes valid\n",
+              in.c_str(), content.complete ? "complete" : ("cut short: " + content.stopped).c_str(),
+              content.messages.size(), content.channels.size(), content.chunks, content.attachments.size(),
+              static_cast<unsigned long long>(content.valid_bytes),
+              static_cast<unsigned long long>(std::filesystem::file_size(in)));
+  const bool in_place = out.empty();
+  const std::filesystem::path target = in_place ? std::filesystem::path(in.string() + ".recovering") : out;
+  if (!avt::mcap::McapWriteAll(content, target, &error)) throw avt::ConfigError(target.string(), "", error);
+  if (in_place) {
+    const std::filesystem::path kept = in.string() + ".truncated";
+    std::filesystem::rename(in, kept);
+    std::filesystem::rename(target, in);
+    std::printf("[avteleop] rewrote %s whole (the original kept as %s)\n", in.c_str(), kept.c_str());
+  } else {
+    std::printf("[avteleop] wrote %s\n", out.c_str());
+  }
   return 0;
 }
 
@@ -593,6 +657,7 @@ int main(int argc, char** argv) {
     if (command == "generate-assets") return GenerateAssets(args);
     if (command == "plugins") return Plugins(args);
     if (command == "report") return Report(args);
+    if (command == "recover") return Recover(args);
     if (command == "snapshot") return Snapshot(args);
     if (command == "gui") return Gui(args, std::string());
 #ifdef AVT_HAVE_DDS

@@ -55,6 +55,7 @@ int BenchCell();
 int BenchLink(const char* self);  // starts `self link-peer` as the station
 int BenchLinkPeer(double seconds);
 int BenchRsi(long cycles);  // KUKA RSI's reply time against the simulated controller
-int BenchWakeup(double seconds);  // how late this machine wakes a SCHED_FIFO thread
+int BenchWakeup(double seconds);
+int BenchRecord();  // a run recorded as MCAP: size, and the loop with and without  // how late this machine wakes a SCHED_FIFO thread
 
 }  // namespace avt::bench

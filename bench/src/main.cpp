@@ -17,6 +17,7 @@ int main(int argc, char** argv) {
   if ((argc == 2 || argc == 3) && std::strcmp(argv[1], "rsi") == 0) {
     return avt::bench::BenchRsi(argc == 3 ? std::atol(argv[2]) : 50000);
   }
+  if (argc == 2 && std::strcmp(argv[1], "record") == 0) return avt::bench::BenchRecord();
   if ((argc == 2 || argc == 3) && std::strcmp(argv[1], "wakeup") == 0) {
     return avt::bench::BenchWakeup(argc == 3 ? std::atof(argv[2]) : 60.0);
   }
@@ -24,6 +25,6 @@ int main(int argc, char** argv) {
   if (argc == 3 && std::strcmp(argv[1], "registration") == 0 && std::strcmp(argv[2], "--ours") == 0) {
     return avt::bench::BenchRegistration(false);
   }
-  std::fprintf(stderr, "usage: avteleop-bench kinematics|controller|distance|haptics|render|registration [--ours]|cell|link|rsi [CYCLES]|wakeup [SECONDS]\n");
+  std::fprintf(stderr, "usage: avteleop-bench kinematics|controller|distance|haptics|render|registration [--ours]|cell|link|rsi [CYCLES]|wakeup [SECONDS]|record\n");
   return 2;
 }

@@ -385,9 +385,13 @@ TEST_CASE("two sites: the cameras' cloud on a slow link thins out to fit, and th
   // what 5 Mbit/s carries beside the state
   CHECK(points < 0.6 * camera_points);
   CHECK(points > 300);
-  // the state was not queued behind the cloud: its delay stays within a few milliseconds
+  // the state was not queued behind the cloud. One cloud is ~55 kB, 90 ms of this 5 Mbit/s link:
+  // a status queued behind one waits tens of ms, up to the tbf's 50 ms. Not queued, its delay is
+  // the machine's: 2-3 ms alone, but the station's p99 was 16.2 ms in a CI run of 2026-12-17 (four
+  // simulated cameras rendering on 2 cores beside both programs, on a VM that stalls up to 9.5 ms:
+  // avteleop-bench wakeup). 25 ms: half the queue's bound, above the machine's.
   CHECK(status_p99 >= 0.0);
-  CHECK(status_p99 < 10.0);
-  CHECK(command_p99 < 10.0);
+  CHECK(status_p99 < 25.0);
+  CHECK(command_p99 < 25.0);
   CHECK(cell.Output().find("operator_link late") == std::string::npos);
 }

@@ -99,12 +99,15 @@ bool Journal::Drain() {
   // the events first: a state change is printed before the rows that follow it are written
   while (const JournalEvent* e = events_.Peek()) {
     Print(*e);
+    if (sink_) sink_->OnEvent(*e);
     events_.Release();
   }
   while (const PeriodRecord* r = records_.Peek()) {
     if (has_log_ && log_.is_open()) log_.Write(*r);
+    if (sink_) sink_->OnRecord(*r);
     records_.Release();
   }
+  if (sink_) sink_->OnDrained();
   // on disk within kFlushPeriodS of wall time, whoever drains: the writer thread, or the loop's
   // owner between simulated periods (a run killed with SIGKILL loses at most that much; the
   // rows' content does not depend on when they are flushed)

@@ -90,6 +90,10 @@ struct CellRunOptions {
   // With `remote`: called before the plugins are activated; returns when the operator's site is
   // there (or throws, saying why it gave up).
   std::function<void()> wait_for_operator;
+  // non-empty: the run recorded as MCAP (avt::record::SessionRecorder, docs/RECORDING.md), with
+  // `record_attachments` (the cell and scenario files) in it
+  std::filesystem::path record_file;
+  std::vector<std::filesystem::path> record_attachments;
 };
 
 // How long a stopping run goes on for the robot to come to rest (s of cell time).
@@ -127,6 +131,9 @@ struct CellRunSummary {
   double stop_rest_s = -1.0;  // s from the request until the tool was at rest (< 1 mm/s), -1: not at rest
   int log_rows = 0;       // rows written to the log
   std::string log_error;  // non-empty: writing the log failed (the file and why); the run's exit code says so
+  std::string record_summary;  // the recording's line (empty: not recorded)
+  std::string record_error;    // non-empty: the recording stopped (the file and why); the robot was not affected
+  uint64_t record_messages = 0, record_bytes = 0, record_message_bytes = 0, record_dropped = 0;
 };
 
 // Points `options` at what `scenario` says (the operator, the faults, the workpiece's placement

@@ -33,6 +33,17 @@ struct JournalEvent {
   char text[208] = {};  // a message, or the transition's reason
 };
 
+// Where the journal's writer hands every item besides the CSV log and the terminal: the run's
+// recording (avt::record::SessionRecorder). Called on the writer's thread (or the loop's owner's,
+// in simulated time), never on the loop.
+class JournalSink {
+ public:
+  virtual ~JournalSink() = default;
+  virtual void OnRecord(const PeriodRecord& record) = 0;
+  virtual void OnEvent(const JournalEvent& event) = 0;
+  virtual void OnDrained() = 0;  // after each Drain: time to close a chunk that is due
+};
+
 class Journal {
  public:
   static constexpr size_t kRecords = 1024, kEvents = 512;
@@ -46,6 +57,8 @@ class Journal {
   // The log file (none: records are counted, not written). False with log().error() when it cannot
   // be created. [before the loop]
   bool OpenLog(const std::filesystem::path& file, int joints);
+  // A sink that gets every record and event too (not owned; it outlives Finish). [before the loop]
+  void SetSink(JournalSink* sink) { sink_ = sink; }
   // Starts the writer thread (the wall clock). [before the loop]
   void Start();
   // Stops the writer thread after a last Drain, closes the log (with `SetLastLine`'s line last).
@@ -77,6 +90,7 @@ class Journal {
   SpscRing<JournalEvent> events_;
   CsvLog log_;
   bool has_log_ = false;
+  JournalSink* sink_ = nullptr;
   bool reported_failure_ = false;
   std::string last_line_;
   const double* now_s_ = nullptr;

@@ -1,0 +1,85 @@
+// A run recorded as MCAP (docs/RECORDING.md): what the journal takes off the loop — every period's
+// record and every event — written by the journal's writer thread as ROS 2 messages (ros2msg
+// schemas, CDR), so that Foxglove shows the 3-D tool frame, plots and the event log without plugins,
+// and `avteleop report F.mcap` rebuilds the run's log from it.
+//
+// Channels (one message per control period unless said):
+//   /avteleop/joint_states  sensor_msgs/msg/JointState      q of the robot
+//   /tf                     tf2_msgs/msg/TFMessage           base frame -> tool (the tool's pose)
+//   /avteleop/tool_pose     geometry_msgs/msg/PoseStamped
+//   /avteleop/reference     geometry_msgs/msg/PointStamped   the operator's reference p_ref
+//   /avteleop/wrench        geometry_msgs/msg/WrenchStamped  the compensated F/T (when the cell has one)
+//   /avteleop/period        avteleop_msgs/msg/PeriodState    the whole period: {d, n}, the state and
+//                                                            indicator, haptic force, stylus, ... (= a CSV row)
+//   /avteleop/events        rcl_interfaces/msg/Log           state transitions with their reasons, the
+//                                                            host's and the plugins' messages (each event)
+// Attachments: the cell and scenario files as run. Metadata "avteleop": version, plugins, cell.
+//
+// A write error (a full disk) stops the recording, loudly, once; the run and its CSV log go on,
+// and every later message is counted as dropped. Nothing of this runs on the loop.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "avt/cell/journal.h"
+#include "avt/mcap/mcap.h"
+
+namespace avt::record {
+
+struct SessionInfo {
+  std::vector<std::string> joint_names;
+  std::string base_frame = "base_link";
+  std::string tool_frame = "tool";
+  std::vector<std::filesystem::path> attachments;  // the cell and scenario files
+  mcap::StringMap metadata;                              // version, plugins, ...
+  double start_epoch_s = 0.0;                      // the wall clock at the run's t = 0 (the messages' time base)
+  bool has_wrench = true;
+  mcap::McapOptions options;
+};
+
+class SessionRecorder : public cell::JournalSink {
+ public:
+  // Creates the file, its schemas and channels, attachments and metadata; false with `error`.
+  bool Open(const std::filesystem::path& file, const SessionInfo& info, std::string* error);
+  // [the journal's writer]
+  void OnRecord(const cell::PeriodRecord& record) override;
+  void OnEvent(const cell::JournalEvent& event) override;
+  void OnDrained() override;
+  // Closes the file with its summary. [after the journal's Finish]
+  bool Close();
+
+  bool failed() const { return writer_.failed(); }
+  const std::string& error() const { return writer_.error(); }
+  uint64_t messages() const { return writer_.message_count(); }
+  uint64_t dropped() const { return dropped_; }
+  uint64_t bytes() const { return writer_.bytes_written(); }
+  uint64_t message_bytes() const { return writer_.uncompressed_bytes(); }  // the chunks' records before compression
+  // One line for the run's summary: the file, messages, chunks, sizes, or why it stopped.
+  std::string Summary() const;
+
+ private:
+  void Put(uint16_t channel, double t, const std::vector<uint8_t>& bytes);
+  mcap::McapWriter writer_;
+  SessionInfo info_;
+  uint16_t joints_ = 0, tf_ = 0, pose_ = 0, reference_ = 0, wrench_ = 0, period_ = 0, events_ = 0;
+  uint64_t dropped_ = 0;
+  bool announced_ = false;
+  bool closed_ = false;
+};
+
+// The /avteleop/period message of a record, and back (false when the bytes are not one).
+std::vector<uint8_t> EncodePeriodState(const cell::PeriodRecord& record);
+bool DecodePeriodState(const uint8_t* data, size_t size, cell::PeriodRecord* record);
+
+// The run's CSV log rebuilt from a recording's /avteleop/period messages (for `avteleop report
+// F.mcap`); false with `error`. A recording cut short gives what it holds (`note` says so).
+bool RecordingToCsv(const std::filesystem::path& mcap, const std::filesystem::path& csv, std::string* error,
+                    std::string* note);
+
+// The ros2msg definitions of the recorder's types (the schemas' data), by type name.
+const std::string& Ros2Definition(const std::string& type);
+
+}  // namespace avt::record

@@ -1,0 +1,407 @@
+#include "avt/record/session_recorder.h"
+
+#include <Eigen/Geometry>
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+#include "avt/mcap/cdr.h"
+
+namespace avt::record {
+
+using mcap::CdrReader;
+using mcap::CdrWriter;
+using mcap::McapContent;
+using mcap::McapRead;
+
+namespace {
+
+const char* const kSep = "================================================================================\n";
+
+std::string WithDeps(const std::string& main, const std::vector<std::string>& deps);
+
+const std::map<std::string, std::string>& Definitions() {
+  static const std::map<std::string, std::string> defs = [] {
+    std::map<std::string, std::string> d;
+    d["builtin_interfaces/Time"] = "int32 sec\nuint32 nanosec\n";
+    d["std_msgs/Header"] = "builtin_interfaces/Time stamp\nstring frame_id\n";
+    d["geometry_msgs/Vector3"] = "float64 x\nfloat64 y\nfloat64 z\n";
+    d["geometry_msgs/Point"] = "float64 x\nfloat64 y\nfloat64 z\n";
+    d["geometry_msgs/Quaternion"] = "float64 x 0\nfloat64 y 0\nfloat64 z 0\nfloat64 w 1\n";
+    d["geometry_msgs/Pose"] = "geometry_msgs/Point position\ngeometry_msgs/Quaternion orientation\n";
+    d["geometry_msgs/Transform"] = "geometry_msgs/Vector3 translation\ngeometry_msgs/Quaternion rotation\n";
+    d["geometry_msgs/TransformStamped"] = "std_msgs/Header header\nstring child_frame_id\ngeometry_msgs/Transform transform\n";
+    d["geometry_msgs/Wrench"] = "geometry_msgs/Vector3 force\ngeometry_msgs/Vector3 torque\n";
+    d["sensor_msgs/msg/JointState"] =
+        "std_msgs/Header header\nstring[] name\nfloat64[] position\nfloat64[] velocity\nfloat64[] effort\n";
+    d["tf2_msgs/msg/TFMessage"] = "geometry_msgs/TransformStamped[] transforms\n";
+    d["geometry_msgs/msg/PoseStamped"] = "std_msgs/Header header\ngeometry_msgs/Pose pose\n";
+    d["geometry_msgs/msg/PointStamped"] = "std_msgs/Header header\ngeometry_msgs/Point point\n";
+    d["geometry_msgs/msg/WrenchStamped"] = "std_msgs/Header header\ngeometry_msgs/Wrench wrench\n";
+    d["rcl_interfaces/msg/Log"] =
+        "uint8 DEBUG=10\nuint8 INFO=20\nuint8 WARN=30\nuint8 ERROR=40\nuint8 FATAL=50\n"
+        "builtin_interfaces/Time stamp\nuint8 level\nstring name\nstring msg\nstring file\nstring function\nuint32 line\n";
+    d["avteleop_msgs/msg/PeriodState"] =
+        "# One control period of the robot site: a row of the run's CSV log (docs/CONFIG.md)\n"
+        "float64 t              # s, the run's time\n"
+        "float64[] q            # rad\n"
+        "float64[6] pose        # the tool: x y z (m) roll pitch yaw (rad) in the base frame\n"
+        "float64[3] p_ref       # the reference the controller used\n"
+        "float64[2] o_ref       # roll, pitch the controller aligns the tool to\n"
+        "float64 d              # m, the distance to the workpiece along the tool axis\n"
+        "float64[3] normal      # the surface normal there\n"
+        "float64 phi_d\n"
+        "bool approach_active\n"
+        "bool has_force\n"
+        "float64[3] force       # N, the compensated F/T in the base frame\n"
+        "float64[3] torque      # N m\n"
+        "float64 force_normal   # N, the pressing force along -n\n"
+        "bool has_haptic_force\n"
+        "float64[3] haptic_force\n"
+        "float64[3] level_norm  # rad/s^2, |q_ddot| after each priority level\n"
+        "string state           # engaged, automatic or holding:<reason>\n"
+        "uint8 indicator        # 0 far 1 near 2 engaged 3 collision 4 retreat 5 stopped\n"
+        "string indicator_name\n"
+        "float64 tool_speed     # m/s\n"
+        "bool has_stylus\n"
+        "float64[3] stylus\n"
+        "bool has_device\n"
+        "float64[3] device_force\n"
+        "float64 wall_penetration\n"
+        "bool has_vision\n"
+        "bool intrusion\n"
+        "float64 fit_median\n";
+    return d;
+  }();
+  return defs;
+}
+
+// The dependencies each top-level type needs, in the order ROS 2's bags list them
+const std::map<std::string, std::vector<std::string>>& Dependencies() {
+  static const std::map<std::string, std::vector<std::string>> deps = {
+      {"sensor_msgs/msg/JointState", {"std_msgs/Header", "builtin_interfaces/Time"}},
+      {"tf2_msgs/msg/TFMessage",
+       {"geometry_msgs/TransformStamped", "std_msgs/Header", "builtin_interfaces/Time", "geometry_msgs/Transform",
+        "geometry_msgs/Vector3", "geometry_msgs/Quaternion"}},
+      {"geometry_msgs/msg/PoseStamped",
+       {"std_msgs/Header", "builtin_interfaces/Time", "geometry_msgs/Pose", "geometry_msgs/Point",
+        "geometry_msgs/Quaternion"}},
+      {"geometry_msgs/msg/PointStamped", {"std_msgs/Header", "builtin_interfaces/Time", "geometry_msgs/Point"}},
+      {"geometry_msgs/msg/WrenchStamped",
+       {"std_msgs/Header", "builtin_interfaces/Time", "geometry_msgs/Wrench", "geometry_msgs/Vector3"}},
+      {"rcl_interfaces/msg/Log", {"builtin_interfaces/Time"}},
+      {"avteleop_msgs/msg/PeriodState", {}},
+  };
+  return deps;
+}
+
+std::string WithDeps(const std::string& main, const std::vector<std::string>& deps) {
+  std::string text = Definitions().at(main);
+  for (const auto& dep : deps) text += kSep + ("MSG: " + dep + "\n") + Definitions().at(dep);
+  return text;
+}
+
+void Header(CdrWriter* w, double t, const std::string& frame) {
+  w->Time(t);
+  w->String(frame);
+}
+
+Eigen::Quaterniond Rpy(double roll, double pitch, double yaw) {
+  return Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) * Eigen::AngleAxisd(pitch, Eigen::Vector3d::UnitY()) *
+         Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitX());
+}
+
+std::string ReadFile(const std::filesystem::path& p, bool* ok) {
+  std::ifstream in(p, std::ios::binary);
+  *ok = static_cast<bool>(in);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+}  // namespace
+
+const std::string& Ros2Definition(const std::string& type) {
+  static std::map<std::string, std::string> cache;
+  auto it = cache.find(type);
+  if (it == cache.end()) it = cache.emplace(type, WithDeps(type, Dependencies().at(type))).first;
+  return it->second;
+}
+
+std::vector<uint8_t> EncodePeriodState(const cell::PeriodRecord& r) {
+  CdrWriter w;
+  w.F64(r.t);
+  w.F64Sequence(r.q.data(), static_cast<size_t>(std::max(0, std::min(r.joints, static_cast<int>(r.q.size())))));
+  w.F64Array(r.pose.data(), 6);
+  w.F64Array(r.p_ref.data(), 3);
+  w.F64Array(r.o_ref.data(), 2);
+  w.F64(r.d);
+  w.F64Array(r.normal.data(), 3);
+  w.F64(r.phi_d);
+  w.Bool(r.approach_active);
+  w.Bool(r.has_force);
+  w.F64Array(r.force.data(), 3);
+  w.F64Array(r.torque.data(), 3);
+  w.F64(r.force_normal);
+  w.Bool(r.has_haptic_force);
+  w.F64Array(r.haptic_force.data(), 3);
+  w.F64Array(r.level_norm.data(), 3);
+  w.String(r.state);
+  w.U8(static_cast<uint8_t>(r.indicator));
+  w.String(safety::StateName(r.indicator));
+  w.F64(r.tool_speed);
+  w.Bool(r.has_stylus);
+  w.F64Array(r.stylus.data(), 3);
+  w.Bool(r.has_device);
+  w.F64Array(r.device_force.data(), 3);
+  w.F64(r.wall_penetration);
+  w.Bool(r.has_vision);
+  w.Bool(r.intrusion);
+  w.F64(r.fit_median);
+  return w.bytes();
+}
+
+bool DecodePeriodState(const uint8_t* data, size_t size, cell::PeriodRecord* out) {
+  CdrReader c(data, size);
+  cell::PeriodRecord r;
+  r.t = c.F64();
+  const auto q = c.F64Sequence(AVT_MAX_JOINTS);
+  r.joints = static_cast<int>(q.size());
+  for (size_t i = 0; i < q.size(); ++i) r.q[i] = q[i];
+  c.F64Array(r.pose.data(), 6);
+  c.F64Array(r.p_ref.data(), 3);
+  c.F64Array(r.o_ref.data(), 2);
+  r.d = c.F64();
+  c.F64Array(r.normal.data(), 3);
+  r.phi_d = c.F64();
+  r.approach_active = c.Bool();
+  r.has_force = c.Bool();
+  c.F64Array(r.force.data(), 3);
+  c.F64Array(r.torque.data(), 3);
+  r.force_normal = c.F64();
+  r.has_haptic_force = c.Bool();
+  c.F64Array(r.haptic_force.data(), 3);
+  c.F64Array(r.level_norm.data(), 3);
+  const std::string state = c.String();
+  cell::SetRecordState(&r, state.c_str(), nullptr);
+  const uint8_t indicator = c.U8();
+  if (indicator > static_cast<uint8_t>(safety::State::kStopped)) return false;
+  r.indicator = static_cast<safety::State>(indicator);
+  c.String();
+  r.tool_speed = c.F64();
+  r.has_stylus = c.Bool();
+  c.F64Array(r.stylus.data(), 3);
+  r.has_device = c.Bool();
+  c.F64Array(r.device_force.data(), 3);
+  r.wall_penetration = c.F64();
+  r.has_vision = c.Bool();
+  r.intrusion = c.Bool();
+  r.fit_median = c.F64();
+  if (!c.ok()) return false;
+  *out = r;
+  return true;
+}
+
+bool SessionRecorder::Open(const std::filesystem::path& file, const SessionInfo& info, std::string* error) {
+  info_ = info;
+  if (!writer_.Open(file, info.options)) {
+    *error = writer_.error();
+    return false;
+  }
+  auto channel = [&](const std::string& type, const std::string& topic) {
+    const uint16_t schema = writer_.AddSchema(type, "ros2msg", Ros2Definition(type));
+    return writer_.AddChannel(schema, topic, "cdr");
+  };
+  joints_ = channel("sensor_msgs/msg/JointState", "/avteleop/joint_states");
+  tf_ = channel("tf2_msgs/msg/TFMessage", "/tf");
+  pose_ = channel("geometry_msgs/msg/PoseStamped", "/avteleop/tool_pose");
+  reference_ = channel("geometry_msgs/msg/PointStamped", "/avteleop/reference");
+  if (info.has_wrench) wrench_ = channel("geometry_msgs/msg/WrenchStamped", "/avteleop/wrench");
+  period_ = channel("avteleop_msgs/msg/PeriodState", "/avteleop/period");
+  events_ = channel("rcl_interfaces/msg/Log", "/avteleop/events");
+  const auto now_ns = static_cast<uint64_t>(info.start_epoch_s * 1e9);
+  for (const auto& path : info.attachments) {
+    bool ok = false;
+    const std::string text = ReadFile(path, &ok);
+    if (!ok) continue;
+    writer_.Attach(path.filename().string(), "application/toml", text, now_ns, now_ns);
+  }
+  if (!info.metadata.empty()) writer_.AddMetadata("avteleop", info.metadata);
+  if (writer_.failed()) {
+    *error = writer_.error();
+    return false;
+  }
+  return true;
+}
+
+void SessionRecorder::Put(uint16_t channel, double t, const std::vector<uint8_t>& bytes) {
+  if (closed_ || channel == 0) return;
+  if (writer_.failed()) {
+    ++dropped_;
+    return;
+  }
+  const auto ns = static_cast<uint64_t>(std::llround((info_.start_epoch_s + std::max(0.0, t)) * 1e9));
+  if (!writer_.Write(channel, ns, ns, bytes.data(), bytes.size()) && writer_.failed()) {
+    ++dropped_;
+    if (!announced_) {
+      announced_ = true;
+      std::fprintf(stderr,
+                   "[avteleop] error: the recording stopped: %s; the run goes on (what was written before is in "
+                   "the file: `avteleop recover` makes it whole)\n",
+                   writer_.error().c_str());
+    }
+  }
+}
+
+void SessionRecorder::OnRecord(const cell::PeriodRecord& r) {
+  const double stamp = info_.start_epoch_s + r.t;
+  const size_t n = static_cast<size_t>(std::max(0, std::min(r.joints, static_cast<int>(r.q.size()))));
+  {
+    CdrWriter w;
+    Header(&w, stamp, info_.base_frame);
+    w.U32(static_cast<uint32_t>(n));
+    for (size_t i = 0; i < n; ++i) {
+      w.String(i < info_.joint_names.size() ? info_.joint_names[i] : "q" + std::to_string(i + 1));
+    }
+    w.F64Sequence(r.q.data(), n);
+    w.U32(0);  // velocity: not in the period's record
+    w.U32(0);  // effort
+    Put(joints_, r.t, w.bytes());
+  }
+  const Eigen::Quaterniond q = Rpy(r.pose[3], r.pose[4], r.pose[5]);
+  {
+    CdrWriter w;
+    w.U32(1);
+    Header(&w, stamp, info_.base_frame);
+    w.String(info_.tool_frame);
+    w.F64Array(r.pose.data(), 3);
+    w.F64(q.x());
+    w.F64(q.y());
+    w.F64(q.z());
+    w.F64(q.w());
+    Put(tf_, r.t, w.bytes());
+  }
+  {
+    CdrWriter w;
+    Header(&w, stamp, info_.base_frame);
+    w.F64Array(r.pose.data(), 3);
+    w.F64(q.x());
+    w.F64(q.y());
+    w.F64(q.z());
+    w.F64(q.w());
+    Put(pose_, r.t, w.bytes());
+  }
+  {
+    CdrWriter w;
+    Header(&w, stamp, info_.base_frame);
+    w.F64Array(r.p_ref.data(), 3);
+    Put(reference_, r.t, w.bytes());
+  }
+  if (r.has_force && wrench_) {
+    CdrWriter w;
+    Header(&w, stamp, info_.base_frame);
+    w.F64Array(r.force.data(), 3);
+    w.F64Array(r.torque.data(), 3);
+    Put(wrench_, r.t, w.bytes());
+  }
+  Put(period_, r.t, EncodePeriodState(r));
+}
+
+void SessionRecorder::OnEvent(const cell::JournalEvent& e) {
+  CdrWriter w;
+  w.Time(info_.start_epoch_s + e.t);
+  std::string text;
+  uint8_t level = 20;
+  std::string name;
+  if (e.kind == cell::JournalEvent::Kind::kTransition) {
+    name = "supervisor";
+    text = std::string(safety::StateName(e.from)) + " -> " + safety::StateName(e.to);
+    if (e.text[0]) text += std::string(" (") + e.text + ")";
+    level = e.to == safety::State::kCollision || e.to == safety::State::kStopped ? 30 : 20;
+  } else {
+    name = e.source;
+    text = e.text;
+    static const uint8_t kLevels[] = {10, 20, 30, 40};
+    level = kLevels[std::min<int>(static_cast<int>(e.severity), 3)];
+  }
+  w.U8(level);
+  w.String(name);
+  w.String(text);
+  w.String("");
+  w.String("");
+  w.U32(0);
+  Put(events_, e.t, w.bytes());
+}
+
+void SessionRecorder::OnDrained() {
+  if (!closed_ && !writer_.failed()) writer_.Tick();
+}
+
+bool SessionRecorder::Close() {
+  if (closed_) return !writer_.failed();
+  closed_ = true;
+  const bool ok = writer_.Close();
+  if (!ok && !announced_) {
+    announced_ = true;
+    std::fprintf(stderr, "[avteleop] error: the recording stopped: %s\n", writer_.error().c_str());
+  }
+  return ok;
+}
+
+std::string SessionRecorder::Summary() const {
+  char line[512];
+  if (writer_.failed()) {
+    std::snprintf(line, sizeof line, "recording %s stopped: %s; %llu messages after it dropped",
+                  writer_.path().c_str(), writer_.error().c_str(), static_cast<unsigned long long>(dropped_));
+  } else {
+    const double mb = static_cast<double>(writer_.bytes_written()) / 1e6;
+    const double raw = static_cast<double>(writer_.uncompressed_bytes()) / 1e6;
+    std::snprintf(line, sizeof line, "recording %s: %llu messages in %u chunks, %.2f MB (%.2f MB of messages before compression)",
+                  writer_.path().c_str(), static_cast<unsigned long long>(writer_.message_count()), writer_.chunk_count(), mb, raw);
+  }
+  return line;
+}
+
+bool RecordingToCsv(const std::filesystem::path& mcap, const std::filesystem::path& csv, std::string* error,
+                    std::string* note) {
+  McapContent content;
+  if (!McapRead(mcap, &content, error)) return false;
+  const uint16_t period = content.ChannelOf("/avteleop/period");
+  if (!period) {
+    *error = mcap.string() + ": no /avteleop/period channel (not an avteleop recording)";
+    return false;
+  }
+  if (!content.complete) *note = "the recording is incomplete (" + content.stopped + "): the report covers what it holds";
+  cell::CsvLog log;
+  bool opened = false;
+  for (const auto& m : content.messages) {
+    if (m.channel != period) continue;
+    cell::PeriodRecord r;
+    if (!DecodePeriodState(m.data.data(), m.data.size(), &r)) {
+      *error = mcap.string() + ": a /avteleop/period message that does not decode (sequence " + std::to_string(m.sequence) + ")";
+      return false;
+    }
+    if (!opened) {
+      if (!log.Open(csv, r.joints)) {
+        *error = log.error();
+        return false;
+      }
+      opened = true;
+    }
+    log.Write(r);
+  }
+  if (!opened) {
+    *error = mcap.string() + ": no period in the recording";
+    return false;
+  }
+  if (!log.Close()) {
+    *error = log.error();
+    return false;
+  }
+  return true;
+}
+
+}  // namespace avt::record

@@ -1,0 +1,138 @@
+// Reads an avteleop recording with the reference TypeScript MCAP reader (@mcap/core), the
+// reference zstd decoder in JS (fzstd) and Foxglove's ROS 2 message parser and CDR decoder
+// (@foxglove/rosmsg, @foxglove/rosmsg2-serialization) — none of it written here — and checks it
+// against the run's CSV log.
+//
+//   node check_recording.mjs FILE.mcap LOG.csv [--cut]
+//
+// Whole file: the indexed reader opens it (footer, summary, chunk and message indexes), the
+// summary's CRC and the data section's CRC match, the statistics' counts equal the messages read
+// per channel, the stream reader (chunk CRCs checked) sees the same messages, every schema parses,
+// every message decodes, and the periods equal the CSV's rows (every row, its time, joints and
+// tool position to the CSV's 6 decimals; the joint states and the tool pose agree with them).
+// --cut: the file is a recovered recording of a killed run: every CSV row older than 1 s before
+// the CSV's last row must be in it.
+import { readFileSync } from "node:fs";
+import { McapIndexedReader, McapStreamReader } from "@mcap/core";
+import { crc32 } from "@foxglove/crc";
+import { decompress } from "fzstd";
+import { parse } from "@foxglove/rosmsg";
+import { MessageReader } from "@foxglove/rosmsg2-serialization";
+
+const [file, csvFile, mode] = process.argv.slice(2);
+const cut = mode === "--cut";
+const bytes = new Uint8Array(readFileSync(file));
+let failures = 0;
+const check = (ok, what) => {
+  if (!ok) {
+    failures++;
+    console.error(`FAIL: ${what}`);
+  }
+};
+const decompressHandlers = { zstd: (data, size) => decompress(data, new Uint8Array(Number(size))) };
+
+const readable = {
+  size: async () => BigInt(bytes.byteLength),
+  read: async (offset, length) => bytes.subarray(Number(offset), Number(offset + length)),
+};
+const reader = await McapIndexedReader.Initialize({ readable, decompressHandlers });
+check(reader.header.profile === "ros2", `profile '${reader.header.profile}'`);
+check(reader.chunkIndexes.length > 0, "chunk indexes");
+const stats = reader.statistics;
+check(stats !== undefined, "statistics in the summary");
+
+// the CRCs the summary and the data end carry
+const footer = reader.footer;
+const footerAt = bytes.byteLength - 8 - (1 + 8 + 20);
+const summaryCrc = crc32(bytes.subarray(Number(footer.summaryStart), footerAt + 1 + 8 + 16));
+check(footer.summaryCrc === summaryCrc, `summary CRC ${footer.summaryCrc} vs computed ${summaryCrc}`);
+let dataEnd;
+let streamMessages = 0;
+const stream = new McapStreamReader({ decompressHandlers, validateCrcs: true });
+stream.append(bytes);
+for (let record; (record = stream.nextRecord()); ) {
+  if (record.type === "Message") streamMessages++;
+  if (record.type === "DataEnd") dataEnd = record;
+}
+check(stream.done(), "the stream reader reached the end");
+const dataEndAt = Number(footer.summaryStart) - (1 + 8 + 4);
+check(dataEnd !== undefined, "a DataEnd record");
+if (dataEnd) {
+  const computed = crc32(bytes.subarray(0, dataEndAt));
+  check(dataEnd.dataSectionCrc === computed, `data section CRC ${dataEnd.dataSectionCrc} vs computed ${computed}`);
+}
+
+// every message, decoded by the schema's own definition
+const decoders = new Map();
+for (const [id, schema] of reader.schemasById) {
+  check(schema.encoding === "ros2msg", `schema ${schema.name}: encoding ${schema.encoding}`);
+  const text = new TextDecoder().decode(schema.data);
+  decoders.set(id, new MessageReader(parse(text, { ros2: true })));
+}
+const perChannel = new Map();
+const decoded = new Map();  // topic -> [message]
+for await (const m of reader.readMessages()) {
+  perChannel.set(m.channelId, (perChannel.get(m.channelId) ?? 0n) + 1n);
+  const channel = reader.channelsById.get(m.channelId);
+  const value = decoders.get(channel.schemaId).readMessage(m.data);
+  if (!decoded.has(channel.topic)) decoded.set(channel.topic, []);
+  decoded.get(channel.topic).push({ logTime: m.logTime, value });
+}
+let total = 0n;
+for (const [id, n] of perChannel) {
+  total += n;
+  check(stats.channelMessageCounts.get(id) === n, `channel ${id}: statistics ${stats.channelMessageCounts.get(id)} vs ${n} read`);
+}
+check(stats.messageCount === total, `statistics: ${stats.messageCount} messages, ${total} read`);
+check(BigInt(streamMessages) === total, `stream reader: ${streamMessages} messages, indexed reader ${total}`);
+check(reader.attachmentIndexes.length >= 1, "the cell file attached");
+check(reader.metadataIndexes.length >= 1, "metadata");
+
+// against the CSV
+const lines = readFileSync(csvFile, "utf8").split("\n").filter((l) => l && !l.startsWith("#"));
+const head = lines[0].split(",");
+const col = (name) => head.indexOf(name);
+const rows = lines.slice(1).map((l) => l.split(","));
+const periods = decoded.get("/avteleop/period") ?? [];
+const joints = decoded.get("/avteleop/joint_states") ?? [];
+const poses = decoded.get("/avteleop/tool_pose") ?? [];
+const events = decoded.get("/avteleop/events") ?? [];
+const nq = head.filter((h) => /^q\d+$/.test(h)).length;
+const close = (a, b, tol) => Math.abs(a - b) <= tol;
+let wanted = rows;
+if (cut) {
+  const last = Number(rows[rows.length - 1][0]);
+  wanted = rows.filter((r) => Number(r[0]) <= last - 1.0);
+  check(wanted.length > 100, `a killed run with ${wanted.length} rows older than 1 s`);
+} else {
+  check(periods.length === rows.length, `${periods.length} periods recorded, ${rows.length} CSV rows`);
+}
+// a period's messages go out joint state first, period last: a cut may end between them
+const slack = cut ? 1 : 0;
+check(Math.abs(joints.length - periods.length) <= slack && Math.abs(poses.length - periods.length) <= slack,
+  `one joint state and tool pose per period (${joints.length}, ${poses.length}, ${periods.length})`);
+let compared = 0;
+for (let i = 0; i < wanted.length && i < periods.length; i++) {
+  const r = wanted[i];
+  const p = periods[i].value;
+  if (!close(p.t, Number(r[0]), 5e-7)) {
+    check(false, `row ${i}: t ${r[0]} vs recorded ${p.t}`);
+    break;
+  }
+  for (let k = 0; k < nq; k++) check(close(p.q[k], Number(r[col(`q${k + 1}`)]), 5e-7), `row ${i}: q${k + 1}`);
+  check(close(p.pose[0], Number(r[col("x")]), 5e-7) && close(p.pose[2], Number(r[col("z")]), 5e-7), `row ${i}: x, z`);
+  check(p.state === r[col("state")], `row ${i}: state '${p.state}' vs '${r[col("state")]}'`);
+  check(p.indicator_name === r[col("indicator")], `row ${i}: indicator`);
+  const j = joints[i].value;
+  for (let k = 0; k < nq; k++) check(j.position[k] === p.q[k], `row ${i}: joint_states position ${k}`);
+  check(poses[i].value.pose.position.x === p.pose[0], `row ${i}: tool_pose x`);
+  compared++;
+  if (failures > 20) break;
+}
+check(compared === wanted.length, `${compared} of ${wanted.length} rows compared`);
+check(events.some((e) => e.value.name === "supervisor"), "the supervisor's transitions in /avteleop/events");
+console.log(
+  `${file}: ${total} messages on ${reader.channelsById.size} channels in ${reader.chunkIndexes.length} chunks; ` +
+    `${compared} periods equal to the CSV's rows; ${events.length} events; CRCs checked; ${failures} failures`,
+);
+process.exit(failures ? 1 : 0);

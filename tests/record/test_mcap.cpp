@@ -1,0 +1,246 @@
+// The MCAP writer and reader of core/record: structure, CRCs, indexes, a file cut short at any
+// byte, corruption, a full disk; the period message's round trip. (The reference reader's view of
+// the same files: check_recording.mjs, run by recording_test.sh.)
+#include <algorithm>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include <doctest/doctest.h>
+
+#include "avt/mcap/cdr.h"
+#include "avt/mcap/mcap.h"
+#include "avt/record/session_recorder.h"
+#include "test_support.h"
+
+using namespace avt::mcap;
+using avt::record::DecodePeriodState;
+using avt::record::EncodePeriodState;
+
+namespace {
+
+std::vector<uint8_t> ReadBytes(const std::filesystem::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+void WriteBytes(const std::filesystem::path& p, const uint8_t* data, size_t n) {
+  std::ofstream out(p, std::ios::binary);
+  out.write(reinterpret_cast<const char*>(data), static_cast<std::streamsize>(n));
+}
+
+// 2 channels, `n` messages each 10 ms apart, chunks of ~2 KiB: many chunks
+std::filesystem::path Sample(const std::filesystem::path& dir, int n, const std::string& compression = "zstd") {
+  const auto file = dir / ("sample_" + (compression.empty() ? std::string("none") : compression) + ".mcap");
+  McapWriter w;
+  McapOptions o;
+  o.compression = compression;
+  o.chunk_bytes = 2048;
+  o.chunk_seconds = 1e9;
+  o.sync = false;
+  REQUIRE_MESSAGE(w.Open(file, o), w.error());
+  const uint16_t s = w.AddSchema("test/msg/Counter", "ros2msg", "uint32 n\n");
+  const uint16_t a = w.AddChannel(s, "/a", "cdr", {{"k", "v"}});
+  const uint16_t b = w.AddChannel(s, "/b", "cdr");
+  REQUIRE(w.Attach("cell.toml", "application/toml", "name = \"x\"\n", 5, 6));
+  REQUIRE(w.AddMetadata("avteleop", {{"version", "1"}}));
+  for (int i = 0; i < n; ++i) {
+    CdrWriter c;
+    c.U32(static_cast<uint32_t>(i));
+    REQUIRE(w.Write(i % 2 ? b : a, 1000000000ull + 10000000ull * i, 0, c.bytes().data(), c.bytes().size()));
+  }
+  REQUIRE_MESSAGE(w.Close(), w.error());
+  CHECK(w.chunk_count() > 5);
+  return file;
+}
+
+uint32_t Value(const McapMessage& m) {
+  CdrReader r(m.data.data(), m.data.size());
+  const uint32_t v = r.U32();
+  REQUIRE(r.ok());
+  return v;
+}
+
+}  // namespace
+
+TEST_CASE("CRC-32 is zlib's") {
+  CHECK(Crc32("123456789", 9) == 0xCBF43926u);
+  CHECK(Crc32("6789", 4, Crc32("12345", 5)) == 0xCBF43926u);  // chained
+}
+
+TEST_CASE("a file written is read back whole: schemas, channels, messages in order, attachments, metadata, summary") {
+  const auto dir = avt::test::ScratchDir("record_roundtrip");
+  for (const std::string compression : {"zstd", ""}) {
+    const auto file = Sample(dir, 1000, compression);
+    McapContent c;
+    std::string error;
+    REQUIRE_MESSAGE(McapRead(file, &c, &error), error);
+    CHECK(c.complete);
+    CHECK(c.has_summary);
+    CHECK(c.stopped.empty());
+    CHECK(c.profile == "ros2");
+    CHECK(c.schemas.size() == 1);
+    REQUIRE(c.channels.size() == 2);
+    CHECK(c.channels.at(1).topic == "/a");
+    CHECK(c.channels.at(1).metadata == StringMap{{"k", "v"}});
+    REQUIRE(c.messages.size() == 1000);
+    for (size_t i = 0; i < c.messages.size(); ++i) {
+      CHECK(Value(c.messages[i]) == i);
+      CHECK(c.messages[i].sequence == i / 2);  // per channel
+      CHECK(c.messages[i].log_time == 1000000000ull + 10000000ull * i);
+    }
+    REQUIRE(c.attachments.size() == 1);
+    CHECK(c.attachments[0].data == "name = \"x\"\n");
+    REQUIRE(c.metadata.size() == 1);
+    CHECK(c.metadata[0].second == StringMap{{"version", "1"}});
+    CHECK(c.valid_bytes == std::filesystem::file_size(file));
+  }
+}
+
+TEST_CASE("a file cut short at any byte gives every message of its whole chunks; recovered, it is complete") {
+  const auto dir = avt::test::ScratchDir("record_truncated");
+  const auto file = Sample(dir, 400);
+  const auto bytes = ReadBytes(file);
+  McapContent whole;
+  std::string error;
+  REQUIRE(McapRead(file, &whole, &error));
+  size_t previous = 0, cuts = 0;
+  for (size_t n = 8; n < bytes.size(); n += 37) {
+    const auto cut = dir / "cut.mcap";
+    WriteBytes(cut, bytes.data(), n);
+    McapContent c;
+    REQUIRE(McapRead(cut, &c, &error));
+    CHECK(!c.complete);
+    CHECK(!c.stopped.empty());
+    CHECK(c.valid_bytes <= n);
+    // a prefix of the whole file's messages, never fewer than at a shorter cut
+    REQUIRE(c.messages.size() <= whole.messages.size());
+    for (size_t i = 0; i < c.messages.size(); ++i) CHECK(c.messages[i].data == whole.messages[i].data);
+    CHECK(c.messages.size() >= previous);
+    previous = c.messages.size();
+    ++cuts;
+  }
+  CHECK(cuts > 50);
+  // cut just before the data end: every chunk is there
+  const auto cut = dir / "cut.mcap";
+  WriteBytes(cut, bytes.data(), bytes.size() - 200);
+  McapContent c;
+  REQUIRE(McapRead(cut, &c, &error));
+  CHECK(c.messages.size() == whole.messages.size());
+  const auto recovered = dir / "recovered.mcap";
+  REQUIRE_MESSAGE(McapWriteAll(c, recovered, &error), error);
+  McapContent r;
+  REQUIRE(McapRead(recovered, &r, &error));
+  CHECK(r.complete);
+  CHECK(r.messages.size() == whole.messages.size());
+  CHECK(r.attachments.size() == 1);
+  for (size_t i = 0; i < r.messages.size(); ++i) CHECK(r.messages[i].sequence == whole.messages[i].sequence);
+}
+
+TEST_CASE("a corrupted chunk stops the reading there, saying where; not MCAP at all is an error") {
+  const auto dir = avt::test::ScratchDir("record_corrupt");
+  const auto file = Sample(dir, 400, "");
+  auto bytes = ReadBytes(file);
+  // message 200's value, inside its (uncompressed) chunk: the chunk's CRC catches it
+  const uint8_t pattern[] = {0x00, 0x01, 0x00, 0x00, 200, 0x00, 0x00, 0x00};
+  const auto found = std::search(bytes.begin(), bytes.end(), std::begin(pattern), std::end(pattern));
+  REQUIRE(found != bytes.end());
+  const size_t at = static_cast<size_t>(found - bytes.begin()) + 4;
+  bytes[at] ^= 0x5A;
+  const auto bad = dir / "bad.mcap";
+  WriteBytes(bad, bytes.data(), bytes.size());
+  McapContent c;
+  std::string error;
+  REQUIRE(McapRead(bad, &c, &error));
+  CHECK(!c.complete);
+  MESSAGE("flipped byte " << at << ": " << c.stopped << "; " << c.messages.size() << " messages before it");
+  CHECK(c.stopped.find("a chunk whose CRC does not match at byte") != std::string::npos);
+  CHECK(c.messages.size() <= 200);
+  CHECK(c.messages.size() > 150);  // the chunks before it (~60 messages each)
+  // a byte outside the chunks (a message index): the data section's CRC
+  auto bytes2 = ReadBytes(file);
+  bytes2[bytes2.size() - 300] ^= 0x01;
+  WriteBytes(bad, bytes2.data(), bytes2.size());
+  REQUIRE(McapRead(bad, &c, &error));
+  MESSAGE("flipped byte " << bytes2.size() - 300 << " of " << bytes2.size() << ": " << c.stopped);
+  CHECK(!c.complete);
+  const auto text = dir / "text.mcap";
+  std::ofstream(text) << "name = \"not a recording\"\n";
+  CHECK(!McapRead(text, &c, &error));
+  CHECK(error.find("not an MCAP file") != std::string::npos);
+  CHECK(!McapRead(dir / "absent.mcap", &c, &error));
+}
+
+TEST_CASE("a full disk fails the writer with the file and the reason, and nothing crashes") {
+  if (!std::filesystem::exists("/dev/full")) return;
+  McapWriter w;
+  McapOptions o;
+  o.chunk_bytes = 1024;
+  o.sync = false;
+  // /dev/full opens, and every write that reaches it fails with ENOSPC
+  if (!w.Open("/dev/full", o)) {
+    CHECK(w.error().find("No space left") != std::string::npos);
+    return;
+  }
+  const uint16_t s = w.AddSchema("x", "ros2msg", "uint32 n\n");
+  const uint16_t ch = w.AddChannel(s, "/x", "cdr");
+  std::vector<uint8_t> payload(512, 7);
+  bool failed = false;
+  for (int i = 0; i < 1000 && !failed; ++i) failed = !w.Write(ch, static_cast<uint64_t>(i), 0, payload.data(), payload.size());
+  CHECK(failed);
+  CHECK(w.failed());
+  CHECK(w.error().find("/dev/full") != std::string::npos);
+  CHECK(w.error().find("No space left") != std::string::npos);
+  CHECK(!w.Close());
+}
+
+TEST_CASE("a period's message holds the CSV row's every column and decodes back") {
+  avt::cell::PeriodRecord r;
+  r.t = 12.34;
+  r.joints = 6;
+  for (int i = 0; i < 6; ++i) r.q[static_cast<size_t>(i)] = 0.1 * i - 0.2;
+  r.pose = {0.5, -0.1, 0.3, 3.1, 0.01, -1.2};
+  r.p_ref = {0.51, -0.11, 0.31};
+  r.o_ref = {3.0, 0.02};
+  r.d = 0.0021;
+  r.normal = {0.0, 0.0, 1.0};
+  r.phi_d = 0.5;
+  r.approach_active = true;
+  r.has_force = true;
+  r.force = {0.1, 0.2, -4.5};
+  r.torque = {0.01, 0.02, 0.03};
+  r.force_normal = 4.5;
+  r.has_haptic_force = true;
+  r.haptic_force = {1, 2, 3};
+  r.level_norm = {0.1, 0.2, 0.3};
+  avt::cell::SetRecordState(&r, "holding:", "watchdog, robot_state late");
+  r.indicator = avt::safety::State::kStopped;
+  r.tool_speed = 0.02;
+  r.has_stylus = true;
+  r.stylus = {0.4, 0.0, 0.5};
+  r.has_device = true;
+  r.device_force = {0.3, 0.2, 0.1};
+  r.wall_penetration = 0.001;
+  r.has_vision = true;
+  r.intrusion = true;
+  r.fit_median = 0.0004;
+  const auto bytes = EncodePeriodState(r);
+  avt::cell::PeriodRecord back;
+  REQUIRE(DecodePeriodState(bytes.data(), bytes.size(), &back));
+  CHECK(back.t == r.t);
+  CHECK(back.joints == 6);
+  CHECK(back.q == r.q);
+  CHECK(back.pose == r.pose);
+  CHECK(back.force == r.force);
+  CHECK(back.torque == r.torque);
+  CHECK(std::string(back.state) == "holding:watchdog; robot_state late");
+  CHECK(back.indicator == avt::safety::State::kStopped);
+  CHECK(back.stylus == r.stylus);
+  CHECK(back.fit_median == r.fit_median);
+  CHECK(back.intrusion);
+  // cut short anywhere: refused, never read past the end
+  for (size_t n = 0; n < bytes.size(); ++n) CHECK(!DecodePeriodState(bytes.data(), n, &back));
+}
