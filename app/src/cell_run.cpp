@@ -139,27 +139,14 @@ CellRunSummary RunCell(const config::CellConfig& nominal_cell, const CellRunOpti
   workpiece.SetPose(X_BW_nominal);
 
   // the outputs, checked before any plugin starts (an empty path: no log — snapshots, the GUI)
+  cell::StampedCloudExchange record_cloud;  // vision's clouds to the recording
+  record::SessionRecorder session;          // outlives the journal's writer that feeds it
   cell::Journal journal;
   if (!log_file.empty() && !journal.OpenLog(log_file, chain.num_joints())) {
     throw ConfigError(log_file.string(), "", journal.log().error());
   }
   double now = 0.0;
   journal.SetClock(&now);
-  record::SessionRecorder session;
-  if (!options.record_file.empty()) {
-    record::SessionInfo info;
-    for (int i = 0; i < chain.num_joints(); ++i) info.joint_names.push_back(chain.joint(i).name);
-    info.base_frame = cell.robot.base_link;
-    info.tool_frame = cell.robot.tip_link;
-    info.attachments = options.record_attachments;
-    if (info.attachments.empty() && !cell.source.empty()) info.attachments.push_back(cell.source);
-    info.start_epoch_s =
-        std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
-    info.metadata = {{"avteleop", AVT_VERSION_STRING}, {"cell", cell.name}, {"cell_file", cell.source.string()}};
-    std::string error;
-    if (!session.Open(options.record_file, info, &error)) throw ConfigError(options.record_file.string(), "", error);
-    journal.SetSink(&session);
-  }
 
   const plugin_host::PluginRegistry registry;
   const bool robot_only = options.remote != nullptr;  // `avteleop cell`: the station is elsewhere
@@ -171,6 +158,24 @@ CellRunSummary RunCell(const config::CellConfig& nominal_cell, const CellRunOpti
   scene.SetClock(&runtime);
   runtime.SetRtLog(&cell::Journal::RtLog, &journal);
   cell::VisionRuntime vision(cell, runtime, chain, X_BW_nominal, register_at_start, options.realtime, options.cloud_out);
+  if (!options.record_file.empty()) {
+    record::SessionInfo info;
+    for (int i = 0; i < chain.num_joints(); ++i) info.joint_names.push_back(chain.joint(i).name);
+    info.base_frame = cell.robot.base_link;
+    info.tool_frame = cell.robot.tip_link;
+    info.attachments = options.record_attachments;
+    if (info.attachments.empty() && !cell.source.empty()) info.attachments.push_back(cell.source);
+    info.start_epoch_s =
+        std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+    if (vision.enabled()) {
+      vision.SetCloudRecord(&record_cloud);
+      info.cloud = &record_cloud;
+    }
+    info.metadata = {{"avteleop", AVT_VERSION_STRING}, {"cell", cell.name}, {"cell_file", cell.source.string()}};
+    std::string error;
+    if (!session.Open(options.record_file, info, &error)) throw ConfigError(options.record_file.string(), "", error);
+    journal.SetSink(&session);
+  }
   FrameRecorder recorder(runtime, options.record_dir);
   if (options.misplacement && options.misplacement->registered && !vision.enabled()) {
     throw ConfigError(cell.source.string(), "plugins",

@@ -21,29 +21,29 @@ namespace {
 // stalls as a whole now and then. Measured on an idle machine with two SCHED_FIFO 99 threads
 // sleeping 1 ms for 60 s (`avteleop-bench wakeup`): worst wake-up 8.4 and 9.5 ms, 31 over 5 ms;
 // in the host, RSI answers up to 18.5 ms late. A KR C4 never stalls; this simulator and this PC do.
-enum class Tolerance {
-  kShipped,  // the shipped cell's: the robot silent after 2 cycles, watchdogs at 1.5 periods
-  kVmStalls, // silence after 10 cycles (40 ms), watchdogs at 4 periods (SAFETY.md: what a
-             // non-real-time host needs): a stall of the VM is not taken for the robot's stop
-};
+// The cell every case here runs: the shipped one with the tolerances a stalling host needs
+// (SAFETY.md): the robot silent after 10 cycles (40 ms) instead of 2, the Net F/T after 40 ms,
+// watchdogs at 5 periods. With the shipped 2 cycles a stall of the VM was taken for the robot's
+// stop: in experiment 1 (CI, 2026-12-17: once at 35.9 s; here 3-8 times per run), and in the
+// silent-controller case (CI: a fault at 1.8 s, before the controller went quiet at 6 s). The
+// two-cycle detection itself is tested without processes in tests/plugins/kuka_rsi.
+constexpr double kSilenceCycles = 10.0;
 
 // The shipped RSI cell with absolute paths (and, for 12 ms, the 12 ms cycle), in `dir`
-std::string Cell(const std::filesystem::path& dir, double cycle, Tolerance tolerance) {
+std::string Cell(const std::filesystem::path& dir, double cycle) {
   std::string text = ReadAll(avt::test::SourceDir() / "assets/cells/kuka_rsi.toml");
   const std::string assets = (avt::test::SourceDir() / "assets").string() + "/";
   for (size_t at = text.find("\"../"); at != std::string::npos; at = text.find("\"../", at)) text.replace(at + 1, 3, assets);
   const auto at = text.find("cycle = 0.004");
   REQUIRE(at != std::string::npos);
   text.replace(at, 13, cycle == 0.004 ? "cycle = 0.004" : "cycle = 0.012");
-  if (tolerance == Tolerance::kVmStalls) {
-    text.insert(text.find('\n', at) + 1, "silence_cycles = 10\n");
-    const auto ft = text.find("counts_per_force");
-    REQUIRE(ft != std::string::npos);
-    text.insert(ft, "silence = 0.04\n");
-    const auto safety = text.find("[safety]\n");
-    REQUIRE(safety != std::string::npos);
-    text.insert(safety + 9, "watchdog_periods = 4\n");
-  }
+  text.insert(text.find('\n', at) + 1, "silence_cycles = " + std::to_string(kSilenceCycles) + "\n");
+  const auto ft = text.find("counts_per_force");
+  REQUIRE(ft != std::string::npos);
+  text.insert(ft, "silence = 0.04\n");
+  const auto safety = text.find("[safety]\n");
+  REQUIRE(safety != std::string::npos);
+  text.insert(safety + 9, "watchdog_periods = 5\n");  // after the plugin's 40 ms: its fault is the first word
   const auto file = dir / "kuka_rsi.toml";
   std::ofstream(file) << text;
   return file.string();
@@ -97,7 +97,7 @@ uint64_t Count(const std::string& text, const std::string& pattern) {
 void Experiment1(double cycle) {
   const auto dir = avt::test::ScratchDir(cycle == 0.004 ? "drivers_experiment1_4ms" : "drivers_experiment1_12ms");
   const std::string scenario = Scenario("experiment1_three_points");
-  const std::string cell = Cell(dir, cycle, Tolerance::kVmStalls);
+  const std::string cell = Cell(dir, cycle);
   const DriverRun run = Run(dir, cell, scenario, 95.0,
                             {"rsi", "--cycle", cycle == 0.004 ? "0.004" : "0.012", "netft"});
   INFO("host:\n" << run.host << "\nsimulators:\n" << run.sim);
@@ -135,7 +135,7 @@ void Experiment1(double cycle) {
   CHECK(rejected == 0);
   // the controller's count is what stops a robot (Timeout late answers in a row); the plugin's
   // (over 1 ms) depends on the machine: 1 alone, 24 in a CI run; 233-299 with the controller
-  // counting 11-14 late on a day this VM stalled (see Tolerance)
+  // counting 11-14 late on a day this VM stalled (see kSilenceCycles)
   CHECK(run.sim.find("RSI stopped") == std::string::npos);
   CHECK(late * 100 < answers);
   CHECK(run.host.find("the supervisor stopped the robot") == std::string::npos);
@@ -147,15 +147,15 @@ TEST_CASE("drivers: experiment 1 on KUKA RSI (4 ms) and a Net F/T gives the simu
 
 TEST_CASE("drivers: experiment 1 on KUKA RSI (12 ms) and a Net F/T gives the simulated cell's figures") { Experiment1(0.012); }
 
-TEST_CASE("drivers: the controller goes quiet while engaged: the plugin's fault within two cycles stops the robot") {
+TEST_CASE("drivers: the controller goes quiet while engaged: the plugin's fault within its silence_cycles stops the robot") {
   const auto dir = avt::test::ScratchDir("drivers_silent");
-  const std::string cell = Cell(dir, 0.004, Tolerance::kShipped);
+  const std::string cell = Cell(dir, 0.004);
   const DriverRun run = Run(dir, cell, Scenario("experiment1_three_points"), 12.0, {"rsi", "--silent-after", "6", "netft"});
   INFO("host:\n" << run.host << "\nsimulators:\n" << run.sim);
   CHECK(run.host.find("the robot controller stopped sending RSI telegrams") != std::string::npos);
   CHECK(run.host.find("robot held: robot: its controller reports a fault or a stop") != std::string::npos);
-  // in the log: the last row whose joints changed, then the stop within two cycles and a host
-  // period (8 ms + 10 ms)
+  // in the log: the last row whose joints changed, then the stop within silence_cycles and a
+  // host period (40 ms + 10 ms)
   const auto rows = avt::test::ReadCsvLog(dir / "log.csv");
   double last_motion = -1.0, stopped = -1.0;
   std::string previous;
@@ -171,13 +171,13 @@ TEST_CASE("drivers: the controller goes quiet while engaged: the plugin's fault 
   REQUIRE(engaged);
   REQUIRE(stopped > 0.0);
   MESSAGE("last new joint state at " << last_motion << " s, stopped at " << stopped << " s");
-  CHECK(stopped - last_motion <= 0.008 + 0.010 + 0.0011);
+  CHECK(stopped - last_motion <= kSilenceCycles * 0.004 + 0.010 + 0.0011);
   CHECK(stopped > 5.9);
 }
 
 TEST_CASE("drivers: late answers past RSI's limit: the controller stops the robot and the host says why") {
   const auto dir = avt::test::ScratchDir("drivers_late");
-  const std::string cell = Cell(dir, 0.004, Tolerance::kShipped);
+  const std::string cell = Cell(dir, 0.004);
   // every telegram leaves the controller 3.8 ms into its 4 ms cycle: no answer can be in time
   const DriverRun run = Run(dir, cell, Scenario("experiment1_three_points"), 4.0,
                             {"rsi", "--late", "1:0.0038", "--timeout", "25", "netft"});

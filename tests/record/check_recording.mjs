@@ -19,8 +19,9 @@ import { decompress } from "fzstd";
 import { parse } from "@foxglove/rosmsg";
 import { MessageReader } from "@foxglove/rosmsg2-serialization";
 
-const [file, csvFile, mode] = process.argv.slice(2);
-const cut = mode === "--cut";
+const [file, csvFile, ...modes] = process.argv.slice(2);
+const cut = modes.includes("--cut");
+const expectCloud = modes.includes("--cloud");
 const bytes = new Uint8Array(readFileSync(file));
 let failures = 0;
 const check = (ok, what) => {
@@ -131,8 +132,27 @@ for (let i = 0; i < wanted.length && i < periods.length; i++) {
 }
 check(compared === wanted.length, `${compared} of ${wanted.length} rows compared`);
 check(events.some((e) => e.value.name === "supervisor"), "the supervisor's transitions in /avteleop/events");
+// vision's clouds: PointCloud2 with x y z distance as float32, every point finite, within the cell
+const clouds = decoded.get("/avteleop/cloud") ?? [];
+let cloudPoints = 0;
+if (expectCloud) check(clouds.length > 0, "clouds recorded");
+for (const { value: c } of clouds) {
+  const names = c.fields.map((f) => `${f.name}:${f.offset}:${f.datatype}`).join(",");
+  check(names === "x:0:7,y:4:7,z:8:7,distance:12:7", `cloud fields ${names}`);
+  check(c.point_step === 16 && c.data.length === c.width * 16 && c.height === 1, "cloud layout");
+  const view = new DataView(c.data.buffer, c.data.byteOffset, c.data.byteLength);
+  for (let i = 0; i < c.width; i++) {
+    const x = view.getFloat32(16 * i, true), z = view.getFloat32(16 * i + 8, true);
+    if (!(Number.isFinite(x) && Math.abs(x) < 10 && Number.isFinite(z) && Math.abs(z) < 10)) {
+      check(false, `cloud point ${i}: (${x}, ${z})`);
+      break;
+    }
+  }
+  cloudPoints += c.width;
+}
 console.log(
   `${file}: ${total} messages on ${reader.channelsById.size} channels in ${reader.chunkIndexes.length} chunks; ` +
-    `${compared} periods equal to the CSV's rows; ${events.length} events; CRCs checked; ${failures} failures`,
+    `${compared} periods equal to the CSV's rows; ${events.length} events; ${clouds.length} clouds ` +
+    `(${clouds.length ? Math.round(cloudPoints / clouds.length) : 0} points each); CRCs checked; ${failures} failures`,
 );
 process.exit(failures ? 1 : 0);

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The recording, checked by software nobody here wrote, and its failure modes:
 #   1. experiment 1 recorded: @mcap/core reads it (indexes, summary, CRCs), Foxglove's ROS 2
-#      parser decodes every message, the periods equal the CSV log's rows;
+#      parser decodes every message, the periods equal the CSV log's rows; a vision scenario's
+#      recording holds its clouds (PointCloud2, decoded and checked point by point);
 #   2. a --realtime run killed with SIGKILL mid-run: `avteleop recover` makes the file whole, and
 #      it holds every period older than 1 s before the kill (the CSV's last row stands for it);
 #   3. the recording on a full filesystem (a 256 KiB tmpfs this test mounts; /dev/full without
@@ -41,6 +42,12 @@ node "$js/check_recording.mjs" "$work/run.mcap" "$work/run.csv" || fail "the ref
 "$avteleop" report "$work/run.mcap" --out "$work/report" >"$work/report.out" 2>&1 || fail "report of the recording"
 "$avteleop" report "$work/run.csv" --out "$work/report_csv" >/dev/null 2>&1 || fail "report of the CSV"
 cmp -s "$work/report/summary.json" "$work/report_csv/summary.json" || fail "the recording's report differs from the CSV's"
+
+# 1b. a cell with cameras: vision's clouds too
+"$avteleop" run --headless --scenario "$src/assets/scenarios/vision_no_intrusion.toml" --duration 4 \
+  --record "$work/vision.mcap" --log "$work/vision.csv" --out "$work" >"$work/vision.out" 2>&1 || fail "the vision run exited $?"
+grep "recording" "$work/vision.out"
+node "$js/check_recording.mjs" "$work/vision.mcap" "$work/vision.csv" --cloud || fail "the reference reader on a vision run"
 
 # 2. killed with SIGKILL mid-run
 "$avteleop" run --headless --realtime --scenario "$scenario" --duration 30 --record "$work/killed.mcap" \

@@ -250,7 +250,7 @@ void VisionRuntime::Process(const Job& job) {
       intrusion.largest_cluster = group.largest_cluster;
       intrusion.centre = group.centre;
     }
-    if (cloud_out_) {  // what the operator sees: the checked cloud, coloured by its distance to the model
+    if (cloud_out_ || cloud_record_) {  // what the operator sees: the checked cloud, with its distance to the model
       const auto& cloud = vision_->cloud();
       const auto& d = vision_->distances();
       for (size_t i = 0; i < cloud.size(); ++i) {
@@ -282,6 +282,12 @@ void VisionRuntime::Process(const Job& job) {
     auto& out = cloud_out_->WriteBuffer();
     out.assign(merged_.begin(), merged_.end());
     cloud_out_->Publish();
+  }
+  if (cloud_record_) {
+    auto& out = cloud_record_->WriteBuffer();
+    out.t = t;
+    out.points.assign(merged_.begin(), merged_.end());
+    cloud_record_->Publish();
   }
 }
 

@@ -3,12 +3,15 @@
 #include <Eigen/Geometry>
 
 #include <cmath>
+#include <cstring>
 #include <cstdio>
 #include <fstream>
 #include <map>
 #include <sstream>
 
 #include "avt/mcap/cdr.h"
+
+static_assert(sizeof(avt::render::CloudPoint) == 16, "a cloud point is 4 float32: x y z distance");
 
 namespace avt::record {
 
@@ -37,6 +40,12 @@ const std::map<std::string, std::string>& Definitions() {
     d["geometry_msgs/Wrench"] = "geometry_msgs/Vector3 force\ngeometry_msgs/Vector3 torque\n";
     d["sensor_msgs/msg/JointState"] =
         "std_msgs/Header header\nstring[] name\nfloat64[] position\nfloat64[] velocity\nfloat64[] effort\n";
+    d["sensor_msgs/PointField"] =
+        "uint8 INT8=1\nuint8 UINT8=2\nuint8 INT16=3\nuint8 UINT16=4\nuint8 INT32=5\nuint8 UINT32=6\nuint8 FLOAT32=7\n"
+        "uint8 FLOAT64=8\nstring name\nuint32 offset\nuint8 datatype\nuint32 count\n";
+    d["sensor_msgs/msg/PointCloud2"] =
+        "std_msgs/Header header\nuint32 height\nuint32 width\nsensor_msgs/PointField[] fields\nbool is_bigendian\n"
+        "uint32 point_step\nuint32 row_step\nuint8[] data\nbool is_dense\n";
     d["tf2_msgs/msg/TFMessage"] = "geometry_msgs/TransformStamped[] transforms\n";
     d["geometry_msgs/msg/PoseStamped"] = "std_msgs/Header header\ngeometry_msgs/Pose pose\n";
     d["geometry_msgs/msg/PointStamped"] = "std_msgs/Header header\ngeometry_msgs/Point point\n";
@@ -93,6 +102,7 @@ const std::map<std::string, std::vector<std::string>>& Dependencies() {
       {"geometry_msgs/msg/WrenchStamped",
        {"std_msgs/Header", "builtin_interfaces/Time", "geometry_msgs/Wrench", "geometry_msgs/Vector3"}},
       {"rcl_interfaces/msg/Log", {"builtin_interfaces/Time"}},
+      {"sensor_msgs/msg/PointCloud2", {"std_msgs/Header", "builtin_interfaces/Time", "sensor_msgs/PointField"}},
       {"avteleop_msgs/msg/PeriodState", {}},
   };
   return deps;
@@ -222,6 +232,7 @@ bool SessionRecorder::Open(const std::filesystem::path& file, const SessionInfo&
   if (info.has_wrench) wrench_ = channel("geometry_msgs/msg/WrenchStamped", "/avteleop/wrench");
   period_ = channel("avteleop_msgs/msg/PeriodState", "/avteleop/period");
   events_ = channel("rcl_interfaces/msg/Log", "/avteleop/events");
+  if (info.cloud) cloud_ = channel("sensor_msgs/msg/PointCloud2", "/avteleop/cloud");
   const auto now_ns = static_cast<uint64_t>(info.start_epoch_s * 1e9);
   for (const auto& path : info.attachments) {
     bool ok = false;
@@ -336,8 +347,42 @@ void SessionRecorder::OnEvent(const cell::JournalEvent& e) {
   Put(events_, e.t, w.bytes());
 }
 
+void SessionRecorder::PutCloud() {
+  if (!info_.cloud || !info_.cloud->Take()) return;
+  const cell::StampedCloud& c = info_.cloud->Read();
+  if (c.t - last_cloud_t_ < 1.0 / std::max(1e-3, info_.cloud_hz) - 1e-9 || c.points.empty()) return;
+  last_cloud_t_ = c.t;
+  const size_t stride = (c.points.size() + info_.cloud_points - 1) / std::max<size_t>(1, info_.cloud_points);
+  const uint32_t n = static_cast<uint32_t>((c.points.size() + stride - 1) / stride);
+  CdrWriter w;
+  Header(&w, info_.start_epoch_s + c.t, info_.base_frame);
+  w.U32(1);  // height: unordered
+  w.U32(n);  // width
+  w.U32(4);  // fields
+  const char* names[] = {"x", "y", "z", "distance"};
+  for (uint32_t k = 0; k < 4; ++k) {
+    w.String(names[k]);
+    w.U32(4 * k);
+    w.U8(7);  // FLOAT32
+    w.U32(1);
+  }
+  w.Bool(false);
+  w.U32(16);
+  w.U32(16 * n);
+  w.U32(16 * n);
+  std::vector<uint8_t> data(16 * static_cast<size_t>(n));
+  size_t at = 0;
+  for (size_t i = 0; i < c.points.size(); i += stride, at += 16) std::memcpy(data.data() + at, &c.points[i], 16);
+  w.Raw(data.data(), data.size());
+  w.Bool(true);
+  Put(cloud_, c.t, w.bytes());
+  ++clouds_;
+}
+
 void SessionRecorder::OnDrained() {
-  if (!closed_ && !writer_.failed()) writer_.Tick();
+  if (closed_) return;
+  PutCloud();
+  if (!writer_.failed()) writer_.Tick();
 }
 
 bool SessionRecorder::Close() {
@@ -359,8 +404,10 @@ std::string SessionRecorder::Summary() const {
   } else {
     const double mb = static_cast<double>(writer_.bytes_written()) / 1e6;
     const double raw = static_cast<double>(writer_.uncompressed_bytes()) / 1e6;
-    std::snprintf(line, sizeof line, "recording %s: %llu messages in %u chunks, %.2f MB (%.2f MB of messages before compression)",
-                  writer_.path().c_str(), static_cast<unsigned long long>(writer_.message_count()), writer_.chunk_count(), mb, raw);
+    std::snprintf(line, sizeof line,
+                  "recording %s: %llu messages (%llu clouds) in %u chunks, %.2f MB (%.2f MB of messages before compression)",
+                  writer_.path().c_str(), static_cast<unsigned long long>(writer_.message_count()),
+                  static_cast<unsigned long long>(clouds_), writer_.chunk_count(), mb, raw);
   }
   return line;
 }

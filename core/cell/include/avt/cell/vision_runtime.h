@@ -39,6 +39,13 @@ namespace avt::cell {
 // model, handed from the vision thread to the GUI without a lock.
 using CloudExchange = TripleBuffer<std::vector<render::CloudPoint>>;
 
+// The same cloud with the run's time it was checked at, for a second consumer (the recording).
+struct StampedCloud {
+  double t = 0.0;
+  std::vector<render::CloudPoint> points;
+};
+using StampedCloudExchange = TripleBuffer<StampedCloud>;
+
 
 struct VisionRuntimeStats {
   int registrations = 0;                  // accepted (a refused one is logged and retried)
@@ -66,6 +73,8 @@ class VisionRuntime {
   ~VisionRuntime();
 
   bool enabled() const { return !runtime_.depth_cameras().empty(); }
+  // A second place each checked cloud goes, with its time (the recording). [before the first Update]
+  void SetCloudRecord(StampedCloudExchange* out) { cloud_record_ = out; }
   // The frames the cameras delivered this period (after CellRuntime::BeginStep): processed now, or
   // copied to the vision thread when it is idle (dropped when it is still busy: counted). Returns
   // true when the workpiece pose in use changed (a registration was accepted). [the cell's thread]
@@ -120,6 +129,7 @@ class VisionRuntime {
   std::vector<int> visual_objects_;
   std::vector<Eigen::Isometry3d> X_BV_;
   CloudExchange* cloud_out_ = nullptr;
+  StampedCloudExchange* cloud_record_ = nullptr;
   // shared between the cell's thread and the vision thread
   std::atomic<bool> need_registration_{false}, registered_{false}, intrusion_now_{false};
   std::atomic<double> last_intrusion_s_{-1e9}, fit_median_{0.0};

@@ -42,6 +42,11 @@ class CdrWriter {
     I32(sec);
     U32(static_cast<uint32_t>((s - sec) * 1e9));
   }
+  // bytes as they are (a uint8[] after its count)
+  void Raw(const void* p, size_t n) {
+    const auto* c = static_cast<const uint8_t*>(p);
+    b_.insert(b_.end(), c, c + n);
+  }
   const std::vector<uint8_t>& bytes() const { return b_; }
 
  private:

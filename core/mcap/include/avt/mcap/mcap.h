@@ -34,7 +34,9 @@ struct McapOptions {
   std::string compression = "zstd"; // "zstd" or "" (none)
   int zstd_level = 3;
   size_t chunk_bytes = 1u << 20;    // a chunk is closed at this many uncompressed bytes ...
-  double chunk_seconds = 1.0;       // ... or this much log time, or this long open (wall clock)
+  // ... or this much log time, or this long open (wall clock): 0.9 s, so that with a writer that
+  // looks every 50 ms (the journal's) no message is more than 1 s older than its chunk on disk
+  double chunk_seconds = 0.9;
   bool sync = true;                 // fdatasync after each chunk (a power cut keeps what was synced)
 };
 

@@ -13,6 +13,8 @@
 //                                                            indicator, haptic force, stylus, ... (= a CSV row)
 //   /avteleop/events        rcl_interfaces/msg/Log           state transitions with their reasons, the
 //                                                            host's and the plugins' messages (each event)
+//   /avteleop/cloud         sensor_msgs/msg/PointCloud2      vision's checked cloud (x y z, and each point's
+//                                                            distance to the model), decimated (cells with cameras)
 // Attachments: the cell and scenario files as run. Metadata "avteleop": version, plugins, cell.
 //
 // A write error (a full disk) stops the recording, loudly, once; the run and its CSV log go on,
@@ -25,6 +27,7 @@
 #include <vector>
 
 #include "avt/cell/journal.h"
+#include "avt/cell/vision_runtime.h"
 #include "avt/mcap/mcap.h"
 
 namespace avt::record {
@@ -37,6 +40,11 @@ struct SessionInfo {
   mcap::StringMap metadata;                              // version, plugins, ...
   double start_epoch_s = 0.0;                      // the wall clock at the run's t = 0 (the messages' time base)
   bool has_wrench = true;
+  // vision's checked clouds (null: the cell has no cameras), at most cloud_hz a second and
+  // cloud_points points each (every k-th point)
+  cell::StampedCloudExchange* cloud = nullptr;
+  double cloud_hz = 2.0;
+  size_t cloud_points = 5000;
   mcap::McapOptions options;
 };
 
@@ -55,6 +63,7 @@ class SessionRecorder : public cell::JournalSink {
   const std::string& error() const { return writer_.error(); }
   uint64_t messages() const { return writer_.message_count(); }
   uint64_t dropped() const { return dropped_; }
+  uint64_t clouds() const { return clouds_; }
   uint64_t bytes() const { return writer_.bytes_written(); }
   uint64_t message_bytes() const { return writer_.uncompressed_bytes(); }  // the chunks' records before compression
   // One line for the run's summary: the file, messages, chunks, sizes, or why it stopped.
@@ -64,7 +73,10 @@ class SessionRecorder : public cell::JournalSink {
   void Put(uint16_t channel, double t, const std::vector<uint8_t>& bytes);
   mcap::McapWriter writer_;
   SessionInfo info_;
-  uint16_t joints_ = 0, tf_ = 0, pose_ = 0, reference_ = 0, wrench_ = 0, period_ = 0, events_ = 0;
+  void PutCloud();
+  uint16_t joints_ = 0, tf_ = 0, pose_ = 0, reference_ = 0, wrench_ = 0, period_ = 0, events_ = 0, cloud_ = 0;
+  double last_cloud_t_ = -1e9;
+  uint64_t clouds_ = 0;
   uint64_t dropped_ = 0;
   bool announced_ = false;
   bool closed_ = false;
