@@ -167,6 +167,17 @@ TEST_CASE("a corrupted chunk stops the reading there, saying where; not MCAP at 
   REQUIRE(McapRead(bad, &c, &error));
   MESSAGE("flipped byte " << bytes2.size() - 300 << " of " << bytes2.size() << ": " << c.stopped);
   CHECK(!c.complete);
+  // a footer whose summary start points past the footer (fuzz_mcap's finding): refused, not read
+  auto bytes3 = ReadBytes(file);
+  const size_t footer = bytes3.size() - 8 - (1 + 8 + 20);
+  REQUIRE(bytes3[footer] == 0x02);
+  const uint64_t beyond = 1ull << 40;
+  std::memcpy(bytes3.data() + footer + 9, &beyond, 8);
+  WriteBytes(bad, bytes3.data(), bytes3.size());
+  REQUIRE(McapRead(bad, &c, &error));
+  CHECK(!c.complete);
+  CHECK(c.stopped.find("summary start") != std::string::npos);
+  CHECK(c.messages.size() == 400);
   const auto text = dir / "text.mcap";
   std::ofstream(text) << "name = \"not a recording\"\n";
   CHECK(!McapRead(text, &c, &error));

@@ -620,6 +620,9 @@ bool McapReadBytes(const uint8_t* data, size_t size, const std::string& name, Mc
       why = "no magic after the footer";
     } else if (data_end_at && data_crc != 0 && Crc32(bytes.data(), data_end_at) != data_crc) {
       why = "the data section's CRC does not match";
+    } else if (summary_start && (summary_start < 8 || summary_start > footer_at)) {
+      // (found by fuzz_mcap: a footer pointing past itself made the CRC read beyond the file)
+      why = "the footer's summary start (" + std::to_string(summary_start) + ") is not inside the file";
     } else if (summary_start && summary_crc != 0 &&
                Crc32(bytes.data() + summary_start, footer_at + 9 + 16 - summary_start) != summary_crc) {
       why = "the summary's CRC does not match";
