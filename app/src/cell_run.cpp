@@ -167,6 +167,7 @@ CellRunSummary RunCell(const config::CellConfig& nominal_cell, const CellRunOpti
     if (info.attachments.empty() && !cell.source.empty()) info.attachments.push_back(cell.source);
     info.start_epoch_s =
         std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+    info.has_wrench = runtime.has_wrench();
     if (vision.enabled()) {
       vision.SetCloudRecord(&record_cloud);
       info.cloud = &record_cloud;

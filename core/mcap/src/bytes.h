@@ -70,6 +70,8 @@ class Reader {
     p_ += n;
     return true;
   }
+  // What was read does not make sense (a nested length beyond its record): every later read fails.
+  void Fail() { ok_ = false; }
 
  private:
   const uint8_t* p_;

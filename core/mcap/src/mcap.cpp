@@ -54,7 +54,7 @@ StringMap GetMap(Reader* r) {
   StringMap out;
   const uint32_t n = r->U32();
   if (!r->ok() || r->left() < n) {
-    r->Skip(r->left() + 1);
+    r->Fail();
     return out;
   }
   Reader m(r->here(), n);
@@ -64,11 +64,30 @@ StringMap GetMap(Reader* r) {
     std::string v = m.Str();
     if (m.ok()) out.emplace_back(std::move(k), std::move(v));
   }
-  if (!m.ok()) r->Skip(r->left() + 1);
+  if (!m.ok()) r->Fail();
   return out;
 }
 
 }  // namespace
+
+std::vector<uint8_t> McapWriter::SchemaRecord(const Schema& s) {
+  Bytes b;
+  b.U16(s.id);
+  b.Str(s.name);
+  b.Str(s.encoding);
+  b.Str(s.data);  // u32-prefixed bytes
+  return Record(kSchema, b);
+}
+
+std::vector<uint8_t> McapWriter::ChannelRecord(const Channel& c) {
+  Bytes b;
+  b.U16(c.id);
+  b.U16(c.schema_id);
+  b.Str(c.topic);
+  b.Str(c.encoding);
+  PutMap(&b, c.metadata);
+  return Record(kChannel, b);
+}
 
 uint32_t Crc32(const void* data, size_t size, uint32_t previous) {
   static const std::array<uint32_t, 256> table = MakeTable();
@@ -125,12 +144,7 @@ bool McapWriter::Open(const std::filesystem::path& file, const McapOptions& opti
 
 uint16_t McapWriter::AddSchema(const std::string& name, const std::string& encoding, const std::string& data) {
   Schema s{static_cast<uint16_t>(schemas_.size() + 1), name, encoding, data};
-  Bytes b;
-  b.U16(s.id);
-  b.Str(s.name);
-  b.Str(s.encoding);
-  b.Str(s.data);  // u32-prefixed bytes
-  Emit(Record(kSchema, b));
+  Emit(SchemaRecord(s));
   schemas_.push_back(std::move(s));
   return schemas_.back().id;
 }
@@ -138,13 +152,7 @@ uint16_t McapWriter::AddSchema(const std::string& name, const std::string& encod
 uint16_t McapWriter::AddChannel(uint16_t schema_id, const std::string& topic, const std::string& message_encoding,
                                 const StringMap& metadata) {
   Channel c{static_cast<uint16_t>(channels_.size() + 1), schema_id, topic, message_encoding, metadata};
-  Bytes b;
-  b.U16(c.id);
-  b.U16(c.schema_id);
-  b.Str(c.topic);
-  b.Str(c.encoding);
-  PutMap(&b, c.metadata);
-  Emit(Record(kChannel, b));
+  Emit(ChannelRecord(c));
   channels_.push_back(std::move(c));
   return channels_.back().id;
 }
@@ -292,25 +300,10 @@ bool McapWriter::Close() {
       groups.push_back({opcode, start, offset_ - start});
     };
     std::vector<std::vector<uint8_t>> records;
-    for (const auto& s : schemas_) {
-      Bytes b;
-      b.U16(s.id);
-      b.Str(s.name);
-      b.Str(s.encoding);
-      b.Str(s.data);
-      records.push_back(Record(kSchema, b));
-    }
+    for (const auto& s : schemas_) records.push_back(SchemaRecord(s));
     group(kSchema, records);
     records.clear();
-    for (const auto& c : channels_) {
-      Bytes b;
-      b.U16(c.id);
-      b.U16(c.schema_id);
-      b.Str(c.topic);
-      b.Str(c.encoding);
-      PutMap(&b, c.metadata);
-      records.push_back(Record(kChannel, b));
-    }
+    for (const auto& c : channels_) records.push_back(ChannelRecord(c));
     group(kChannel, records);
     records.clear();
     {
@@ -420,9 +413,19 @@ uint16_t McapContent::ChannelOf(const std::string& topic) const {
 namespace {
 
 // The records of a chunk (or of the data section) into `out`; false with `why` at the first bad one.
-bool ReadRecords(const uint8_t* data, size_t size, bool in_chunk, McapContent* out, std::string* why, size_t* consumed,
-                 bool* footer_seen, uint64_t base_offset, uint32_t* data_crc_read, uint64_t* data_end_at,
-                 uint64_t* summary_start, uint64_t* summary_offset_start, uint32_t* summary_crc, uint64_t* footer_at) {
+// What the data end and the footer say, for the checks of a complete file
+struct SectionEnd {
+  bool footer = false;
+  uint32_t data_crc = 0, summary_crc = 0;
+  uint64_t data_end_at = 0, summary_start = 0, footer_at = 0;
+};
+
+// The records of the data section (`end` set) or of a chunk (`end` null: no chunk, data end or
+// footer may be in it) into `out`; false with `why` at the first bad one. `base_offset`: where
+// `data` is in the file, for messages.
+bool ReadRecords(const uint8_t* data, size_t size, uint64_t base_offset, McapContent* out, SectionEnd* end,
+                 std::string* why, size_t* consumed) {
+  const bool in_chunk = end == nullptr;
   size_t at = 0;
   auto where = [&](size_t p) { return " at byte " + std::to_string(base_offset + p); };
   while (at < size) {
@@ -512,16 +515,10 @@ bool ReadRecords(const uint8_t* data, size_t size, bool in_chunk, McapContent* o
           *consumed = at;
           return false;
         }
-        McapContent inner_into;
         std::string inner_why;
         size_t inner_consumed = 0;
-        bool unused = false;
-        uint32_t u32 = 0;
-        uint64_t u64a = 0, u64b = 0, u64c = 0, u64d = 0;
         // the chunk's records go straight into `out` (they refer to its channels)
-        if (!ReadRecords(plain.data(), plain.size(), true, out, &inner_why, &inner_consumed, &unused, 0, &u32, &u64a,
-                         &u64b, &u64c, &u32, &u64d) ||
-            !inner_why.empty()) {
+        if (!ReadRecords(plain.data(), plain.size(), 0, out, nullptr, &inner_why, &inner_consumed) || !inner_why.empty()) {
           *why = "inside the chunk" + where(at) + ": " + inner_why;
           *consumed = at;
           return false;
@@ -559,18 +556,18 @@ bool ReadRecords(const uint8_t* data, size_t size, bool in_chunk, McapContent* o
       }
       case kDataEnd:
         if (in_chunk) { record_ok = false; break; }
-        *data_crc_read = r.U32();
-        *data_end_at = base_offset + at;
+        end->data_crc = r.U32();
+        end->data_end_at = base_offset + at;
         record_ok = r.ok();
         break;
       case kFooter:
         if (in_chunk) { record_ok = false; break; }
-        *summary_start = r.U64();
-        *summary_offset_start = r.U64();
-        *summary_crc = r.U32();
-        *footer_at = base_offset + at;
+        end->summary_start = r.U64();
+        r.U64();  // summary_offset_start: this reader reads the summary's records in sequence
+        end->summary_crc = r.U32();
+        end->footer_at = base_offset + at;
         record_ok = r.ok();
-        *footer_seen = record_ok;
+        end->footer = record_ok;
         break;
       default:
         break;  // message indexes, the summary's records, and opcodes this reader does not know
@@ -580,7 +577,7 @@ bool ReadRecords(const uint8_t* data, size_t size, bool in_chunk, McapContent* o
       break;
     }
     at += 9 + static_cast<size_t>(length);
-    if (*footer_seen) break;
+    if (end && end->footer) break;
   }
   *consumed = at;
   return true;
@@ -601,34 +598,30 @@ bool McapRead(const std::filesystem::path& file, McapContent* out, std::string* 
 
 bool McapReadBytes(const uint8_t* data, size_t size, const std::string& name, McapContent* out, std::string* error) {
   *out = McapContent{};
-  const std::vector<uint8_t> bytes(data, data + size);  // (one copy: the reader's view below is bounded by it)
-  if (bytes.size() < 8 || std::memcmp(bytes.data(), kMagic, 8) != 0) {
+  if (size < 8 || std::memcmp(data, kMagic, 8) != 0) {
     *error = name + ": not an MCAP file (no magic at its start)";
     return false;
   }
   std::string why;
   size_t consumed = 0;
-  bool footer = false;
-  uint32_t data_crc = 0, summary_crc = 0;
-  uint64_t data_end_at = 0, summary_start = 0, summary_offset_start = 0, footer_at = 0;
-  ReadRecords(bytes.data() + 8, bytes.size() - 8, false, out, &why, &consumed, &footer, 8, &data_crc, &data_end_at,
-              &summary_start, &summary_offset_start, &summary_crc, &footer_at);
+  SectionEnd e;
+  ReadRecords(data + 8, size - 8, 8, out, &e, &why, &consumed);
   out->valid_bytes = 8 + consumed;
-  if (footer) {
+  if (e.footer) {
     const size_t end = 8 + consumed;
-    if (bytes.size() - end < 8 || std::memcmp(bytes.data() + end, kMagic, 8) != 0) {
+    if (size - end < 8 || std::memcmp(data + end, kMagic, 8) != 0) {
       why = "no magic after the footer";
-    } else if (data_end_at && data_crc != 0 && Crc32(bytes.data(), data_end_at) != data_crc) {
+    } else if (e.data_end_at && e.data_crc != 0 && Crc32(data, e.data_end_at) != e.data_crc) {
       why = "the data section's CRC does not match";
-    } else if (summary_start && (summary_start < 8 || summary_start > footer_at)) {
+    } else if (e.summary_start && (e.summary_start < 8 || e.summary_start > e.footer_at)) {
       // (found by fuzz_mcap: a footer pointing past itself made the CRC read beyond the file)
-      why = "the footer's summary start (" + std::to_string(summary_start) + ") is not inside the file";
-    } else if (summary_start && summary_crc != 0 &&
-               Crc32(bytes.data() + summary_start, footer_at + 9 + 16 - summary_start) != summary_crc) {
+      why = "the footer's summary start (" + std::to_string(e.summary_start) + ") is not inside the file";
+    } else if (e.summary_start && e.summary_crc != 0 &&
+               Crc32(data + e.summary_start, e.footer_at + 9 + 16 - e.summary_start) != e.summary_crc) {
       why = "the summary's CRC does not match";
     } else {
       out->complete = true;
-      out->has_summary = summary_start != 0;
+      out->has_summary = e.summary_start != 0;
       out->valid_bytes = end + 8;
     }
   } else if (why.empty()) {

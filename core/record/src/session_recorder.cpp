@@ -2,6 +2,7 @@
 
 #include <Eigen/Geometry>
 
+#include <array>
 #include <cmath>
 #include <cstring>
 #include <cstdio>
@@ -124,6 +125,15 @@ Eigen::Quaterniond Rpy(double roll, double pitch, double yaw) {
          Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitX());
 }
 
+// geometry_msgs Point/Vector3 then Quaternion: the tool's pose in a Transform or a Pose
+void PutPose(CdrWriter* w, const std::array<double, 6>& pose, const Eigen::Quaterniond& q) {
+  w->F64Array(pose.data(), 3);
+  w->F64(q.x());
+  w->F64(q.y());
+  w->F64(q.z());
+  w->F64(q.w());
+}
+
 std::string ReadFile(const std::filesystem::path& p, bool* ok) {
   std::ifstream in(p, std::ios::binary);
   *ok = static_cast<bool>(in);
@@ -134,12 +144,7 @@ std::string ReadFile(const std::filesystem::path& p, bool* ok) {
 
 }  // namespace
 
-const std::string& Ros2Definition(const std::string& type) {
-  static std::map<std::string, std::string> cache;
-  auto it = cache.find(type);
-  if (it == cache.end()) it = cache.emplace(type, WithDeps(type, Dependencies().at(type))).first;
-  return it->second;
-}
+std::string Ros2Definition(const std::string& type) { return WithDeps(type, Dependencies().at(type)); }
 
 std::vector<uint8_t> EncodePeriodState(const cell::PeriodRecord& r) {
   CdrWriter w;
@@ -288,21 +293,13 @@ void SessionRecorder::OnRecord(const cell::PeriodRecord& r) {
     w.U32(1);
     Header(&w, stamp, info_.base_frame);
     w.String(info_.tool_frame);
-    w.F64Array(r.pose.data(), 3);
-    w.F64(q.x());
-    w.F64(q.y());
-    w.F64(q.z());
-    w.F64(q.w());
+    PutPose(&w, r.pose, q);
     Put(tf_, r.t, w.bytes());
   }
   {
     CdrWriter w;
     Header(&w, stamp, info_.base_frame);
-    w.F64Array(r.pose.data(), 3);
-    w.F64(q.x());
-    w.F64(q.y());
-    w.F64(q.z());
-    w.F64(q.w());
+    PutPose(&w, r.pose, q);
     Put(pose_, r.t, w.bytes());
   }
   {

@@ -91,6 +91,9 @@ class McapWriter {
     uint16_t id;
     std::string name, encoding, data;
   };
+  // the same record in the data section (as created) and in the summary
+  static std::vector<uint8_t> SchemaRecord(const Schema& s);
+  static std::vector<uint8_t> ChannelRecord(const Channel& c);
   bool Emit(const std::vector<uint8_t>& bytes);  // to the file, counted in the data section's CRC
   bool Fail(const std::string& what);
   double WallNow() const;

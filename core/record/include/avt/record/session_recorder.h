@@ -92,6 +92,6 @@ bool RecordingToCsv(const std::filesystem::path& mcap, const std::filesystem::pa
                     std::string* note);
 
 // The ros2msg definitions of the recorder's types (the schemas' data), by type name.
-const std::string& Ros2Definition(const std::string& type);
+std::string Ros2Definition(const std::string& type);
 
 }  // namespace avt::record
