@@ -8,7 +8,7 @@ avt_set_warnings(avt_alloc_counter)
 
 option(AVT_BUILD_BENCH "Build avteleop-bench (PCL and Open3D peers: slow to compile)" ON)
 if(AVT_BUILD_BENCH)
-add_executable(avteleop-bench src/main.cpp src/bench_kinematics.cpp src/bench_controller.cpp src/bench_distance.cpp src/bench_haptics.cpp src/bench_render.cpp src/bench_registration.cpp src/bench_cell.cpp src/bench_link.cpp src/bench_rsi.cpp src/bench_wakeup.cpp src/bench_record.cpp pcl/pcl_peers.cpp
+add_executable(avteleop-bench src/main.cpp src/bench_kinematics.cpp src/bench_controller.cpp src/bench_distance.cpp src/bench_haptics.cpp src/bench_render.cpp src/bench_render_xr.cpp src/bench_registration.cpp src/bench_cell.cpp src/bench_link.cpp src/bench_rsi.cpp src/bench_wakeup.cpp src/bench_record.cpp pcl/pcl_peers.cpp
   open3d/open3d_peers.cpp)
 # PCL (Debian's libpcl-dev, installed by scripts/setup) for the registration peers: one translation
 # unit includes it (pcl/pcl_peers.cpp); without it the benchmark runs ours alone and says so.
@@ -33,7 +33,7 @@ if(Open3D_FOUND)
 else()
   message(STATUS "avteleop-bench: Open3D not found (libopen3d-dev): the registration benchmark runs without it")
 endif()
-target_link_libraries(avteleop-bench PRIVATE avt::kinematics avt::control avt::geometry avt::config avt::haptics avt::app avt::vision avt::alloc_counter avt::kuka_rsi_protocol)
+target_link_libraries(avteleop-bench PRIVATE avt::kinematics avt::control avt::geometry avt::config avt::haptics avt::app avt::xr avt::vision avt::alloc_counter avt::kuka_rsi_protocol)
 if(TARGET avt_link)  # the two sites' link (Cyclone DDS)
   target_link_libraries(avteleop-bench PRIVATE avt::link)
   target_compile_definitions(avteleop-bench PRIVATE AVT_HAVE_DDS=1)

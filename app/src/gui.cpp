@@ -16,6 +16,7 @@
 #include "avt/app/cell_run.h"
 #include "avt/cell/live_operator.h"
 #include "avt/app/scene.h"
+#include "avt/app/xr.h"
 #include "avt/base/latest.h"
 #include "avt/config/cell_config.h"
 #include "avt/render/renderer.h"
@@ -176,6 +177,56 @@ GuiResult RunGui(Platform& platform, const GuiOptions& o) {
   double zoom = 1.0, speed = 1.0;
   int coloring = static_cast<int>(render::CloudColoring::kDistanceToModel);
   Eigen::Vector3d offset = Eigen::Vector3d::Zero();
+  // the headset, when asked for and there
+  std::unique_ptr<xr::Headset> headset;
+  std::unique_ptr<XrPresenter> presenter;
+  bool deadman_latched = false;  // the view was lost: the deadman counts again once let go
+  std::string xr_note;           // on the panel
+  if (o.xr) {
+    xr::HeadsetOptions ho;
+    ho.validation = o.xr_validation;
+    ho.width = o.xr_eye_width;
+    ho.height = o.xr_eye_height;
+    std::string why;
+    try {
+      if (!platform.XrBinding(&ho.graphics, &why)) throw std::runtime_error(why);
+      headset = std::make_unique<xr::Headset>(ho);
+      presenter = std::make_unique<XrPresenter>(headset.get(), &renderer, scene.WorkpieceCentre());
+      if (o.xr_fail_after_frames >= 0) headset->FailAfterFrames(o.xr_fail_after_frames);
+      char text[256];
+      std::snprintf(text, sizeof text, "the headset: %s on %s, %dx%d per eye, %s colour, %s", headset->system().c_str(),
+                    headset->runtime().c_str(), headset->eye_width(), headset->eye_height(),
+                    headset->colour_format() == 0x8C43 ? "sRGB" : "RGBA8",
+                    headset->submits_depth() ? "depth submitted" : "no depth layer");
+      result.xr_status = text;
+      std::printf("[avteleop] --xr: %s%s\n", text, headset->validation_enabled() ? " (core validation layer on)" : "");
+    } catch (const std::exception& e) {
+      headset.reset();
+      result.xr_status = e.what();
+      std::printf("[avteleop] --xr: %s: using the desktop window\n", e.what());
+    }
+    std::fflush(stdout);
+  }
+  auto drop_headset = [&](const std::string& why) {
+    const bool engaged = live.deadman.load();
+    if (headset) {
+      const auto& st = headset->stats();
+      result.xr_frames += st.frames;
+      result.xr_rendered += st.rendered;
+      result.xr_missed += st.missed;
+      result.xr_max_wait_ms = std::max(result.xr_max_wait_ms, st.max_wait_ms);
+      result.xr_validation_errors += headset->messages().errors;
+    }
+    presenter.reset();
+    headset.reset();
+    live.deadman.store(false);
+    deadman_latched = true;
+    result.xr_fell_back = true;
+    result.xr_status = why;
+    std::printf("[avteleop] --xr: the headset stopped (%s): back to the desktop window%s\n", why.c_str(),
+                engaged ? "; the robot stopped (a lost view releases the deadman)" : "");
+    std::fflush(stdout);
+  };
   InputState input;
   size_t next_injection = 0;
   const double start = platform.Time();
@@ -221,7 +272,17 @@ GuiResult RunGui(Platform& platform, const GuiOptions& o) {
     live.dx.store(offset.x());
     live.dy.store(offset.y());
     live.dz.store(offset.z());
-    live.deadman.store(input.Down(Key::kDeadman) || input.gamepad_deadman);
+    // the deadman: the key (or button A); in the headset only while the operator sees the cell
+    // (the session FOCUSED), and after a lost view only once let go and pressed again
+    const bool deadman_input = input.Down(Key::kDeadman) || input.gamepad_deadman;
+    if (headset && !headset->focused() && deadman_input && !deadman_latched) {
+      deadman_latched = true;
+      std::printf("[avteleop] --xr: the headset's view is not the operator's (session %s): the deadman released\n",
+                  xr::SessionStateName(headset->state()));
+    }
+    if (!deadman_input) deadman_latched = false;
+    live.deadman.store(deadman_input && !deadman_latched);
+    if (input.Pressed(Key::kRecenter) && presenter) presenter->Recenter();
     live.zoom.store(zoom);
     live.speed_factor.store(speed);
 
@@ -249,7 +310,22 @@ GuiResult RunGui(Platform& platform, const GuiOptions& o) {
     frame.coloring = static_cast<render::CloudColoring>(coloring);
     if (frame.coloring == render::CloudColoring::kHeight) frame.range = {0.15f, 0.45f};
     if (frame.coloring == render::CloudColoring::kDepth) frame.range = {0.5f, 2.5f};
-    renderer.Render(frame, camera, width, height);
+    bool mirrored = false;
+    if (presenter) {
+      try {
+        presenter->SetZoom(zoom);
+        render::Frame eyes = frame;
+        eyes.legend = false;  // a 2-D overlay: the panel is the headset's 2-D
+        const XrFrameResult f = presenter->Frame(eyes, StatusPanel(state, zoom, live.deadman.load(), xr_note), width, height);
+        mirrored = f.rendered;
+        if (!headset->ended().empty()) drop_headset(headset->ended());
+      } catch (const std::exception& e) {
+        drop_headset(e.what());
+      }
+      glBindFramebuffer(GL_FRAMEBUFFER, 0);
+      glViewport(0, 0, width, height);
+    }
+    if (!mirrored) renderer.Render(frame, camera, width, height);
 
     ImGui_ImplOpenGL3_NewFrame();
     ImGui::NewFrame();
@@ -315,6 +391,26 @@ GuiResult RunGui(Platform& platform, const GuiOptions& o) {
       shot_taken = true;
     }
     platform.EndFrame();
+  }
+  if (headset) {  // the end of the run: the session ended as the spec says (to EXITING), then closed
+    try {
+      headset->RequestExit();
+      for (int i = 0; i < 100 && headset->ended().empty(); ++i) {
+        headset->PollEvents();
+        xr::FrameTiming t;
+        if (headset->WaitFrame(&t)) headset->EndFrame(false, false);
+      }
+    } catch (const std::exception& e) {
+      std::printf("[avteleop] --xr: ending the session: %s\n", e.what());
+    }
+    const auto& st = headset->stats();
+    result.xr_frames += st.frames;
+    result.xr_rendered += st.rendered;
+    result.xr_missed += st.missed;
+    result.xr_max_wait_ms = std::max(result.xr_max_wait_ms, st.max_wait_ms);
+    result.xr_validation_errors += headset->messages().errors;
+    presenter.reset();
+    headset.reset();
   }
   live.stop.store(true);
   cell_thread.join();

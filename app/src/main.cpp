@@ -62,17 +62,22 @@ commands:
                          everything up to its last valid chunk, indexed, with its summary
   snapshot [--scenario FILE | --cell FILE] [--time T] --out FILE.png [--size WxH]
            [--view NAME] [--zoom Z] [--color depth|height|distance] [--points N] [--no-legend]
+           [--xr [--xr-validation] --out LEFT.png,RIGHT.png]
                          the AV scene at simulated time T (default 0), rendered offscreen through
                          EGL: no display or X server needed. Views: operator, front, side, top, door.
                          The cloud (N points, default 200000) is sampled from the real scene and
-                         coloured by distance to the model (default), depth or height.
+                         coloured by distance to the model (default), depth or height. --xr: the
+                         headset's two eyes as submitted to the OpenXR runtime (XR_RUNTIME_JSON;
+                         --size per eye, default the runtime's), docs/XR.md.
   gui [--cell FILE] [--duration S] [--inject T:KEY[:up],...] [--screenshot F.png]
-      [--screenshot-at T] [--points N] [--size WxH] [--log FILE.csv] [--xr]
+      [--screenshot-at T] [--points N] [--size WxH] [--log FILE.csv]
+      [--xr [--xr-validation] [--xr-size WxH] [--xr-fail-after N]]
       [--station [--domain N] [--interface IF] [--peer ADDR]... [--wait S]]
                          the desktop GUI on a cell with a haptic device (default: the
                          teleoperation cell), the simulated cell on the wall clock; the keyboard,
-                         mouse or gamepad stand in for the stylus (docs/GUI.md). --xr asks for a
-                         headset and falls back to the window, saying why, when there is none.
+                         mouse or gamepad stand in for the stylus (docs/GUI.md). --xr: the
+                         headset through OpenXR (docs/XR.md), the window mirroring the left eye;
+                         with no runtime, the window, saying why.
                          --station: the operator's site of a two-program run: the robot is
                          `avteleop cell`'s, over DDS (docs/DEPLOYMENT.md).
   cell [--cell FILE | --scenario FILE] [--duration S] [--wait S] [--domain N]
@@ -132,6 +137,7 @@ double TakeNumber(Args& args, const std::string& option, double lo, double hi) {
 int Snapshot(Args& args) {
   avt::app::SnapshotOptions o;
   std::string out;
+  bool sized = false;
   while (!args.empty()) {
     const std::string a = args.take();
     if (a == "--scenario") o.scenario = TakeValue(args, a);
@@ -142,7 +148,10 @@ int Snapshot(Args& args) {
     else if (a == "--zoom") o.zoom = TakeNumber(args, a, 0.1, 100.0);
     else if (a == "--points") o.cloud_points = static_cast<size_t>(TakeNumber(args, a, 0.0, 5e6));
     else if (a == "--no-legend") o.legend = false;
+    else if (a == "--xr") o.xr = true;
+    else if (a == "--xr-validation") o.xr = o.xr_validation = true;
     else if (a == "--size") {
+      sized = true;
       const std::string v = TakeValue(args, a);
       if (std::sscanf(v.c_str(), "%dx%d", &o.width, &o.height) != 2 || o.width < 16 || o.height < 16 ||
           o.width > 8192 || o.height > 8192) {
@@ -159,7 +168,23 @@ int Snapshot(Args& args) {
     }
   }
   if (out.empty()) UsageError("snapshot: --out FILE.png is required");
+  if (o.xr) {
+    const size_t comma = out.find(',');
+    if (comma == std::string::npos || comma == 0 || comma + 1 == out.size()) {
+      UsageError("snapshot --xr: --out needs the two eyes' files, LEFT.png,RIGHT.png (not '" + out + "')");
+    }
+    o.right_png = out.substr(comma + 1);
+    out = out.substr(0, comma);
+    if (!sized) o.width = o.height = 0;  // the runtime's recommended size
+  }
   const auto r = avt::app::Snapshot(o, out);
+  if (o.xr) {
+    std::printf("[avteleop] snapshot --xr at %.3f s: %s, %s, %dx%d per eye, rendered by %s after %d frame(s)%s: %s, %s\n",
+                r.time, r.xr_runtime.c_str(), r.xr_system.c_str(), r.eye_width, r.eye_height, r.renderer.c_str(),
+                r.xr_frames, o.xr_validation ? (r.xr_errors ? ", VALIDATION ERRORS" : ", no validation error") : "",
+                out.c_str(), o.right_png.c_str());
+    return r.xr_errors ? 1 : 0;
+  }
   std::printf("[avteleop] snapshot at %.3f s (%s view, %dx%d) rendered by %s: %s\n", r.time, o.view.c_str(), o.width,
               o.height, r.renderer.c_str(), out.c_str());
   return 0;
@@ -228,7 +253,14 @@ int Gui(Args& args, const std::string& cell_default) {
     else if (a == "--points") o.cloud_points = static_cast<size_t>(TakeNumber(args, a, 0.0, 5e6));
     else if (a == "--log") o.log = TakeValue(args, a);
     else if (a == "--xr") xr = true;
-    else if (a == "--size") {
+    else if (a == "--xr-validation") xr = o.xr_validation = true;
+    else if (a == "--xr-fail-after") o.xr_fail_after_frames = static_cast<int>(TakeNumber(args, a, 0.0, 1e7));
+    else if (a == "--xr-size") {
+      const std::string v = TakeValue(args, a);
+      if (std::sscanf(v.c_str(), "%dx%d", &o.xr_eye_width, &o.xr_eye_height) != 2 || o.xr_eye_width < 16 || o.xr_eye_height < 16) {
+        UsageError("gui: --xr-size needs WIDTHxHEIGHT per eye (at least 16x16), not '" + v + "'");
+      }
+    } else if (a == "--size") {
       const std::string v = TakeValue(args, a);
       if (std::sscanf(v.c_str(), "%dx%d", &width, &height) != 2 || width < 320 || height < 240) {
         UsageError("gui: --size needs WIDTHxHEIGHT (at least 320x240), not '" + v + "'");
@@ -237,10 +269,7 @@ int Gui(Args& args, const std::string& cell_default) {
       UsageError("gui: unknown option '" + a + "'");
     }
   }
-  if (xr) {
-    std::string why;
-    if (!avt::app::OpenXrAvailable(&why)) std::printf("[avteleop] --xr: %s: using the desktop window\n", why.c_str());
-  }
+  o.xr = xr;
 #ifdef AVT_HAVE_DDS
   std::optional<avt::config::CellConfig> station_cell;
   if (station) {  // the operator's site of a two-program run: the robot is `avteleop cell`'s
@@ -267,6 +296,11 @@ int Gui(Args& args, const std::string& cell_default) {
               r.frames, r.seconds, r.frames / std::max(1e-3, r.seconds), r.platform.c_str(), r.simulated_s,
               r.last_state.c_str());
   if (r.camera_clouds > 0) std::printf("[avteleop] gui: %d clouds from the cell's cameras shown\n", r.camera_clouds);
+  if (o.xr && r.xr_frames > 0) {
+    std::printf("[avteleop] gui --xr: %d headset frames (%d drawn), %d missed, longest xrWaitFrame %.1f ms%s\n", r.xr_frames,
+                r.xr_rendered, r.xr_missed, r.xr_max_wait_ms,
+                o.xr_validation ? (r.xr_validation_errors ? "; VALIDATION ERRORS" : "; no validation error") : "");
+  }
   if (!o.screenshot.empty()) {
     if (std::filesystem::exists(o.screenshot)) {
       std::printf("[avteleop] screenshot: %s\n", o.screenshot.c_str());

@@ -4,7 +4,7 @@ namespace avt::app {
 
 const char* KeyName(Key key) {
   static const char* const names[static_cast<int>(Key::kCount)] = {
-      "w", "s", "a", "d", "r", "f", "space", "plus", "minus", "1", "2", "3", "v", "escape", "backspace"};
+      "w", "s", "a", "d", "r", "f", "space", "plus", "minus", "1", "2", "3", "v", "escape", "backspace", "c"};
   return names[static_cast<int>(key)];
 }
 

@@ -1,6 +1,13 @@
 // The GLFW platform: the only file of the application that includes GLFW.
+// (ours first: Eigen before X11's headers, whose macros — Success, None — clash with it)
+#include "avt/app/platform.h"
+
 #include <epoxy/gl.h>
+#include <epoxy/glx.h>
 #include <GLFW/glfw3.h>
+#define GLFW_EXPOSE_NATIVE_X11
+#define GLFW_EXPOSE_NATIVE_GLX
+#include <GLFW/glfw3native.h>
 #include <imgui.h>
 #include <backends/imgui_impl_glfw.h>
 
@@ -8,15 +15,13 @@
 #include <stdexcept>
 #include <utility>
 
-#include "avt/app/platform.h"
-
 namespace avt::app {
 
 namespace {
 
 const int kGlfwKeys[static_cast<int>(Key::kCount)] = {
     GLFW_KEY_W, GLFW_KEY_S, GLFW_KEY_A, GLFW_KEY_D, GLFW_KEY_R, GLFW_KEY_F, GLFW_KEY_SPACE, GLFW_KEY_EQUAL,
-    GLFW_KEY_MINUS, GLFW_KEY_1, GLFW_KEY_2, GLFW_KEY_3, GLFW_KEY_V, GLFW_KEY_ESCAPE, GLFW_KEY_BACKSPACE};
+    GLFW_KEY_MINUS, GLFW_KEY_1, GLFW_KEY_2, GLFW_KEY_3, GLFW_KEY_V, GLFW_KEY_ESCAPE, GLFW_KEY_BACKSPACE, GLFW_KEY_C};
 
 class GlfwPlatform final : public Platform {
  public:
@@ -81,6 +86,34 @@ class GlfwPlatform final : public Platform {
   std::string Describe() override {
     return std::string("GLFW ") + glfwGetVersionString() + ", GL " + reinterpret_cast<const char*>(glGetString(GL_VERSION)) +
            " (" + reinterpret_cast<const char*>(glGetString(GL_RENDERER)) + ")";
+  }
+  bool XrBinding(xr::GraphicsBinding* b, std::string* why) override {
+    Display* display = glfwGetX11Display();
+    GLXContext context = display ? glfwGetGLXContext(window_) : nullptr;
+    if (!display || !context) {
+      *why = "the window's context is not a GLX one on X11 (OpenXR's GL binding here)";
+      return false;
+    }
+    // the context's framebuffer configuration, found again by its id
+    int id = 0;
+    glXQueryContext(display, context, GLX_FBCONFIG_ID, &id);
+    const int attributes[] = {GLX_FBCONFIG_ID, id, None};
+    int n = 0;
+    GLXFBConfig* configs = glXChooseFBConfig(display, DefaultScreen(display), attributes, &n);
+    if (!configs || n < 1) {
+      *why = "no GLX framebuffer configuration for the window's context";
+      return false;
+    }
+    int visual = 0;
+    glXGetFBConfigAttrib(display, configs[0], GLX_VISUAL_ID, &visual);
+    b->api = xr::GraphicsApi::kGlx;
+    b->x_display = display;
+    b->glx_fb_config = configs[0];
+    b->visual_id = static_cast<uint32_t>(visual);
+    b->glx_drawable = glfwGetGLXWindow(window_);
+    b->glx_context = context;
+    XFree(configs);  // GLXFBConfig values are handles: they stay valid
+    return true;
   }
 
  private:

@@ -1,6 +1,8 @@
 #include "avt/app/snapshot.h"
 
+#include <chrono>
 #include <cstdio>
+#include <thread>
 
 #include "avt/app/cell_run.h"
 #include "avt/app/scene.h"
@@ -9,6 +11,8 @@
 #include "avt/kinematics/rpy.h"
 #include "avt/render/egl_context.h"
 #include "avt/render/renderer.h"
+#include "avt/app/xr.h"
+#include "avt/xr/headset.h"
 #include "placement.h"
 
 namespace avt::app {
@@ -64,11 +68,55 @@ SnapshotResult Snapshot(const SnapshotOptions& o, const std::filesystem::path& p
   frame.show_cloud = o.cloud_points > 0;
   if (o.coloring == render::CloudColoring::kHeight) frame.range = {0.15f, 0.45f};
   if (o.coloring == render::CloudColoring::kDepth) frame.range = {1.0f, 3.0f};
-  render::OffscreenTarget target(o.width, o.height);
-  target.Bind();
-  renderer.Render(frame, camera, o.width, o.height);
-  render::WritePng(target.Read(), png);
   SnapshotResult r;
+  if (o.xr) {
+    frame.legend = false;  // the legend's 2-D overlay has no place in a stereo view (the panel is the headset's 2-D)
+    xr::HeadsetOptions ho;
+    ho.graphics.api = xr::GraphicsApi::kEgl;
+    ho.graphics.egl_display = context.native_display();
+    ho.graphics.egl_config = context.native_config();
+    ho.graphics.egl_context = context.native_context();
+    ho.width = o.width;
+    ho.height = o.height;
+    ho.validation = o.xr_validation;
+    xr::Headset headset(ho);
+    XrPresenter presenter(&headset, &renderer, scene.WorkpieceCentre());
+    presenter.SetZoom(o.zoom);
+    std::array<render::Image, 2> eyes;
+    const auto panel = StatusPanel(state, o.zoom, false, "");
+    // the session goes IDLE -> READY -> begun within a few frames; bounded in frames and in time
+    bool done = false;
+    for (int i = 0; i < 600 && !done; ++i) {
+      const XrFrameResult f = presenter.Frame(frame, panel, 0, 0, &eyes);
+      if (!f.submitted) {
+        if (!headset.ended().empty()) throw xr::XrError("snapshot --xr: " + headset.ended(), 0);
+        std::this_thread::sleep_for(std::chrono::milliseconds(5));
+        continue;
+      }
+      done = f.rendered && f.timing.views_valid;
+    }
+    if (!done) throw xr::XrError("snapshot --xr: the session rendered no frame in 600 iterations", 0);
+    render::WritePng(eyes[0], png);
+    render::WritePng(eyes[1], o.right_png);
+    r.xr_runtime = headset.runtime();
+    r.xr_system = headset.system();
+    r.eye_width = headset.eye_width();
+    r.eye_height = headset.eye_height();
+    r.xr_frames = headset.stats().frames;
+    r.xr_errors = headset.messages().errors;
+    headset.RequestExit();
+    for (int i = 0; i < 200 && headset.ended().empty(); ++i) {  // to EXITING: a clean end of the session
+      headset.PollEvents();
+      xr::FrameTiming t;
+      if (headset.WaitFrame(&t)) headset.EndFrame(false, false);
+      else std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    }
+  } else {
+    render::OffscreenTarget target(o.width, o.height);
+    target.Bind();
+    renderer.Render(frame, camera, o.width, o.height);
+    render::WritePng(target.Read(), png);
+  }
   r.renderer = name;
   r.time = state.t;
   r.indicator = state.indicator;

@@ -50,6 +50,7 @@ int BenchController();
 int BenchDistance();
 int BenchHaptics();
 int BenchRender();
+int BenchRenderXr();  // render --xr
 int BenchRegistration(bool peers);  // peers: PCL's and Open3D's ICP too (minutes)
 int BenchCell();
 int BenchLink(const char* self);  // starts `self link-peer` as the station

@@ -11,6 +11,7 @@ int main(int argc, char** argv) {
   if (argc == 2 && std::strcmp(argv[1], "distance") == 0) return avt::bench::BenchDistance();
   if (argc == 2 && std::strcmp(argv[1], "haptics") == 0) return avt::bench::BenchHaptics();
   if (argc == 2 && std::strcmp(argv[1], "render") == 0) return avt::bench::BenchRender();
+  if (argc == 3 && std::strcmp(argv[1], "render") == 0 && std::strcmp(argv[2], "--xr") == 0) return avt::bench::BenchRenderXr();
   if (argc == 2 && std::strcmp(argv[1], "registration") == 0) return avt::bench::BenchRegistration(true);
   if (argc == 2 && std::strcmp(argv[1], "cell") == 0) return avt::bench::BenchCell();
   if (argc == 2 && std::strcmp(argv[1], "link") == 0) return avt::bench::BenchLink(argv[0]);
@@ -25,6 +26,6 @@ int main(int argc, char** argv) {
   if (argc == 3 && std::strcmp(argv[1], "registration") == 0 && std::strcmp(argv[2], "--ours") == 0) {
     return avt::bench::BenchRegistration(false);
   }
-  std::fprintf(stderr, "usage: avteleop-bench kinematics|controller|distance|haptics|render|registration [--ours]|cell|link|rsi [CYCLES]|wakeup [SECONDS]|record\n");
+  std::fprintf(stderr, "usage: avteleop-bench kinematics|controller|distance|haptics|render [--xr]|registration [--ours]|cell|link|rsi [CYCLES]|wakeup [SECONDS]|record\n");
   return 2;
 }

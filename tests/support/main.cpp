@@ -3,7 +3,9 @@
 #define DOCTEST_CONFIG_IMPLEMENT
 #include <doctest/doctest.h>
 
+#include <cstdio>
 #include <cstdlib>
+#include <string>
 #include <filesystem>
 
 #include "test_support.h"
@@ -21,9 +23,18 @@ std::filesystem::path ScratchDir(const std::string& name) {
   return dir;
 }
 
+// A binary whose tests need something the machine may lack (an OpenXR runtime) defines its own:
+// a non-empty reason skips the whole binary (exit 77, CTest's SKIP_RETURN_CODE) saying why.
+__attribute__((weak)) std::string SkipReason() { return {}; }
+
 }  // namespace avt::test
 
 int main(int argc, char** argv) {
+  const std::string skip = avt::test::SkipReason();
+  if (!skip.empty()) {
+    std::printf("SKIPPED: %s\n", skip.c_str());
+    return 77;
+  }
   doctest::Context context(argc, argv);
   return context.run();
 }

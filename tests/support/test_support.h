@@ -85,5 +85,7 @@ inline std::vector<CsvRow> ReadCsvLog(const std::filesystem::path& file) {
 
 // A fresh empty folder under the build tree for one test.
 std::filesystem::path ScratchDir(const std::string& name);
+// Defined (weak) in main.cpp; a binary overrides it to be skipped (exit 77) with the reason.
+std::string SkipReason();
 
 }  // namespace avt::test

@@ -12,6 +12,7 @@ namespace avt::render {
 struct EglContext::Impl {
   EGLDisplay display = EGL_NO_DISPLAY;
   EGLContext context = EGL_NO_CONTEXT;
+  EGLConfig config = EGL_NO_CONFIG_KHR;
 };
 
 namespace {
@@ -44,6 +45,7 @@ EglContext::EglContext() : impl_(std::make_unique<Impl>()) {
   const EGLint context_attributes[] = {EGL_CONTEXT_MAJOR_VERSION, 3, EGL_CONTEXT_MINOR_VERSION, 3,
                                        EGL_CONTEXT_OPENGL_PROFILE_MASK, EGL_CONTEXT_OPENGL_CORE_PROFILE_BIT,
                                        EGL_NONE};
+  impl_->config = config;
   impl_->context = eglCreateContext(impl_->display, config, EGL_NO_CONTEXT, context_attributes);
   if (impl_->context == EGL_NO_CONTEXT) throw Fail("creating a GL 3.3 core context");
   MakeCurrent();
@@ -58,6 +60,10 @@ EglContext::~EglContext() {
     eglTerminate(impl_->display);
   }
 }
+
+void* EglContext::native_display() const { return impl_->display; }
+void* EglContext::native_config() const { return impl_->config; }
+void* EglContext::native_context() const { return impl_->context; }
 
 void EglContext::MakeCurrent() {
   if (!eglMakeCurrent(impl_->display, EGL_NO_SURFACE, EGL_NO_SURFACE, impl_->context)) throw Fail("eglMakeCurrent");

@@ -150,19 +150,32 @@ void Renderer::UpdateCloud(size_t first, const CloudPoint* points, size_t n) {
 
 int Renderer::cloud_stride() const {
   if (fixed_stride_ || !software_) return fixed_stride_ ? stride_ : 1;
-  return static_cast<int>((cloud_size_ + kMaxSoftwarePoints - 1) / kMaxSoftwarePoints);
+  return static_cast<int>((cloud_size_ + max_software_points_ - 1) / max_software_points_);
+}
+
+RenderView ViewOf(const Camera& camera, double aspect) {
+  RenderView v;
+  v.view = camera.View();
+  v.projection = camera.Projection(aspect);
+  v.eye_B = camera.Eye().cast<float>();
+  v.light_B = (v.eye_B - camera.target.cast<float>() + Eigen::Vector3f(0.3f, 0.5f, 1.0f)).normalized();
+  return v;
 }
 
 void Renderer::Render(const Frame& frame, const Camera& camera, int width, int height) {
+  Render(frame, ViewOf(camera, static_cast<double>(width) / std::max(1, height)), width, height);
+}
+
+void Renderer::Render(const Frame& frame, const RenderView& view, int width, int height) {
   glViewport(0, 0, width, height);
   glClearColor(frame.background[0], frame.background[1], frame.background[2], 1.0f);
   glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
   glEnable(GL_DEPTH_TEST);
   glDisable(GL_BLEND);
   glDisable(GL_CULL_FACE);
-  const Eigen::Matrix4f vp = camera.ViewProjection(static_cast<double>(width) / std::max(1, height));
-  const Eigen::Vector3f eye = camera.Eye().cast<float>();
-  const Eigen::Vector3f light = (eye - camera.target.cast<float>() + Eigen::Vector3f(0.3f, 0.5f, 1.0f)).normalized();
+  const Eigen::Matrix4f vp = view.projection * view.view;
+  const Eigen::Vector3f& eye = view.eye_B;
+  const Eigen::Vector3f& light = view.light_B;
 
   // meshes and markers
   glUseProgram(mesh_program_);
@@ -230,35 +243,55 @@ void Renderer::DrawLegend(const Frame& frame, int width, int height) {
   const float x0 = static_cast<float>(width) - 60.0f, x1 = x0 + 16.0f;
   const float y0 = 0.25f * static_cast<float>(height), y1 = 0.75f * static_cast<float>(height);
   scratch_.insert(scratch_.end(), {x0, y0, 0.0f, x1, y0, 0.0f, x1, y1, 1.0f, x0, y0, 0.0f, x1, y1, 1.0f, x0, y1, 1.0f});
-  auto text = [&](const char* s, float x, float y_top) {
-    static char buffer[64000];
-    const int quads = stb_easy_font_print(0, 0, const_cast<char*>(s), nullptr, buffer, sizeof buffer);
-    const float scale = 1.5f;
-    for (int q = 0; q < quads; ++q) {
-      const float* v = reinterpret_cast<const float*>(buffer + q * 4 * 16);
-      auto corner = [&](int i) {
-        const float* c = reinterpret_cast<const float*>(reinterpret_cast<const char*>(v) + i * 16);
-        scratch_.insert(scratch_.end(), {x + scale * c[0], y_top - scale * c[1], -1.0f});
-      };
-      corner(0); corner(1); corner(2); corner(0); corner(2); corner(3);
-    }
-  };
   char label[64];
   const char* unit = frame.coloring == CloudColoring::kHeight ? "m (z)" : "m";
   std::snprintf(label, sizeof label, "%.3f %s", frame.range[1], unit);
-  text(label, x0 - 40.0f, y1 + 18.0f);
+  AddText(label, x0 - 40.0f, y1 + 18.0f, 1.5f);
   std::snprintf(label, sizeof label, "%.3f", frame.range[0]);
-  text(label, x0 - 10.0f, y0 - 6.0f);
-  text(CloudColoringName(frame.coloring), x0 - 30.0f, y1 + 34.0f);
+  AddText(label, x0 - 10.0f, y0 - 6.0f, 1.5f);
+  AddText(CloudColoringName(frame.coloring), x0 - 30.0f, y1 + 34.0f, 1.5f);
+  DrawOverlay(width, height, Rgba{0.92f, 0.92f, 0.92f, 1.0f});
+}
+
+// Text as triangles in scratch_ (value -1: the text colour), pixels from the bottom-left corner.
+void Renderer::AddText(const char* s, float x, float y_top, float scale) {
+  static char buffer[64000];
+  const int quads = stb_easy_font_print(0, 0, const_cast<char*>(s), nullptr, buffer, sizeof buffer);
+  for (int q = 0; q < quads; ++q) {
+    const float* v = reinterpret_cast<const float*>(buffer + q * 4 * 16);
+    auto corner = [&](int i) {
+      const float* c = reinterpret_cast<const float*>(reinterpret_cast<const char*>(v) + i * 16);
+      scratch_.insert(scratch_.end(), {x + scale * c[0], y_top - scale * c[1], -1.0f});
+    };
+    corner(0); corner(1); corner(2); corner(0); corner(2); corner(3);
+  }
+}
+
+void Renderer::DrawOverlay(int width, int height, const Rgba& text_color) {
   glDisable(GL_DEPTH_TEST);
   glUseProgram(overlay_program_);
   glUniform2f(glGetUniformLocation(overlay_program_, "u_viewport"), static_cast<float>(width), static_cast<float>(height));
-  glUniform4f(glGetUniformLocation(overlay_program_, "u_text_color"), 0.92f, 0.92f, 0.92f, 1.0f);
+  glUniform4f(glGetUniformLocation(overlay_program_, "u_text_color"), text_color.r, text_color.g, text_color.b, text_color.a);
   glBindVertexArray(overlay_vao_);
   glBindBuffer(GL_ARRAY_BUFFER, overlay_vbo_);
   glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(scratch_.size() * sizeof(float)), scratch_.data(), GL_STREAM_DRAW);
   glDrawArrays(GL_TRIANGLES, 0, static_cast<GLsizei>(scratch_.size() / 3));
   glEnable(GL_DEPTH_TEST);
+}
+
+void Renderer::DrawPanel(const std::vector<PanelLine>& lines, int width, int height, const Rgba& background) {
+  glViewport(0, 0, width, height);
+  glClearColor(background.r, background.g, background.b, background.a);
+  glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+  glDisable(GL_BLEND);
+  float y = static_cast<float>(height) - 10.0f;
+  for (const PanelLine& line : lines) {  // one draw per line: each its own colour
+    scratch_.clear();
+    AddText(line.text.c_str(), 12.0f, y, line.scale);
+    DrawOverlay(width, height, line.color);
+    y -= 10.0f * line.scale;
+  }
+  glBindVertexArray(0);
 }
 
 OffscreenTarget::OffscreenTarget(int width, int height) : width_(width), height_(height) {

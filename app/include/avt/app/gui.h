@@ -32,6 +32,13 @@ struct GuiOptions {
   // run (`avteleop gui --station`: RunStation, the robot's site over DDS). It drives the stylus
   // from `live` until live->stop, and hands the GUI a frame per new cell status.
   // `cloud`: where the cameras' cloud from the cell goes (the GUI shows it).
+  // The headset (docs/XR.md): an OpenXR session sharing the window's context (GLX); the window
+  // then mirrors the left eye. No runtime, or one that fails: the desktop window, one line saying
+  // why, and the robot stopped if the operator was engaged (a lost view is a released deadman).
+  bool xr = false;
+  bool xr_validation = false;   // the Khronos core validation layer
+  int xr_fail_after_frames = -1;  // tests: the runtime "fails" after this many frames (xr::Headset::FailAfterFrames)
+  int xr_eye_width = 0, xr_eye_height = 0;  // 0: the runtime's recommended size
   std::function<void(LiveOperator* live, const std::function<void(const CellFrameState&)>& on_period,
                      CloudExchange* cloud)>
       backend;
@@ -44,15 +51,16 @@ struct GuiResult {
   std::string last_state;  // the supervisor's state at the end
   std::string platform;
   int camera_clouds = 0;   // clouds from the cell's cameras shown (a cell with [vision])
+  // the headset
+  std::string xr_status;   // one line: the headset used, or why not / why it stopped
+  int xr_frames = 0, xr_rendered = 0, xr_missed = 0, xr_validation_errors = 0;
+  double xr_max_wait_ms = 0.0;
+  bool xr_fell_back = false;  // the headset stopped mid-run and the window took over
 };
 
 // Parses "T:KEY[:up]" items separated by commas, e.g. "0.5:space,2:plus,3:space:up".
 std::vector<InjectedKey> ParseInjection(const std::string& text);
 
 GuiResult RunGui(Platform& platform, const GuiOptions& options);
-
-// OpenXR: whether a headset can be used. Returns false with the reason (one line) when not — on
-// these machines, always: Debian 12 ships the loader and no runtime.
-bool OpenXrAvailable(std::string* why);
 
 }  // namespace avt::app

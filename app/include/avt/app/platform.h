@@ -7,11 +7,13 @@
 #include <string>
 #include <vector>
 
+#include "avt/xr/headset.h"
+
 namespace avt::app {
 
 enum class Key { kForward, kBack, kLeft, kRight, kUp, kDown, kDeadman, kZoomIn, kZoomOut, kSpeed100, kSpeed50,
-                 kSpeed25, kViewNext, kAbort, kReset, kCount };
-const char* KeyName(Key key);  // for --inject: "w", "s", "a", "d", "r", "f", "space", "plus", "minus", "1", "2", "3", "v", "escape", "backspace"
+                 kSpeed25, kViewNext, kAbort, kReset, kRecenter, kCount };
+const char* KeyName(Key key);  // for --inject: "w", "s", "a", "d", "r", "f", "space", "plus", "minus", "1", "2", "3", "v", "escape", "backspace", "c"
 bool KeyFromName(const std::string& name, Key* key);
 
 struct InputState {
@@ -39,6 +41,12 @@ class Platform {
   // An injected key event (tests, --inject): applied at the next BeginFrame as if typed.
   virtual void Inject(Key key, bool down) = 0;
   virtual std::string Describe() = 0;  // e.g. "GLFW 3.3.8 X11, GL 4.5 llvmpipe"
+  // The window's GL context for a headset's session to share (GLX on X11); false when it cannot.
+  virtual bool XrBinding(xr::GraphicsBinding* binding, std::string* why) {
+    *why = "this platform has no GL context to share with OpenXR";
+    (void)binding;
+    return false;
+  }
 };
 
 // A GLFW window (throws std::runtime_error when there is no display or no GL 3.3 core).

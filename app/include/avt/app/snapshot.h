@@ -19,12 +19,21 @@ struct SnapshotOptions {
   render::CloudColoring coloring = render::CloudColoring::kDistanceToModel;
   size_t cloud_points = 200000;    // 0: no cloud
   bool legend = true;
+  // The headset's two eyes instead of a desktop camera (docs/XR.md): a session on the OpenXR
+  // runtime (XR_RUNTIME_JSON selects one) through EGL with no display, run until it renders a
+  // frame; the eye images written as submitted, the left to `png`, the right to `right_png`.
+  // width x height is then per eye (0 x 0: the runtime's recommended size).
+  bool xr = false;
+  std::filesystem::path right_png;
+  bool xr_validation = false;  // the Khronos core validation layer
 };
 
 struct SnapshotResult {
   std::string renderer;  // GL_RENDERER
   double time = 0.0;     // the simulated time of the frame drawn
   int indicator = 0;     // safety::State shown
+  std::string xr_runtime, xr_system;  // with xr: the runtime and headset that rendered
+  int eye_width = 0, eye_height = 0, xr_frames = 0, xr_errors = 0;
 };
 
 // Throws ConfigError / std::runtime_error naming the file or the rendering step that failed.

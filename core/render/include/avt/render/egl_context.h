@@ -20,6 +20,11 @@ class EglContext {
   // GL_RENDERER and GL_VERSION, e.g. "llvmpipe (LLVM 15.0.6, 256 bits)", "4.5 (Core Profile) Mesa 22.3.6".
   const std::string& renderer() const { return renderer_; }
   const std::string& version() const { return version_; }
+  // The native handles, for an API that shares the context (OpenXR's XR_MNDX_egl_enable):
+  // EGLDisplay, EGLConfig (null: EGL_NO_CONFIG_KHR, a context without a config) and EGLContext.
+  void* native_display() const;
+  void* native_config() const;
+  void* native_context() const;
 
  private:
   struct Impl;

@@ -61,6 +61,22 @@ struct Frame {
   std::array<float, 3> background{0.16f, 0.18f, 0.21f};
 };
 
+// What one render looks through: a desktop camera (ViewOf) or one eye of a headset.
+struct RenderView {
+  Eigen::Matrix4f view = Eigen::Matrix4f::Identity();        // B -> the eye (may carry a uniform scale: the headset's zoom)
+  Eigen::Matrix4f projection = Eigen::Matrix4f::Identity();  // the eye -> GL clip space
+  Eigen::Vector3f eye_B = Eigen::Vector3f::Zero();           // the eye in B (the cloud's depth colouring)
+  Eigen::Vector3f light_B = Eigen::Vector3f::UnitZ();        // towards the light, B, unit
+};
+RenderView ViewOf(const Camera& camera, double aspect);
+
+// A line of text of a 2-D panel (the headset's status panel), in its colour.
+struct PanelLine {
+  std::string text;
+  Rgba color{0.92f, 0.92f, 0.92f, 1.0f};
+  float scale = 2.0f;  // stb_easy_font's 6x7 px glyphs times this
+};
+
 class Renderer {
  public:
   // Needs a current GL 3.3 core context; compiles the shaders (throws std::runtime_error with the
@@ -80,9 +96,16 @@ class Renderer {
   // keeps the drawn cloud under max_software_points.
   void set_cloud_stride(int stride) { stride_ = stride < 1 ? 1 : stride; fixed_stride_ = true; }
   int cloud_stride() const;
+  // The software budget (points drawn per render) when no stride is fixed: a headset draws every
+  // frame twice, at up to 90 Hz, so it asks for less (app::XrPresenter).
+  void set_max_software_points(size_t points) { max_software_points_ = points < 1 ? 1 : points; }
   static constexpr size_t kMaxSoftwarePoints = 70000;  // ~30 FPS at 1280x720 on llvmpipe, 2 cores (docs/BENCHMARKS.md)
 
   void Render(const Frame& frame, const Camera& camera, int width, int height);
+  void Render(const Frame& frame, const RenderView& view, int width, int height);
+  // Clears the bound framebuffer to `background` (alpha kept: the headset blends the panel) and
+  // writes the lines top to bottom from the top-left corner.
+  void DrawPanel(const std::vector<PanelLine>& lines, int width, int height, const Rgba& background);
   // Bytes uploaded to the GPU by the last SetCloud/UpdateCloud calls since the previous Render.
   size_t uploaded_bytes() const { return uploaded_bytes_; }
 
@@ -92,10 +115,13 @@ class Renderer {
     int indices = 0;
   };
   void DrawLegend(const Frame& frame, int width, int height);
+  void AddText(const char* text, float x, float y_top, float scale);
+  void DrawOverlay(int width, int height, const Rgba& text_color);
 
   bool software_;
   bool fixed_stride_ = false;
   int stride_ = 1;
+  size_t max_software_points_ = kMaxSoftwarePoints;
   unsigned mesh_program_ = 0, points_program_ = 0, overlay_program_ = 0;
   std::vector<GpuMesh> meshes_;
   int sphere_ = -1;
