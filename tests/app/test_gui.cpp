@@ -19,10 +19,10 @@ struct GuiRun {
   avt::render::Image shot;
 };
 
-GuiRun RunGui(const std::string& name, const std::string& arguments) {
+GuiRun RunGui(const std::string& name, const std::string& arguments, const std::string& environment = "") {
   const auto dir = avt::test::ScratchDir("gui_" + name);
   const auto png = dir / "shot.png";
-  const std::string command = "xvfb-run -a -s '-screen 0 1280x800x24' " + std::string(AVT_EXECUTABLE) +
+  const std::string command = environment + "xvfb-run -a -s '-screen 0 1280x800x24' " + std::string(AVT_EXECUTABLE) +
                               " gui --points 60000 --screenshot " + png.string() + " " + arguments + " 2>&1";
   GuiRun r;
   FILE* pipe = popen(command.c_str(), "r");
@@ -77,11 +77,12 @@ TEST_CASE("the GUI under Xvfb: frames, injected keys, and a screenshot with the 
 }
 
 TEST_CASE("--xr with no OpenXR runtime falls back to the window with one line saying why") {
-  const GuiRun r = RunGui("xr", "--duration 1.0 --xr");
+  // a runtime manifest that is not there (CI points XR_RUNTIME_JSON at Monado for tests/xr)
+  const GuiRun r = RunGui("xr", "--duration 1.0 --xr", "XR_RUNTIME_JSON=/nonexistent/openxr_runtime.json ");
   INFO(r.output);
   CHECK(r.status == 0);
-  CHECK(r.output.find("--xr: no OpenXR runtime installed (XR_ERROR_RUNTIME_UNAVAILABLE) (-51): using the desktop window") !=
-        std::string::npos);
+  CHECK(r.output.find("--xr: xrEnumerateInstanceExtensionProperties: XR_ERROR_RUNTIME_UNAVAILABLE (no OpenXR runtime "
+                      "installed): using the desktop window") != std::string::npos);
   CHECK(r.output.find("gui: ") != std::string::npos);
 }
 

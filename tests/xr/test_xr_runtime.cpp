@@ -21,6 +21,7 @@
 #include "avt/render/renderer.h"
 #include "avt/safety/supervisor.h"
 #include "avt/xr/headset.h"
+#include "golden.h"
 #include "test_support.h"
 
 namespace avt::test {
@@ -285,4 +286,93 @@ TEST_CASE("the head turning (SIMULATED_ROTATE): the image follows the pose locat
   }
   unsetenv("SIMULATED_ROTATE");
   CheckReportClean();
+}
+
+namespace {
+
+struct Command {
+  int status = -1;
+  std::string output;
+};
+
+Command Execute(const std::string& command) {
+  Command c;
+  FILE* pipe = popen((command + " 2>&1").c_str(), "r");
+  REQUIRE(pipe);
+  char buffer[512];
+  while (fgets(buffer, sizeof buffer, pipe)) {
+    const std::string line = buffer;
+    // Monado's harmless lines (../shared/openxr/README.md) kept out of the failure messages
+    if (line.find("Frame late by") == std::string::npos && line.find("Dropping old missed frame") == std::string::npos) c.output += line;
+  }
+  c.status = pclose(pipe);
+  return c;
+}
+
+int CountColour(const avt::render::Image& im, const avt::safety::Rgb& c) {
+  Eigen::Vector2d unused;
+  return Centroid(im, c.r, c.g, c.b, &unused);
+}
+
+}  // namespace
+
+TEST_CASE("snapshot --xr (EGL, no display): the two eyes as submitted, stereo goldens of the cell") {
+  const auto dir = avt::test::ScratchDir("xr_snapshot");
+  const auto left = dir / "left.png", right = dir / "right.png";
+  const Command c = Execute(std::string(AVT_EXECUTABLE) + " snapshot --xr --size 256x256 --points 50000 --out " +
+                            left.string() + "," + right.string());
+  INFO(c.output);
+  REQUIRE(c.status == 0);
+  CHECK(c.output.find("Monado: Simulated HMD, 256x256 per eye") != std::string::npos);
+  const auto l = avt::render::ReadPng(left), r = avt::render::ReadPng(right);
+  // not one image twice: the eyes see the cell from 63 mm apart
+  const avt::render::ImageDifference d = avt::render::Compare(l, r, 2);
+  MESSAGE(d.pixels_over << " pixels differ between the eyes");
+  CHECK(d.pixels_over > 2000);
+  // the state colour (the cell alone, no run: the first state, 0) exact in both eyes
+  const auto shown = avt::safety::StateColor(static_cast<avt::safety::State>(0));
+  CHECK(CountColour(l, shown) > 30);
+  CHECK(CountColour(r, shown) > 30);
+  const avt::test::GoldenTolerance pose{2, 0.005, 0.5,
+                                        "Monado's simulated head is recentred on, then drawn a frame later: a pixel's "
+                                        "worth of motion at a few edges (measured: 51 of 65536 pixels between two runs)"};
+  avt::test::CheckGolden(l, avt::test::TestDataDir() / "xr/golden/cell_left.png", pose);
+  avt::test::CheckGolden(r, avt::test::TestDataDir() / "xr/golden/cell_right.png", pose);
+}
+
+TEST_CASE("gui --xr: validated, the window mirrors the left eye; the runtime failing mid-session with the operator engaged") {
+  const auto dir = avt::test::ScratchDir("xr_gui");
+  const auto shot = dir / "shot.png";
+  const std::string gui = std::string(AVT_EXECUTABLE) + " gui --points 60000 --size 640x480 --xr-validation --screenshot " + shot.string();
+  {  // a plain run: the mirror shows the cell, the state's colour in it
+    const Command c = Execute(gui + " --duration 2.5");
+    INFO(c.output);
+    REQUIRE(c.status == 0);
+    CHECK(c.output.find("--xr: the headset: Monado: Simulated HMD") != std::string::npos);
+    CHECK(c.output.find("(core validation layer on)") != std::string::npos);
+    CHECK(c.output.find("; no validation error") != std::string::npos);
+    const auto image = avt::render::ReadPng(shot);
+    const int near = CountColour(image, avt::safety::StateColor(avt::safety::State::kNear));
+    MESSAGE(near << " pixels of the near colour in the mirrored eye");
+    CHECK(near > 20);
+    CheckReportClean();
+  }
+  {  // engaged at 0.5 s; the runtime "fails" after 40 frames: the desktop takes over, the robot stops
+    const Command c = Execute(gui + " --duration 5 --xr-fail-after 40 --inject 0.5:space");
+    INFO(c.output);
+    REQUIRE(c.status == 0);
+    const auto engaged = c.output.find("supervisor: near -> engaged");
+    const auto stopped = c.output.find("--xr: the headset stopped (xrWaitFrame: XR_ERROR_RUNTIME_FAILURE");
+    const auto released = c.output.find("supervisor: engaged -> near");
+    REQUIRE(engaged != std::string::npos);
+    REQUIRE(stopped != std::string::npos);
+    REQUIRE(released != std::string::npos);
+    CHECK(engaged < stopped);
+    CHECK(stopped < released);
+    CHECK(c.output.find("back to the desktop window; the robot stopped (a lost view releases the deadman)") != std::string::npos);
+    // the deadman key is still held: it does not engage again until let go and pressed anew
+    CHECK(c.output.find("state at the end: near") != std::string::npos);
+    CHECK(c.output.find("; no validation error") != std::string::npos);
+    CheckReportClean();
+  }
 }
