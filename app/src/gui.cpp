@@ -207,18 +207,20 @@ GuiResult RunGui(Platform& platform, const GuiOptions& o) {
     }
     std::fflush(stdout);
   }
-  auto drop_headset = [&](const std::string& why) {
-    const bool engaged = live.deadman.load();
-    if (headset) {
-      const auto& st = headset->stats();
-      result.xr_frames += st.frames;
-      result.xr_rendered += st.rendered;
-      result.xr_missed += st.missed;
-      result.xr_max_wait_ms = std::max(result.xr_max_wait_ms, st.max_wait_ms);
-      result.xr_validation_errors += headset->messages().errors;
-    }
+  auto close_headset = [&] {  // its figures kept in the result
+    if (!headset) return;
+    const auto& st = headset->stats();
+    result.xr_frames += st.frames;
+    result.xr_rendered += st.rendered;
+    result.xr_missed += st.missed;
+    result.xr_max_wait_ms = std::max(result.xr_max_wait_ms, st.max_wait_ms);
+    result.xr_validation_errors += headset->messages().errors;
     presenter.reset();
     headset.reset();
+  };
+  auto drop_headset = [&](const std::string& why) {
+    const bool engaged = live.deadman.load();
+    close_headset();
     live.deadman.store(false);
     deadman_latched = true;
     result.xr_fell_back = true;
@@ -394,23 +396,11 @@ GuiResult RunGui(Platform& platform, const GuiOptions& o) {
   }
   if (headset) {  // the end of the run: the session ended as the spec says (to EXITING), then closed
     try {
-      headset->RequestExit();
-      for (int i = 0; i < 100 && headset->ended().empty(); ++i) {
-        headset->PollEvents();
-        xr::FrameTiming t;
-        if (headset->WaitFrame(&t)) headset->EndFrame(false, false);
-      }
+      headset->ExitSession(100);
     } catch (const std::exception& e) {
       std::printf("[avteleop] --xr: ending the session: %s\n", e.what());
     }
-    const auto& st = headset->stats();
-    result.xr_frames += st.frames;
-    result.xr_rendered += st.rendered;
-    result.xr_missed += st.missed;
-    result.xr_max_wait_ms = std::max(result.xr_max_wait_ms, st.max_wait_ms);
-    result.xr_validation_errors += headset->messages().errors;
-    presenter.reset();
-    headset.reset();
+    close_headset();
   }
   live.stop.store(true);
   cell_thread.join();

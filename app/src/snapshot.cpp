@@ -104,13 +104,7 @@ SnapshotResult Snapshot(const SnapshotOptions& o, const std::filesystem::path& p
     r.eye_height = headset.eye_height();
     r.xr_frames = headset.stats().frames;
     r.xr_errors = headset.messages().errors;
-    headset.RequestExit();
-    for (int i = 0; i < 200 && headset.ended().empty(); ++i) {  // to EXITING: a clean end of the session
-      headset.PollEvents();
-      xr::FrameTiming t;
-      if (headset.WaitFrame(&t)) headset.EndFrame(false, false);
-      else std::this_thread::sleep_for(std::chrono::milliseconds(2));
-    }
+    headset.ExitSession();  // to EXITING: a clean end of the session
   } else {
     render::OffscreenTarget target(o.width, o.height);
     target.Bind();

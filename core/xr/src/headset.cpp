@@ -18,6 +18,7 @@
 #include <chrono>
 #include <cstdio>
 #include <cstring>
+#include <thread>
 
 namespace avt::xr {
 
@@ -651,6 +652,16 @@ void Headset::EndFrame(bool rendered, bool with_panel) {
 void Headset::RequestExit() {
   Impl& m = *impl_;
   if (m.session != XR_NULL_HANDLE && m.begun) m.Check(xrRequestExitSession(m.session), "xrRequestExitSession");
+}
+
+void Headset::ExitSession(int max_turns) {
+  RequestExit();
+  for (int i = 0; i < max_turns && impl_->ended.empty(); ++i) {
+    PollEvents();
+    FrameTiming t;
+    if (WaitFrame(&t)) EndFrame(false, false);
+    else std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
 }
 
 void Headset::Restart() {

@@ -149,6 +149,8 @@ class Headset {
   void EndFrame(bool rendered, bool with_panel);
 
   void RequestExit();  // xrRequestExitSession: the runtime takes the session through STOPPING to EXITING
+  // The clean end: RequestExit, then empty frames until EXITING (at most `max_turns` of them).
+  void ExitSession(int max_turns = 200);
   // A new session on the same instance after EXITING (the headset put back on).
   void Restart();
 
