@@ -683,7 +683,9 @@ int GenerateAssets(Args& args) {
 int main(int argc, char** argv) {
   Args args;
   for (int i = 1; i < argc; ++i) args.items.emplace_back(argv[i]);
-  const std::string command = args.empty() || args.items[0].rfind("--", 0) == 0 ? "run" : args.take();
+  // `avteleop --help`, `-h`, `--version` are commands; any other leading option is the main job's
+  const bool word = !args.empty() && (args.items[0] == "--help" || args.items[0] == "-h" || args.items[0] == "--version");
+  const std::string command = args.empty() || (!word && args.items[0].rfind("-", 0) == 0) ? "run" : args.take();
   try {
     if (command == "run") return Run(args, false);
     if (command == "reach") return Run(args, true);

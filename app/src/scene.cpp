@@ -46,7 +46,7 @@ AvScene::AvScene(const config::CellConfig& cell, render::Renderer* renderer)
     : renderer_(renderer),
       chain_(kinematics::Chain::FromUrdfFile(cell.robot.urdf, cell.robot.base_link, cell.robot.tip_link,
                                              cell.robot.joints)) {
-  visuals_ = kinematics::LoadVisuals(cell.robot.urdf, chain_);
+  visuals_ = kinematics::LoadVisuals(cell.robot.urdf, chain_, kinematics::PackagePaths::WithEnvironment(cell.robot.packages));
   for (const auto& v : visuals_) {
     geometry::Mesh mesh = geometry::LoadMesh(v.mesh);
     for (auto& p : mesh.positions) p = p.cwiseProduct(v.scale.cast<float>());

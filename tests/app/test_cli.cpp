@@ -181,3 +181,19 @@ TEST_CASE("a cell truncated before its [plugins] is an error for a run, not a re
   CHECK(out.status == 1);
   CHECK(out.text.find("plugins: the cell has no [plugins.*]") != std::string::npos);
 }
+
+TEST_CASE("--help, -h and --version are answers, not errors (issue 20: `avteleop --help` was one)") {
+  for (const char* flag : {"--help", "-h", "help"}) {
+    const auto out = RunCli(flag);
+    INFO(flag << ": " << out.text);
+    CHECK(out.status == 0);
+    CHECK(out.text.find("snapshot") != std::string::npos);  // the usage, with its commands
+  }
+  const auto version = RunCli("--version");
+  CHECK(version.status == 0);
+  CHECK(version.text.rfind("avteleop ", 0) == 0);
+  // any other leading option is still the main job's (and a wrong one says so)
+  const auto wrong = RunCli("--no-such-option");
+  CHECK(wrong.status != 0);
+  CHECK(wrong.text.find("--no-such-option") != std::string::npos);
+}

@@ -105,3 +105,48 @@ TEST_CASE("avteleop snapshot renders with no display and no X server") {
                           " > " + (dir / "err.txt").string() + " 2>&1";
   CHECK(std::system(bad.c_str()) != 0);
 }
+
+TEST_CASE("a ROS robot: package:// COLLADA (Z_UP) and zero-normal STL meshes, every link drawn where its frame is") {
+  render::EglContext context;
+  render::Renderer renderer(true);
+  const auto cell = config::LoadCellConfig(avt::test::TestDataDir() / "app/data/ros_arm.toml");
+  app::AvScene scene(cell, &renderer);
+  const int w = 320, h = 320;
+  render::OffscreenTarget target(w, h);
+  render::Camera camera;  // from the robot's -y side, level with the arm's middle
+  camera.target = Eigen::Vector3d(0.0, 0.0, 0.33);
+  camera.yaw = -M_PI / 2;
+  camera.pitch = 0.1;
+  camera.distance = 1.3;
+  auto probe = [&](const app::CellFrameState& state, const Eigen::Vector3d& p_B) {
+    target.Bind();
+    renderer.Render(scene.MakeFrame(state), camera, w, h);
+    const render::Image image = target.Read();
+    const Eigen::Vector4f c = camera.ViewProjection(double(w) / h) * Eigen::Vector4f(float(p_B.x()), float(p_B.y()), float(p_B.z()), 1.0f);
+    const int px = int(std::floor((c.x() / c.w() * 0.5f + 0.5f) * w)), py = int(std::floor((0.5f - c.y() / c.w() * 0.5f) * h));
+    const uint8_t* q = image.At(px, py);
+    return std::array<int, 3>{q[0], q[1], q[2]};
+  };
+  auto orange = [](const std::array<int, 3>& c) { return c[0] > 100 && c[0] > c[1] + 40 && c[1] > c[2]; };
+  auto blue = [](const std::array<int, 3>& c) { return c[2] > 100 && c[2] > c[0] + 40 && c[2] > c[1]; };
+  auto grey = [](const std::array<int, 3>& c) { return c[0] > 30 && std::abs(c[0] - c[1]) < 12 && std::abs(c[1] - c[2]) < 12; };
+  app::CellFrameState home;
+  home.SetJoints({0.0, 0.0, 0.0, 0.0});
+  // at home every link stands on the one below: base 0-0.10 m, upper 0.10-0.40, forearm 0.40-0.65
+  const auto base = probe(home, {0.0, -0.08, 0.05}), upper = probe(home, {0.0, -0.03, 0.25}),
+             forearm = probe(home, {0.0, -0.025, 0.55}), beside = probe(home, {0.0, -0.03, 0.80});
+  CAPTURE(base);
+  CAPTURE(upper);
+  CAPTURE(forearm);
+  CHECK(grey(base));      // the STL's computed normals: lit, not black
+  CHECK(orange(upper));   // the Z_UP COLLADA box along the link, not turned 90 deg about x
+  CHECK(blue(forearm));
+  CHECK_FALSE(orange(beside));
+  CHECK_FALSE(blue(beside));  // above the arm: background
+  // j2 at 1 rad: the upper link tilts towards +x about the shoulder (0, 0, 0.10); its middle moves
+  app::CellFrameState bent;
+  bent.SetJoints({0.0, 1.0, 0.0, 0.0});
+  const Eigen::Vector3d middle(std::sin(1.0) * 0.15, -0.03, 0.10 + std::cos(1.0) * 0.15);
+  CHECK(orange(probe(bent, middle)));
+  CHECK_FALSE(orange(probe(bent, {0.0, -0.03, 0.33})));  // where it stood
+}

@@ -72,6 +72,20 @@ TEST_CASE("broken cell configs name the key") {
   CHECK(e.reason() == "has 5 values for 6 joints");
 }
 
+TEST_CASE("[packages]: each name a folder, relative to the cell file; a missing one named") {
+  const std::string text = DefaultText() + "\n[packages]\nkr6 = \"../robots\"\n";
+  const auto file = avt::config::DefaultCellConfigPath().parent_path() / "test_scratch_packages.toml";
+  std::ofstream(file) << text;
+  const auto cell = avt::config::LoadCellConfig(file);
+  std::filesystem::remove(file);
+  REQUIRE(cell.robot.packages.size() == 1);
+  CHECK(cell.robot.packages[0].first == "kr6");
+  CHECK(cell.robot.packages[0].second == (avt::config::DefaultCellConfigPath().parent_path() / "../robots").lexically_normal());
+  const auto e = LoadError(DefaultText() + "\n[packages]\nmy_robot = \"../no_such_folder\"\n");
+  CHECK(e.field() == "packages.my_robot");
+  CHECK(e.reason().find("no such folder") != std::string::npos);
+}
+
 TEST_CASE("scenarios: the shipped one loads, broken ones name the file, line and key") {
   const auto shipped = avt::test::SourceDir() / "assets/scenarios/experiment1_three_points.toml";
   const auto scenario = avt::config::LoadScenarioConfig(shipped);

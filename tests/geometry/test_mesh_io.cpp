@@ -65,3 +65,52 @@ TEST_CASE("a mesh of only zero-area triangles is refused (it has no surface to m
   CHECK_THROWS_WITH_AS(LoadMesh(dir), doctest::Contains("found a folder"), avt::ConfigError);
   CHECK_THROWS_WITH_AS(LoadMesh("/dev/zero"), doctest::Contains("found a character device"), avt::ConfigError);
 }
+
+namespace {
+
+const std::filesystem::path kRosMeshes = avt::test::TestDataDir() / "kinematics/data/ros/avt_test_arm/meshes";
+
+Eigen::Vector3f Extent(const Mesh& m) {
+  Eigen::Vector3f lo = m.positions[0], hi = m.positions[0];
+  for (const auto& p : m.positions) {
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  }
+  return hi - lo;
+}
+
+}  // namespace
+
+TEST_CASE("COLLADA: the file's up axis is honoured, a Z_UP mesh used as authored (ROS robots' meshes)") {
+  // the same 0.06 x 0.06 x 0.30 box, written Z-up and Y-up: both long along z (assimp alone turns
+  // a Z_UP file 90 deg about x, to its own Y-up: the exploded arm of issue 20)
+  for (const char* file : {"upper_z_up.dae", "upper_y_up.dae"}) {
+    INFO(file);
+    const Mesh m = LoadMesh(kRosMeshes / file);
+    const Eigen::Vector3f e = Extent(m);
+    CHECK(e.x() == doctest::Approx(0.06f).epsilon(1e-4));
+    CHECK(e.y() == doctest::Approx(0.06f).epsilon(1e-4));
+    CHECK(e.z() == doctest::Approx(0.30f).epsilon(1e-4));
+    float z_min = 1e9f;
+    for (const auto& p : m.positions) z_min = std::min(z_min, p.z());
+    CHECK(z_min == doctest::Approx(0.0f).epsilon(1e-4));  // from the joint up, not down
+  }
+}
+
+TEST_CASE("an STL whose facet normals are all zero gets normals: unit, pointing out of the solid") {
+  const Mesh m = LoadMesh(kRosMeshes / "base_zero_normals.stl");
+  REQUIRE(m.normals.size() == m.positions.size());
+  Eigen::Vector3f centre = Eigen::Vector3f::Zero();
+  for (const auto& p : m.positions) centre += p;
+  centre /= static_cast<float>(m.positions.size());
+  for (const auto& t : m.triangles) {
+    const Eigen::Vector3f a = m.positions[t[0]], b = m.positions[t[1]], c = m.positions[t[2]];
+    const Eigen::Vector3f face = (b - a).cross(c - a).normalized();
+    for (int k = 0; k < 3; ++k) {
+      const Eigen::Vector3f& n = m.normals[t[k]];
+      CHECK(n.norm() == doctest::Approx(1.0f).epsilon(1e-4));
+      CHECK(n.dot(face) > 0.99f);  // flat: the face's own normal (a box has sharp edges)
+    }
+    CHECK(face.dot((a + b + c) / 3.0f - centre) > 0.0f);  // outward
+  }
+}

@@ -52,6 +52,13 @@ CellConfig LoadCellConfig(const std::filesystem::path& file) {
     }
   }
 
+  if (auto packages = root.OptionalTable("packages")) {
+    for (const std::string& name : packages->Keys()) {
+      if (name.empty() || name.find('/') != std::string::npos) packages->Fail(name, "is not a package name");
+      cell.robot.packages.emplace_back(name, packages->RequireExistingFolder(name));
+    }
+  }
+
   cell.workpiece = ReadMeshObject(root.RequireTable("workpiece"));
   if (auto table = root.OptionalTable("table")) cell.table = ReadMeshObject(*table);
 

@@ -282,6 +282,16 @@ std::filesystem::path Table::RequireExistingPath(std::string_view key) const {
   return path;
 }
 
+std::filesystem::path Table::RequireExistingFolder(std::string_view key) const {
+  std::filesystem::path path = RequireString(key);
+  if (path.is_relative()) path = doc_->base_dir_ / path;
+  path = path.lexically_normal();
+  if (path.native().find('\0') != std::string::npos) Fail(key, "the path contains a NUL character");
+  std::error_code ec;
+  if (!std::filesystem::is_directory(path, ec)) Fail(key, "no such folder: " + path.string());
+  return path;
+}
+
 Table Table::RequireTable(std::string_view key) const {
   const toml::node& node = Require(key);
   const toml::table* table = node.as_table();
@@ -306,6 +316,15 @@ std::vector<std::string> Table::TableKeys() const {
   for (const auto& [key, node] : *table_) {
     if (node.is_table()) keys.emplace_back(key.source().begin.line, std::string(key.str()));
   }
+  std::sort(keys.begin(), keys.end());
+  std::vector<std::string> out;
+  for (auto& entry : keys) out.push_back(std::move(entry.second));
+  return out;
+}
+
+std::vector<std::string> Table::Keys() const {
+  std::vector<std::pair<uint32_t, std::string>> keys;
+  for (const auto& [key, node] : *table_) keys.emplace_back(key.source().begin.line, std::string(key.str()));
   std::sort(keys.begin(), keys.end());
   std::vector<std::string> out;
   for (auto& entry : keys) out.push_back(std::move(entry.second));

@@ -1,3 +1,5 @@
+#include <algorithm>
+#include <cctype>
 #include <cstdio>
 #include <fstream>
 #include <string>
@@ -38,6 +40,39 @@ void AppendNode(const aiScene* scene, const aiNode* node, const aiMatrix4x4& par
     }
   }
   for (unsigned c = 0; c < node->mNumChildren; ++c) AppendNode(scene, node->mChildren[c], X, out);
+}
+
+// COLLADA's <up_axis> (X_UP, Y_UP or Z_UP; Y_UP when absent, as the specification says), read from
+// the file's <asset>; empty for other formats.
+std::string ColladaUpAxis(const std::filesystem::path& file) {
+  std::string ext = file.extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  if (ext != ".dae") return {};
+  std::ifstream in(file, std::ios::binary);
+  std::string head(65536, '\0');
+  in.read(head.data(), static_cast<std::streamsize>(head.size()));
+  head.resize(static_cast<size_t>(in.gcount()));
+  const size_t asset_end = head.find("</asset>");
+  const size_t at = head.find("<up_axis>");
+  if (at == std::string::npos || (asset_end != std::string::npos && at > asset_end)) return "Y_UP";
+  const size_t start = head.find_first_not_of(" \t\r\n", at + 9);
+  return start == std::string::npos ? "Y_UP" : head.substr(start, 4);
+}
+
+// The rotation that takes a COLLADA file's up axis to +z, the URDF's (and ROS's) up: a Z_UP file's
+// coordinates are used as they are (assimp would turn them to its Y-up, 90 deg about x).
+aiMatrix4x4 ToZUp(const std::string& up) {
+  if (up == "Y_UP") return aiMatrix4x4(1, 0, 0, 0, 0, 0, -1, 0, 0, 1, 0, 0, 0, 0, 0, 1);  // y -> z, z -> -y
+  if (up == "X_UP") return aiMatrix4x4(0, 0, -1, 0, 0, 1, 0, 0, 1, 0, 0, 0, 0, 0, 0, 1);  // x -> z, z -> -x
+  return aiMatrix4x4();
+}
+
+bool NormalsUsable(const Mesh& mesh) {
+  if (mesh.normals.size() != mesh.positions.size()) return false;
+  for (const auto& n : mesh.normals) {
+    if (!n.allFinite() || n.squaredNorm() < 0.25f) return false;  // zero in the file (STL exporters write 0 0 0)
+  }
+  return true;
 }
 
 }  // namespace
@@ -83,16 +118,27 @@ void WriteObj(const Mesh& mesh, const std::filesystem::path& file, std::string_v
 
 Mesh LoadMesh(const std::filesystem::path& file) {
   CheckInputFile(file, kMeshInput);
-  Assimp::Importer importer;
-  const aiScene* scene = importer.ReadFile(
-      file.string(), aiProcess_Triangulate | aiProcess_JoinIdenticalVertices | aiProcess_SortByPType);
-  if (!scene || (scene->mFlags & AI_SCENE_FLAGS_INCOMPLETE) || !scene->mRootNode) {
-    throw ConfigError(file.string(), "", std::string("cannot load the mesh: ") + importer.GetErrorString());
-  }
-  Mesh mesh;
-  AppendNode(scene, scene->mRootNode, aiMatrix4x4(), &mesh);
+  const std::string up = ColladaUpAxis(file);
+  auto read = [&](bool generate_normals) {
+    Assimp::Importer importer;
+    importer.SetPropertyBool(AI_CONFIG_IMPORT_COLLADA_IGNORE_UP_DIRECTION, true);  // ToZUp instead
+    unsigned flags = aiProcess_Triangulate | aiProcess_JoinIdenticalVertices | aiProcess_SortByPType;
+    if (generate_normals) {  // the file's are missing or zero: flat ones, from the faces
+      importer.SetPropertyInteger(AI_CONFIG_PP_RVC_FLAGS, aiComponent_NORMALS);
+      flags |= aiProcess_RemoveComponent | aiProcess_GenNormals;
+    }
+    const aiScene* scene = importer.ReadFile(file.string(), flags);
+    if (!scene || (scene->mFlags & AI_SCENE_FLAGS_INCOMPLETE) || !scene->mRootNode) {
+      throw ConfigError(file.string(), "", std::string("cannot load the mesh: ") + importer.GetErrorString());
+    }
+    Mesh m;
+    AppendNode(scene, scene->mRootNode, ToZUp(up), &m);
+    return m;
+  };
+  Mesh mesh = read(false);
   if (mesh.triangles.empty()) throw ConfigError(file.string(), "", "the mesh has no triangles");
-  if (mesh.normals.size() != mesh.positions.size()) mesh.normals.clear();
+  if (!NormalsUsable(mesh)) mesh = read(true);
+  if (!NormalsUsable(mesh)) mesh.normals.clear();
   for (const auto& p : mesh.positions) {
     if (!p.allFinite()) throw ConfigError(file.string(), "", "the mesh has non-finite vertices");
   }

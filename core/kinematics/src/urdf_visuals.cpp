@@ -1,3 +1,5 @@
+#include <algorithm>
+#include <cstdlib>
 #include <fstream>
 #include <map>
 #include <sstream>
@@ -21,9 +23,90 @@ Eigen::Isometry3d ToIsometry(const urdf::Pose& pose) {
   return X;
 }
 
+// The <name> of a package.xml (empty when there is none or it has none).
+std::string PackageName(const std::filesystem::path& folder) {
+  std::ifstream in(folder / "package.xml");
+  if (!in) return {};
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const size_t open = text.find("<name>");
+  const size_t close = open == std::string::npos ? std::string::npos : text.find("</name>", open);
+  if (close == std::string::npos) return {};
+  std::string name = text.substr(open + 6, close - open - 6);
+  const auto first = name.find_first_not_of(" \t\r\n"), last = name.find_last_not_of(" \t\r\n");
+  return first == std::string::npos ? std::string() : name.substr(first, last - first + 1);
+}
+
+bool IsPackage(const std::filesystem::path& folder, const std::string& name) {
+  std::error_code ec;
+  if (!std::filesystem::exists(folder / "package.xml", ec)) return false;
+  const std::string declared = PackageName(folder);
+  return declared == name || (declared.empty() && folder.filename() == name);
+}
+
+bool FindPackage(const std::filesystem::path& folder, const std::string& name, int depth, std::filesystem::path* out) {
+  if (IsPackage(folder, name)) {
+    *out = folder;
+    return true;
+  }
+  if (depth == 0) return false;
+  std::error_code ec;
+  std::vector<std::filesystem::path> children;
+  for (const auto& entry : std::filesystem::directory_iterator(folder, ec)) {
+    if (entry.is_directory(ec) && entry.path().filename().string()[0] != '.') children.push_back(entry.path());
+  }
+  std::sort(children.begin(), children.end());
+  for (const auto& child : children) {
+    if (FindPackage(child, name, depth - 1, out)) return true;
+  }
+  return false;
+}
+
 }  // namespace
 
-std::vector<LinkVisual> LoadVisuals(const std::filesystem::path& urdf, const Chain& chain) {
+PackagePaths PackagePaths::WithEnvironment(std::vector<std::pair<std::string, std::filesystem::path>> named) {
+  PackagePaths p;
+  p.named = std::move(named);
+  if (const char* env = std::getenv("ROS_PACKAGE_PATH")) {
+    std::stringstream items(env);
+    for (std::string item; std::getline(items, item, ':');) {
+      if (!item.empty()) p.search.emplace_back(item);
+    }
+  }
+  return p;
+}
+
+std::filesystem::path ResolveMeshUri(const std::string& uri, const std::filesystem::path& urdf,
+                                     const PackagePaths& packages, const std::string& where) {
+  constexpr std::string_view kPackage = "package://";
+  if (uri.rfind(kPackage, 0) == 0) {
+    const std::string rest = uri.substr(kPackage.size());
+    const size_t slash = rest.find('/');
+    if (slash == std::string::npos || slash == 0) {
+      throw ConfigError(urdf.string(), where, "'" + uri + "' is not package://NAME/PATH");
+    }
+    const std::string name = rest.substr(0, slash), path = rest.substr(slash + 1);
+    for (const auto& [n, folder] : packages.named) {
+      if (n == name) return folder / path;
+    }
+    std::filesystem::path found;
+    for (const auto& folder : packages.search) {
+      if (FindPackage(folder, name, 3, &found)) return found / path;
+    }
+    std::string searched = "the cell's [packages] table (";
+    for (size_t i = 0; i < packages.named.size(); ++i) searched += (i ? ", " : "") + packages.named[i].first;
+    searched += packages.named.empty() ? "none)" : ")";
+    searched += packages.search.empty() ? "; ROS_PACKAGE_PATH is not set" : "; ROS_PACKAGE_PATH:";
+    for (const auto& folder : packages.search) searched += " " + folder.string();
+    throw ConfigError(urdf.string(), where,
+                      "package '" + name + "' of '" + uri + "' not found (searched " + searched +
+                          "): name its folder in the cell's [packages] table, or add the folder that holds it to ROS_PACKAGE_PATH");
+  }
+  std::string file = uri;
+  if (file.rfind("file://", 0) == 0) file = file.substr(7);
+  return std::filesystem::path(file).is_absolute() ? std::filesystem::path(file) : urdf.parent_path() / file;
+}
+
+std::vector<LinkVisual> LoadVisuals(const std::filesystem::path& urdf, const Chain& chain, const PackagePaths& packages) {
   const std::string text = ReadInputFile(urdf, kUrdfInput);
   if (!IsValidUtf8(text)) throw ConfigError(urdf.string(), "", "not valid UTF-8 text: not a URDF");
   const urdf::ModelInterfaceSharedPtr model = urdf::parseURDF(text);
@@ -61,11 +144,11 @@ std::vector<LinkVisual> LoadVisuals(const std::filesystem::path& urdf, const Cha
       const auto* mesh = static_cast<const urdf::Mesh*>(visual->geometry.get());
       LinkVisual v;
       v.link = link->name;
-      std::string file = mesh->filename;
-      if (file.rfind("file://", 0) == 0) file = file.substr(7);
-      v.mesh = std::filesystem::path(file).is_absolute() ? std::filesystem::path(file) : urdf.parent_path() / file;
+      const std::string where = "link " + link->name + " visual";
+      v.mesh = ResolveMeshUri(mesh->filename, urdf, packages, where);
       if (!std::filesystem::exists(v.mesh)) {
-        throw ConfigError(urdf.string(), "link " + link->name + " visual", "mesh not found: " + v.mesh.string());
+        throw ConfigError(urdf.string(), where, "mesh not found: " + v.mesh.string() +
+                                                    (v.mesh.string() != mesh->filename ? " (from '" + mesh->filename + "')" : ""));
       }
       v.scale = Eigen::Vector3d(mesh->scale.x, mesh->scale.y, mesh->scale.z);
       if (visual->material) {

@@ -28,6 +28,9 @@ struct RobotConfig {
   std::string tip_link;   // the tool frame whose pose is p of Eq. (1)
   int joints = 0;         // expected number of moving joints; 0 accepts any chain
   std::vector<double> home;  // rad (m for prismatic joints); empty: mid-range of every joint
+  // `[packages]`: NAME = "folder" for the URDF's package://NAME/... mesh URIs, searched before
+  // ROS_PACKAGE_PATH (relative folders against the cell file's)
+  std::vector<std::pair<std::string, std::filesystem::path>> packages;
 };
 
 struct MeshObjectConfig {

@@ -62,6 +62,8 @@ class Table {
 
   // A path value, resolved relative to the folder of the file it was written in; it must exist.
   std::filesystem::path RequireExistingPath(std::string_view key) const;
+  // The same for a folder.
+  std::filesystem::path RequireExistingFolder(std::string_view key) const;
 
   Table RequireTable(std::string_view key) const;
   std::optional<Table> OptionalTable(std::string_view key) const;
@@ -70,6 +72,8 @@ class Table {
   std::vector<Table> ArrayOfTables(std::string_view key) const;
   // The keys of this table that are tables, in file order.
   std::vector<std::string> TableKeys() const;
+  // Every key of this table, in file order.
+  std::vector<std::string> Keys() const;
   // A copy of the table at `key` (empty when absent), whose keys this document no longer checks.
   OpaqueTable TakeOpaqueTable(std::string_view key) const;
   // Line of `key` (of this table itself when absent).
