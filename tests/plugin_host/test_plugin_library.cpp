@@ -110,6 +110,29 @@ TEST_CASE("parameters: an unknown key or a rejected value names the file, line a
   CHECK(message.find("cell.toml:2: p.joints: must be between 1 and 8") != std::string::npos);
 }
 
+TEST_CASE("parameters of the wrong type are errors naming the key and both types, never the default (issue 20)") {
+  // the plugin reads joints (integer), speed (number), target (numbers): each given wrongly
+  struct Case {
+    const char* toml;
+    const char* expected;
+  };
+  const Case cases[] = {
+      {"[p]\njoints = 3\nspeed = \"fast\"\n", "cell.toml:3: p.speed: expected a finite number, found a string (\"fast\")"},
+      {"[p]\njoints = 3\nspeed = nan\n", "cell.toml:3: p.speed: expected a finite number, found nan"},
+      {"[p]\njoints = 2.0\n", "cell.toml:2: p.joints: expected an integer, found the floating-point number 2.0"},
+      {"[p]\njoints = 2\ntarget = [0.1, \"x\"]\n",
+       "cell.toml:3: p.target: expected an array of finite numbers, found an array whose element 1 is a string (\"x\")"},
+      {"[p]\njoints = 2\ntarget = 0.5\n", "cell.toml:3: p.target: expected an array of finite numbers, found the floating-point number 0.5"},
+  };
+  for (const Case& c : cases) {
+    auto doc = avt::config::Document::ParseString(c.toml, "cell.toml");
+    const std::string message = CreateError(avt::test::TestPlugin("good"), "org.avteleop.test.robot", doc->root().TakeOpaqueTable("p"));
+    INFO(c.toml << " -> " << message);
+    CHECK(message.find(c.expected) != std::string::npos);
+    CHECK(message.find("not its default") != std::string::npos);
+  }
+}
+
 TEST_CASE("discovery: AVT_PLUGIN_PATH comes first, then the build's plugin folder") {
   setenv("AVT_PLUGIN_PATH", AVT_TEST_PLUGIN_DIR, 1);
   const auto dirs = avt::plugin_host::PluginSearchPath();

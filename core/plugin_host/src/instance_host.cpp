@@ -185,31 +185,83 @@ const toml::node* InstanceHost::Param(const char* key) {
   return node;
 }
 
+namespace {
+
+// What a parameter is, for the error that says it is not what the plugin asked for.
+std::string Describe(const toml::node& node) {
+  if (node.is_string()) return "a string (\"" + std::string(*node.value<std::string_view>()) + "\")";
+  if (node.is_floating_point()) {
+    const double v = *node.value<double>();
+    if (std::isnan(v)) return "nan";
+    if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
+    return "the floating-point number " + std::to_string(v);
+  }
+  if (node.is_integer()) return "the integer " + std::to_string(*node.value<int64_t>());
+  if (node.is_boolean()) return *node.value<bool>() ? "the boolean true" : "the boolean false";
+  if (node.is_array()) return "an array";
+  if (node.is_table()) return "a table";
+  return "a date or time";
+}
+
+}  // namespace
+
+// A parameter the config gives with a type other than the one the plugin reads it as: an error
+// of the configuration (the first one is reported, as a rejection is), not the plugin's default —
+// the ABI's getters answer false / -1 for "absent" and "wrong type" alike, the host tells them apart.
+void InstanceHost::WrongType(const char* key, const std::string& expected, const std::string& found) {
+  if (!rejected_key_.empty() || !key) return;
+  rejected_key_ = key;
+  rejected_reason_ = "expected " + expected + ", found " + found + " (a parameter of the wrong type is an error, not its default)";
+}
+
 bool InstanceHost::GetNumber(const avt_host_t* host, const char* key, double* value) {
-  const toml::node* node = Self(host)->Param(key);
+  InstanceHost* self = Self(host);
+  const toml::node* node = self->Param(key);
+  if (!node) return false;
   double v = 0.0;  // non-finite and inexact numbers are not usable parameters
-  if (!node || !value || !config::ExactNumber(*node, &v) || !std::isfinite(v)) return false;
+  if (!config::ExactNumber(*node, &v) || !std::isfinite(v)) {
+    self->WrongType(key, "a finite number", node->is_integer() ? Describe(*node) + ", not exactly a double" : Describe(*node));
+    return false;
+  }
+  if (!value) return false;
   *value = v;
   return true;
 }
 
 bool InstanceHost::GetInteger(const avt_host_t* host, const char* key, int64_t* value) {
-  const toml::node* node = Self(host)->Param(key);
-  if (!node || !node->is_integer() || !value) return false;
+  InstanceHost* self = Self(host);
+  const toml::node* node = self->Param(key);
+  if (!node) return false;
+  if (!node->is_integer()) {
+    self->WrongType(key, "an integer", Describe(*node));
+    return false;
+  }
+  if (!value) return false;
   *value = *node->value<int64_t>();
   return true;
 }
 
 bool InstanceHost::GetBool(const avt_host_t* host, const char* key, bool* value) {
-  const toml::node* node = Self(host)->Param(key);
-  if (!node || !node->is_boolean() || !value) return false;
+  InstanceHost* self = Self(host);
+  const toml::node* node = self->Param(key);
+  if (!node) return false;
+  if (!node->is_boolean()) {
+    self->WrongType(key, "a boolean (true or false)", Describe(*node));
+    return false;
+  }
+  if (!value) return false;
   *value = *node->value<bool>();
   return true;
 }
 
 int64_t InstanceHost::GetString(const avt_host_t* host, const char* key, char* buffer, size_t capacity) {
-  const toml::node* node = Self(host)->Param(key);
-  if (!node || !node->is_string()) return -1;
+  InstanceHost* self = Self(host);
+  const toml::node* node = self->Param(key);
+  if (!node) return -1;
+  if (!node->is_string()) {
+    self->WrongType(key, "a string", Describe(*node));
+    return -1;
+  }
   const std::string_view text = *node->value<std::string_view>();
   if (buffer && capacity > 0) {
     const size_t n = std::min(capacity - 1, text.size());
@@ -222,7 +274,11 @@ int64_t InstanceHost::GetString(const avt_host_t* host, const char* key, char* b
 int64_t InstanceHost::GetPath(const avt_host_t* host, const char* key, char* buffer, size_t capacity) {
   InstanceHost* self = Self(host);
   const toml::node* node = self->Param(key);
-  if (!node || !node->is_string()) return -1;
+  if (!node) return -1;
+  if (!node->is_string()) {
+    self->WrongType(key, "a path (a string)", Describe(*node));
+    return -1;
+  }
   std::filesystem::path path(std::string(*node->value<std::string_view>()));
   if (path.is_relative() && !self->params_.file.empty()) {
     path = std::filesystem::path(self->params_.file).parent_path() / path;
@@ -237,13 +293,21 @@ int64_t InstanceHost::GetPath(const avt_host_t* host, const char* key, char* buf
 }
 
 int64_t InstanceHost::GetNumbers(const avt_host_t* host, const char* key, double* values, size_t capacity) {
-  const toml::node* node = Self(host)->Param(key);
-  const toml::array* array = node ? node->as_array() : nullptr;
-  if (!array) return -1;
+  InstanceHost* self = Self(host);
+  const toml::node* node = self->Param(key);
+  if (!node) return -1;
+  const toml::array* array = node->as_array();
+  if (!array) {
+    self->WrongType(key, "an array of finite numbers", Describe(*node));
+    return -1;
+  }
   for (size_t i = 0; i < array->size(); ++i) {
     const toml::node& element = *array->get(i);
     double v = 0.0;
-    if (!config::ExactNumber(element, &v) || !std::isfinite(v)) return -1;
+    if (!config::ExactNumber(element, &v) || !std::isfinite(v)) {
+      self->WrongType(key, "an array of finite numbers", "an array whose element " + std::to_string(i) + " is " + Describe(element));
+      return -1;
+    }
     if (values && i < capacity) values[i] = v;
   }
   return static_cast<int64_t>(array->size());

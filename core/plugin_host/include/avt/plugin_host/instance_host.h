@@ -157,6 +157,7 @@ class InstanceHost {
   config::OpaqueTable params_;
   std::set<std::string> read_params_;
   std::string rejected_key_, rejected_reason_;
+  void WrongType(const char* key, const std::string& expected, const std::string& found);
   const HostClock* clock_;
   const avt_joint_state_t* cell_robot_state_ = nullptr;
   const bool* cell_robot_state_valid_ = nullptr;

@@ -2,6 +2,11 @@
  *
  * Every parameter the config gives must be read by the plugin during init: a key nobody read is
  * reported by the host as an unknown parameter (a misspelling never falls back to a default).
+ * A getter answers false (or -1) both for a key that is absent and for one of another type; the
+ * host tells them apart: a key present with the wrong type (a string where a number is read, nan,
+ * 2.0 read as an integer, an array with a string in it) is a configuration error naming the file,
+ * line, key, the type read and the value found, as a rejection is — the plugin's default is never
+ * used for it (since 1.2's hosts of 2026-12-18; no change of the ABI).
  */
 #ifndef AVT_ABI_EXT_PARAMS_H
 #define AVT_ABI_EXT_PARAMS_H
