@@ -272,6 +272,11 @@ CellRunSummary RunCell(const config::CellConfig& nominal_cell, const CellRunOpti
     }
   }
   vision.Finish();
+  for (const auto& instance : runtime.instances()) {  // before Deactivate: a stopped one says why
+    if (instance->state() == plugin_host::InstanceState::kStopped) {
+      summary.stopped_instances.push_back(instance->name() + ": " + instance->stop_reason());
+    }
+  }
   runtime.Deactivate();
   if (summary.stopped_by_signal) {
     char why[160];
@@ -302,6 +307,9 @@ CellRunSummary RunCell(const config::CellConfig& nominal_cell, const CellRunOpti
   summary.max_force_n = rs.max_force_n;
   summary.stops = rs.stops;
   summary.collisions = rs.collisions;
+  summary.faults = rs.faults;
+  summary.first_fault = rs.first_fault;
+  summary.first_fault_s = rs.first_fault_s;
   if (operator_site) {
     summary.max_haptic_n = operator_site->stats().max_haptic_n;
     summary.max_wall_penetration_m = operator_site->stats().max_wall_penetration_m;

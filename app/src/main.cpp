@@ -38,7 +38,7 @@ constexpr const char* kUsage = R"(usage: avteleop [COMMAND] [OPTIONS]
 
 commands:
   run [--headless] [--cell FILE | --scenario FILE] [--out DIR] [--log FILE.csv]
-      [--duration S] [--realtime] [--record-clouds DIR] [--record F.mcap]
+      [--duration S] [--realtime] [--record-clouds DIR] [--record F.mcap] [--allow-faults]
                          the main job on a cell (default: the embedded simulated cell): its
                          plugins in closed loop, in simulated time, logged to DIR/log.csv
                          (default 60 s). With a display and without --headless or a scenario it
@@ -49,7 +49,9 @@ commands:
                          --realtime paces the run to the wall clock. --record-clouds writes
                          every depth camera's frames to DIR/<camera>/<n>.pcd (org.avteleop.pcd
                          replays them). --record writes the run as MCAP (Foxglove opens it;
-                         docs/RECORDING.md). (default command)
+                         docs/RECORDING.md). Exit 3 when a device or the link faulted (a
+                         watchdog stopped the robot) or a plugin stopped, unless --allow-faults
+                         or the scenario injects faults ([[faults]]). (default command)
   reach [--cell FILE] [--out DIR]
                          the reach study: can the tool be put perpendicular on every part of the
                          workpiece within the joint limits?
@@ -323,7 +325,9 @@ int Reach(const std::string& cell_file, const std::string& out_dir) {
 
 
 // The run's summary on stdout (problems on stderr); the exit code of the run.
-int PrintRunSummary(const avt::app::CellRunSummary& summary, const std::string& record_dir) {
+// allow_faults: the faults of the run are expected (--allow-faults, a scenario's [[faults]]);
+// otherwise a device's or a link's fault, or a plugin instance that stopped, makes the exit code 3.
+int PrintRunSummary(const avt::app::CellRunSummary& summary, const std::string& record_dir, bool allow_faults = true) {
   std::printf("[avteleop] ran %.2f s simulated in %.2f s: %d control periods, automatic %.2f s, held %.2f s, "
               "closest approach %.2f mm\n",
               summary.simulated_s, summary.wall_s, summary.rows, summary.automatic_s, summary.holding_s,
@@ -376,7 +380,26 @@ int PrintRunSummary(const avt::app::CellRunSummary& summary, const std::string& 
   }
   if (!summary.record_error.empty()) return 1;  // the same for the recording
   std::printf("[avteleop] outputs: %s\n", summary.log.c_str());
-  return summary.stopped_by_signal ? 128 + summary.stopped_by_signal : 0;
+  if (summary.stopped_by_signal) return 128 + summary.stopped_by_signal;
+  const bool faulted = summary.faults > 0 || !summary.stopped_instances.empty();
+  if (faulted) {
+    std::string what;
+    if (summary.faults > 0) {
+      char text[200];
+      std::snprintf(text, sizeof text, "%d stop(s) for a fault, the first at %.3f s: %s", summary.faults,
+                    summary.first_fault_s, summary.first_fault.c_str());
+      what = text;
+    }
+    for (const auto& s : summary.stopped_instances) what += (what.empty() ? "plugin stopped: " : "; plugin stopped: ") + s;
+    if (allow_faults) {
+      std::printf("[avteleop] faults (expected): %s\n", what.c_str());
+    } else {
+      std::fprintf(stderr, "[avteleop] error: the run had faults: %s; exit code 3 (--allow-faults when they are "
+                           "expected; a scenario's [[faults]] are)\n", what.c_str());
+      return 3;
+    }
+  }
+  return 0;
 }
 
 int Run(Args& args, bool reach_only) {
@@ -388,6 +411,7 @@ int Run(Args& args, bool reach_only) {
   bool realtime = false;
   bool headless = false;
   bool cell_given = false;
+  bool allow_faults = false;
   while (!args.empty()) {
     const std::string a = args.take();
     if (a == "--headless" && !reach_only) {
@@ -401,6 +425,7 @@ int Run(Args& args, bool reach_only) {
     else if (a == "--realtime" && !reach_only) realtime = true;
     else if (a == "--record-clouds" && !reach_only) record_dir = TakeValue(args, a);
     else if (a == "--record" && !reach_only) record_file = TakeValue(args, a);
+    else if (a == "--allow-faults" && !reach_only) allow_faults = true;
     else if (a == "--out") out_dir = TakeValue(args, a);
     else if (a == "--duration" && !reach_only) {
       const std::string value = TakeValue(args, a);
@@ -458,7 +483,7 @@ int Run(Args& args, bool reach_only) {
   const std::filesystem::path log =
       log_file.empty() ? std::filesystem::path(out_dir) / "log.csv" : std::filesystem::path(log_file);
   const auto summary = avt::app::RunCell(cell, options, log);
-  return PrintRunSummary(summary, record_dir);
+  return PrintRunSummary(summary, record_dir, allow_faults || (options.faults && !options.faults->empty()));
 }
 
 #ifdef AVT_HAVE_DDS

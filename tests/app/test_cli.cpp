@@ -197,3 +197,13 @@ TEST_CASE("--help, -h and --version are answers, not errors (issue 20: `avteleop
   CHECK(wrong.status != 0);
   CHECK(wrong.text.find("--no-such-option") != std::string::npos);
 }
+
+TEST_CASE("a run's faults: a scenario that injects them exits 0 saying so (a fault elsewhere: exit 3, tests/app/test_drivers)") {
+  const auto dir = avt::test::ScratchDir("cli_faults");
+  const auto out = RunCli("run --headless --scenario " + (avt::test::SourceDir() / "assets/scenarios/faults.toml").string() +
+                          " --duration 30 --out " + dir.string());
+  INFO(out.text);
+  CHECK(out.status == 0);
+  CHECK(out.text.find("faults (expected): 3 stop(s) for a fault, the first at") != std::string::npos);
+  CHECK(out.text.find("watchdog: vision late") != std::string::npos);
+}

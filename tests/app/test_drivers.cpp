@@ -154,6 +154,10 @@ TEST_CASE("drivers: the controller goes quiet while engaged: the plugin's fault 
   INFO("host:\n" << run.host << "\nsimulators:\n" << run.sim);
   CHECK(run.host.find("the robot controller stopped sending RSI telegrams") != std::string::npos);
   CHECK(run.host.find("robot held: robot: its controller reports a fault or a stop") != std::string::npos);
+  // a run whose robot faulted is not a success (issue 20: it exited 0)
+  CHECK(run.host_status == 3);
+  CHECK(run.host.find("error: the run had faults: ") != std::string::npos);
+  CHECK(run.host.find("watchdog: robot_state device fault") != std::string::npos);
   // in the log: the last row whose joints changed, then the stop within silence_cycles and a
   // host period (40 ms + 10 ms)
   const auto rows = avt::test::ReadCsvLog(dir / "log.csv");

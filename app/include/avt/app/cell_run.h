@@ -126,6 +126,13 @@ struct CellRunSummary {
   int recorded_frames = 0;             // depth frames written to options.record_dir
   uint64_t dropped_frame_sets = 0;     // frames that arrived while the vision thread was busy (realtime)
   int collisions = 0;
+  // Faults: the supervisor's stops for a device or a link ("watchdog: ..."), and plugin instances
+  // that stopped (an error, an overrun) — "name: why". A headless run with any exits non-zero
+  // (avteleop run; --allow-faults, or a scenario's [[faults]], expects them).
+  int faults = 0;
+  std::string first_fault;
+  double first_fault_s = -1.0;
+  std::vector<std::string> stopped_instances;
   std::filesystem::path log;
   int stopped_by_signal = 0;  // the signal that ended the run (0: it ran its duration)
   double stop_rest_s = -1.0;  // s from the request until the tool was at rest (< 1 mm/s), -1: not at rest

@@ -38,6 +38,11 @@ struct RobotSiteStats {
   double min_distance_m = 1e300;  // over every base period
   double max_force_n = 0.0;       // the largest pressing force of a logged period
   int stops = 0, collisions = 0;
+  // stops for a fault of a device or a link (the supervisor's "watchdog: ..." reasons; not a
+  // collision, the deadman or vision's own stops): the first one's reason (static text)
+  int faults = 0;
+  const char* first_fault = "";
+  double first_fault_s = -1.0;
   int rows = 0;
   double holding_s = 0.0, automatic_s = 0.0;
 };
