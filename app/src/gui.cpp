@@ -181,7 +181,6 @@ GuiResult RunGui(Platform& platform, const GuiOptions& o) {
   std::unique_ptr<xr::Headset> headset;
   std::unique_ptr<XrPresenter> presenter;
   bool deadman_latched = false;  // the view was lost: the deadman counts again once let go
-  std::string xr_note;           // on the panel
   if (o.xr) {
     xr::HeadsetOptions ho;
     ho.validation = o.xr_validation;
@@ -196,13 +195,11 @@ GuiResult RunGui(Platform& platform, const GuiOptions& o) {
       char text[256];
       std::snprintf(text, sizeof text, "the headset: %s on %s, %dx%d per eye, %s colour, %s", headset->system().c_str(),
                     headset->runtime().c_str(), headset->eye_width(), headset->eye_height(),
-                    headset->colour_format() == 0x8C43 ? "sRGB" : "RGBA8",
+                    headset->srgb() ? "sRGB" : "RGBA8",
                     headset->submits_depth() ? "depth submitted" : "no depth layer");
-      result.xr_status = text;
       std::printf("[avteleop] --xr: %s%s\n", text, headset->validation_enabled() ? " (core validation layer on)" : "");
     } catch (const std::exception& e) {
       headset.reset();
-      result.xr_status = e.what();
       std::printf("[avteleop] --xr: %s: using the desktop window\n", e.what());
     }
     std::fflush(stdout);
@@ -223,8 +220,6 @@ GuiResult RunGui(Platform& platform, const GuiOptions& o) {
     close_headset();
     live.deadman.store(false);
     deadman_latched = true;
-    result.xr_fell_back = true;
-    result.xr_status = why;
     std::printf("[avteleop] --xr: the headset stopped (%s): back to the desktop window%s\n", why.c_str(),
                 engaged ? "; the robot stopped (a lost view releases the deadman)" : "");
     std::fflush(stdout);
@@ -318,7 +313,7 @@ GuiResult RunGui(Platform& platform, const GuiOptions& o) {
         presenter->SetZoom(zoom);
         render::Frame eyes = frame;
         eyes.legend = false;  // a 2-D overlay: the panel is the headset's 2-D
-        const XrFrameResult f = presenter->Frame(eyes, StatusPanel(state, zoom, live.deadman.load(), xr_note), width, height);
+        const XrFrameResult f = presenter->Frame(eyes, StatusPanel(state, zoom, live.deadman.load()), width, height);
         mirrored = f.rendered;
         if (!headset->ended().empty()) drop_headset(headset->ended());
       } catch (const std::exception& e) {

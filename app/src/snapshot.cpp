@@ -83,7 +83,7 @@ SnapshotResult Snapshot(const SnapshotOptions& o, const std::filesystem::path& p
     XrPresenter presenter(&headset, &renderer, scene.WorkpieceCentre());
     presenter.SetZoom(o.zoom);
     std::array<render::Image, 2> eyes;
-    const auto panel = StatusPanel(state, o.zoom, false, "");
+    const auto panel = StatusPanel(state, o.zoom, false);
     // the session goes IDLE -> READY -> begun within a few frames; bounded in frames and in time
     bool done = false;
     for (int i = 0; i < 600 && !done; ++i) {

@@ -8,17 +8,16 @@
 
 namespace avt::app {
 
-render::RenderView EyeRenderView(const xr::EyeView& eye, const xr::CellPlacement& placement) {
-  const Eigen::Affine3d X_LB = placement.X_LB();
+render::RenderView EyeRenderView(const xr::EyeView& eye, const Eigen::Affine3d& X_LB, const Eigen::Vector3d& anchor_B) {
   render::RenderView v;
   v.view = (eye.X_LE.inverse() * X_LB).matrix().cast<float>();
   v.projection = eye.projection;
   v.eye_B = (X_LB.inverse() * eye.X_LE.translation()).cast<float>();
-  v.light_B = (v.eye_B - placement.anchor_B.cast<float>() + Eigen::Vector3f(0.3f, 0.5f, 1.0f)).normalized();
+  v.light_B = render::LightFrom(v.eye_B, anchor_B.cast<float>());
   return v;
 }
 
-std::vector<render::PanelLine> StatusPanel(const CellFrameState& s, double zoom, bool deadman, const std::string& note) {
+std::vector<render::PanelLine> StatusPanel(const CellFrameState& s, double zoom, bool deadman) {
   std::vector<render::PanelLine> lines;
   const auto state = static_cast<safety::State>(s.indicator);
   const safety::Rgb c = safety::StateColor(state);
@@ -32,7 +31,6 @@ std::vector<render::PanelLine> StatusPanel(const CellFrameState& s, double zoom,
   std::snprintf(text, sizeof text, "deadman %s   zoom %.2f", deadman ? "HELD" : "open", zoom);
   lines.push_back({text});
   lines.push_back({"ABORT: esc (keyboard)   recenter: c", render::FromBytes(255, 90, 90)});
-  if (!note.empty()) lines.push_back({note, render::FromBytes(255, 60, 60)});
   return lines;
 }
 
@@ -61,8 +59,9 @@ XrFrameResult XrPresenter::Frame(const render::Frame& frame, const std::vector<r
   }
   r.size = {headset_->eye_width(), headset_->eye_height()};
   if (draw) {
+    const Eigen::Affine3d X_LB = placement_.X_LB();
     for (int eye = 0; eye < 2; ++eye) {
-      r.eyes[static_cast<size_t>(eye)] = EyeRenderView(r.timing.views[static_cast<size_t>(eye)], placement_);
+      r.eyes[static_cast<size_t>(eye)] = EyeRenderView(r.timing.views[static_cast<size_t>(eye)], X_LB, placement_.anchor_B);
       headset_->AcquireEye(eye);
       renderer_->Render(frame, r.eyes[static_cast<size_t>(eye)], r.size[0], r.size[1]);
       if (capture) (*capture)[static_cast<size_t>(eye)] = render::ReadFramebuffer(r.size[0], r.size[1]);
@@ -79,12 +78,11 @@ XrFrameResult XrPresenter::Frame(const render::Frame& frame, const std::vector<r
   }
   const bool with_panel = draw && !panel.empty();
   if (with_panel) {
+    const int w = headset_->panel_width(), h = headset_->panel_height();
     headset_->AcquirePanel();
-    GLint viewport[4];
-    glGetIntegerv(GL_VIEWPORT, viewport);
-    renderer_->DrawPanel(panel, viewport[2], viewport[3], render::Rgba{0.08f, 0.09f, 0.11f, 0.85f});
+    renderer_->DrawPanel(panel, w, h, render::Rgba{0.08f, 0.09f, 0.11f, 0.85f});
     headset_->ReleasePanel();
-    headset_->SetPanelPose(X_L_panel_, 0.40, 0.40 * viewport[3] / std::max(1, viewport[2]));
+    headset_->SetPanelPose(X_L_panel_, 0.40, 0.40 * h / std::max(1, w));
   }
   headset_->EndFrame(draw, with_panel);
   r.rendered = draw;

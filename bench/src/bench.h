@@ -17,6 +17,13 @@ struct Figures {
   double allocations_per_call;
 };
 
+// The p-quantile (0..1) of `v` (sorted here), 0 for none.
+inline double Percentile(std::vector<double> v, double p) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  return v[std::min(v.size() - 1, static_cast<size_t>(p * static_cast<double>(v.size())))];
+}
+
 // Times `call` in batches of `batch` calls (so the clock's own ~20 ns cost is spread out) and
 // returns the per-call median and 99th percentile over the batches.
 template <typename Call>

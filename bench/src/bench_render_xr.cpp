@@ -30,12 +30,6 @@ namespace {
 using Clock = std::chrono::steady_clock;
 double Ms(Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double, std::milli>(b - a).count(); }
 
-double Percentile(std::vector<double> v, double p) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  return v[std::min(v.size() - 1, static_cast<size_t>(p * static_cast<double>(v.size())))];
-}
-
 void RunHeadset(render::EglContext& context, render::Renderer& renderer, const app::AvScene& scene,
                 const render::Frame& frame, int width, int height, int frames) {
   xr::HeadsetOptions ho;
@@ -47,7 +41,7 @@ void RunHeadset(render::EglContext& context, render::Renderer& renderer, const a
   xr::Headset headset(ho);
   app::XrPresenter presenter(&headset, &renderer, scene.WorkpieceCentre());
   app::CellFrameState state;
-  const auto panel = app::StatusPanel(state, 1.0, false, "");
+  const auto panel = app::StatusPanel(state, 1.0, false);
   std::vector<double> draw_ms, frame_ms;
   int rendered = 0;
   Clock::time_point last{};
@@ -129,13 +123,14 @@ int BenchRenderXr() {
       eyes[e].fov = {e == 0 ? -0.90f : -0.78f, e == 0 ? 0.78f : 0.90f, 0.80f, -0.85f};
       eyes[e].projection = xr::ProjectionFromFov(eyes[e].fov, 0.05f, 50.0f);
     }
+    const Eigen::Affine3d X_LB = placement.X_LB();
     target.Bind();
-    renderer.Render(frame, app::EyeRenderView(eyes[0], placement), side, side);
+    renderer.Render(frame, app::EyeRenderView(eyes[0], X_LB, placement.anchor_B), side, side);
     glFinish();
     const int n = 10;
     const auto t0 = Clock::now();
     for (int k = 0; k < n; ++k) {
-      for (int e = 0; e < 2; ++e) renderer.Render(frame, app::EyeRenderView(eyes[e], placement), side, side);
+      for (int e = 0; e < 2; ++e) renderer.Render(frame, app::EyeRenderView(eyes[e], X_LB, placement.anchor_B), side, side);
       glFinish();
     }
     const double ms = Ms(t0, Clock::now()) / n;

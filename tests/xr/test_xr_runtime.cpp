@@ -64,6 +64,18 @@ Rig& TheRig() {
   return rig;
 }
 
+// The cell at its home pose in state `indicator`, as a headset draws it (no 2-D legend).
+avt::render::Frame HomeFrame(avt::safety::State indicator = avt::safety::State::kFar, bool cloud = true) {
+  Rig& rig = TheRig();
+  avt::app::CellFrameState state;
+  state.SetJoints(rig.cell.robot.home);
+  state.indicator = static_cast<int>(indicator);
+  avt::render::Frame frame = rig.scene.MakeFrame(state);
+  frame.legend = false;
+  frame.show_cloud = cloud;
+  return frame;
+}
+
 std::unique_ptr<avt::xr::Headset> Open(int width = 0, int height = 0) {
   avt::xr::HeadsetOptions o;
   std::string why;
@@ -152,11 +164,7 @@ TEST_CASE("a marker's disparity between the eyes is the one the eye poses and pr
                         << std::string(headset->submits_depth() ? "submitted" : "not offered"));
     CHECK(headset->colour_format() == GL_SRGB8_ALPHA8);
     XrPresenter presenter(headset.get(), &rig.renderer, rig.scene.WorkpieceCentre());
-    avt::app::CellFrameState state;
-    state.SetJoints(rig.cell.robot.home);
-    state.indicator = static_cast<int>(avt::safety::State::kEngaged);
-    avt::render::Frame frame = rig.scene.MakeFrame(state);
-    frame.legend = false;
+    avt::render::Frame frame = HomeFrame(avt::safety::State::kEngaged);
     // a magenta ball 12 cm above the workpiece's centre, in no other colour of the scene
     const Eigen::Vector3d marker = rig.scene.WorkpieceCentre() + Eigen::Vector3d(0.0, 0.0, 0.12);
     frame.markers.push_back({marker, 0.01, avt::render::FromBytes(255, 0, 255), true});
@@ -200,10 +208,7 @@ TEST_CASE("600 frames at 90 Hz with the scene and the cloud: every call succeeds
   {
     auto headset = Open();
     XrPresenter presenter(headset.get(), &rig.renderer, rig.scene.WorkpieceCentre());
-    avt::app::CellFrameState state;
-    state.SetJoints(rig.cell.robot.home);
-    avt::render::Frame frame = rig.scene.MakeFrame(state);
-    frame.legend = false;
+    const avt::render::Frame frame = HomeFrame();
     const auto t0 = std::chrono::steady_clock::now();
     const auto frames = Run(presenter, frame, 600);
     const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -254,10 +259,7 @@ TEST_CASE("the head turning (SIMULATED_ROTATE): the image follows the pose locat
   {
     auto headset = Open(256, 256);
     XrPresenter presenter(headset.get(), &rig.renderer, rig.scene.WorkpieceCentre());
-    avt::app::CellFrameState state;
-    state.SetJoints(rig.cell.robot.home);
-    avt::render::Frame frame = rig.scene.MakeFrame(state);
-    frame.show_cloud = false;
+    avt::render::Frame frame = HomeFrame(avt::safety::State::kFar, false);
     const Eigen::Vector3d marker = rig.scene.WorkpieceCentre() + Eigen::Vector3d(0.0, 0.0, 0.12);
     frame.markers.push_back({marker, 0.012, avt::render::FromBytes(255, 0, 255), true});
     std::vector<std::array<avt::render::Image, 2>> eyes;

@@ -1,7 +1,5 @@
 #include "avt/cell/robot_site.h"
 
-#include <cstring>
-
 #include <algorithm>
 #include <cmath>
 #include <string>
@@ -202,7 +200,7 @@ void RobotSite::Act(double t) {
     journal_.Transition(t, previous_state_, sup.state, sup.reason);
     if (sup.reason[0] != '\0' || sup.state == safety::State::kCollision) ++stats_.stops;
     if (sup.state == safety::State::kCollision) ++stats_.collisions;
-    if (std::strncmp(sup.reason, "watchdog:", 9) == 0 && sup.state != previous_state_) {
+    if (sup.fault != safety::StreamFault::kNone) {  // a stream's watchdog (a device or the link)
       if (stats_.faults++ == 0) {
         stats_.first_fault = sup.reason;
         stats_.first_fault_s = t;

@@ -267,11 +267,16 @@ std::array<double, 3> Table::GetVec3(std::string_view key, std::array<double, 3>
   return Has(key) ? RequireVec3(key) : fallback;
 }
 
-std::filesystem::path Table::RequireExistingPath(std::string_view key) const {
+std::filesystem::path Table::RequirePath(std::string_view key) const {
   std::filesystem::path path = RequireString(key);
   if (path.is_relative()) path = doc_->base_dir_ / path;
   path = path.lexically_normal();
   if (path.native().find('\0') != std::string::npos) Fail(key, "the path contains a NUL character");
+  return path;
+}
+
+std::filesystem::path Table::RequireExistingPath(std::string_view key) const {
+  const std::filesystem::path path = RequirePath(key);
   std::error_code ec;
   const auto status = std::filesystem::status(path, ec);
   if (ec || !std::filesystem::exists(status)) Fail(key, "no such file: " + path.string());
@@ -283,10 +288,7 @@ std::filesystem::path Table::RequireExistingPath(std::string_view key) const {
 }
 
 std::filesystem::path Table::RequireExistingFolder(std::string_view key) const {
-  std::filesystem::path path = RequireString(key);
-  if (path.is_relative()) path = doc_->base_dir_ / path;
-  path = path.lexically_normal();
-  if (path.native().find('\0') != std::string::npos) Fail(key, "the path contains a NUL character");
+  const std::filesystem::path path = RequirePath(key);
   std::error_code ec;
   if (!std::filesystem::is_directory(path, ec)) Fail(key, "no such folder: " + path.string());
   return path;

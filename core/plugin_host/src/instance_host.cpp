@@ -203,6 +203,16 @@ std::string Describe(const toml::node& node) {
   return "a date or time";
 }
 
+// A string parameter into the plugin's buffer, NUL-terminated, truncated to fit; its full length.
+int64_t CopyOut(std::string_view text, char* buffer, size_t capacity) {
+  if (buffer && capacity > 0) {
+    const size_t n = std::min(capacity - 1, text.size());
+    std::memcpy(buffer, text.data(), n);
+    buffer[n] = '\0';
+  }
+  return static_cast<int64_t>(text.size());
+}
+
 }  // namespace
 
 // A parameter the config gives with a type other than the one the plugin reads it as: an error
@@ -263,12 +273,7 @@ int64_t InstanceHost::GetString(const avt_host_t* host, const char* key, char* b
     return -1;
   }
   const std::string_view text = *node->value<std::string_view>();
-  if (buffer && capacity > 0) {
-    const size_t n = std::min(capacity - 1, text.size());
-    std::memcpy(buffer, text.data(), n);
-    buffer[n] = '\0';
-  }
-  return static_cast<int64_t>(text.size());
+  return CopyOut(text, buffer, capacity);
 }
 
 int64_t InstanceHost::GetPath(const avt_host_t* host, const char* key, char* buffer, size_t capacity) {
@@ -284,12 +289,7 @@ int64_t InstanceHost::GetPath(const avt_host_t* host, const char* key, char* buf
     path = std::filesystem::path(self->params_.file).parent_path() / path;
   }
   const std::string text = path.lexically_normal().string();
-  if (buffer && capacity > 0) {
-    const size_t n = std::min(capacity - 1, text.size());
-    std::memcpy(buffer, text.data(), n);
-    buffer[n] = '\0';
-  }
-  return static_cast<int64_t>(text.size());
+  return CopyOut(text, buffer, capacity);
 }
 
 int64_t InstanceHost::GetNumbers(const avt_host_t* host, const char* key, double* values, size_t capacity) {

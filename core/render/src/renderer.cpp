@@ -158,8 +158,12 @@ RenderView ViewOf(const Camera& camera, double aspect) {
   v.view = camera.View();
   v.projection = camera.Projection(aspect);
   v.eye_B = camera.Eye().cast<float>();
-  v.light_B = (v.eye_B - camera.target.cast<float>() + Eigen::Vector3f(0.3f, 0.5f, 1.0f)).normalized();
+  v.light_B = LightFrom(v.eye_B, camera.target.cast<float>());
   return v;
+}
+
+Eigen::Vector3f LightFrom(const Eigen::Vector3f& eye_B, const Eigen::Vector3f& target_B) {
+  return (eye_B - target_B + Eigen::Vector3f(0.3f, 0.5f, 1.0f)).normalized();
 }
 
 void Renderer::Render(const Frame& frame, const Camera& camera, int width, int height) {

@@ -168,6 +168,8 @@ struct Headset::Impl {
   void DestroySession();
   Swapchain MakeSwapchain(int64_t format, uint64_t usage, int w, int h, const char* what);
   void BindImages(const Swapchain& colour_chain, const Swapchain* depth_chain);
+  void Acquire(Swapchain& s);  // acquired and waited for
+  void Release(const Swapchain& s);
   void OnState(XrSessionState s);
 };
 
@@ -463,6 +465,9 @@ int Headset::recommended_width() const { return impl_->recommended_w; }
 int Headset::recommended_height() const { return impl_->recommended_h; }
 bool Headset::submits_depth() const { return impl_->depth_format != 0; }
 int64_t Headset::colour_format() const { return impl_->colour_format; }
+bool Headset::srgb() const { return impl_->colour_format == GL_SRGB8_ALPHA8; }
+int Headset::panel_width() const { return impl_->panel.width; }
+int Headset::panel_height() const { return impl_->panel.height; }
 SessionState Headset::state() const { return impl_->state; }
 bool Headset::running() const { return impl_->begun; }
 const std::string& Headset::ended() const { return impl_->ended; }
@@ -547,48 +552,45 @@ bool Headset::WaitFrame(FrameTiming* timing) {
   return true;
 }
 
+void Headset::Impl::Acquire(Swapchain& s) {
+  XrSwapchainImageAcquireInfo a{XR_TYPE_SWAPCHAIN_IMAGE_ACQUIRE_INFO};
+  Check(xrAcquireSwapchainImage(s.handle, &a, &s.acquired), "xrAcquireSwapchainImage");
+  XrSwapchainImageWaitInfo w{XR_TYPE_SWAPCHAIN_IMAGE_WAIT_INFO};
+  w.timeout = XR_INFINITE_DURATION;
+  Check(xrWaitSwapchainImage(s.handle, &w), "xrWaitSwapchainImage");
+}
+
+void Headset::Impl::Release(const Swapchain& s) {
+  XrSwapchainImageReleaseInfo r{XR_TYPE_SWAPCHAIN_IMAGE_RELEASE_INFO};
+  Check(xrReleaseSwapchainImage(s.handle, &r), "xrReleaseSwapchainImage");
+}
+
 void Headset::AcquireEye(int eye) {
   Impl& m = *impl_;
-  auto acquire = [&](Swapchain& s) {
-    XrSwapchainImageAcquireInfo a{XR_TYPE_SWAPCHAIN_IMAGE_ACQUIRE_INFO};
-    m.Check(xrAcquireSwapchainImage(s.handle, &a, &s.acquired), "xrAcquireSwapchainImage");
-    XrSwapchainImageWaitInfo w{XR_TYPE_SWAPCHAIN_IMAGE_WAIT_INFO};
-    w.timeout = XR_INFINITE_DURATION;
-    m.Check(xrWaitSwapchainImage(s.handle, &w), "xrWaitSwapchainImage");
-  };
   Swapchain& c = m.colour[static_cast<size_t>(eye)];
   Swapchain& d = m.depth[static_cast<size_t>(eye)];
-  acquire(c);
-  if (d.handle != XR_NULL_HANDLE) acquire(d);
+  m.Acquire(c);
+  if (d.handle != XR_NULL_HANDLE) m.Acquire(d);
   m.BindImages(c, &d);
 }
 
 void Headset::ReleaseEye(int eye) {
   Impl& m = *impl_;
   glBindFramebuffer(GL_FRAMEBUFFER, 0);
-  XrSwapchainImageReleaseInfo r{XR_TYPE_SWAPCHAIN_IMAGE_RELEASE_INFO};
-  m.Check(xrReleaseSwapchainImage(m.colour[static_cast<size_t>(eye)].handle, &r), "xrReleaseSwapchainImage");
-  if (m.depth[static_cast<size_t>(eye)].handle != XR_NULL_HANDLE) {
-    m.Check(xrReleaseSwapchainImage(m.depth[static_cast<size_t>(eye)].handle, &r), "xrReleaseSwapchainImage");
-  }
+  m.Release(m.colour[static_cast<size_t>(eye)]);
+  if (m.depth[static_cast<size_t>(eye)].handle != XR_NULL_HANDLE) m.Release(m.depth[static_cast<size_t>(eye)]);
 }
 
 void Headset::AcquirePanel() {
   Impl& m = *impl_;
   if (m.panel.handle == XR_NULL_HANDLE) throw XrError("the headset was opened without a panel", 0);
-  XrSwapchainImageAcquireInfo a{XR_TYPE_SWAPCHAIN_IMAGE_ACQUIRE_INFO};
-  m.Check(xrAcquireSwapchainImage(m.panel.handle, &a, &m.panel.acquired), "xrAcquireSwapchainImage(panel)");
-  XrSwapchainImageWaitInfo w{XR_TYPE_SWAPCHAIN_IMAGE_WAIT_INFO};
-  w.timeout = XR_INFINITE_DURATION;
-  m.Check(xrWaitSwapchainImage(m.panel.handle, &w), "xrWaitSwapchainImage(panel)");
+  m.Acquire(m.panel);
   m.BindImages(m.panel, nullptr);
 }
 
 void Headset::ReleasePanel() {
-  Impl& m = *impl_;
   glBindFramebuffer(GL_FRAMEBUFFER, 0);
-  XrSwapchainImageReleaseInfo r{XR_TYPE_SWAPCHAIN_IMAGE_RELEASE_INFO};
-  m.Check(xrReleaseSwapchainImage(m.panel.handle, &r), "xrReleaseSwapchainImage(panel)");
+  impl_->Release(impl_->panel);
 }
 
 void Headset::SetPanelPose(const Eigen::Isometry3d& X_L_panel, double width_m, double height_m) {
@@ -669,24 +671,6 @@ void Headset::Restart() {
   if (m.state == SessionState::kLossPending) throw XrError("the headset was lost: a new instance is needed", 0);
   m.DestroySession();
   m.CreateSession();
-}
-
-bool RuntimeAvailable(std::string* why) {
-  XrInstanceCreateInfo info{XR_TYPE_INSTANCE_CREATE_INFO};
-  std::snprintf(info.applicationInfo.applicationName, XR_MAX_APPLICATION_NAME_SIZE, "avteleop");
-  info.applicationInfo.apiVersion = XR_CURRENT_API_VERSION;
-  XrInstance instance = XR_NULL_HANDLE;
-  const XrResult r = Quietly([&] { return xrCreateInstance(&info, &instance); });
-  if (XR_FAILED(r)) {
-    *why = "xrCreateInstance: " + ResultName(r) +
-           (r == XR_ERROR_RUNTIME_UNAVAILABLE ? " (no OpenXR runtime installed; XR_RUNTIME_JSON selects one)" : "");
-    return false;
-  }
-  XrInstanceProperties props{XR_TYPE_INSTANCE_PROPERTIES};
-  xrGetInstanceProperties(instance, &props);
-  xrDestroyInstance(instance);
-  *why = props.runtimeName;
-  return true;
 }
 
 }  // namespace avt::xr

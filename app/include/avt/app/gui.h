@@ -52,10 +52,8 @@ struct GuiResult {
   std::string platform;
   int camera_clouds = 0;   // clouds from the cell's cameras shown (a cell with [vision])
   // the headset
-  std::string xr_status;   // one line: the headset used, or why not / why it stopped
   int xr_frames = 0, xr_rendered = 0, xr_missed = 0, xr_validation_errors = 0;
   double xr_max_wait_ms = 0.0;
-  bool xr_fell_back = false;  // the headset stopped mid-run and the window took over
 };
 
 // Parses "T:KEY[:up]" items separated by commas, e.g. "0.5:space,2:plus,3:space:up".

@@ -19,12 +19,13 @@
 
 namespace avt::app {
 
-// One eye's render of the cell: B -> LOCAL (the placement, scaled) -> the eye, and its projection.
-render::RenderView EyeRenderView(const xr::EyeView& eye, const xr::CellPlacement& placement);
+// One eye's render of the cell: B -> LOCAL (X_LB: the placement, scaled) -> the eye, and its
+// projection; the light as a desktop camera's, towards the placement's anchor.
+render::RenderView EyeRenderView(const xr::EyeView& eye, const Eigen::Affine3d& X_LB, const Eigen::Vector3d& anchor_B);
 
 // The status panel's lines: the supervisor's state in its colour, why it stopped, d / phi_d / force,
-// the deadman, the zoom, how to abort; `note` (e.g. the view lost) last, in red.
-std::vector<render::PanelLine> StatusPanel(const CellFrameState& state, double zoom, bool deadman, const std::string& note);
+// the deadman, the zoom, how to abort.
+std::vector<render::PanelLine> StatusPanel(const CellFrameState& state, double zoom, bool deadman);
 
 struct XrFrameResult {
   bool submitted = false;  // xrEndFrame was called

@@ -38,7 +38,7 @@ struct RobotSiteStats {
   double min_distance_m = 1e300;  // over every base period
   double max_force_n = 0.0;       // the largest pressing force of a logged period
   int stops = 0, collisions = 0;
-  // stops for a fault of a device or a link (the supervisor's "watchdog: ..." reasons; not a
+  // stops for a fault of a device or a link (a stream's watchdog: SupervisorOutput::fault; not a
   // collision, the deadman or vision's own stops): the first one's reason (static text)
   int faults = 0;
   const char* first_fault = "";

@@ -89,6 +89,8 @@ class Table {
   const toml::node* Find(std::string_view key) const;  // marks the key read
   const toml::node& Require(std::string_view key) const;
   std::string KeyPath(std::string_view key) const;
+  // A string value as a path: relative ones against the file's folder, normalised, no NUL.
+  std::filesystem::path RequirePath(std::string_view key) const;
 
   const Document* doc_;
   const toml::table* table_;

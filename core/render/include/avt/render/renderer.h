@@ -69,6 +69,8 @@ struct RenderView {
   Eigen::Vector3f light_B = Eigen::Vector3f::UnitZ();        // towards the light, B, unit
 };
 RenderView ViewOf(const Camera& camera, double aspect);
+// The light every view uses: from behind the eye, above it and to one side, towards `target_B`.
+Eigen::Vector3f LightFrom(const Eigen::Vector3f& eye_B, const Eigen::Vector3f& target_B);
 
 // A line of text of a 2-D panel (the headset's status panel), in its colour.
 struct PanelLine {

@@ -120,6 +120,9 @@ class Headset {
   int recommended_height() const;
   bool submits_depth() const;
   int64_t colour_format() const;  // the GL internal format of the colour swapchains (GL_SRGB8_ALPHA8 when offered)
+  bool srgb() const;              // colour_format() is GL_SRGB8_ALPHA8
+  int panel_width() const;        // px, the panel's swapchain (0: no panel)
+  int panel_height() const;
 
   // Drains the event queue and runs the life cycle (begins and ends the session as the runtime
   // says). Call once per loop iteration, before WaitFrame().
@@ -167,10 +170,5 @@ class Headset {
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
-
-// Whether an OpenXR runtime answers (xrCreateInstance with no extension): false with the reason
-// in one line; true with the runtime's name in `why`. The loader's own stderr lines are kept off
-// the terminal (the one line says it).
-bool RuntimeAvailable(std::string* why);
 
 }  // namespace avt::xr
