@@ -132,6 +132,24 @@ CellRunSummary RunCell(const config::CellConfig& nominal_cell, const CellRunOpti
   const auto wall_start = std::chrono::steady_clock::now();
   const auto chain = kinematics::Chain::FromUrdfFile(cell.robot.urdf, cell.robot.base_link, cell.robot.tip_link,
                                                       cell.robot.joints);
+  {  // a tip link whose z axis is not the tool's approach axis: Eq. (1) would turn the wrong axis to n
+    kinematics::JointVector q(chain.num_joints());
+    for (int i = 0; i < chain.num_joints(); ++i) {
+      const auto& j = chain.joint(i);
+      q[i] = static_cast<size_t>(i) < cell.robot.home.size() ? cell.robot.home[static_cast<size_t>(i)]
+             : std::isfinite(j.lower) && std::isfinite(j.upper) ? 0.5 * (j.lower + j.upper)
+                                                                : 0.0;
+    }
+    const double angle = chain.ToolAxisAngle(q);
+    if (std::isfinite(angle) && angle > 30.0 * M_PI / 180.0) {
+      std::fprintf(stderr,
+                   "[avteleop] warning: %s: robot.tip_link '%s': its z axis is %.0f deg from the axis of the last "
+                   "joint '%s'. The controller keeps the tool's z axis along the surface normal (Eq. (1)): name the "
+                   "link whose z axis points out of the tool (ROS-Industrial's tool0, not its flange; docs/CONFIG.md)\n",
+                   cell.source.string().c_str(), cell.robot.tip_link.c_str(), angle * 180.0 / M_PI,
+                   chain.joint(chain.num_joints() - 1).name.c_str());
+    }
+  }
   std::optional<kinematics::Chain> sensor_chain;
   if (cell.tool) sensor_chain.emplace(kinematics::Chain::FromUrdfFile(cell.robot.urdf, cell.robot.base_link, cell.tool->sensor_link));
   const geometry::Mesh mesh = geometry::LoadMesh(cell.workpiece.mesh);
@@ -154,7 +172,7 @@ CellRunSummary RunCell(const config::CellConfig& nominal_cell, const CellRunOpti
     throw ConfigError(cell.source.string(), "link", "the robot's site alone runs on the wall clock (realtime)");
   }
   plugin_host::CellRuntime runtime(cell, registry, plugin_host::StderrLogSink, &scene,
-                                   robot_only ? plugin_host::Site::kRobot : plugin_host::Site::kBoth);
+                                   robot_only ? plugin_host::Site::kRobot : plugin_host::Site::kBoth, options.realtime);
   scene.SetClock(&runtime);
   runtime.SetRtLog(&cell::Journal::RtLog, &journal);
   cell::VisionRuntime vision(cell, runtime, chain, X_BW_nominal, register_at_start, options.realtime, options.cloud_out);
@@ -221,7 +239,6 @@ CellRunSummary RunCell(const config::CellConfig& nominal_cell, const CellRunOpti
   cell::CellPipeline pipeline(&runtime, &robot_site, operator_site.get(), &faults);
   if (robot_only && options.wait_for_operator) options.wait_for_operator();
   robot_site.Start();
-  runtime.SetPacedToWallClock(options.realtime);
   runtime.Activate();
   // the wall clock's pace from here: activation (cameras compile their shaders) is not time the
   // loop must catch up on
@@ -229,10 +246,22 @@ CellRunSummary RunCell(const config::CellConfig& nominal_cell, const CellRunOpti
   if (options.realtime) journal.Start();  // the writer thread; in simulated time the loop drains
 
   CellRunSummary summary;
+  summary.wall_clock = options.realtime;
+  summary.loop_period_s = dt;
   double stop_requested_at = 0.0, rest_for = 0.0;
   const auto ticks = static_cast<uint64_t>(std::llround(options.duration_s / dt));
   for (uint64_t k = 0; k < ticks; ++k) {
-    if (options.realtime) std::this_thread::sleep_until(pace_start + std::chrono::duration<double>(runtime.time_s()));
+    ++summary.loop_periods;
+    if (options.realtime) {  // a period that starts more than one period late: the loop fell behind
+      const auto due = pace_start + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                        std::chrono::duration<double>(runtime.time_s()));
+      const double late = std::chrono::duration<double>(std::chrono::steady_clock::now() - due).count();
+      if (late > dt) {
+        ++summary.late_periods;
+        summary.max_lateness_s = std::max(summary.max_lateness_s, late);
+      }
+      std::this_thread::sleep_until(due);
+    }
     if (options.live && options.live->stop.load()) break;
     if (options.stop_signal && *options.stop_signal && !summary.stopped_by_signal) {
       summary.stopped_by_signal = static_cast<int>(*options.stop_signal);
@@ -275,6 +304,17 @@ CellRunSummary RunCell(const config::CellConfig& nominal_cell, const CellRunOpti
   for (const auto& instance : runtime.instances()) {  // before Deactivate: a stopped one says why
     if (instance->state() == plugin_host::InstanceState::kStopped) {
       summary.stopped_instances.push_back(instance->name() + ": " + instance->stop_reason());
+    }
+    if (instance->ended()) summary.ended_instances.push_back(instance->name() + ": " + instance->stop_reason());
+    for (size_t e = 0; e < plugin_host::kEntryCount; ++e) {
+      const auto entry = static_cast<plugin_host::Entry>(e);
+      const auto& timing = instance->timing(entry);
+      if (timing.overruns == 0) continue;
+      char text[200];
+      std::snprintf(text, sizeof text, "%s: %llu %s over %.3f ms of %llu (max %.3f ms)", instance->name().c_str(),
+                    static_cast<unsigned long long>(timing.overruns), plugin_host::EntryName(entry),
+                    instance->period_s() * 1e3, static_cast<unsigned long long>(timing.calls), timing.max_s * 1e3);
+      summary.overruns.push_back(text);
     }
   }
   runtime.Deactivate();

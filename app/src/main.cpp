@@ -364,6 +364,21 @@ int PrintRunSummary(const avt::app::CellRunSummary& summary, const std::string& 
   if (summary.recorded_frames > 0) {
     std::printf("[avteleop] recorded %d depth frames to %s (PCD)\n", summary.recorded_frames, record_dir.c_str());
   }
+  for (const auto& e : summary.ended_instances) std::printf("[avteleop] ended (its stream's normal end): %s\n", e.c_str());
+  if (!summary.overruns.empty()) {
+    std::string all;
+    for (const auto& o : summary.overruns) all += (all.empty() ? "" : "; ") + o;
+    std::printf("[avteleop] plugin calls over their period (%s): %s\n",
+                summary.wall_clock ? "wall time" : "their CPU time, counted only in simulated time",
+                all.c_str());
+  }
+  if (summary.late_periods > 0) {
+    std::fprintf(stderr, "[avteleop] warning: the loop fell behind real time: %llu of its %llu periods (%.1f ms each) "
+                         "began more than one period late, the worst by %.1f ms: this machine is too slow or too "
+                         "loaded for this cell on the wall clock\n", static_cast<unsigned long long>(summary.late_periods),
+                 static_cast<unsigned long long>(summary.loop_periods), summary.loop_period_s * 1e3,
+                 summary.max_lateness_s * 1e3);
+  }
   if (summary.stopped_by_signal) {
     std::fprintf(stderr, "[avteleop] stopped by signal %d at %.2f s: the robot %s, every plugin deactivated, the log closed\n",
                  summary.stopped_by_signal, summary.simulated_s,
@@ -603,7 +618,30 @@ int Plugins(Args& args) {
       const std::string a = args.take();
       if (a != "--params") UsageError("plugins check: unknown option '" + a + "'");
       params = avt::config::Document::ParseFile(TakeValue(args, a));
-      options.params = params->AsOpaqueTable();
+      // [check]: what the check's host offers the plugin (not a parameter of it)
+      if (const auto check = params->root().OptionalTable("check")) {
+        if (check->Has("robot_q")) options.robot_q = check->RequireNumbers("robot_q");
+        if (check->Has("workpiece")) options.workpiece_mesh = check->RequireExistingPath("workpiece").string();
+        if (check->Has("urdf")) {  // the robot the host offers (avt.robot-model/1)
+          options.robot_urdf = check->RequireExistingPath("urdf").string();
+          options.robot_base_link = check->RequireString("base_link");
+          options.robot_tip_link = check->RequireString("tip_link");
+        }
+        const auto xyz = check->GetVec3("workpiece_xyz", {0.0, 0.0, 0.0});
+        for (int i = 0; i < 3; ++i) options.workpiece_pose.position[i] = xyz[static_cast<size_t>(i)];
+        const double yaw = check->GetDouble("workpiece_yaw", 0.0);  // rad about z
+        options.workpiece_pose.orientation[0] = std::cos(yaw / 2);
+        options.workpiece_pose.orientation[3] = std::sin(yaw / 2);
+        options.period_s = check->GetDouble("period", options.period_s);
+        if (!(options.period_s >= 1e-4 && options.period_s <= 10.0)) check->Fail("period", "must be in [0.0001, 10] s");
+        options.updates = static_cast<int>(check->GetInt("updates", options.updates));
+        if (options.updates < 1 || options.updates > 100000) check->Fail("updates", "must be in [1, 100000]");
+        options.paced = check->GetBool("paced", false);
+        options.cycles = static_cast<int>(check->GetInt("cycles", options.cycles));
+        if (options.cycles < 1 || options.cycles > 100) check->Fail("cycles", "must be in [1, 100]");
+        params->RejectUnknownKeysIn("check");
+      }
+      options.params = params->AsOpaqueTable("check");
     }
     const auto report = avt::plugin_host::CheckPluginFile(file, options);
     std::printf("%s\n", file.c_str());
@@ -710,9 +748,19 @@ int main(int argc, char** argv) {
   for (int i = 1; i < argc; ++i) args.items.emplace_back(argv[i]);
   // `avteleop --help`, `-h`, `--version` are commands; any other leading option is the main job's
   const bool word = !args.empty() && (args.items[0] == "--help" || args.items[0] == "-h" || args.items[0] == "--version");
+  const bool main_job = args.empty();  // `avteleop` alone: a newcomer's first run
   const std::string command = args.empty() || (!word && args.items[0].rfind("-", 0) == 0) ? "run" : args.take();
   try {
-    if (command == "run") return Run(args, false);
+    if (command == "run") {
+      const int status = Run(args, false);
+      if (main_job && status == 0) {  // what to look at next
+        std::printf("[avteleop] next: `avteleop report avteleop-out/headless-demo/log.csv` draws the run (plots, "
+                    "summary.json); `avteleop gui` shows the same cell live (or `avteleop snapshot --out cell.png` "
+                    "without a display); the paper's experiments are scenarios: `avteleop run --scenario "
+                    "assets/scenarios/experiment1_three_points.toml` (docs/SCENARIOS.md)\n");
+      }
+      return status;
+    }
     if (command == "reach") return Run(args, true);
     if (command == "fk") return ForwardKinematics(args);
     if (command == "generate-assets") return GenerateAssets(args);

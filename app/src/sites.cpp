@@ -177,7 +177,8 @@ StationRunSummary RunStation(const config::CellConfig& cell, const config::Opera
   StationRunSummary summary;
   const link::DdsLinkOptions lo = LinkOptions(cell, site.link, cell.link.timeout);
   const plugin_host::PluginRegistry registry;
-  plugin_host::CellRuntime runtime(cell, registry, plugin_host::StderrLogSink, nullptr, plugin_host::Site::kOperator);
+  plugin_host::CellRuntime runtime(cell, registry, plugin_host::StderrLogSink, nullptr, plugin_host::Site::kOperator,
+                                   /*paced=*/true);
   cell::Journal journal;  // the loop's messages, printed by the journal's writer thread
   double now = 0.0;
   journal.SetClock(&now);
@@ -231,7 +232,6 @@ StationRunSummary RunStation(const config::CellConfig& cell, const config::Opera
   } join_cloud{cloud_quit, cloud_thread};
 
   const double dt = runtime.base_period_s();
-  runtime.SetPacedToWallClock(true);
   runtime.Activate();
   journal.Start();
   const auto pace_start = Clock::now();

@@ -2,6 +2,7 @@
 #include <doctest/doctest.h>
 
 #include <algorithm>
+#include <string>
 #include <array>
 #include <chrono>
 #include <cstdio>
@@ -10,6 +11,8 @@
 #include <vector>
 #include <sys/wait.h>
 
+#include "avt/config/cell_config.h"
+#include "avt/kinematics/chain.h"
 #include "test_support.h"
 
 namespace {
@@ -206,4 +209,82 @@ TEST_CASE("a run's faults: a scenario that injects them exits 0 saying so (a fau
   CHECK(out.status == 0);
   CHECK(out.text.find("faults (expected): 3 stop(s) for a fault, the first at") != std::string::npos);
   CHECK(out.text.find("watchdog: vision late") != std::string::npos);
+}
+
+TEST_CASE("a run on the wall clock that falls behind real time says so, by how much (issue 20: it said nothing)") {
+  const auto dir = avt::test::ScratchDir("cli_behind");
+  // the process is stopped for 0.3 s mid-run (SIGSTOP: a machine that stalls): the loop is behind
+  // by that much when it runs again
+  const std::string run = std::string(AVT_EXECUTABLE) + " run --realtime --duration 1.5 --out " + dir.string();
+  const std::string script = "sh -c '" + run + " & pid=$!; sleep 0.5; kill -STOP $pid; sleep 0.3; kill -CONT $pid; wait $pid' 2>&1";
+  FILE* pipe = popen(script.c_str(), "r");
+  REQUIRE(pipe);
+  std::string text;
+  std::array<char, 512> buffer;
+  while (fgets(buffer.data(), buffer.size(), pipe)) text += buffer.data();
+  pclose(pipe);
+  INFO(text);
+  const size_t at = text.find("warning: the loop fell behind real time: ");
+  REQUIRE(at != std::string::npos);
+  const size_t worst = text.find("the worst by ", at);
+  REQUIRE(worst != std::string::npos);
+  CHECK(std::stod(text.substr(worst + 13)) >= 250.0);  // ms: the stall
+  // in simulated time nobody is behind
+  const auto simulated = RunCli("run --headless --duration 1.5 --out " + dir.string());
+  CHECK(simulated.text.find("fell behind") == std::string::npos);
+}
+
+TEST_CASE("a tip link whose z axis is not the tool's approach axis is warned about (issue 20)") {
+  const auto dir = avt::test::ScratchDir("cli_tool_axis");
+  const auto flange = RunCli("run --headless --duration 0.5 --cell " +
+                             CellWith(dir, "tip_link = ", "tip_link = \"link_6\"").string() + " --out " + dir.string());
+  INFO(flange.text);
+  CHECK(flange.text.find("warning: ") != std::string::npos);
+  CHECK(flange.text.find("robot.tip_link 'link_6': its z axis is 90 deg from the axis of the last joint 'a6'") !=
+        std::string::npos);
+  // the shipped cell's polisher TCP: no such warning
+  const auto tcp = RunCli("run --headless --duration 0.5 --out " + dir.string());
+  CHECK(tcp.text.find("robot.tip_link") == std::string::npos);
+}
+
+TEST_CASE("the main job (avteleop alone) ends saying what to look at next (issue 20: a bare CSV and nothing else)") {
+  const auto dir = avt::test::ScratchDir("cli_main_job");
+  const auto out = RunCli("");  // from the test's folder: the outputs land in its avteleop-out/
+  INFO(out.text);
+  CHECK(out.status == 0);
+  CHECK(out.text.find("[avteleop] next: `avteleop report avteleop-out/headless-demo/log.csv`") != std::string::npos);
+  CHECK(out.text.find("`avteleop gui`") != std::string::npos);
+  // a run given its own arguments is not told
+  CHECK(RunCli("run --headless --duration 0.2 --out " + dir.string()).text.find("[avteleop] next:") == std::string::npos);
+}
+
+TEST_CASE("the main job on a 6R cobot and a 7R arm from ROS packages: d never below eps_d, no joint limit passed (issue 20)") {
+  for (const char* name : {"ros_cobot", "ros_7r"}) {
+    CAPTURE(name);
+    const auto dir = avt::test::ScratchDir(std::string("cli_main_job_") + name);
+    const auto cell_file = avt::test::TestDataDir() / "app/data" / (std::string(name) + ".toml");
+    const auto out = RunCli("run --headless --duration 60 --cell " + cell_file.string() + " --out " + dir.string());
+    INFO(out.text);
+    REQUIRE(out.status == 0);
+    CHECK(out.text.find("robot.tip_link") == std::string::npos);  // its polisher TCP points along the last axis
+    const auto cell = avt::config::LoadCellConfig(cell_file);
+    const auto chain = avt::kinematics::Chain::FromUrdfFile(cell.robot.urdf, cell.robot.base_link, cell.robot.tip_link);
+    const auto rows = avt::test::ReadCsvLog(dir / "log.csv");
+    REQUIRE(rows.size() == 6000);
+    double min_d = 1e9, max_force = 0.0, worst_limit = 1e9;
+    for (const auto& row : rows) {
+      min_d = std::min(min_d, row.Number("d"));
+      if (!row["force_normal"].empty()) max_force = std::max(max_force, row.Number("force_normal"));
+      for (int i = 0; i < chain.num_joints(); ++i) {
+        const double q = row.Number("q" + std::to_string(i + 1));
+        const auto& j = chain.joint(i);
+        worst_limit = std::min({worst_limit, q - j.lower, j.upper - q});
+      }
+    }
+    MESSAGE(name << ": closest " << min_d * 1e3 << " mm, largest force " << max_force << " N, nearest a joint limit "
+                 << worst_limit << " rad");
+    CHECK(min_d >= 0.0019);     // eps_d = 2 mm, Level 2 (the default cell: 2.02 mm)
+    CHECK(max_force > 1.0);     // the pad reached the door
+    CHECK(worst_limit >= 0.0);  // inside every joint's limits, all along
+  }
 }

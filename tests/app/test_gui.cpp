@@ -9,6 +9,7 @@
 
 #include "avt/render/image.h"
 #include "avt/safety/supervisor.h"
+#include "sanitized.h"
 #include "test_support.h"
 
 namespace {
@@ -93,15 +94,22 @@ TEST_CASE("the GUI on the vision cell: the cloud is the cameras' own, registered
   INFO(run.output);
   REQUIRE(run.status == 0);
   CHECK(run.output.find("stopped (vision: registering the workpiece before the task)") != std::string::npos);
-  CHECK(run.output.find("vision: registration accepted") != std::string::npos);
-  CHECK(run.output.find("state at the end: near") != std::string::npos);
   const auto at = run.output.find("clouds from the cell's cameras shown");
   REQUIRE(at != std::string::npos);
   const int clouds = std::stoi(run.output.substr(run.output.rfind("gui: ", at) + 5));
   MESSAGE(clouds << " camera clouds shown in 6 s (the Kinect v2 at 10 Hz)");
-  // the clouds keep coming (alone 21 in 6 s; 15 when the suite runs two tests at once on 2 cores:
-  // vision is the slowest part of this cell, issue 21)
-  CHECK(clouds >= 10);
+  if (avt::test::kSanitized) {
+    // under ASan the cell runs at a fifth of real time and vision ten times slower (measured:
+    // 1.16 s simulated in 6.5 s, no registration yet, 1 cloud): the pace is checked in the
+    // normal build
+    MESSAGE("sanitized build: registration and the clouds' pace are checked in the normal build");
+  } else {
+    CHECK(run.output.find("vision: registration accepted") != std::string::npos);
+    CHECK(run.output.find("state at the end: near") != std::string::npos);
+    // the clouds keep coming (alone 21 in 6 s; 15 when the suite runs two tests at once on 2
+    // cores: vision is the slowest part of this cell, issue 21)
+    CHECK(clouds >= 10);
+  }
   // the explained points are the colormap's low end (dark blue) over the door, the table, the robot
   REQUIRE(run.shot.width == 1280);
   int blue = 0;

@@ -1,6 +1,8 @@
 // The AV scene of the cell, offscreen through EGL: the state colours on the real end-effector,
 // goldens of the cell at fixed poses, the colormapped cloud of a misplaced door, the zoomed view,
 // and `avteleop snapshot` with no display.
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdlib>
 
@@ -9,6 +11,7 @@
 #include "avt/app/scene.h"
 #include "avt/app/snapshot.h"
 #include "avt/config/cell_config.h"
+#include "avt/kinematics/chain.h"
 #include "avt/render/egl_context.h"
 #include "avt/safety/supervisor.h"
 #include "golden.h"
@@ -149,4 +152,71 @@ TEST_CASE("a ROS robot: package:// COLLADA (Z_UP) and zero-normal STL meshes, ev
   const Eigen::Vector3d middle(std::sin(1.0) * 0.15, -0.03, 0.10 + std::cos(1.0) * 0.15);
   CHECK(orange(probe(bent, middle)));
   CHECK_FALSE(orange(probe(bent, {0.0, -0.03, 0.33})));  // where it stood
+}
+
+// A 6R cobot and a 7R arm in ROS package layout (tests/kinematics/data/ros: package:// COLLADA
+// Z_UP and Y_UP, zero-normal STLs, a continuous joint), at their cells' home: each link's box
+// drawn where the chain's forward kinematics puts its frame (a probe at the centre of the boxes
+// that face the camera), and a golden of the whole arm.
+TEST_CASE("ROS-style 6R and 7R arms: every link where its frame is, at home (golden and probes)") {
+  render::EglContext context;
+  render::Renderer renderer(true);
+  struct Arm {
+    const char* cell;
+    const char* golden;
+    // links whose box faces the camera: the moving joint whose child it is (-1: tool0, the
+    // polisher's link), the box centre in the link frame
+    std::vector<std::pair<int, Eigen::Vector3d>> probes;
+  };
+  const std::vector<Arm> arms = {
+      {"app/data/ros_cobot.toml", "app/golden/ros_cobot_home.png",
+       {{1, {0.0, 0.0, 0.2}}, {2, {0.0, 0.0, 0.18}}, {-1, {0.0, 0.0, 0.075}}}},  // upper arm, forearm, tool
+      {"app/data/ros_7r.toml", "app/golden/ros_7r_home.png",
+       {{1, {0.0, 0.0, 0.135}}, {3, {-0.04, 0.0, 0.17}}, {-1, {0.0, 0.0, 0.075}}}},  // link2, link4, tool
+  };
+  for (const auto& arm : arms) {
+    CAPTURE(arm.cell);
+    const auto cell = config::LoadCellConfig(avt::test::TestDataDir() / arm.cell);
+    const auto chain = kinematics::Chain::FromUrdfFile(cell.robot.urdf, cell.robot.base_link, cell.robot.tip_link);
+    app::AvScene scene(cell, &renderer);
+    const int w = 320, h = 320;
+    render::OffscreenTarget target(w, h);
+    render::Camera camera;  // from the robot's -y side, a little above
+    camera.target = Eigen::Vector3d(0.25, 0.0, 0.45);
+    camera.yaw = -M_PI / 2;
+    camera.pitch = 0.25;
+    camera.distance = 2.0;
+    app::CellFrameState home;
+    home.SetJoints(cell.robot.home);
+    target.Bind();
+    renderer.Render(scene.MakeFrame(home), camera, w, h);
+    const render::Image image = target.Read();
+    const avt::test::GoldenTolerance tolerance{2, 0.002, 0.5, "a still arm and door: llvmpipe's rasterisation alone"};
+    avt::test::CheckGolden(image, avt::test::TestDataDir() / arm.golden, tolerance);
+    // each probed link's box centre, through the chain's FK: the arm's colour there, not the
+    // background's (a box turned 90 deg about x, or left at the origin, misses it)
+    kinematics::JointVector q(chain.num_joints());
+    for (int i = 0; i < chain.num_joints(); ++i) q[i] = cell.robot.home[static_cast<size_t>(i)];
+    std::array<Eigen::Isometry3d, kinematics::kMaxJoints> X_BL;
+    chain.LinkPoses(q, &X_BL);
+    const Eigen::Isometry3d X_BT = chain.ForwardKinematics(q);
+    const Eigen::Vector4f background_probe =
+        camera.ViewProjection(double(w) / h) * Eigen::Vector4f(0.25f, 0.0f, 1.6f, 1.0f);  // far above the arm
+    auto pixel = [&](const Eigen::Vector4f& c) {
+      const int px = int(std::floor((c.x() / c.w() * 0.5f + 0.5f) * w)), py = int(std::floor((0.5f - c.y() / c.w() * 0.5f) * h));
+      const uint8_t* p = image.At(std::clamp(px, 0, w - 1), std::clamp(py, 0, h - 1));
+      return std::array<int, 3>{p[0], p[1], p[2]};
+    };
+    const auto background = pixel(background_probe);
+    for (const auto& [link, centre] : arm.probes) {
+      // the link's frame: a moving joint's child (LinkPoses), or tool0, 0.15 m before the TCP
+      const Eigen::Isometry3d X_BLink =
+          link >= 0 ? X_BL[static_cast<size_t>(link)] : X_BT * Eigen::Translation3d(0.0, 0.0, -0.15);
+      const Eigen::Vector3d p = X_BLink * centre;
+      const auto c = pixel(camera.ViewProjection(double(w) / h) * Eigen::Vector4f(float(p.x()), float(p.y()), float(p.z()), 1.0f));
+      CAPTURE(link);
+      CAPTURE(c);
+      CHECK((std::abs(c[0] - background[0]) + std::abs(c[1] - background[1]) + std::abs(c[2] - background[2])) > 30);
+    }
+  }
 }

@@ -131,5 +131,7 @@ TEST_CASE("fix (f): the switching term along the sliding vector does not push th
   without.vector_switching = false;
   const auto per_axis = CrossStyleLine(without);
   MESSAGE("sign() per axis: lateral " << per_axis.max_lateral * 1e3 << " mm");
-  CHECK(per_axis.max_lateral > 0.005);
+  // measured 1.23 mm since the limits scale a saturated solution as a whole (docs/CONTROLLER.md);
+  // clipped joint by joint, the clipping added its own sideways push (over 5 mm)
+  CHECK(per_axis.max_lateral > 0.001);
 }

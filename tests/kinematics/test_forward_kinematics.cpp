@@ -1,6 +1,7 @@
 // Forward kinematics against poses computed by hand from the URDFs' numbers.
 #include <doctest/doctest.h>
 
+#include <cmath>
 #include <numbers>
 
 #include "avt/kinematics/rpy.h"
@@ -132,4 +133,18 @@ TEST_CASE("roll/pitch/yaw round trip and the rate matrix") {
   const auto R = avt::kinematics::RotationFromRpy({std::numbers::pi, 0, 0});
   CHECK((R.col(2) + Vector3d::UnitZ()).norm() < 1e-12);
   CHECK(std::abs(avt::kinematics::RpyRateMatrix({0.3, 0.2, 0.1}).determinant() - std::cos(0.2)) < 1e-12);
+}
+
+TEST_CASE("the tool axis: the KR6's polisher TCP points along A6; its link_6 frame (x out of the flange) does not") {
+  const auto kr6 = avt::test::Kr6();
+  avt::kinematics::JointVector home(6);
+  home << 0.0, -std::numbers::pi / 2, std::numbers::pi / 2, 0.0, std::numbers::pi / 2, 0.0;
+  CHECK(kr6.ToolAxisAngle(home) == doctest::Approx(0.0).epsilon(1e-9));
+  const auto flange = avt::kinematics::Chain::FromUrdfFile(
+      avt::test::SourceDir() / "assets/robots/kr6r900sixx/kr6r900sixx.urdf", "base_link", "link_6");
+  CHECK(flange.ToolAxisAngle(home) == doctest::Approx(std::numbers::pi / 2));
+  // a prismatic last joint has no axis to compare with
+  const auto gantry = avt::test::Gantry();
+  CHECK(std::isnan(gantry.ToolAxisAngle(avt::kinematics::JointVector::Zero(gantry.num_joints()))) ==
+        (gantry.joint(gantry.num_joints() - 1).type == avt::kinematics::JointType::kPrismatic));
 }

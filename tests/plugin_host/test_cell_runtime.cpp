@@ -63,7 +63,7 @@ TEST_CASE("each instance runs at its own period; state goes to the controller, i
   CHECK(cell.robot_state().q[2] == doctest::Approx(1.0));
   CHECK_FALSE(cell.holding());
   CHECK(cell.time_s() == doctest::Approx(2.0 - 0.002));
-  CHECK(log.lines.empty());
+  for (const auto& line : log.lines) CHECK_MESSAGE(line.rfind(std::to_string(AVT_LOG_INFO) + " ", 0) == 0, line);  // nothing worse than information
 }
 
 TEST_CASE("in simulated time a late update is counted, never acted on: the outcome does not depend on the load") {
@@ -209,4 +209,166 @@ TEST_CASE("with a real-time log hook, a plugin stopped mid-run costs the host no
   CHECK(cell.Find("arm")->stop_reason().find("update returned error -6") != std::string::npos);
   CHECK(messages >= 1);
   CHECK(allocations == 0);
+}
+
+// --- The contract of ABI 1.3: the real-time calls in the real-time scope, each timed, "not yet"
+// and "ended" as statuses of their own (issue 20) ---
+
+namespace {
+
+using avt::plugin_host::Entry;
+using avt::plugin_host::InstanceState;
+
+// every plugin of the file `variant` (the robot and the controller both)
+PluginRegistry Only(const std::string& variant) { return PluginRegistry({avt::test::TestPlugin(variant)}); }
+
+// The "rt scope: N of M real-time calls inside, init outside" line of instance `name`.
+std::string ScopeLine(const avt::test::CapturedLog& log, const std::string& name) {
+  for (const auto& line : log.lines) {
+    if (line.find(name + " (") != std::string::npos && line.find("rt scope:") != std::string::npos) return line;
+  }
+  return "";
+}
+
+}  // namespace
+
+TEST_CASE("every real-time call runs inside the host's real-time scope, and the life-cycle calls do not") {
+  avt::test::CapturedLog log;
+  const auto registry = Registry("good");
+  {
+    CellRuntime cell(Cell("rt_scope", Plugins("good")), registry, log.sink());
+    cell.Activate();
+    cell.RunFor(0.2);  // update, read_state, write_command (robot); update, step (controller)
+    cell.Deactivate();
+  }
+  INFO(log.All());
+  // the robot: 100 updates, 100 read_state, 20 write_command; the controller: 20 updates, 20 steps
+  CHECK(ScopeLine(log, "arm").find("rt scope: 220 of 220 real-time calls inside, init outside") != std::string::npos);
+  CHECK(ScopeLine(log, "brain").find("rt scope: 40 of 40 real-time calls inside, init outside") != std::string::npos);
+}
+
+TEST_CASE("on the wall clock a plugin that sleeps in update is caught in wall time; in simulated time it costs nothing") {
+  {
+    avt::test::CapturedLog log;
+    const auto registry = Registry("sleep_update");
+    CellRuntime cell(Cell("sleep_paced", Plugins("sleep_update")), registry, log.sink());
+    cell.SetPacedToWallClock(true);
+    cell.Activate();
+    cell.RunFor(0.1);
+    const auto* arm = cell.Find("arm");
+    INFO(log.All());
+    CHECK(arm->state() == InstanceState::kStopped);
+    CHECK(arm->stop_reason().find("update took") != std::string::npos);
+    CHECK(arm->stop_reason().find("ms of wall time, over its period of 2.000 ms (3 in a row") != std::string::npos);
+  }
+  {
+    avt::test::CapturedLog log;
+    const auto registry = Registry("sleep_update");
+    CellRuntime cell(Cell("sleep_sim", Plugins("sleep_update")), registry, log.sink());
+    cell.Activate();
+    cell.RunFor(0.1);
+    CHECK(cell.Find("arm")->running());  // asleep is no CPU time: the simulation does not wait on it
+    CHECK(cell.Find("arm")->timing(Entry::kUpdate).overruns == 0);
+  }
+}
+
+TEST_CASE("read_state and step are timed like update: stopped on the wall clock, counted in simulated time") {
+  {
+    avt::test::CapturedLog log;
+    const auto registry = Registry("slow_read");
+    CellRuntime cell(Cell("slow_read_paced", Plugins("slow_read")), registry, log.sink());
+    cell.SetPacedToWallClock(true);
+    cell.Activate();
+    cell.RunFor(0.1);
+    const auto* arm = cell.Find("arm");
+    INFO(log.All());
+    CHECK(arm->state() == InstanceState::kStopped);
+    CHECK(arm->stop_reason().find("read_state took") != std::string::npos);
+    CHECK(cell.holding());
+  }
+  {
+    avt::test::CapturedLog log;
+    const auto registry = Registry("slow_read");
+    CellRuntime cell(Cell("slow_read_sim", Plugins("slow_read")), registry, log.sink());
+    cell.Activate();
+    cell.RunFor(0.1);
+    const auto* arm = cell.Find("arm");
+    CHECK(arm->running());
+    CHECK(arm->timing(Entry::kReadState).overruns >= 25);  // updates 20..49
+    CHECK(arm->timing(Entry::kReadState).max_s >= 1.5 * 0.002);
+    CHECK(arm->timing(Entry::kUpdate).overruns == 0);
+  }
+  {
+    avt::test::CapturedLog log;
+    const auto registry = Only("slow_step");
+    CellRuntime cell(Cell("slow_step_paced", Plugins("good")), registry, log.sink());
+    cell.SetPacedToWallClock(true);
+    cell.Activate();
+    cell.RunFor(0.3);
+    const auto* brain = cell.Find("brain");
+    INFO(log.All());
+    CHECK(brain->state() == InstanceState::kStopped);
+    CHECK(brain->stop_reason().find("step took") != std::string::npos);
+    CHECK(brain->stop_reason().find("over its period of 10.000 ms (3 in a row") != std::string::npos);
+    CHECK(cell.holding());
+    CHECK(std::string(cell.hold_reason()) == "the controller is stopped");
+  }
+  {
+    avt::test::CapturedLog log;
+    const auto registry = Only("slow_step");
+    CellRuntime cell(Cell("slow_step_sim", Plugins("good")), registry, log.sink());
+    cell.Activate();
+    cell.RunFor(0.3);
+    const auto* brain = cell.Find("brain");
+    CHECK(brain->running());
+    CHECK(brain->timing(Entry::kStep).calls == 30);
+    CHECK(brain->timing(Entry::kStep).overruns == 21);  // steps 10..30
+    CHECK_FALSE(cell.holding());
+  }
+}
+
+TEST_CASE("a controller's AVT_ERROR_NOT_READY holds the robot for that period and stops nothing") {
+  avt::test::CapturedLog log;
+  const auto registry = Only("step_not_ready");
+  CellRuntime cell(Cell("not_ready", Plugins("good")), registry, log.sink());
+  cell.Activate();
+  cell.RunFor(0.05);  // steps 1-5: not yet
+  INFO(log.All());
+  CHECK(cell.holding());
+  CHECK(std::string(cell.hold_reason()).find("not ready yet") != std::string::npos);
+  CHECK(cell.Find("brain")->running());
+  cell.RunFor(2.0);  // from step 11 on it commands: the robot reaches the target
+  CHECK(cell.Find("brain")->running());
+  CHECK(cell.Find("brain")->timing(Entry::kStep).not_ready == 10);
+  CHECK_FALSE(cell.holding());
+  CHECK(cell.robot_state().q[0] == doctest::Approx(0.5));
+}
+
+TEST_CASE("AVT_ENDED ends an instance normally: deactivated, said, not a stop; the robot holds after its controller ends") {
+  avt::test::CapturedLog log;
+  const auto registry = Only("step_ended");
+  CellRuntime cell(Cell("ended", Plugins("good")), registry, log.sink());
+  cell.Activate();
+  cell.RunFor(0.5);
+  const auto* brain = cell.Find("brain");
+  INFO(log.All());
+  CHECK(brain->state() == InstanceState::kEnded);
+  CHECK(brain->ended());
+  CHECK(brain->stop_reason().find("step reported the end of its stream (AVT_ENDED) at t = 0.2") != std::string::npos);
+  CHECK(log.Contains("ended: step reported the end"));
+  CHECK(cell.holding());
+  CHECK(std::string(cell.hold_reason()) == "the controller ended");
+  CHECK(cell.Find("arm")->running());
+}
+
+TEST_CASE("a plugin sees one is_simulated from init to activate (issue 20: paced runs told init true)") {
+  for (const bool paced : {false, true}) {
+    avt::test::CapturedLog log;
+    const auto registry = Registry("good");
+    CellRuntime cell(Cell(paced ? "paced_clock" : "sim_clock", Plugins("good")), registry, log.sink(), nullptr,
+                     avt::plugin_host::Site::kBoth, paced);
+    cell.Activate();
+    INFO(log.All());
+    CHECK(log.Contains(paced ? "clock: is_simulated 0 at init, 0 at activate" : "clock: is_simulated 1 at init, 1 at activate"));
+  }
 }

@@ -22,6 +22,7 @@
 #include "avt/safety/supervisor.h"
 #include "avt/xr/headset.h"
 #include "golden.h"
+#include "sanitized.h"
 #include "test_support.h"
 
 namespace avt::test {
@@ -100,7 +101,8 @@ int ReportedErrors(std::string* first) {
 std::vector<XrFrameResult> Run(XrPresenter& p, const avt::render::Frame& frame, int rendered,
                                std::vector<std::array<avt::render::Image, 2>>* captures = nullptr) {
   std::vector<XrFrameResult> out;
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+  // 600 frames take 7.4-8.0 s here; under ASan over 20 s
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(avt::test::kSanitized ? 120 : 20);
   for (int turn = 0; turn < 5000 && static_cast<int>(out.size()) < rendered && std::chrono::steady_clock::now() < deadline; ++turn) {
     std::array<avt::render::Image, 2> eyes;
     const XrFrameResult f = p.Frame(frame, {}, 0, 0, captures ? &eyes : nullptr);
@@ -338,8 +340,14 @@ TEST_CASE("snapshot --xr (EGL, no display): the two eyes as submitted, stereo go
   const avt::test::GoldenTolerance pose{2, 0.005, 0.5,
                                         "Monado's simulated head is recentred on, then drawn a frame later: a pixel's "
                                         "worth of motion at a few edges (measured: 51 of 65536 pixels between two runs)"};
-  avt::test::CheckGolden(l, avt::test::TestDataDir() / "xr/golden/cell_left.png", pose);
-  avt::test::CheckGolden(r, avt::test::TestDataDir() / "xr/golden/cell_right.png", pose);
+  if (avt::test::kSanitized) {
+    // the head moves between the recentring and the frame drawn; ASan's slowness lets it move
+    // further (measured: 2.5 % of the pixels over 2, mean 1.5)
+    MESSAGE("sanitized build: the stereo goldens are compared in the normal build only");
+  } else {
+    avt::test::CheckGolden(l, avt::test::TestDataDir() / "xr/golden/cell_left.png", pose);
+    avt::test::CheckGolden(r, avt::test::TestDataDir() / "xr/golden/cell_right.png", pose);
+  }
 }
 
 TEST_CASE("gui --xr: validated, the window mirrors the left eye; the runtime failing mid-session with the operator engaged") {
@@ -368,10 +376,16 @@ TEST_CASE("gui --xr: validated, the window mirrors the left eye; the runtime fai
     const auto released = c.output.find("supervisor: engaged -> near");
     REQUIRE(engaged != std::string::npos);
     REQUIRE(stopped != std::string::npos);
+    CHECK(c.output.find("back to the desktop window; the robot stopped (a lost view releases the deadman)") != std::string::npos);
+    if (avt::test::kSanitized && released == std::string::npos) {
+      // under ASan the GUI draws ~12 frames a second: the 40 headset frames can end before the
+      // injected engage (measured: engaged at 4.0 s, after the headset had stopped)
+      MESSAGE("sanitized build: the headset stopped before the engage; the order is checked in the normal build");
+      return;
+    }
     REQUIRE(released != std::string::npos);
     CHECK(engaged < stopped);
     CHECK(stopped < released);
-    CHECK(c.output.find("back to the desktop window; the robot stopped (a lost view releases the deadman)") != std::string::npos);
     // the deadman key is still held: it does not engage again until let go and pressed anew
     CHECK(c.output.find("state at the end: near") != std::string::npos);
     CHECK(c.output.find("; no validation error") != std::string::npos);

@@ -153,9 +153,17 @@ void Document::CheckTable(const toml::table& table, const std::string& prefix) c
 
 void Document::RejectUnknownKeys() const { CheckTable(table_, ""); }
 
-OpaqueTable Document::AsOpaqueTable() const {
-  OpaqueTable out{file_, "", std::make_shared<const toml::table>(table_), {}};
-  for (const auto& [k, v] : table_) out.lines[std::string(k.str())] = static_cast<int>(k.source().begin.line);
+void Document::RejectUnknownKeysIn(std::string_view key) const {
+  if (const auto* table = table_.get_as<toml::table>(key)) CheckTable(*table, std::string(key));
+}
+
+OpaqueTable Document::AsOpaqueTable(std::string_view except) const {
+  auto table = std::make_shared<toml::table>(table_);
+  if (!except.empty()) table->erase(except);
+  OpaqueTable out{file_, "", table, {}};
+  for (const auto& [k, v] : table_) {  // from the original: a copied table forgets its lines
+    if (k.str() != except) out.lines[std::string(k.str())] = static_cast<int>(k.source().begin.line);
+  }
   return out;
 }
 

@@ -1,7 +1,9 @@
 #include "avt/kinematics/chain.h"
 
+#include <algorithm>
 #include <cassert>
 #include <cmath>
+#include <limits>
 
 #include "avt/kinematics/rpy.h"
 
@@ -228,6 +230,16 @@ Status Chain::Evaluate(const JointVector& q, const JointVector& q_dot, Kinematic
   s->J_dot_q_dot.head<3>() = bias_geometric.head<3>();
   s->J_dot_q_dot.tail<3>() = E_inv * (bias_geometric.tail<3>() - E_dot * rpy_dot);
   return Status::kOk;
+}
+
+double Chain::ToolAxisAngle(const JointVector& q) const {
+  Eigen::Isometry3d X_BT;
+  Jacobian J(6, num_joints_);
+  GeometricJacobian(q, &X_BT, &J);
+  const Eigen::Vector3d w = J.block<3, 1>(3, num_joints_ - 1);
+  if (w.norm() < 1e-12) return std::numeric_limits<double>::quiet_NaN();
+  const double c = std::min(1.0, std::abs(X_BT.linear().col(2).dot(w.normalized())));
+  return std::acos(c);
 }
 
 }  // namespace avt::kinematics

@@ -5,6 +5,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <filesystem>
+
+#include "avt/plugin_host/robot_model.h"
 
 namespace avt::plugin_host {
 
@@ -28,9 +31,10 @@ std::string PluginKind(const PluginRegistry& registry, const std::string& plugin
 }
 
 CellRuntime::CellRuntime(const config::CellConfig& cell, const PluginRegistry& registry, LogSink sink,
-                         const SimScene* sim_scene, Site site)
+                         const SimScene* sim_scene, Site site, bool paced)
     : sink_(std::move(sink)) {
   clock_.SetSimulated(true);
+  clock_.SetPaced(paced);  // before any init: a plugin sees one is_simulated from init to deactivate
   const std::string file = cell.source.string();
   // the workpiece as avt.cell-state/1 reports it: xyz and rpy turned into a quaternion
   avt_pose_t workpiece_pose{};
@@ -41,6 +45,17 @@ CellRuntime::CellRuntime(const config::CellConfig& cell, const PluginRegistry& r
     const double w = cr * cp * cy + sr * sp * sy, x = sr * cp * cy - cr * sp * sy, y = cr * sp * cy + sr * cp * sy,
                  z = cr * cp * sy - sr * sp * cy;
     workpiece_pose = {{X.xyz[0], X.xyz[1], X.xyz[2]}, {w, x, y, z}};
+  }
+  // the cell's robot for avt.robot-model/1: named once, in [robot]
+  if (!cell.robot.urdf.empty()) {
+    try {
+      robot_model_ = std::make_unique<RobotModel>(cell.robot.urdf, cell.robot.base_link, cell.robot.tip_link,
+                                                  cell.robot.joints, cell.robot.home,
+                                                  cell.tool ? cell.tool->sensor_link : std::string());
+    } catch (const std::exception& e) {
+      throw ConfigError(file, "robot.urdf", e.what());
+    }
+    robot_named_in_ = "[robot] in " + std::filesystem::path(file).filename().string();
   }
   std::vector<const config::PluginConfig*> here;  // the plugins this site runs
   for (const auto& pc : cell.plugins) {
@@ -61,6 +76,7 @@ CellRuntime::CellRuntime(const config::CellConfig& cell, const PluginRegistry& r
                                              host.SetCellState(&last_valid_state_, &have_valid_state_);
                                              host.SetWorkpiece(workpiece_pose, cell.workpiece.mesh.string());
                                              host.SetSimScene(sim_scene);
+                                             if (robot_model_) host.SetRobotModel(&robot_model_->model(), robot_named_in_);
                                            });
     if (instance->kind() == AVT_PLUGIN_KIND_ROBOT) {
       if (robot_) throw ConfigError(file, "plugins." + pc.name, "a cell has one robot; '" + robot_->name() + "' is one already", pc.line);
@@ -185,11 +201,17 @@ void CellRuntime::UpdateInstance(PluginInstance& instance, uint64_t ratio) {
   instance.host().DrainLog();
 }
 
+void CellRuntime::Settle(PluginInstance& instance) {
+  if (instance.stop_pending()) instance.FinishStop();
+}
+
 void CellRuntime::ReadRobot() {
   robot_state_valid_ = false;
   robot_state_read_ = false;
   if (!robot_ || !robot_->running()) return;
-  const avt_status_t status = robot_->robot()->read_state(robot_->plugin(), &robot_state_);
+  robot_state_.struct_size = sizeof robot_state_;
+  const avt_status_t status = robot_->ReadRobotState(&robot_state_);
+  Settle(*robot_);
   if (status != AVT_OK && status != AVT_ERROR_NOT_FINITE) return;
   robot_state_read_ = true;
   robot_fault_ = status == AVT_OK && (robot_state_.flags & AVT_ROBOT_STATE_FAULT);
@@ -208,7 +230,9 @@ void CellRuntime::ReadWrench() {
   wrench_valid_ = false;
   wrench_read_ = false;
   if (!wrench_sensor_ || !wrench_sensor_->running()) return;
-  const avt_status_t status = wrench_sensor_->wrench()->read(wrench_sensor_->plugin(), &wrench_);
+  wrench_.struct_size = sizeof wrench_;
+  const avt_status_t status = wrench_sensor_->ReadWrench(&wrench_);
+  Settle(*wrench_sensor_);
   if (status != AVT_OK && status != AVT_ERROR_NOT_FINITE) return;
   wrench_read_ = true;
   if (status != AVT_OK) return;
@@ -224,11 +248,16 @@ void CellRuntime::ReadDepth() {
     camera.fresh = false;
     if (!camera.instance->running()) continue;
     camera.frame.struct_size = sizeof camera.frame;
-    if (camera.instance->depth()->acquire_frame(camera.instance->plugin(), &camera.frame) != AVT_OK) continue;
+    const avt_status_t status = camera.instance->AcquireFrame(&camera.frame);
+    if (status != AVT_OK) {
+      Settle(*camera.instance);
+      continue;
+    }
     if (camera.frame.width != camera.intrinsics.width || camera.frame.height != camera.intrinsics.height ||
         !camera.frame.depth_m || !std::isfinite(camera.frame.stamp_s)) {
       ++camera.rejected;
-      if (camera.instance->depth()->release_frame) camera.instance->depth()->release_frame(camera.instance->plugin(), &camera.frame);
+      camera.instance->ReleaseFrame(&camera.frame);
+      Settle(*camera.instance);
       continue;
     }
     camera.fresh = true;
@@ -240,22 +269,26 @@ void CellRuntime::ReleaseDepth() {
   for (auto& camera : depth_) {
     if (!camera.fresh) continue;
     camera.fresh = false;
-    if (camera.instance->running() && camera.instance->depth()->release_frame) {
-      camera.instance->depth()->release_frame(camera.instance->plugin(), &camera.frame);
-    }
+    camera.instance->ReleaseFrame(&camera.frame);
+    Settle(*camera.instance);
   }
 }
 
 void CellRuntime::ReadHaptic() {
   haptic_valid_ = false;
   if (!haptic_ || !haptic_->running()) return;
-  if (haptic_->haptic()->read_state(haptic_->plugin(), &haptic_state_) != AVT_OK) return;
+  haptic_state_.struct_size = sizeof haptic_state_;
+  const avt_status_t status = haptic_->ReadHapticState(&haptic_state_);
+  Settle(*haptic_);
+  if (status != AVT_OK) return;
   haptic_valid_ = true;
 }
 
 avt_status_t CellRuntime::WriteHapticForce(const double force[3]) {
   if (!haptic_ || !haptic_->running()) return AVT_ERROR_NOT_READY;
-  return haptic_->haptic()->write_force(haptic_->plugin(), force);
+  const avt_status_t status = haptic_->WriteForce(force);
+  Settle(*haptic_);
+  return status;
 }
 
 uint32_t CellRuntime::robot_joint_count() const {
@@ -295,7 +328,9 @@ void CellRuntime::Hold(const char* reason) {
     command_.q_c[i] = last_valid_state_.q[i];
     command_.q_dot_c[i] = 0.0;
   }
-  robot_->robot()->write_command(robot_->plugin(), &command_);
+  command_.struct_size = sizeof command_;
+  robot_->WriteCommand(&command_);
+  Settle(*robot_);
 }
 
 void CellRuntime::StepController() {
@@ -311,26 +346,25 @@ void CellRuntime::StepController() {
       controller_input_.flags &= ~AVT_CONTROLLER_INPUT_ENGAGED;
       controller_output_.flags = 0;
       controller_output_.reason[0] = '\0';
-      if (controller_->controller()->step(controller_->plugin(), &controller_input_, &controller_output_) < 0) {
-        controller_->Stop("step returned error");
-      }
+      controller_output_.struct_size = sizeof controller_output_;
+      controller_->Step(&controller_input_, &controller_output_);
+      Settle(*controller_);
     }
     return Hold(forced_hold_reason_);
   }
-  if (!controller_->running()) return Hold("the controller is stopped");
+  if (!controller_->running()) return Hold(controller_->ended() ? "the controller ended" : "the controller is stopped");
   if (!robot_state_valid_) return Hold("no valid robot state (missing, stale or not finite)");
   controller_input_.time_s = clock_.now_s();
   controller_input_.robot = robot_state_;
   controller_output_.flags = 0;
   controller_output_.reason[0] = '\0';
-  const avt_status_t status =
-      controller_->controller()->step(controller_->plugin(), &controller_input_, &controller_output_);
-  if (status < 0) {
-    char reason[64];
-    std::snprintf(reason, sizeof reason, "step returned error %d", static_cast<int>(status));
-    controller_->Stop(reason);
-    return Hold("the controller is stopped");
+  controller_output_.struct_size = sizeof controller_output_;
+  const avt_status_t status = controller_->Step(&controller_input_, &controller_output_);
+  if (controller_->stop_pending()) {
+    controller_->FinishStop();
+    return Hold(controller_->ended() ? "the controller ended" : "the controller is stopped");
   }
+  if (status == AVT_ERROR_NOT_READY) return Hold("the controller is not ready yet (AVT_ERROR_NOT_READY)");
   const avt_joint_command_t& c = controller_output_.command;
   if (c.joint_count != robot_state_.joint_count || !Finite(c.q_c, c.joint_count) ||
       !Finite(c.q_dot_c, c.joint_count)) {
@@ -340,7 +374,8 @@ void CellRuntime::StepController() {
   logged_hold_reason_ = nullptr;
   command_ = c;
   command_.struct_size = sizeof command_;
-  const avt_status_t written = robot_->robot()->write_command(robot_->plugin(), &command_);
+  const avt_status_t written = robot_->WriteCommand(&command_);
+  Settle(*robot_);
   if (written < 0) Hold("the robot refused the command");
 }
 

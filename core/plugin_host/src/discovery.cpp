@@ -5,10 +5,6 @@
 #include <set>
 #include <sstream>
 
-#ifndef AVT_BUILD_PLUGIN_DIR
-#error "AVT_BUILD_PLUGIN_DIR must be defined by the build"
-#endif
-
 namespace avt::plugin_host {
 
 std::vector<std::filesystem::path> PluginSearchPath() {
@@ -22,8 +18,10 @@ std::vector<std::filesystem::path> PluginSearchPath() {
   }
   std::error_code ec;
   const auto exe = std::filesystem::read_symlink("/proc/self/exe", ec);
+  // next to the program's bin/: an installed avteleop's prefix, or for the programs of a build
+  // tree (all in build/bin) that build's plugin folder. Nothing else: an installed avteleop must
+  // not load what the build folder it was once made in holds now.
   if (!ec) dirs.push_back((exe.parent_path() / ".." / "lib" / "avteleop" / "plugins").lexically_normal());
-  dirs.emplace_back(AVT_BUILD_PLUGIN_DIR);
   std::vector<std::filesystem::path> unique;
   for (const auto& dir : dirs) {
     if (std::find(unique.begin(), unique.end(), dir) == unique.end()) unique.push_back(dir);

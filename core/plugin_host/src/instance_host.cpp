@@ -1,6 +1,8 @@
 #include "avt/plugin_host/instance_host.h"
 
+#include <algorithm>
 #include <chrono>
+#include <cstddef>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -83,7 +85,69 @@ const void* InstanceHost::GetExtension(const avt_host_t* host, const char* id) {
                                                  &InstanceHost::SimObjectCountCallback,
                                                  &InstanceHost::SimObjectCallback};
   if (std::strcmp(id, AVT_EXT_SIM_SCENE) == 0) return Self(host)->sim_scene_ ? &sim_scene : nullptr;
+  static const avt_host_robot_model_t robot_model = {&InstanceHost::RobotModelCallback,
+                                                     &InstanceHost::DeclareChainCallback};
+  if (std::strcmp(id, AVT_EXT_ROBOT_MODEL) == 0) return Self(host)->robot_model_ ? &robot_model : nullptr;
   return nullptr;
+}
+
+avt_status_t InstanceHost::RobotModelCallback(const avt_host_t* host, avt_robot_model_t* model) {
+  const InstanceHost* self = Self(host);
+  if (!model || model->struct_size < offsetof(avt_robot_model_t, joint_names)) return AVT_ERROR_BAD_ARGUMENT;
+  if (!self->robot_model_) return AVT_ERROR_NOT_READY;
+  // the reader's struct_size is its capacity: a smaller (older) struct gets the fields that fit
+  const uint32_t capacity = model->struct_size;
+  std::memcpy(model, self->robot_model_, std::min<size_t>(capacity, sizeof *model));
+  model->struct_size = static_cast<uint32_t>(std::min<size_t>(capacity, sizeof *model));
+  return AVT_OK;
+}
+
+namespace {
+
+// "base_link -> polisher_tcp, 6 joints (joint_a1 [-2.967, 2.967], ...) from kr6r900sixx.urdf"
+std::string DescribeChain(const avt_robot_model_t& m) {
+  std::string text = std::string(m.base_link ? m.base_link : "?") + " -> " + (m.tip_link ? m.tip_link : "?") + ", " +
+                     std::to_string(m.joint_count) + " joints (";
+  for (uint32_t i = 0; i < m.joint_count && i < AVT_MAX_JOINTS; ++i) {
+    char limits[64];
+    std::snprintf(limits, sizeof limits, " [%.3f, %.3f]", m.lower[i], m.upper[i]);
+    text += (i ? ", " : "") + std::string(m.joint_names[i] ? m.joint_names[i] : "?") + limits;
+  }
+  return text + ") from " + (m.urdf ? std::filesystem::path(m.urdf).filename().string() : std::string("?"));
+}
+
+bool SameText(const char* a, const char* b) { return a && b && std::strcmp(a, b) == 0; }
+
+bool SameLimit(double a, double b) { return a == b || std::abs(a - b) <= 1e-9 * std::max(1.0, std::abs(a)); }
+
+}  // namespace
+
+bool InstanceHost::DeclareChainCallback(const avt_host_t* host, const avt_robot_model_t* chain) {
+  InstanceHost* self = Self(host);
+  if (!self->robot_model_ || !chain) return true;  // nothing to compare with
+  const avt_robot_model_t& cell = *self->robot_model_;
+  bool same = chain->joint_count == cell.joint_count && SameText(chain->base_link, cell.base_link) &&
+              SameText(chain->tip_link, cell.tip_link);
+  for (uint32_t i = 0; same && i < cell.joint_count; ++i) {
+    same = SameText(chain->joint_names[i], cell.joint_names[i]) && SameLimit(chain->lower[i], cell.lower[i]) &&
+           SameLimit(chain->upper[i], cell.upper[i]);
+  }
+  if (same) return true;
+  if (self->rejected_key_.empty()) {
+    // the parameter that named the other chain: its URDF, else its tool or base link
+    self->rejected_key_ = "urdf";
+    for (const char* key : {"urdf", "tip_link", "base_link"}) {
+      if (self->params_.table->contains(key)) {
+        self->rejected_key_ = key;
+        break;
+      }
+    }
+    self->rejected_reason_ = "names the chain " + DescribeChain(*chain) + ", but the cell's robot (" +
+                             self->robot_model_named_in_ + ") is " + DescribeChain(cell) +
+                             ": name the robot once, in [robot] (leave urdf, base_link and tip_link out of the "
+                             "plugin's parameters: it gets the cell's robot from the host)";
+  }
+  return false;
 }
 
 avt_status_t InstanceHost::SimWorkpieceCallback(const avt_host_t* host, avt_pose_t* X_BW) {
@@ -131,7 +195,9 @@ void InstanceHost::LogCallback(const avt_host_t* host, avt_log_severity_t severi
   if (severity < AVT_LOG_DEBUG || severity > AVT_LOG_ERROR) severity = AVT_LOG_ERROR;
   if (!message) message = "(null message)";
   if (!RealTimeScope::active() && std::this_thread::get_id() == self->main_thread_) {
-    self->Log(severity, message);
+    // on the owning thread: through the real-time hook when there is one (a plugin stopped
+    // mid-run logs from its deactivate on the loop's thread: no allocation), else the sink
+    self->LogText(severity, message);
     return;
   }
   // real-time: copy into the ring without allocating; drop when full

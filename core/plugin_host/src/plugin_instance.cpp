@@ -144,7 +144,8 @@ void PluginInstance::Activate(double period_s) {
   host_->DrainLog();
   period_s_ = period_s;
   state_ = InstanceState::kActive;
-  stop_pending_ = false;
+  stop_pending_ = end_pending_ = false;
+  timing_ = {};
 }
 
 void PluginInstance::Deactivate() {
@@ -154,55 +155,190 @@ void PluginInstance::Deactivate() {
   state_ = InstanceState::kInitialized;
 }
 
+const char* EntryName(Entry entry) {
+  switch (entry) {
+    case Entry::kUpdate: return "update";
+    case Entry::kStep: return "step";
+    case Entry::kReadState: return "read_state";
+    case Entry::kWriteCommand: return "write_command";
+    case Entry::kRead: return "read";
+    case Entry::kWriteForce: return "write_force";
+    case Entry::kAcquireFrame: return "acquire_frame";
+    case Entry::kReleaseFrame: return "release_frame";
+  }
+  return "?";
+}
+
+const char* StatusName(avt_status_t status) {
+  switch (status) {
+    case AVT_OK: return "AVT_OK";
+    case AVT_ENDED: return "AVT_ENDED";
+    case AVT_ERROR_GENERIC: return "AVT_ERROR_GENERIC";
+    case AVT_ERROR_NOT_READY: return "AVT_ERROR_NOT_READY";
+    case AVT_ERROR_STALE: return "AVT_ERROR_STALE";
+    case AVT_ERROR_NOT_FINITE: return "AVT_ERROR_NOT_FINITE";
+    case AVT_ERROR_BAD_ARGUMENT: return "AVT_ERROR_BAD_ARGUMENT";
+    case AVT_ERROR_DEVICE: return "AVT_ERROR_DEVICE";
+    case AVT_ERROR_LIMIT: return "AVT_ERROR_LIMIT";
+    default: return status < 0 ? "an undefined error" : "an undefined positive status";
+  }
+}
+
+uint64_t PluginInstance::overruns() const {
+  uint64_t n = 0;
+  for (const auto& t : timing_) n += t.overruns;
+  return n;
+}
+
+PluginInstance::CallStart PluginInstance::Begin() const {
+  CallStart start;
+  // simulated time, not paced: the budget is the call's CPU time; otherwise wall time
+  start.cpu_clock = clock_ && clock_->simulated() && !clock_->paced();
+  if (start.cpu_clock) {
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &start.cpu);
+  } else {
+    start.wall_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(
+                        std::chrono::steady_clock::now().time_since_epoch()).count();
+  }
+  return start;
+}
+
+void PluginInstance::End(Entry entry, const CallStart& start, avt_status_t status) {
+  double elapsed = 0.0;
+  if (start.cpu_clock) {
+    timespec now{};
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &now);
+    elapsed = static_cast<double>(now.tv_sec - start.cpu.tv_sec) +
+              1e-9 * static_cast<double>(now.tv_nsec - start.cpu.tv_nsec);
+  } else {
+    const int64_t now = std::chrono::duration_cast<std::chrono::nanoseconds>(
+                            std::chrono::steady_clock::now().time_since_epoch()).count();
+    elapsed = 1e-9 * static_cast<double>(now - start.wall_ns);
+  }
+  EntryTiming& t = timing_[static_cast<size_t>(entry)];
+  ++t.calls;
+  t.last_s = elapsed;
+  t.total_s += elapsed;
+  if (elapsed > t.max_s) t.max_s = elapsed;
+  const double now_s = clock_ ? clock_->now_s() : 0.0;
+  if (status == AVT_ERROR_NOT_READY) ++t.not_ready;
+  if (stop_pending_) return;  // the first reason stands
+  if (status == AVT_ENDED) {
+    std::snprintf(pending_reason_.data(), pending_reason_.size(), "%s reported the end of its stream (AVT_ENDED) at t = %.3f s",
+                  EntryName(entry), now_s);
+    stop_pending_ = end_pending_ = true;
+    return;
+  }
+  // an error status stops the instance from update and step; reads and writes have their own
+  // meaning (no data; a refused command) that the cell acts on
+  if (status < 0 && status != AVT_ERROR_NOT_READY && (entry == Entry::kUpdate || entry == Entry::kStep)) {
+    std::snprintf(pending_reason_.data(), pending_reason_.size(), "%s returned error %d (%s) at t = %.3f s",
+                  EntryName(entry), static_cast<int>(status), StatusName(status), now_s);
+    stop_pending_ = true;
+    return;
+  }
+  const double budget = period_s_;
+  if (budget > 0.0 && elapsed > budget) {
+    ++t.overruns;
+    ++t.in_a_row;
+    if (!start.cpu_clock && (t.in_a_row >= kOverrunsInARow || elapsed > kOverrunFactor * budget)) {
+      std::snprintf(pending_reason_.data(), pending_reason_.size(),
+                    "%s took %.3f ms of wall time, over its period of %.3f ms (%d in a row; t = %.3f s)",
+                    EntryName(entry), elapsed * 1e3, budget * 1e3, t.in_a_row, now_s);
+      stop_pending_ = true;
+    }
+  } else {
+    t.in_a_row = 0;
+  }
+}
+
 bool PluginInstance::Update(const avt_update_context_t& context) {
   if (!running()) return false;
-  const bool simulated = clock_ && clock_->simulated();
-  timespec cpu0{}, cpu1{};
-  if (simulated) clock_gettime(CLOCK_THREAD_CPUTIME_ID, &cpu0);
-  const auto t0 = std::chrono::steady_clock::now();
+  const CallStart start = Begin();
   avt_status_t status;
   {
     RealTimeScope rt;
     status = plugin_->update(plugin_, &context);
   }
-  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  double elapsed = wall;
-  if (simulated) {
-    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &cpu1);
-    elapsed = static_cast<double>(cpu1.tv_sec - cpu0.tv_sec) + 1e-9 * static_cast<double>(cpu1.tv_nsec - cpu0.tv_nsec);
-  }
-  last_update_s_ = wall;
-  if (wall > max_update_s_) max_update_s_ = wall;
-  if (status < 0) {
-    std::snprintf(pending_reason_.data(), pending_reason_.size(), "update returned error %d at t = %.3f s",
-                  static_cast<int>(status), context.time_s);
-    stop_pending_ = true;
-  } else if (elapsed > context.period_s) {
-    ++overruns_;
-    ++overruns_in_a_row_;
-    // In simulated time a late update changes nothing the cell computes: counted and reported,
-    // never acted on (acting on it made a run's outcome depend on the machine's load). On the
-    // wall clock (paced runs included) a late plugin is late for real and is stopped.
-    const bool wall_clock = !simulated || clock_->paced();
-    if (wall_clock && (overruns_in_a_row_ >= kOverrunsInARow || elapsed > kOverrunFactor * context.period_s)) {
-      std::snprintf(pending_reason_.data(), pending_reason_.size(),
-                    "update took %.3f ms, over its period of %.3f ms (%d in a row; t = %.3f s)", elapsed * 1e3,
-                    context.period_s * 1e3, overruns_in_a_row_, context.time_s);
-      stop_pending_ = true;
-    }
-  } else {
-    overruns_in_a_row_ = 0;
-  }
+  End(Entry::kUpdate, start, status);
   return !stop_pending_;
+}
+
+// One timed real-time call of an extension's function.
+#define AVT_TIMED_CALL(entry, call)  \
+  const CallStart start = Begin();   \
+  avt_status_t status;               \
+  {                                  \
+    RealTimeScope rt;                \
+    status = (call);                 \
+  }                                  \
+  End(entry, start, status);         \
+  return status
+
+avt_status_t PluginInstance::Step(const avt_controller_input_t* input, avt_controller_output_t* output) {
+  if (!running() || !controller_) return AVT_ERROR_NOT_READY;
+  AVT_TIMED_CALL(Entry::kStep, controller_->step(plugin_, input, output));
+}
+
+avt_status_t PluginInstance::ReadRobotState(avt_joint_state_t* state) {
+  if (!running() || !robot_) return AVT_ERROR_NOT_READY;
+  AVT_TIMED_CALL(Entry::kReadState, robot_->read_state(plugin_, state));
+}
+
+avt_status_t PluginInstance::WriteCommand(const avt_joint_command_t* command) {
+  if (!running() || !robot_) return AVT_ERROR_NOT_READY;
+  AVT_TIMED_CALL(Entry::kWriteCommand, robot_->write_command(plugin_, command));
+}
+
+avt_status_t PluginInstance::ReadWrench(avt_wrench_sample_t* sample) {
+  if (!running() || !wrench_) return AVT_ERROR_NOT_READY;
+  AVT_TIMED_CALL(Entry::kRead, wrench_->read(plugin_, sample));
+}
+
+avt_status_t PluginInstance::ReadHapticState(avt_haptic_state_t* state) {
+  if (!running() || !haptic_) return AVT_ERROR_NOT_READY;
+  AVT_TIMED_CALL(Entry::kReadState, haptic_->read_state(plugin_, state));
+}
+
+avt_status_t PluginInstance::WriteForce(const double force[3]) {
+  if (!running() || !haptic_) return AVT_ERROR_NOT_READY;
+  AVT_TIMED_CALL(Entry::kWriteForce, haptic_->write_force(plugin_, force));
+}
+
+avt_status_t PluginInstance::AcquireFrame(avt_depth_frame_t* frame) {
+  if (!running() || !depth_) return AVT_ERROR_NOT_READY;
+  AVT_TIMED_CALL(Entry::kAcquireFrame, depth_->acquire_frame(plugin_, frame));
+}
+
+#undef AVT_TIMED_CALL
+
+void PluginInstance::ReleaseFrame(const avt_depth_frame_t* frame) {
+  // a frame acquired is released even when the instance is to stop: the plugin owns its buffers
+  if (state_ != InstanceState::kActive || !depth_ || !depth_->release_frame) return;
+  const CallStart start = Begin();
+  {
+    RealTimeScope rt;
+    depth_->release_frame(plugin_, frame);
+  }
+  End(Entry::kReleaseFrame, start, AVT_OK);
 }
 
 void PluginInstance::FinishStop() {
   if (!stop_pending_) return;
-  Stop(pending_reason_.data());
+  if (!end_pending_) return Stop(pending_reason_.data());
+  // a normal end: deactivated, said as information, not a fault
+  stop_pending_ = end_pending_ = false;
+  if (state_ == InstanceState::kActive) plugin_->deactivate(plugin_);
+  host_->DrainLog();
+  state_ = InstanceState::kEnded;
+  stop_reason_.assign(pending_reason_.data());
+  char text[512];
+  std::snprintf(text, sizeof text, "ended: %s", stop_reason_.c_str());
+  host_->LogText(AVT_LOG_INFO, text);
 }
 
 void PluginInstance::Stop(std::string_view reason) {
-  stop_pending_ = false;
+  stop_pending_ = end_pending_ = false;
   if (state_ == InstanceState::kActive) plugin_->deactivate(plugin_);
   host_->DrainLog();
   state_ = InstanceState::kStopped;

@@ -97,8 +97,12 @@ class FreenectDepth final : public avt::plugins::DepthCameraPlugin {
       read_ = shared_.exchange(read_, std::memory_order_acq_rel) & kIndex;
       Publish(buffers_[static_cast<size_t>(read_)].data(), context.time_s);
     } else if (failed_.load()) {
-      host().Log(AVT_LOG_ERROR, replay_ ? "the replayed dump ended (fakenect has no more frames)"
-                                        : "the Kinect stopped delivering (freenect_process_events failed: unplugged?)");
+      // a replay's end is the stream's normal end (ABI 1.3); a device that stops is a fault
+      if (replay_) {
+        host().Log(AVT_LOG_INFO, "the replayed dump ended (fakenect has no more frames)");
+        return AVT_ENDED;
+      }
+      host().Log(AVT_LOG_ERROR, "the Kinect stopped delivering (freenect_process_events failed: unplugged?)");
       return AVT_ERROR_DEVICE;
     }
     return AVT_OK;

@@ -60,10 +60,10 @@ class PcdDepth final : public avt::plugins::DepthCameraPlugin {
 
   avt_status_t Update(const avt_update_context_t& context) override {
     if (next_ >= frames_.size()) {
-      if (!loop_) {
-        if (!ended_) host().Log(AVT_LOG_ERROR, "the recording ended (set loop = true to replay it again)");
+      if (!loop_) {  // the normal end of a replay (ABI 1.3): the host ends the instance, no fault
+        if (!ended_) host().Log(AVT_LOG_INFO, "the recording ended (set loop = true to replay it again)");
         ended_ = true;
-        return AVT_ERROR_DEVICE;
+        return AVT_ENDED;
       }
       next_ = 0;
     }
@@ -74,7 +74,7 @@ class PcdDepth final : public avt::plugins::DepthCameraPlugin {
  private:
   std::vector<std::vector<float>> frames_;
   size_t next_ = 0;
-  bool loop_ = false, ended_ = false;
+  bool loop_ = false, ended_ = false;  // ended_: said once
 };
 
 const avt_plugin_descriptor_t kPcd = {

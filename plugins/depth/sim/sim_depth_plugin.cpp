@@ -82,11 +82,16 @@ class SimDepth final : public avt::plugins::DepthCameraPlugin {
         }
       }
     }
-    // the robot, when the parameters name its URDF chain
-    const std::string urdf = host().Path("urdf", "");
-    if (!urdf.empty()) {
+    // the robot: the cell's (avt.robot-model/1) unless `robot = false`, or the URDF chain the
+    // parameters name (checked against the cell's)
+    const std::string own_urdf = host().Path("urdf", "");
+    avt_robot_model_t model;
+    const bool draw_robot = host().Bool("robot", true);
+    const bool cell_robot = host().RobotModel(&model);
+    if (!own_urdf.empty() || (draw_robot && cell_robot)) {
       chain_ = avt::plugins::ChainFromParams(host(), "tip_link");
       if (!chain_) return false;
+      const std::string urdf = own_urdf.empty() ? std::string(model.urdf) : own_urdf;
       try {
         visuals_ = avt::kinematics::LoadVisuals(urdf, *chain_);
         for (const auto& v : visuals_) visual_meshes_.push_back(avt::geometry::LoadMesh(v.mesh));

@@ -21,18 +21,21 @@ class SimRobot final : public avt::sdk::RobotPlugin {
  public:
   using RobotPlugin::RobotPlugin;
 
-  // Parameters: urdf, base_link, tip_link (required); initial (rad, one per joint; default:
+  // Parameters: urdf, base_link, tip_link (default: the cell's robot, avt.robot-model/1; a host
+  // without one needs them); initial (rad, one per joint; default: the cell's [robot] home, else
   // mid-range); bandwidth_hz (8); max_tracking_error (rad, 0.05).
   bool Init() override {
     chain_ = avt::plugins::ChainFromParams(host());
     if (!chain_) return false;
     n_ = static_cast<uint32_t>(chain_->num_joints());
+    avt_robot_model_t model;
+    const bool cell_home = host().RobotModel(&model) && model.joint_count == n_;
     for (uint32_t i = 0; i < n_; ++i) {
       const auto& j = chain_->joint(static_cast<int>(i));
       lower_[i] = j.lower;
       upper_[i] = j.upper;
       speed_[i] = j.velocity;
-      initial_[i] = std::isfinite(j.lower) ? 0.5 * (j.lower + j.upper) : 0.0;
+      initial_[i] = cell_home ? model.home[i] : std::isfinite(j.lower) ? 0.5 * (j.lower + j.upper) : 0.0;
     }
     const auto initial = host().Numbers("initial", {});
     if (!initial.empty()) {

@@ -2,8 +2,11 @@
 /* Test plugins, written in C11 against the ABI alone. Compiled several times, each with one
  * AVT_TEST_FAULT_* defined, into files that each break the contract in one way. Without a fault
  * the file holds a robot (its joints jump to the command, one period late) and a controller that
- * walks the joints towards a `target` at `speed`. */
+ * walks the joints towards a `target` at `speed`; the robot refuses a command with NaN or beyond
+ * |q| > 3 rad (its joint limits). Every file counts whether its real-time calls run inside the host's
+ * real-time scope (avt.thread-check/1) and says so at deactivate. */
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <unistd.h>
@@ -22,7 +25,35 @@ typedef struct test_state {
   uint64_t updates;
   bool have_state;
   int robot_fault;         /* AVT_TEST_FAULT_STATE_FAULT: the state says the robot faulted */
+  const avt_host_thread_check_t* threads;
+  uint64_t rt_calls, rt_inside; /* real-time calls, and those the host said were on its rt thread */
+  int init_inside;              /* init (a main-thread call) was said to be on the rt thread */
+  int simulated_at_init;        /* avt.clock/1's is_simulated in init */
+  uint64_t steps;
 } test_state_t;
+
+/* one real-time call: was it inside the host's real-time scope? */
+static void rt_call(test_state_t* s) {
+  ++s->rt_calls;
+  if (s->threads && s->threads->is_rt_thread(s->host)) ++s->rt_inside;
+}
+
+/* CPU-busy (thread CPU time) or asleep (wall time, no CPU) for `seconds` */
+#if defined(AVT_TEST_FAULT_OVERRUN) || defined(AVT_TEST_FAULT_SLOW_READ) || defined(AVT_TEST_FAULT_SLOW_STEP)
+static void busy_for(double seconds) {
+  struct timespec start, now;
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &start);
+  do {
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &now);
+  } while ((double)(now.tv_sec - start.tv_sec) + 1e-9 * (double)(now.tv_nsec - start.tv_nsec) < seconds);
+}
+#endif
+#if defined(AVT_TEST_FAULT_SLEEP_UPDATE)
+static void asleep_for(double seconds) {
+  struct timespec t = {(time_t)seconds, (long)((seconds - (double)(time_t)seconds) * 1e9)};
+  nanosleep(&t, NULL);
+}
+#endif
 
 static test_state_t* self_of(const avt_plugin_t* p) { return (test_state_t*)p->plugin_data; }
 
@@ -34,6 +65,10 @@ static bool plugin_init(const avt_plugin_t* p) {
   test_state_t* s = self_of(p);
   s->log = (const avt_host_log_t*)s->host->get_extension(s->host, AVT_EXT_LOG);
   s->params = (const avt_host_params_t*)s->host->get_extension(s->host, AVT_EXT_PARAMS);
+  s->threads = (const avt_host_thread_check_t*)s->host->get_extension(s->host, AVT_EXT_THREAD_CHECK);
+  s->init_inside = s->threads && s->threads->is_rt_thread(s->host);
+  const avt_host_clock_t* clock = (const avt_host_clock_t*)s->host->get_extension(s->host, AVT_EXT_CLOCK);
+  s->simulated_at_init = clock ? (int)clock->is_simulated(s->host) : -1;
 #ifdef AVT_TEST_FAULT_MINOR_NEWER
   /* a newer plugin asks for something this host does not have, and copes */
   if (s->host->get_extension(s->host, "avt.future-service/1") == NULL) {
@@ -80,15 +115,31 @@ static bool plugin_activate(const avt_plugin_t* p, double period_s) {
   if (strcmp(p->desc->kind, AVT_PLUGIN_KIND_ROBOT) == 0) sleep(60); /* a driver waiting for a device that never answers */
 #endif
   s->period_s = period_s;
+  {
+    const avt_host_clock_t* clock = (const avt_host_clock_t*)s->host->get_extension(s->host, AVT_EXT_CLOCK);
+    char text[96];
+    snprintf(text, sizeof text, "clock: is_simulated %d at init, %d at activate", s->simulated_at_init,
+             clock ? (int)clock->is_simulated(s->host) : -1);
+    say(s, AVT_LOG_INFO, text);
+  }
   s->updates = 0;
+  s->steps = 0;
   s->have_state = false;
+  s->rt_calls = s->rt_inside = 0;
   return true;
 }
 
-static void plugin_deactivate(const avt_plugin_t* p) { (void)p; }
+static void plugin_deactivate(const avt_plugin_t* p) {
+  test_state_t* s = self_of(p);
+  char text[160];
+  snprintf(text, sizeof text, "rt scope: %llu of %llu real-time calls inside, init %s", (unsigned long long)s->rt_inside,
+           (unsigned long long)s->rt_calls, s->init_inside ? "inside" : "outside");
+  say(s, AVT_LOG_INFO, text);
+}
 
 static avt_status_t plugin_update(const avt_plugin_t* p, const avt_update_context_t* context) {
   test_state_t* s = self_of(p);
+  rt_call(s);
   ++s->updates;
   memcpy(s->q, s->q_c, sizeof s->q);
   s->have_state = true;
@@ -98,14 +149,12 @@ static avt_status_t plugin_update(const avt_plugin_t* p, const avt_update_contex
   /* busy for three periods once (tick 5: tolerated, counted), then for 1.5 periods three updates in
    * a row (ticks 20-22: stopped) */
   if (context->tick == 5 || (context->tick >= 20 && context->tick <= 22)) {
-    const double busy = context->tick == 5 ? 3.0 : 1.5;
-    struct timespec start, now;
-    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &start); /* the budget in simulated time is thread CPU time */
-    do {
-      clock_gettime(CLOCK_THREAD_CPUTIME_ID, &now);
-    } while ((double)(now.tv_sec - start.tv_sec) + 1e-9 * (double)(now.tv_nsec - start.tv_nsec) <
-             busy * context->period_s);
+    busy_for((context->tick == 5 ? 3.0 : 1.5) * context->period_s); /* in simulated time the budget is CPU time */
   }
+#endif
+#ifdef AVT_TEST_FAULT_SLEEP_UPDATE
+  /* asleep (no CPU) for 1.5 periods, three updates in a row: a driver blocking on I/O */
+  if (context->tick >= 20 && context->tick <= 22) asleep_for(1.5 * context->period_s);
 #endif
 #ifdef AVT_TEST_FAULT_UPDATE_ERROR
   if (context->tick == 10) return AVT_ERROR_DEVICE;
@@ -124,20 +173,39 @@ static avt_status_t plugin_update(const avt_plugin_t* p, const avt_update_contex
 static uint32_t robot_joint_count(const avt_plugin_t* p) { return self_of(p)->joints; }
 static avt_status_t robot_read_state(const avt_plugin_t* p, avt_joint_state_t* state) {
   test_state_t* s = self_of(p);
+  rt_call(s);
+#ifdef AVT_TEST_FAULT_SLOW_READ
+  /* read_state busy for 1.5 periods from update 20 on */
+  if (s->updates >= 20) busy_for(1.5 * s->period_s);
+#endif
   if (!s->have_state) return AVT_ERROR_NOT_READY;
-  memset(state, 0, sizeof *state);
-  state->struct_size = sizeof *state;
-  state->joint_count = s->joints;
-  memcpy(state->q, s->q, sizeof s->q);
-  state->flags = AVT_ROBOT_STATE_VALID | (s->robot_fault ? AVT_ROBOT_STATE_FAULT : 0u);
+  /* ABI 1.3: the reader's struct_size is its capacity (0: a reader before 1.3, the whole struct) */
+  const size_t capacity = state->struct_size == 0 || state->struct_size > sizeof *state ? sizeof *state : state->struct_size;
+  if (capacity < 2 * sizeof(uint32_t)) return AVT_ERROR_BAD_ARGUMENT;
+  avt_joint_state_t mine;
+  memset(&mine, 0, sizeof mine);
+  mine.struct_size = (uint32_t)capacity;
+  mine.joint_count = s->joints;
+  memcpy(mine.q, s->q, sizeof s->q);
+  mine.flags = AVT_ROBOT_STATE_VALID | (s->robot_fault ? AVT_ROBOT_STATE_FAULT : 0u);
+  memcpy(state, &mine, capacity);
   return AVT_OK;
 }
 #ifndef AVT_TEST_FAULT_NULL_EXTENSION
 static avt_status_t robot_write_command(const avt_plugin_t* p, const avt_joint_command_t* command) {
   test_state_t* s = self_of(p);
+  rt_call(s);
+#ifdef AVT_TEST_FAULT_ACCEPTS_ANY
+  /* takes anything, NaN and beyond its limits included (what `plugins check` must catch) */
+  memcpy(s->q_c, command->q_c, sizeof s->q_c);
+  return AVT_OK;
+#endif
   if (command->joint_count != s->joints) return AVT_ERROR_BAD_ARGUMENT;
   for (uint32_t i = 0; i < s->joints; ++i) {
     if (!isfinite(command->q_c[i])) return AVT_ERROR_NOT_FINITE;
+  }
+  for (uint32_t i = 0; i < s->joints; ++i) {
+    if (fabs(command->q_c[i]) > 3.0) return AVT_ERROR_LIMIT;
   }
   memcpy(s->q_c, command->q_c, sizeof s->q_c);
   return AVT_OK;
@@ -156,6 +224,20 @@ static const avt_plugin_robot_t robot_ext = {robot_joint_count, robot_read_state
 static avt_status_t controller_step(const avt_plugin_t* p, const avt_controller_input_t* in,
                                     avt_controller_output_t* out) {
   test_state_t* s = self_of(p);
+  rt_call(s);
+  ++s->steps;
+#ifdef AVT_TEST_FAULT_STEP_NOT_READY
+  if (s->steps <= 10) return AVT_ERROR_NOT_READY; /* "not yet": its first 10 periods */
+#endif
+#ifdef AVT_TEST_FAULT_STEP_ENDED
+  if (s->steps > 20) return AVT_ENDED; /* done after 20 periods (a scripted job) */
+#endif
+#ifdef AVT_TEST_FAULT_SLOW_STEP
+  if (s->steps >= 10) busy_for(1.5 * s->period_s); /* a step of 15 ms at 10 ms, from the 10th on */
+#endif
+  for (uint32_t i = 0; i < in->robot.joint_count && i < AVT_MAX_JOINTS; ++i) {
+    if (!isfinite(in->robot.q[i])) return AVT_ERROR_NOT_FINITE; /* never passes NaN on */
+  }
   const double max_step = s->speed * s->period_s;
   out->command.struct_size = sizeof out->command;
   out->command.joint_count = in->robot.joint_count;

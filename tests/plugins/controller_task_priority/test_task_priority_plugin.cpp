@@ -1,8 +1,11 @@
 // The controller plugin in a cell: the template robot, the controller, the door as vision sees it.
 #include <doctest/doctest.h>
 
+#include <cstddef>
 #include <fstream>
+#include <iterator>
 
+#include "avt/base/error.h"
 #include "avt/config/cell_config.h"
 #include "avt/plugin_host/cell_runtime.h"
 #include "door_sim.h"
@@ -156,4 +159,112 @@ TEST_CASE("the teleoperation cell's plugins (sim robot, sim F/T, sim stylus, con
   CHECK_FALSE(cell.holding());
   CHECK(cell.wrench_valid());
   CHECK(cell.haptic_valid());
+}
+
+// --- The robot named once (issue 20): [robot] is the single source; a plugin's own chain that is
+// not the cell's robot is refused with both chains ---
+
+namespace {
+
+// The teleoperation cell's plugins over a cell file made of `robot_table` and `plugins`.
+std::string ErrorOf(const std::string& name, const std::string& controller_params) {
+  const auto dir = avt::test::ScratchDir("named_once_" + name);
+  const auto assets = avt::test::SourceDir() / "assets";
+  std::ofstream(dir / "cell.toml")
+      << "[robot]\nurdf = \"" << (assets / "robots/kr6r900sixx/kr6r900sixx.urdf").string()
+      << "\"\nbase_link = \"base_link\"\ntip_link = \"polisher_tcp\"\n"
+      << "[workpiece]\nmesh = \"" << (assets / "workpieces/door_panel.obj").string() << "\"\n"
+      << "[plugins.arm]\nplugin = \"org.avteleop.sim.robot\"\nperiod = 0.002\n"
+      << "[plugins.controller]\nplugin = \"org.avteleop.controller.task_priority\"\nperiod = 0.01\n"
+      << "[plugins.controller.params]\n" << controller_params;
+  const auto plugins = avt::test::BinaryDir() / "lib/avteleop/plugins";
+  const avt::plugin_host::PluginRegistry registry(
+      std::vector<std::filesystem::path>{plugins / "avt_robot_sim.so", avt::test::ControllerPluginFile()});
+  try {
+    avt::plugin_host::CellRuntime cell(avt::config::LoadCellConfig(dir / "cell.toml"), registry,
+                                       [](avt_log_severity_t, const std::string&, const std::string&) {});
+  } catch (const avt::ConfigError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+}  // namespace
+
+TEST_CASE("the shipped cells name the robot once: every plugin takes the cell's robot from the host") {
+  const auto dir = avt::test::BinaryDir() / "lib/avteleop/plugins";
+  const avt::plugin_host::PluginRegistry registry(std::vector<std::filesystem::path>{
+      dir / "avt_robot_sim.so", dir / "avt_wrench_sim.so", dir / "avt_haptic_sim.so",
+      dir / "avt_controller_task_priority.so"});
+  const auto cell_config = avt::config::LoadCellConfig(avt::test::SourceDir() / "assets/cells/teleoperation.toml");
+  avt::plugin_host::CellRuntime cell(cell_config, registry);
+  // no plugin of the file names a URDF, a link or the initial joints
+  std::ifstream file(avt::test::SourceDir() / "assets/cells/teleoperation.toml");
+  const std::string text((std::istreambuf_iterator<char>(file)), std::istreambuf_iterator<char>());
+  CHECK(text.find("urdf =") == text.rfind("urdf ="));  // once: [robot]
+  CHECK(text.find("initial =") == std::string::npos);
+  cell.Activate();
+  cell.Step();
+  REQUIRE(cell.robot_state_valid());
+  REQUIRE(cell.robot_state().joint_count == 6);
+  // the simulated robot starts at the cell's [robot] home
+  for (int i = 0; i < 6; ++i) CHECK(cell.robot_state().q[i] == doctest::Approx(cell_config.robot.home[static_cast<size_t>(i)]).epsilon(1e-6));
+  cell.RunFor(0.5);
+  CHECK(cell.wrench_valid());  // the F/T sensor's two chains (tool, sensor) from the cell too
+  CHECK_FALSE(cell.holding());
+}
+
+TEST_CASE("a plugin given another robot's URDF, or another tool link, is refused with both chains") {
+  const auto assets = avt::test::SourceDir() / "assets";
+  // the cell's own chain, named again: accepted (the same robot)
+  CHECK(ErrorOf("same", "urdf = \"" + (assets / "robots/kr6r900sixx/kr6r900sixx.urdf").string() +
+                            "\"\nbase_link = \"base_link\"\ntip_link = \"polisher_tcp\"\n") == "");
+  // nothing named: the cell's robot
+  CHECK(ErrorOf("none", "mode = \"robust\"\n") == "");
+  // a 4-joint ROS arm on the 6-joint KR6
+  const std::string ros = ErrorOf("ros_arm", "mode = \"robust\"\nurdf = \"" +
+                                                 (avt::test::SourceDir() / "tests/kinematics/data/ros/avt_test_arm/urdf/arm.urdf").string() +
+                                                 "\"\nbase_link = \"base_link\"\ntip_link = \"tool0\"\n");
+  INFO(ros);
+  CHECK(ros.find("cell.toml:15: plugins.controller.params.urdf: names the chain base_link -> tool0, 4 joints (j1") != std::string::npos);
+  CHECK(ros.find("from arm.urdf, but the cell's robot ([robot] in cell.toml) is base_link -> polisher_tcp, 6 joints (a1 [-2.967, 2.967]") != std::string::npos);
+  CHECK(ros.find("from kr6r900sixx.urdf") != std::string::npos);
+  CHECK(ros.find("name the robot once, in [robot]") != std::string::npos);
+  // the KR6 itself, to its flange instead of the tool: the controller would place the wrong frame
+  const std::string flange = ErrorOf("flange", "urdf = \"" + (assets / "robots/kr6r900sixx/kr6r900sixx.urdf").string() +
+                                                   "\"\nbase_link = \"base_link\"\ntip_link = \"tool0\"\n");
+  INFO(flange);
+  CHECK(flange.find("names the chain base_link -> tool0, 6 joints") != std::string::npos);
+}
+
+TEST_CASE("avt.robot-model/1 writes no more than the reader's struct_size (an older, smaller reader)") {
+  avt::plugin_host::HostClock clock;
+  avt::plugin_host::InstanceHost host("check", {}, &clock, {});
+  avt_robot_model_t model{};
+  model.struct_size = sizeof model;
+  model.joint_count = 2;
+  model.urdf = "/robot.urdf";
+  model.base_link = "base";
+  model.tip_link = "tool";
+  model.sensor_link = "";
+  model.lower[0] = -1.0;
+  host.SetRobotModel(&model, "[robot] in cell.toml");
+  const auto* ext = static_cast<const avt_host_robot_model_t*>(host.host()->get_extension(host.host(), AVT_EXT_ROBOT_MODEL));
+  REQUIRE(ext);
+  // a reader whose struct ends before the limits
+  avt_robot_model_t old{};
+  old.struct_size = offsetof(avt_robot_model_t, lower);
+  old.lower[0] = 42.0;  // beyond the reader's struct: must stay untouched
+  REQUIRE(ext->get(host.host(), &old) == AVT_OK);
+  CHECK(old.struct_size == offsetof(avt_robot_model_t, lower));
+  CHECK(old.joint_count == 2);
+  CHECK(std::string(old.tip_link) == "tool");
+  CHECK(old.lower[0] == 42.0);
+  // too small for even the strings: refused
+  avt_robot_model_t tiny{};
+  tiny.struct_size = 8;
+  CHECK(ext->get(host.host(), &tiny) == AVT_ERROR_BAD_ARGUMENT);
+  // a host without a cell offers none
+  avt::plugin_host::InstanceHost bare("check", {}, &clock, {});
+  CHECK(bare.host()->get_extension(bare.host(), AVT_EXT_ROBOT_MODEL) == nullptr);
 }

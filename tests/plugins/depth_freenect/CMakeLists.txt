@@ -9,8 +9,9 @@ if(TARGET avt_depth_freenect)
       SOURCES test_depth_freenect_plugin.cpp
       DEPS avt::plugin_host avt::vision avt::render avt::geometry avt::config ${CMAKE_DL_LIBS})
     target_include_directories(test_depth_freenect_plugin PRIVATE ${PROJECT_SOURCE_DIR}/plugins/depth/freenect)
-    target_compile_definitions(test_depth_freenect_plugin PRIVATE AVT_FAKENECT_LIBRARY="${AVT_FAKENECT_LIBRARY}")
-    add_dependencies(test_depth_freenect_plugin avt_depth_freenect)
+    target_compile_definitions(test_depth_freenect_plugin PRIVATE AVT_FAKENECT_LIBRARY="${AVT_FAKENECT_LIBRARY}"
+      AVT_EXECUTABLE="$<TARGET_FILE:avteleop>")
+    add_dependencies(test_depth_freenect_plugin avt_depth_freenect avteleop)
   else()
     message(STATUS "avteleop: fakenect (libfreenect-bin) not found: org.avteleop.freenect is built but not tested")
   endif()

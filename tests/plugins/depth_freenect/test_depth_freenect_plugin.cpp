@@ -5,6 +5,7 @@
 // door; the end of the dump stops the camera with a message; fakenect without a dump is an error,
 // not an exit.
 #include <dlfcn.h>
+#include <sys/wait.h>
 
 #include <chrono>
 #include <cmath>
@@ -151,7 +152,8 @@ TEST_CASE("org.avteleop.freenect replays a generated dump through fakenect") {
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
   }
   MESSAGE(frames.size() << " frames in " << (arrivals.empty() ? 0.0 : arrivals.back() - arrivals.front()) << " s");
-  CHECK(stopped);  // the dump's end stops the camera, with a message
+  CHECK(stopped);  // the dump's end ends the camera normally (AVT_ENDED: no fault), with a message
+  CHECK(camera->state() == plugin_host::InstanceState::kEnded);
   CHECK(log.find("the replayed dump ended") != std::string::npos);
   REQUIRE(frames.size() == rendered.size());
   // at the dump's pace: 5 intervals of 1/30 s
@@ -187,4 +189,31 @@ TEST_CASE("org.avteleop.freenect replays a generated dump through fakenect") {
     CHECK(on > cloud.size() * 99 / 100);
     CHECK(on_wrong < cloud.size() / 10);
   }
+}
+
+TEST_CASE("org.avteleop.freenect through `avteleop plugins check`, on the wall clock, against fakenect") {
+  // the check runs as a user runs it: a separate avteleop, fakenect preloaded under the soname
+  // the plugin binds to, FAKENECT_PATH at a generated dump; paced ([check] paced), as the camera
+  // streams on its own time
+  const auto dir = avt::test::ScratchDir("fakenect_check");
+  WriteDump(dir);
+  const auto params = dir / "check.toml";
+  std::ofstream(params) << "eye = [0.95, 0.55, 1.05]\ntarget = [0.5, 0.0, 0.28]\n"
+                        << "[check]\npaced = true\nperiod = 0.0333333333\nupdates = 2\ncycles = 1\n";
+  const std::string command = "LD_PRELOAD=" + std::string(AVT_FAKENECT_LIBRARY) + " FAKENECT_PATH=" + dir.string() + " " +
+                              AVT_EXECUTABLE + " plugins check " +
+                              (avt::test::BinaryDir() / "lib/avteleop/plugins/avt_depth_freenect.so").string() +
+                              " --params " + params.string() + " 2>&1";
+  FILE* pipe = popen(command.c_str(), "r");
+  REQUIRE(pipe);
+  std::string report;
+  char buffer[512];
+  while (fgets(buffer, sizeof buffer, pipe)) report += buffer;
+  const int status = pclose(pipe);
+  INFO(report);
+  CHECK(WIFEXITED(status));
+  CHECK(WEXITSTATUS(status) == 0);
+  CHECK(report.find("verdict: PASS") != std::string::npos);
+  CHECK(report.find("ok: org.avteleop.freenect: calibration 640x480, finite pose") != std::string::npos);
+  CHECK(report.find("ok: org.avteleop.freenect: the frame is 640x480 with data") != std::string::npos);
 }

@@ -85,11 +85,42 @@ TEST_CASE("a vision-cell run records its cameras' frames; org.avteleop.pcd repla
     CHECK(differ == 0);
     CHECK(valid > 20000);  // the cell, seen (the rest of the view has nothing in range: no floor is modelled)
   }
-  // the end of the recording stops the camera, and says so
+  // the end of the recording ends the camera (AVT_ENDED: a normal end, not a fault), and says so
   avt_update_context_t context{sizeof(avt_update_context_t), 0, 9, 0.9, 0.1};
   CHECK_FALSE(camera->Update(context));
   camera->FinishStop();
+  CHECK(camera->state() == plugin_host::InstanceState::kEnded);
+  CHECK(camera->stop_reason().find("update reported the end of its stream (AVT_ENDED)") != std::string::npos);
   CHECK(log.find("the recording ended") != std::string::npos);
+  CHECK(log.find("ended: update reported the end") != std::string::npos);
+
+  // the conformance check (avteleop plugins check) on the recording: looping, the whole surface;
+  // not looping, its end is reported as a normal end, not a failure
+  for (const bool loop : {true, false}) {
+    const auto params = dir / (loop ? "check_loop.toml" : "check_once.toml");
+    std::FILE* f = std::fopen(params.c_str(), "w");
+    REQUIRE(f);
+    std::fprintf(f, "model = \"kinect_v2\"\nfolder = \"%s\"\nloop = %s\n", (dir / "clouds/kinect_scene").c_str(),
+                 loop ? "true" : "false");
+    std::fclose(f);
+    const std::string check = std::string(AVT_EXECUTABLE) + " plugins check " +
+                              (avt::test::BinaryDir() / "lib/avteleop/plugins/avt_depth_pcd.so").string() +
+                              " --params " + params.string() + " 2>&1";
+    FILE* p = popen(check.c_str(), "r");
+    REQUIRE(p);
+    std::string report;
+    while (fgets(buffer, sizeof buffer, p)) report += buffer;
+    INFO(report);
+    CHECK(pclose(p) == 0);
+    CHECK(report.find("verdict: PASS") != std::string::npos);
+    if (loop) {
+      CHECK(report.find("ok: org.avteleop.pcd: acquire_frame gives a frame") != std::string::npos);
+      CHECK(report.find("the frame is 512x424 with data") != std::string::npos);
+      CHECK(report.find("acquire_frame timed:") != std::string::npos);
+    } else {
+      CHECK(report.find("its stream ended normally after 6 updates") != std::string::npos);
+    }
+  }
 
   // a folder that is not there, a model whose size the files do not have
   std::string bad;

@@ -133,6 +133,17 @@ struct CellRunSummary {
   std::string first_fault;
   double first_fault_s = -1.0;
   std::vector<std::string> stopped_instances;
+  // instances whose stream ended normally (AVT_ENDED: a replay at its end) — "name: when"; not faults
+  std::vector<std::string> ended_instances;
+  // the real-time calls over their instance's period: "name: 3 update over 2.000 ms (max 4.1 ms)";
+  // counted (in simulated time never acted on; on the wall clock a late plugin is stopped)
+  std::vector<std::string> overruns;
+  // --realtime: periods that started more than one period behind the wall clock, and the worst
+  bool wall_clock = false;  // the run was paced (--realtime): calls timed in wall time
+  uint64_t late_periods = 0;
+  uint64_t loop_periods = 0;   // the loop's periods in all (base periods of the cell)
+  double loop_period_s = 0.0;  // s, one of them
+  double max_lateness_s = 0.0;
   std::filesystem::path log;
   int stopped_by_signal = 0;  // the signal that ended the run (0: it ran its duration)
   double stop_rest_s = -1.0;  // s from the request until the tool was at rest (< 1 mm/s), -1: not at rest

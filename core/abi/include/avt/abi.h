@@ -14,6 +14,7 @@
 #include "avt/abi/ext/cell_state.h"
 #include "avt/abi/ext/sim_operator.h"
 #include "avt/abi/ext/sim_scene.h"
+#include "avt/abi/ext/robot_model.h"
 #include "avt/abi/ext/robot.h"
 #include "avt/abi/ext/wrench.h"
 #include "avt/abi/ext/haptic.h"

@@ -61,7 +61,8 @@ typedef struct avt_plugin {
   void (*deactivate)(const struct avt_plugin* plugin);
 
   /* One period of work. Must return well within period_s: a host stops an instance whose update
-   * overruns its period. A negative status stops the instance. [rt-thread] */
+   * overruns its period. A negative status stops the instance, except AVT_ERROR_NOT_READY (not
+   * yet: counted); AVT_ENDED ends it normally. [rt-thread] */
   avt_status_t (*update)(const struct avt_plugin* plugin, const avt_update_context_t* context);
 
   /* Returns the plugin extension with this id ("avt.robot/1", ...), or NULL.

@@ -6,6 +6,11 @@
  * Function tables are never changed in place: a change ships as a new extension id "name/N".
  *
  * API changes, newest first:
+ *   1.3.0 (2026-12-18)  host service avt.robot-model/1 (the cell's robot, named once; a plugin's
+ *                       own chain declared and refused when it is another robot); status
+ *                       AVT_ENDED (a stream's normal end); AVT_ERROR_NOT_READY never stops an
+ *                       instance; the thread tags and the order of calls within a period stated
+ *                       (types.h); every real-time call timed.
  *   1.2.0 (2026-12-14)  host service avt.sim-scene/1 (the simulated cell's truth: the workpiece's
  *                       real pose, non-modelled objects, for simulated sensors).
  *   1.1.0 (2026-12-14)  host service avt.sim-operator/1 (the simulated operator's hand, for
@@ -26,7 +31,7 @@ extern "C" {
 #endif
 
 #define AVT_ABI_VERSION_MAJOR 1
-#define AVT_ABI_VERSION_MINOR 2
+#define AVT_ABI_VERSION_MINOR 3
 #define AVT_ABI_VERSION_REVISION 0
 
 typedef struct avt_version {

@@ -114,10 +114,12 @@ class Document {
   const std::filesystem::path& base_dir() const { return base_dir_; }
 
   // The whole document as an opaque table (a file that is nothing but a plugin's parameters).
-  OpaqueTable AsOpaqueTable() const;
+  OpaqueTable AsOpaqueTable(std::string_view except = {}) const;  // except: a top-level key left out
 
   // Throws a ConfigError for the first key (in file order) that no accessor read.
   void RejectUnknownKeys() const;
+  // The same within the top-level table `key` only (absent: nothing to check).
+  void RejectUnknownKeysIn(std::string_view key) const;
 
  private:
   friend class Table;

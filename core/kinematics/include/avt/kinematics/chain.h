@@ -103,6 +103,14 @@ class Chain {
   Status Evaluate(const JointVector& q, const JointVector& q_dot, KinematicState* state,
                   double min_cos_pitch = 1e-6) const;
 
+  // The angle (rad, 0 to pi/2) between the tool frame's z axis and the last moving joint's axis
+  // at q, either sign of the axis. The controller keeps the tool's z axis along the surface
+  // normal (Eq. (1)): for a wrist it is the approach axis, along the last joint's axis, and a
+  // large angle says the tip link's frame has another axis out of the tool (ROS-Industrial's
+  // `flange` points x out; its `tool0` z). NaN when the last joint is prismatic (no axis to
+  // compare).
+  double ToolAxisAngle(const JointVector& q) const;
+
   // The poses X_BL of the child link of every moving joint (index i for joint i), for drawing.
   void LinkPoses(const JointVector& q, std::array<Eigen::Isometry3d, kMaxJoints>* X_BL) const;
 

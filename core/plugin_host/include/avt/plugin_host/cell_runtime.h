@@ -7,6 +7,7 @@
 // to hold its last valid position (zero velocity) and the reason is logged once.
 #pragma once
 
+#include <array>
 #include <memory>
 #include <string>
 #include <vector>
@@ -14,6 +15,7 @@
 #include "avt/config/cell_config.h"
 #include "avt/plugin_host/discovery.h"
 #include "avt/plugin_host/plugin_instance.h"
+#include "avt/plugin_host/robot_model.h"
 
 namespace avt::plugin_host {
 
@@ -34,12 +36,17 @@ class CellRuntime {
   // `sim_scene`: the simulated cell's truth offered to plugins as avt.sim-scene/1 (null: not
   // offered); it must outlive the runtime.
   // `site`: which of the plugins run here (the base period is the shortest of those).
+  // `paced`: the cell will be stepped at the wall clock's pace (--realtime, the GUI, the sites):
+  // plugins see is_simulated false from their init on (HostClock::SetPaced).
   CellRuntime(const config::CellConfig& cell, const PluginRegistry& registry, LogSink sink = StderrLogSink,
-              const SimScene* sim_scene = nullptr, Site site = Site::kBoth);
+              const SimScene* sim_scene = nullptr, Site site = Site::kBoth, bool paced = false);
   ~CellRuntime();
+  // instances point into it (the cell state they are offered): never copied or moved
+  CellRuntime(const CellRuntime&) = delete;
+  CellRuntime& operator=(const CellRuntime&) = delete;
 
-  // The cell will be stepped at the wall clock's pace (HostClock::SetPaced): plugins see
-  // is_simulated false. [main-thread, before Activate]
+  // The same as the constructor's `paced`, for a runtime made without it; plugins initialised
+  // before it saw is_simulated true in init (prefer the constructor). [main-thread, before Activate]
   void SetPacedToWallClock(bool paced) { clock_.SetPaced(paced); }
   // Activates every instance at its period. [main-thread]
   void Activate();
@@ -128,6 +135,8 @@ class CellRuntime {
 
  private:
   void UpdateInstance(PluginInstance& instance, uint64_t ratio);
+  // After a real-time call: stops (or ends) the instance when that call said so.
+  static void Settle(PluginInstance& instance);
   void ReadRobot();
   void ReadWrench();
   void ReadHaptic();
@@ -138,6 +147,9 @@ class CellRuntime {
 
   HostClock clock_;
   LogSink sink_;
+  // avt.robot-model/1: the cell's [robot] (null: the cell names none)
+  std::unique_ptr<RobotModel> robot_model_;
+  std::string robot_named_in_;
   std::vector<std::unique_ptr<PluginInstance>> instances_;  // devices first, the controller last
   std::vector<uint64_t> ratios_;                            // period / base period, per instance
   PluginInstance* robot_ = nullptr;

@@ -113,6 +113,13 @@ class InstanceHost {
   // not offered (a cell without a simulation behind it).
   void SetSimScene(const SimScene* scene) { sim_scene_ = scene; }
 
+  // The cell's robot behind avt.robot-model/1 (its strings and the struct outlive this instance)
+  // and where it was named ("[robot] in cell.toml:6"); null (the default): not offered.
+  void SetRobotModel(const avt_robot_model_t* model, std::string named_in) {
+    robot_model_ = model;
+    robot_model_named_in_ = std::move(named_in);
+  }
+
   // Logs on behalf of the host itself, as this instance's source.
   void Log(avt_log_severity_t severity, const std::string& message) const;
   // The same, through the real-time hook when one is set (no allocation), else the sink.
@@ -138,6 +145,8 @@ class InstanceHost {
   static avt_status_t RobotStateCallback(const avt_host_t* host, avt_joint_state_t* state);
   static int64_t WorkpieceCallback(const avt_host_t* host, avt_pose_t* X_BW, char* mesh_path, size_t capacity);
   static bool IsRtThread(const avt_host_t* host);
+  static avt_status_t RobotModelCallback(const avt_host_t* host, avt_robot_model_t* model);
+  static bool DeclareChainCallback(const avt_host_t* host, const avt_robot_model_t* chain);
   static avt_status_t SimHandCallback(const avt_host_t* host, avt_sim_hand_t* hand);
   static avt_status_t SimWorkpieceCallback(const avt_host_t* host, avt_pose_t* X_BW);
   static uint32_t SimObjectCountCallback(const avt_host_t* host);
@@ -151,6 +160,8 @@ class InstanceHost {
 
   SimHandFn sim_hand_fn_ = nullptr;
   const SimScene* sim_scene_ = nullptr;
+  const avt_robot_model_t* robot_model_ = nullptr;
+  std::string robot_model_named_in_;
   void* sim_hand_user_ = nullptr;
   avt_host_t host_{};
   std::string source_;

@@ -27,6 +27,7 @@ class Host {
       log_ = static_cast<const avt_host_log_t*>(host_->get_extension(host_, AVT_EXT_LOG));
       clock_ = static_cast<const avt_host_clock_t*>(host_->get_extension(host_, AVT_EXT_CLOCK));
       params_ = static_cast<const avt_host_params_t*>(host_->get_extension(host_, AVT_EXT_PARAMS));
+      robot_model_ = static_cast<const avt_host_robot_model_t*>(host_->get_extension(host_, AVT_EXT_ROBOT_MODEL));
     }
   }
 
@@ -84,6 +85,21 @@ class Host {
     params_->get_numbers(host_, key, values.data(), values.size());
     return values;
   }
+  // The cell's robot (avt.robot-model/1, ABI 1.3): its URDF, chain, joint names, limits and
+  // home, named once in the cell's [robot]. False when the host offers none (an older host, a
+  // bare `plugins check`): then the plugin needs robot parameters of its own. [main-thread: Init]
+  bool RobotModel(avt_robot_model_t* model) const {
+    *model = {};
+    model->struct_size = sizeof *model;
+    return robot_model_ && robot_model_->get(host_, model) == AVT_OK;
+  }
+  // A plugin that loaded a chain from a URDF of its own parameters declares it: false when it is
+  // not the cell's robot (the host's error then names both chains; return false from Init).
+  // True when the host has no robot model to compare with. [main-thread: Init]
+  bool DeclareChain(const avt_robot_model_t& chain) const {
+    return !robot_model_ || robot_model_->declare_chain(host_, &chain);
+  }
+
   // Refuses a parameter; the host reports it with the file, line and key. Return false from Init
   // after calling it.
   void Reject(const char* key, const char* reason) const {
@@ -96,6 +112,7 @@ class Host {
   const avt_host_log_t* log_ = nullptr;
   const avt_host_clock_t* clock_ = nullptr;
   const avt_host_params_t* params_ = nullptr;
+  const avt_host_robot_model_t* robot_model_ = nullptr;
 };
 
 // The base of every plugin instance.
@@ -174,6 +191,24 @@ class Plugin {
   Host host_;
 };
 
+// A struct the host passes to be filled, its struct_size the reader's capacity (ABI 1.3): the
+// plugin fills a whole struct of its own, and the SDK copies what fits into the reader's and
+// writes back the size copied. 0 is a reader before 1.3, which had the whole 1.0 struct. A
+// capacity smaller than the header (struct_size and the field after it) is refused.
+template <typename T, typename Fill>
+avt_status_t FillForReader(T* reader, Fill&& fill) {
+  if (!reader) return AVT_ERROR_BAD_ARGUMENT;
+  const uint32_t capacity = reader->struct_size == 0 ? static_cast<uint32_t>(sizeof(T)) : reader->struct_size;
+  if (capacity < 2 * sizeof(uint32_t)) return AVT_ERROR_BAD_ARGUMENT;
+  T mine{};
+  mine.struct_size = sizeof(T);
+  const avt_status_t status = fill(&mine);
+  const size_t n = capacity < sizeof(T) ? capacity : sizeof(T);
+  std::memcpy(static_cast<void*>(reader), &mine, n);
+  reader->struct_size = static_cast<uint32_t>(n);
+  return status;
+}
+
 // A robot: implement JointCount, ReadState and WriteCommand ("avt.robot/1").
 class RobotPlugin : public Plugin {
  public:
@@ -187,7 +222,7 @@ class RobotPlugin : public Plugin {
         [](const avt_plugin_t* p) { return Self<RobotPlugin>(p)->JointCount(); },
         [](const avt_plugin_t* p, avt_joint_state_t* s) {
           try {
-            return s ? Self<RobotPlugin>(p)->ReadState(s) : AVT_ERROR_BAD_ARGUMENT;
+            return FillForReader(s, [p](avt_joint_state_t* mine) { return Self<RobotPlugin>(p)->ReadState(mine); });
           } catch (...) {
             return AVT_ERROR_GENERIC;
           }
@@ -213,7 +248,10 @@ class ControllerPlugin : public Plugin {
     static const avt_plugin_controller_t table = {
         [](const avt_plugin_t* p, const avt_controller_input_t* in, avt_controller_output_t* out) {
           try {
-            return in && out ? Self<ControllerPlugin>(p)->Step(*in, out) : AVT_ERROR_BAD_ARGUMENT;
+            if (!in) return AVT_ERROR_BAD_ARGUMENT;
+            return FillForReader(out, [p, in](avt_controller_output_t* mine) {
+              return Self<ControllerPlugin>(p)->Step(*in, mine);
+            });
           } catch (...) {
             return AVT_ERROR_GENERIC;
           }
@@ -231,7 +269,7 @@ class WrenchPlugin : public Plugin {
   const void* GetExtension(std::string_view id) override {
     static const avt_plugin_wrench_t table = {[](const avt_plugin_t* p, avt_wrench_sample_t* s) {
       try {
-        return s ? Self<WrenchPlugin>(p)->Read(s) : AVT_ERROR_BAD_ARGUMENT;
+        return FillForReader(s, [p](avt_wrench_sample_t* mine) { return Self<WrenchPlugin>(p)->Read(mine); });
       } catch (...) {
         return AVT_ERROR_GENERIC;
       }
@@ -258,7 +296,7 @@ class HapticPlugin : public Plugin {
         },
         [](const avt_plugin_t* p, avt_haptic_state_t* s) {
           try {
-            return s ? Self<HapticPlugin>(p)->ReadState(s) : AVT_ERROR_BAD_ARGUMENT;
+            return FillForReader(s, [p](avt_haptic_state_t* mine) { return Self<HapticPlugin>(p)->ReadState(mine); });
           } catch (...) {
             return AVT_ERROR_GENERIC;
           }

@@ -45,7 +45,9 @@ typedef struct avt_controller_output {
 } avt_controller_output_t;
 
 typedef struct avt_plugin_controller {
-  /* One control period. [rt-thread] */
+  /* One control period. AVT_ERROR_NOT_READY: not yet (no command this period: the host holds
+   * the robot, the controller keeps running); AVT_ENDED: done (the host holds the robot for the
+   * rest of the run); another negative status stops the controller (the robot holds). [rt-thread] */
   avt_status_t (*step)(const avt_plugin_t* plugin, const avt_controller_input_t* input,
                        avt_controller_output_t* output);
 } avt_plugin_controller_t;
