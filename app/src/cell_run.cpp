@@ -132,24 +132,6 @@ CellRunSummary RunCell(const config::CellConfig& nominal_cell, const CellRunOpti
   const auto wall_start = std::chrono::steady_clock::now();
   const auto chain = kinematics::Chain::FromUrdfFile(cell.robot.urdf, cell.robot.base_link, cell.robot.tip_link,
                                                       cell.robot.joints);
-  {  // a tip link whose z axis is not the tool's approach axis: Eq. (1) would turn the wrong axis to n
-    kinematics::JointVector q(chain.num_joints());
-    for (int i = 0; i < chain.num_joints(); ++i) {
-      const auto& j = chain.joint(i);
-      q[i] = static_cast<size_t>(i) < cell.robot.home.size() ? cell.robot.home[static_cast<size_t>(i)]
-             : std::isfinite(j.lower) && std::isfinite(j.upper) ? 0.5 * (j.lower + j.upper)
-                                                                : 0.0;
-    }
-    const double angle = chain.ToolAxisAngle(q);
-    if (std::isfinite(angle) && angle > 30.0 * M_PI / 180.0) {
-      std::fprintf(stderr,
-                   "[avteleop] warning: %s: robot.tip_link '%s': its z axis is %.0f deg from the axis of the last "
-                   "joint '%s'. The controller keeps the tool's z axis along the surface normal (Eq. (1)): name the "
-                   "link whose z axis points out of the tool (ROS-Industrial's tool0, not its flange; docs/CONFIG.md)\n",
-                   cell.source.string().c_str(), cell.robot.tip_link.c_str(), angle * 180.0 / M_PI,
-                   chain.joint(chain.num_joints() - 1).name.c_str());
-    }
-  }
   std::optional<kinematics::Chain> sensor_chain;
   if (cell.tool) sensor_chain.emplace(kinematics::Chain::FromUrdfFile(cell.robot.urdf, cell.robot.base_link, cell.tool->sensor_link));
   const geometry::Mesh mesh = geometry::LoadMesh(cell.workpiece.mesh);
@@ -174,6 +156,21 @@ CellRunSummary RunCell(const config::CellConfig& nominal_cell, const CellRunOpti
   plugin_host::CellRuntime runtime(cell, registry, plugin_host::StderrLogSink, &scene,
                                    robot_only ? plugin_host::Site::kRobot : plugin_host::Site::kBoth, options.realtime);
   scene.SetClock(&runtime);
+  // a tip link whose z axis is not the tool's approach axis: Eq. (1) would turn the wrong axis to
+  // n. Judged at the home the plugins get ([robot] home, else mid-range: the robot model's).
+  if (const plugin_host::RobotModel* robot = runtime.robot_model()) {
+    kinematics::JointVector q(chain.num_joints());
+    for (int i = 0; i < chain.num_joints(); ++i) q[i] = robot->model().home[i];
+    const double angle = chain.ToolAxisAngle(q);
+    if (std::isfinite(angle) && angle > 30.0 * M_PI / 180.0) {
+      std::fprintf(stderr,
+                   "[avteleop] warning: %s: robot.tip_link '%s': its z axis is %.0f deg from the axis of the last "
+                   "joint '%s'. The controller keeps the tool's z axis along the surface normal (Eq. (1)): name the "
+                   "link whose z axis points out of the tool (ROS-Industrial's tool0, not its flange; docs/CONFIG.md)\n",
+                   cell.source.string().c_str(), cell.robot.tip_link.c_str(), angle * 180.0 / M_PI,
+                   chain.joint(chain.num_joints() - 1).name.c_str());
+    }
+  }
   runtime.SetRtLog(&cell::Journal::RtLog, &journal);
   cell::VisionRuntime vision(cell, runtime, chain, X_BW_nominal, register_at_start, options.realtime, options.cloud_out);
   if (!options.record_file.empty()) {

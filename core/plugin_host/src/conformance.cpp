@@ -54,25 +54,37 @@ struct Findings {
   }
 };
 
-// ABI 1.3: a reader's struct_size is its capacity. An older, smaller reader (`capacity` bytes of
-// T) in front of bytes the plugin must not touch: true when it wrote nothing beyond and said a
-// size within the capacity.
+// ABI 1.3: a reader's struct_size is its capacity. `read` is given an older, smaller reader
+// (`capacity` bytes of T) in front of bytes marked 0x5A that the plugin must not touch: it passes
+// when nothing beyond was written and the size it wrote back is within the capacity.
 template <typename T, typename Read>
-bool RespectsCapacity(size_t capacity, Read&& read, avt_status_t* status) {
+void CheckCapacity(Findings& f, const char* call, size_t capacity, Read&& read) {
   T reader;
   std::memset(static_cast<void*>(&reader), 0x5A, sizeof reader);
   reader.struct_size = static_cast<uint32_t>(capacity);
-  *status = read(&reader);
+  read(&reader);
   const auto* bytes = reinterpret_cast<const unsigned char*>(&reader);
-  for (size_t i = capacity; i < sizeof reader; ++i) {
-    if (bytes[i] != 0x5A) return false;
-  }
-  return reader.struct_size <= capacity;
+  bool kept = reader.struct_size <= capacity;
+  for (size_t i = capacity; i < sizeof reader; ++i) kept = kept && bytes[i] == 0x5A;
+  f.Check(kept,
+          std::string(call) + " writes within the reader's struct_size (an older reader's " + std::to_string(capacity) +
+              " of " + std::to_string(sizeof(T)) + " bytes)",
+          std::string(call) + " wrote beyond the reader's struct_size of " + std::to_string(capacity) +
+              " bytes (ABI 1.3: copy min(struct_size, sizeof) and write back the size: docs/PLUGINS.md)");
 }
 
-std::string CapacityItem(const char* call, size_t capacity, size_t full) {
-  return std::string(call) + " writes within the reader's struct_size (an older reader's " + std::to_string(capacity) +
-         " of " + std::to_string(full) + " bytes)";
+// What the checks step a controller from: the [check] robot state, far from the workpiece.
+avt_controller_input_t ControllerInput(const std::vector<double>& robot_q) {
+  avt_controller_input_t input{};
+  input.struct_size = sizeof input;
+  input.robot.struct_size = sizeof input.robot;
+  input.robot.flags = AVT_ROBOT_STATE_VALID;
+  input.robot.joint_count = static_cast<uint32_t>(robot_q.size());
+  for (size_t j = 0; j < robot_q.size(); ++j) input.robot.q[j] = robot_q[j];
+  input.flags = AVT_CONTROLLER_INPUT_VISION_VALID;
+  input.d = 1.0;  // m: far from the workpiece
+  input.n[2] = -1.0;
+  return input;
 }
 
 // A robot: its state, its own position taken back, NaN and out-of-limit commands refused, and a
@@ -94,15 +106,8 @@ void CheckRobot(PluginInstance& instance, Findings& f) {
   }
   f.Check(state.flags & AVT_ROBOT_STATE_VALID, "the state is flagged AVT_ROBOT_STATE_VALID",
           "the state is not flagged AVT_ROBOT_STATE_VALID after the updates");
-  {
-    const size_t capacity = offsetof(avt_joint_state_t, q_dot);
-    avt_status_t s = AVT_OK;
-    const bool kept = RespectsCapacity<avt_joint_state_t>(
-        capacity, [&](avt_joint_state_t* r) { return instance.ReadRobotState(r); }, &s);
-    f.Check(kept, CapacityItem("read_state", capacity, sizeof(avt_joint_state_t)),
-            "read_state wrote beyond the reader's struct_size of " + std::to_string(capacity) +
-                " bytes (ABI 1.3: copy min(struct_size, sizeof) and write back the size: docs/PLUGINS.md)");
-  }
+  CheckCapacity<avt_joint_state_t>(f, "read_state", offsetof(avt_joint_state_t, q_dot),
+                                   [&](avt_joint_state_t* r) { return instance.ReadRobotState(r); });
   avt_joint_command_t command{};
   command.struct_size = sizeof command;
   command.joint_count = joints;
@@ -143,15 +148,7 @@ void CheckController(PluginInstance& instance, const std::vector<double>& robot_
     return;
   }
   const auto joints = static_cast<uint32_t>(robot_q.size());
-  avt_controller_input_t input{};
-  input.struct_size = sizeof input;
-  input.robot.struct_size = sizeof input.robot;
-  input.robot.flags = AVT_ROBOT_STATE_VALID;
-  input.robot.joint_count = joints;
-  for (uint32_t j = 0; j < joints; ++j) input.robot.q[j] = robot_q[j];
-  input.flags = AVT_CONTROLLER_INPUT_VISION_VALID;
-  input.d = 1.0;  // m: far from the workpiece
-  input.n[2] = -1.0;
+  const avt_controller_input_t input = ControllerInput(robot_q);
   avt_controller_output_t output{};
   output.struct_size = sizeof output;
   avt_status_t status = instance.Step(&input, &output);
@@ -210,15 +207,8 @@ void CheckWrench(PluginInstance& instance, Findings& f) {
   f.Check((sample.flags & AVT_WRENCH_VALID) && Finite(sample.force, 3) && Finite(sample.torque, 3) &&
               std::isfinite(sample.stamp_s),
           "the sample is valid and finite", "the sample is not flagged AVT_WRENCH_VALID or not finite");
-  {
-    const size_t capacity = offsetof(avt_wrench_sample_t, torque);
-    avt_status_t s = AVT_OK;
-    const bool kept = RespectsCapacity<avt_wrench_sample_t>(
-        capacity, [&](avt_wrench_sample_t* r) { return instance.ReadWrench(r); }, &s);
-    f.Check(kept, CapacityItem("read", capacity, sizeof(avt_wrench_sample_t)),
-            "read wrote beyond the reader's struct_size of " + std::to_string(capacity) +
-                " bytes (ABI 1.3: copy min(struct_size, sizeof) and write back the size: docs/PLUGINS.md)");
-  }
+  CheckCapacity<avt_wrench_sample_t>(f, "read", offsetof(avt_wrench_sample_t, torque),
+                                     [&](avt_wrench_sample_t* r) { return instance.ReadWrench(r); });
   for (int k = 0; k < 3 && instance.running(); ++k) {
     avt_update_context_t context{sizeof(avt_update_context_t), 0, 0, 0.0, instance.period_s()};
     instance.Update(context);
@@ -287,15 +277,8 @@ void CheckHaptic(PluginInstance& instance, Findings& f) {
   bool finite = std::isfinite(state.stamp_s);
   for (int i = 0; i < 3; ++i) finite = finite && std::isfinite(state.stylus.position[i]) && std::isfinite(state.velocity[i]);
   f.Check(finite, "the state is finite", "read_state gave a non-finite stylus state");
-  {
-    const size_t capacity = offsetof(avt_haptic_state_t, velocity);
-    avt_status_t s = AVT_OK;
-    const bool kept = RespectsCapacity<avt_haptic_state_t>(
-        capacity, [&](avt_haptic_state_t* r) { return instance.ReadHapticState(r); }, &s);
-    f.Check(kept, CapacityItem("read_state", capacity, sizeof(avt_haptic_state_t)),
-            "read_state wrote beyond the reader's struct_size of " + std::to_string(capacity) +
-                " bytes (ABI 1.3: copy min(struct_size, sizeof) and write back the size: docs/PLUGINS.md)");
-  }
+  CheckCapacity<avt_haptic_state_t>(f, "read_state", offsetof(avt_haptic_state_t, velocity),
+                                    [&](avt_haptic_state_t* r) { return instance.ReadHapticState(r); });
   const double zero[3] = {0.0, 0.0, 0.0};
   const double nan[3] = {kNaN, 0.0, 0.0};
   const avt_status_t z = instance.WriteForce(zero);
@@ -330,15 +313,7 @@ void Poll(PluginInstance& instance, const std::vector<double>& robot_q) {
     if (instance.AcquireFrame(&frame) == AVT_OK) instance.ReleaseFrame(&frame);
   }
   if (instance.controller() && !robot_q.empty() && robot_q.size() <= AVT_MAX_JOINTS) {
-    avt_controller_input_t input{};
-    input.struct_size = sizeof input;
-    input.robot.struct_size = sizeof input.robot;
-    input.robot.flags = AVT_ROBOT_STATE_VALID;
-    input.robot.joint_count = static_cast<uint32_t>(robot_q.size());
-    for (size_t j = 0; j < robot_q.size(); ++j) input.robot.q[j] = robot_q[j];
-    input.flags = AVT_CONTROLLER_INPUT_VISION_VALID;
-    input.d = 1.0;
-    input.n[2] = -1.0;
+    const avt_controller_input_t input = ControllerInput(robot_q);
     avt_controller_output_t output{};
     output.struct_size = sizeof output;
     instance.Step(&input, &output);

@@ -220,12 +220,13 @@ void PluginInstance::End(Entry entry, const CallStart& start, avt_status_t statu
   t.last_s = elapsed;
   t.total_s += elapsed;
   if (elapsed > t.max_s) t.max_s = elapsed;
-  const double now_s = clock_ ? clock_->now_s() : 0.0;
   if (status == AVT_ERROR_NOT_READY) ++t.not_ready;
+  // the host's time, for a stop's reason only (on the wall clock a clock read: not on every call)
+  auto now_s = [this] { return clock_ ? clock_->now_s() : 0.0; };
   if (stop_pending_) return;  // the first reason stands
   if (status == AVT_ENDED) {
     std::snprintf(pending_reason_.data(), pending_reason_.size(), "%s reported the end of its stream (AVT_ENDED) at t = %.3f s",
-                  EntryName(entry), now_s);
+                  EntryName(entry), now_s());
     stop_pending_ = end_pending_ = true;
     return;
   }
@@ -233,7 +234,7 @@ void PluginInstance::End(Entry entry, const CallStart& start, avt_status_t statu
   // meaning (no data; a refused command) that the cell acts on
   if (status < 0 && status != AVT_ERROR_NOT_READY && (entry == Entry::kUpdate || entry == Entry::kStep)) {
     std::snprintf(pending_reason_.data(), pending_reason_.size(), "%s returned error %d (%s) at t = %.3f s",
-                  EntryName(entry), static_cast<int>(status), StatusName(status), now_s);
+                  EntryName(entry), static_cast<int>(status), StatusName(status), now_s());
     stop_pending_ = true;
     return;
   }
@@ -244,7 +245,7 @@ void PluginInstance::End(Entry entry, const CallStart& start, avt_status_t statu
     if (!start.cpu_clock && (t.in_a_row >= kOverrunsInARow || elapsed > kOverrunFactor * budget)) {
       std::snprintf(pending_reason_.data(), pending_reason_.size(),
                     "%s took %.3f ms of wall time, over its period of %.3f ms (%d in a row; t = %.3f s)",
-                    EntryName(entry), elapsed * 1e3, budget * 1e3, t.in_a_row, now_s);
+                    EntryName(entry), elapsed * 1e3, budget * 1e3, t.in_a_row, now_s());
       stop_pending_ = true;
     }
   } else {

@@ -130,6 +130,9 @@ class CellRuntime {
   };
   const std::vector<DepthCamera>& depth_cameras() const { return depth_; }
 
+  // The cell's robot as plugins get it (avt.robot-model/1: its home resolved); null without one.
+  const RobotModel* robot_model() const { return robot_model_.get(); }
+
   const std::vector<std::unique_ptr<PluginInstance>>& instances() const { return instances_; }
   PluginInstance* Find(const std::string& name) const;
 
