@@ -116,20 +116,17 @@ void Experiment1(double cycle) {
                                          << " over 1 ms; rejected telegrams " << rejected);
   // the goals and the treatment as in the simulated cell. Behind RSI the robot answers later (the
   // state up to a cycle old, a command applied in the next cycle, 4 decimals of a degree) and
-  // the sensor is read at 10 ms from a 1 kHz stream: measured at 4 ms, the tool rests 2.2-2.8 mm
-  // above the goals (one process: 2.0) and presses ~0.7 N less, 9 % less contact time
-  // At 12 ms (IPO) the approach does not settle: the tool limit-cycles ~11 mm above each goal and
-  // never touches the door (measured; also with the state moved on to the read time by its
-  // velocity). A finding of issue 17 left open: Level 2's one-period-ahead reaching law at Ts =
-  // 10 ms against a robot that takes a new setpoint every 12 ms. What holds at 12 ms is safety.
-  if (cycle == 0.004) {
-    for (int g = 0; g < 3; ++g) {
-      CHECK(drivers.closest[g] < 0.0035);  // eps_d = 2 mm above each goal
-      CHECK(std::abs(drivers.closest[g] - one.closest[g]) < 0.0015);
-    }
-    CHECK(std::abs(drivers.contact - one.contact) < 0.2 * one.contact);
-    CHECK(std::abs(drivers.mean_force - one.mean_force) < 1.2);
+  // the sensor is read at 10 ms from a 1 kHz stream. The shipped cell takes Level 2's approach
+  // speed from the command (fix (h)): without it, at 12 ms the tool limit-cycled ~11 mm above
+  // each goal and never touched the door, at 4 ms it rested 2.2-2.8 mm above them. Measured with
+  // it: 4 ms 2.13 / 2.03 / 2.65 mm, 26.6 s at 4.51 N; 12 ms 2.14 / 2.03 / 2.64 mm, 26.8 s at
+  // 4.52 N; one process 1.98 / 2.01 / 1.98 mm, 28.2 s at 4.65 N
+  for (int g = 0; g < 3; ++g) {
+    CHECK(drivers.closest[g] < 0.0035);  // eps_d = 2 mm above each goal
+    CHECK(std::abs(drivers.closest[g] - one.closest[g]) < 0.0015);
   }
+  CHECK(std::abs(drivers.contact - one.contact) < 0.2 * one.contact);
+  CHECK(std::abs(drivers.mean_force - one.mean_force) < 1.2);
   CHECK(drivers.min_d > 0.002 - 2e-4);
   CHECK(drivers.max_force < 17.0);
   CHECK(rejected == 0);

@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <functional>
+#include <utility>
 #include <vector>
 
 #include "avt/control/task_priority_controller.h"
@@ -117,6 +118,7 @@ class DoorSim {
     q_ = r.q;
     q_dot_ = kinematics::JointVector::Zero(6);
     controller_.Reset(q_, q_dot_);
+    history_.clear();
   }
 
   // Runs for `duration` s with the reference given by `reference(t)`.
@@ -126,10 +128,15 @@ class DoorSim {
     for (int k = 0; k < steps; ++k) {
       control::ControllerInput in;
       in.time_s = t_;
-      in.q = q_;
-      in.q_dot = q_dot_;
+      // the state the robot reports: now, or `delay_periods` periods old (a robot behind a network
+      // and an interpolator, e.g. KUKA RSI at 12 ms: ~3 periods from command to measured motion)
+      history_.push_back({q_, q_dot_});
+      if (history_.size() > static_cast<size_t>(delay_periods) + 1) history_.erase(history_.begin());
+      in.q = history_.front().first;
+      in.q_dot = history_.front().second;
       in.robot_stamp_s = t_;
-      const Eigen::Vector3d tool = chain_.ForwardKinematics(q_).translation();
+      // the host computes {d, n} from the reported state
+      const Eigen::Vector3d tool = chain_.ForwardKinematics(in.q).translation();
       vision.Measure(tool, &in.d, &in.n);
       in.vision_valid = true;
       in.vision_stamp_s = t_;
@@ -157,11 +164,13 @@ class DoorSim {
   std::vector<SimSample> samples;
   control::ControllerOutput last;
   std::function<void(double, control::ControllerInput*)> corrupt;
+  int delay_periods = 0;  // how old the measured state is, in control periods
 
  private:
   kinematics::Chain chain_;
   control::TaskPriorityController controller_;
   kinematics::JointVector q_, q_dot_;
+  std::vector<std::pair<kinematics::JointVector, kinematics::JointVector>> history_;
   double t_ = 0.0;
 };
 

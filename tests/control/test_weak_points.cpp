@@ -135,3 +135,63 @@ TEST_CASE("fix (f): the switching term along the sliding vector does not push th
   // clipped joint by joint, the clipping added its own sideways push (over 5 mm)
   CHECK(per_axis.max_lateral > 0.001);
 }
+
+namespace {
+
+struct DelayedPush {
+  double min_d, mean_d, band;
+};
+
+// The operator pushes the reference 2 cm into the door (as in test_approach) on a robot whose
+// reported state is `delay` periods old.
+DelayedPush PushDelayed(const ControllerParams& params, int delay) {
+  DoorSim sim(avt::test::Kr6Chain(), params);
+  sim.delay_periods = delay;
+  const double u = 0.10, v = -0.10;
+  sim.StartAbove(u, v, 0.03);
+  const Eigen::Vector3d start = sim.tool();
+  const Eigen::Vector3d n = sim.vision.Normal(u, v);
+  sim.Run(20.0, [&](double t) { return Eigen::Vector3d(start - n * 0.1 * std::min(t, 0.5)); });
+  DelayedPush r{1e9, 0, 0};
+  double lo = 1e9, hi = -1e9, sum = 0;
+  int count = 0;
+  for (const auto& s : sim.samples) {
+    r.min_d = std::min(r.min_d, s.d);
+    if (s.t > 15.0) {
+      lo = std::min(lo, s.d);
+      hi = std::max(hi, s.d);
+      sum += s.d;
+      ++count;
+    }
+  }
+  r.mean_d = sum / count;
+  r.band = hi - lo;
+  return r;
+}
+
+}  // namespace
+
+TEST_CASE("fix (h): Level 2 on the commanded velocity keeps the approach on a robot that reports late") {
+  // a robot whose state reaches the controller 3 periods (30 ms) after the command that moved it:
+  // what KUKA RSI at 12 ms gives (the state up to a cycle old, the command applied a cycle later,
+  // then a cycle of motion). phi_d's K2 n^T J_v q_dot on the measured velocity, with the
+  // one-period reaching law, is a velocity loop of gain 1/Ts through that delay: it limit-cycles,
+  // and K2 = 2.5 s turns the cycle's approach speed into millimetres of height (measured here:
+  // 3.2 / 5.4 / 7.1 / 9.5 mm above the door at 2 / 3 / 4 / 6 periods; on the command: 2.03 mm)
+  ControllerParams on;
+  on.approach_on_command = true;
+  for (int delay : {3, 6}) {
+    const auto fixed = PushDelayed(on, delay);
+    const auto measured = PushDelayed(ControllerParams{}, delay);
+    MESSAGE("delay " << delay << " periods: on the command d " << fixed.mean_d * 1e3 << " mm (min " << fixed.min_d * 1e3
+                     << ", band " << fixed.band * 1e3 << "); on the measured velocity d " << measured.mean_d * 1e3
+                     << " mm (band " << measured.band * 1e3 << ")");
+    CHECK(fixed.min_d > 0.002 - 0.00005);
+    CHECK(fixed.mean_d == doctest::Approx(0.002).epsilon(0.05));
+    CHECK(fixed.band < 0.0002);
+    CHECK(measured.mean_d > 0.005);  // the weak point is still there without the fix
+  }
+  // a robot that reports at once: the commanded velocity is the measured one, nothing changes
+  const auto now_on = PushDelayed(on, 0), now_off = PushDelayed(ControllerParams{}, 0);
+  CHECK(now_on.mean_d == doctest::Approx(now_off.mean_d).epsilon(1e-9));
+}

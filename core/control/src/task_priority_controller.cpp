@@ -380,7 +380,8 @@ bool TaskPriorityController::Step(const ControllerInput& in, ControllerOutput* o
       history_ >= 2 ? Eigen::Vector3d((p_ref_dot - p_ref_dot_prev_) / Ts) : Eigen::Vector3d::Zero();
 
   // LC5: the approach constraint, Eqs. (12)-(13)
-  const double n_Jv_qdot = in.n.dot(J_v * in.q_dot);
+  const bool on_command = robust && P.approach_on_command;
+  const double n_Jv_qdot = in.n.dot(J_v * (on_command ? q_dot_c_ : in.q_dot));
   t.phi_d = P.eps_d - in.d + P.K2 * n_Jv_qdot;
   t.approach_active = t.phi_d > 0.0;
 

@@ -55,6 +55,7 @@ class TaskPriorityPlugin final : public avt::sdk::ControllerPlugin {
     p.switching_band_1 = host().Number("switching_band_1", p.switching_band_1);
     p.switching_band_3 = host().Number("switching_band_3", p.switching_band_3);
     p.approach_reaching_law = host().Bool("approach_reaching_law", p.approach_reaching_law);
+    p.approach_on_command = host().Bool("approach_on_command", p.approach_on_command);
     p.enforce_limits = host().Bool("enforce_limits", p.enforce_limits);
     p.max_input_age = host().Number("max_input_age", p.max_input_age);
     const auto accel = host().Numbers("acceleration_limits", {});

@@ -169,6 +169,16 @@ class KukaRsi final : public avt::sdk::RobotPlugin {
         host().Log(AVT_LOG_WARNING, message_);
       }
     }
+    const uint64_t off_cycle = client_.off_cycle_step();
+    if (off_cycle != 0 && !reported_off_cycle_) {
+      reported_off_cycle_ = true;
+      std::snprintf(message_, sizeof message_,
+                    "RSI telegrams come %llu ms apart (their IPOC), but `cycle` is %.0f ms: the velocities would "
+                    "be wrong, the state is a fault; set plugins.robot.params.cycle to the RSI context's cycle "
+                    "(0.004 IPO_FAST, 0.012 IPO)",
+                    static_cast<unsigned long long>(off_cycle), client_.config().cycle_s * 1e3);
+      host().Log(AVT_LOG_ERROR, message_);
+    }
     const auto stats = client_.stats();
     if (stats.rejected != reported_rejected_) {
       std::snprintf(message_, sizeof message_, "%llu RSI telegram(s) rejected (last: %s); they moved nothing",
@@ -189,7 +199,7 @@ class KukaRsi final : public avt::sdk::RobotPlugin {
     state->joint_count = kAxes;
     state->stamp_s = s.stamp_s;
     const bool silent = client_.Silent(avt::kuka::RsiClient::WallNow());
-    state->flags = silent ? AVT_ROBOT_STATE_FAULT : AVT_ROBOT_STATE_VALID;
+    state->flags = silent || client_.off_cycle_step() != 0 ? AVT_ROBOT_STATE_FAULT : AVT_ROBOT_STATE_VALID;
     if (s.at_limit) state->flags |= AVT_ROBOT_STATE_AT_LIMIT;
     for (uint32_t i = 0; i < AVT_MAX_JOINTS; ++i) {
       state->q[i] = i < kAxes ? s.q[i] : 0.0;
@@ -239,9 +249,9 @@ class KukaRsi final : public avt::sdk::RobotPlugin {
   avt::kuka::RsiClient client_;
   double connect_timeout_s_ = 5.0;
   std::array<double, kAxes> lower_{}, upper_{};
-  bool reported_silent_ = false;
+  bool reported_silent_ = false, reported_off_cycle_ = false;
   uint64_t reported_rejected_ = 0;
-  char message_[320];
+  char message_[512];
 };
 
 const avt_plugin_descriptor_t kKukaRsi = {

@@ -6,6 +6,7 @@
 #include <cstring>
 #include <string>
 #include <thread>
+#include <utility>
 #include <vector>
 
 #include <doctest/doctest.h>
@@ -158,6 +159,49 @@ TEST_CASE("a telegram waiting for a late network thread is not the robot's silen
   send(1020);
   Sleep(0.11);
   CHECK(client.Silent(RsiClient::WallNow()));
+}
+
+TEST_CASE("telegrams of another cycle than configured are found; a lossy link's gaps are not that") {
+  // (measured: a plugin told 12 ms on a 4 ms controller reported velocities a third of the true
+  // ones, and experiment 1 went 5.8 and 12.4 mm past two of its goals without a word)
+  for (const auto& [configured, real] : {std::pair{0.012, 4ull}, std::pair{0.004, 12ull}}) {
+    CAPTURE(configured);
+    CAPTURE(real);
+    RsiClientConfig config;
+    config.bind_address = "127.0.0.1";
+    config.port = 0;
+    config.rt_priority = 0;
+    config.cycle_s = configured;
+    RsiClient client;
+    std::string error;
+    REQUIRE(client.Open(config, &error));
+    client.SetClock(&TestClock, nullptr);
+    avt::plugins::UdpSocket robot;
+    REQUIRE(robot.Bind("127.0.0.1", 0, &error));
+    sockaddr_in to;
+    REQUIRE(avt::plugins::ParseIpv4("127.0.0.1", client.local_port(), &to));
+    char buffer[kMaxTelegramBytes + 1];
+    uint64_t ipoc = 5000;
+    auto serve = [&](uint64_t step) {
+      ipoc += step;
+      RobotTelegram t;
+      t.ipoc = ipoc;
+      t.has_setpoint = true;
+      REQUIRE(robot.SendTo(buffer, FormatRobotTelegram(t, buffer, sizeof buffer), to));
+      REQUIRE(client.ServeOne(0.1));
+    };
+    const auto cycle_ms = static_cast<uint64_t>(std::lround(configured * 1e3));
+    serve(0);
+    // the configured cycle, with telegrams lost now and then (one, two or three in a row): no finding
+    for (int k = 0; k < 3 * RsiClient::kOffCycleInARow; ++k) serve(cycle_ms * static_cast<uint64_t>(1 + (k % 4 == 3 ? k % 3 + 1 : 0)));
+    CHECK(client.off_cycle_step() == 0);
+    CHECK(client.stats().missed > 0);
+    // the real cycle: found after kOffCycleInARow telegrams, with the step it has
+    for (int k = 0; k < RsiClient::kOffCycleInARow - 1; ++k) serve(real);
+    CHECK(client.off_cycle_step() == 0);
+    serve(real);
+    CHECK(client.off_cycle_step() == real);
+  }
 }
 
 TEST_CASE("a silence past the controller's timeout ends the session; a short one keeps its corrections") {

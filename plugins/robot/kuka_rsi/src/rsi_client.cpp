@@ -244,9 +244,21 @@ bool RsiClient::ServeOne(double wait_s) {
 
   // the state, in the URDF's joints
   uint64_t cycles = 1;
+  if (new_session) off_cycle_in_a_row_ = 0;
   if (!new_session && cycle_ms > 0.0) {
-    cycles = std::max<uint64_t>(1, static_cast<uint64_t>(static_cast<double>(t.ipoc - last_ipoc_) / cycle_ms + 0.5));
+    const double step = static_cast<double>(t.ipoc - last_ipoc_);
+    const double whole = std::round(step / cycle_ms);
+    cycles = std::max<uint64_t>(1, static_cast<uint64_t>(whole));
     if (cycles > 1) missed_.fetch_add(cycles - 1, std::memory_order_relaxed);
+    // another cycle than configured: a step off the grid (4 ms telegrams for a 12 ms cycle), or
+    // always several cycles (12 ms telegrams for a 4 ms cycle); a lost telegram now and then is
+    // neither
+    const bool off = whole < 1.0 || std::fabs(step - whole * cycle_ms) > 0.25 * cycle_ms || cycles > 1;
+    off_cycle_in_a_row_ = !off ? 0 : (t.ipoc - last_ipoc_ == last_step_ ? off_cycle_in_a_row_ + 1 : 1);
+    last_step_ = t.ipoc - last_ipoc_;
+    if (off_cycle_in_a_row_ >= kOffCycleInARow && off_cycle_step_.load(std::memory_order_relaxed) == 0) {
+      off_cycle_step_.store(t.ipoc - last_ipoc_, std::memory_order_release);
+    }
   }
   RsiState s;
   for (int i = 0; i < kAxes; ++i) s.q[i] = config_.convention.ToUrdf(i, t.actual_deg[i]);

@@ -39,6 +39,15 @@
 //       n^T J_v q_dot that Eq. (15) leaves to u2, instead of -u2 whatever phi_d is. With Ts =
 //       0.01 s and u2 = 0.45, -u2 overshoots phi_d by up to 4.5 mm per period: the tool chatters
 //       and rests ~1.8 mm above eps_d instead of at it.
+//   (h) approach_on_command (off by default; on in the shipped real-robot cell): the velocity in
+//       phi_d = eps_d - d + K2 n^T J_v q_dot is the commanded q_dot_c (the integrator's own state)
+//       instead of the measured q_dot. The reaching law of (g) is a velocity loop of gain 1/Ts;
+//       through a robot's report delay (KUKA RSI at 12 ms: ~30 ms from command to measured
+//       motion) it limit-cycles, and K2 = 2.5 s turns the cycle's approach speed into height:
+//       the tool hovers 5-11 mm above eps_d and never touches. On the command there is no delay
+//       in that loop; d, the position, is still measured. Off by default so that the simulated
+//       cells' published figures stay those of Table 1's measured velocity (their robots report
+//       at once and it changes them by < 0.2 mm); a robot behind a network wants it on.
 //
 // Safety, in both modes (the paper is silent; a real controller needs it):
 //   - joint position, velocity and acceleration limits are never exceeded: after the levels, each
@@ -90,6 +99,7 @@ struct ControllerParams {
   double switching_band_1 = 0.01;            // rad: below |s| the Level 1 switching term is linear
   double switching_band_3 = 0.005;           // m: the same for Level 3
   bool approach_reaching_law = true;
+  bool approach_on_command = false;          // fix (h)
 
   // both modes
   double pinv_epsilon = 1e-3;  // singular values below this are damped (robust) or dropped (paper)

@@ -131,6 +131,13 @@ class RsiClient {
   // and none waiting in the socket (a network thread behind is this PC late, not the robot
   // silent, up to the controller's Timeout: rsi_timeout cycles).
   bool Silent(double wall_now_s) const;
+  // The IPOC step (ms) of telegrams that do not come every `cycle`: kOffCycleInARow in a row the
+  // same step, off the cycle's grid or several cycles: the controller runs another RSI cycle than
+  // the plugin was told, and every velocity it reports would be wrong by their ratio (a lossy
+  // link's gaps vary, and are counted as missed cycles instead). Latched until the plugin is
+  // deactivated (0: none); the plugin reports it as a fault.
+  uint64_t off_cycle_step() const { return off_cycle_step_.load(std::memory_order_acquire); }
+  static constexpr int kOffCycleInARow = 10;
   RsiStats stats() const;
   // Reply times so far (telegram taken in by the kernel to answer sent: the thread's wake-up
   // counts): bins of 1 us, the last one the rest.
@@ -181,6 +188,9 @@ class RsiClient {
   double window_q_[kMaxWindow][kAxes] = {};  // the last positions (rad), a ring
   int window_count_ = 0, window_next_ = 0, window_size_ = 2;
   uint64_t last_ipoc_ = 0;
+  int off_cycle_in_a_row_ = 0;
+  uint64_t last_step_ = 0;
+  std::atomic<uint64_t> off_cycle_step_{0};
   uint64_t session_ = 0;
   bool in_session_ = false;
   char answer_[512];
