@@ -137,6 +137,9 @@ GuiResult RunGui(Platform& platform, const GuiOptions& o) {
   run.duration_s = o.duration > 0.0 ? o.duration + 1.0 : 3600.0;
   run.realtime = true;
   run.live = &live;
+  run.record_file = o.record_file;
+  run.record_attachments = o.record_attachments;
+  std::string record_summary, record_error;  // the cell thread's, read after the join
   run.on_period = [&](const CellFrameState& s) { latest.Write(ToWire(s)); };
   // a cell with a vision system ([vision], depth cameras): the cloud is what its cameras see, each
   // point coloured by its distance to the model, handed over from the vision thread
@@ -155,6 +158,8 @@ GuiResult RunGui(Platform& platform, const GuiOptions& o) {
         o.backend(&live, run.on_period, &camera_cloud);
       } else {
         const auto summary = RunCell(cell, run, o.log);
+        record_summary = summary.record_summary;
+        record_error = summary.record_error;
         if (!summary.log_error.empty()) throw std::runtime_error("the log stopped: " + summary.log_error);
       }
     } catch (const std::exception& e) {
@@ -250,19 +255,29 @@ GuiResult RunGui(Platform& platform, const GuiOptions& o) {
     v.x() += (input.Down(Key::kForward) ? 1.0 : 0.0) - (input.Down(Key::kBack) ? 1.0 : 0.0) + input.stick_y;
     v.y() += (input.Down(Key::kLeft) ? 1.0 : 0.0) - (input.Down(Key::kRight) ? 1.0 : 0.0) - input.stick_x;
     v.z() += (input.Down(Key::kUp) ? 1.0 : 0.0) - (input.Down(Key::kDown) ? 1.0 : 0.0) + input.lift;
+    ReplayControl* replay = o.replay;
+    if (replay) {  // the keys drive the timeline; nothing moves a robot
+      v.setZero();
+      if (input.Pressed(Key::kDeadman)) replay->paused.store(!replay->paused.load());
+      if (input.Pressed(Key::kLeft)) replay->seek.store(std::max(replay->start, replay->position.load() - 5.0));
+      if (input.Pressed(Key::kRight)) replay->seek.store(std::min(replay->end, replay->position.load() + 5.0));
+      if (input.Pressed(Key::kSpeed100)) replay->speed.store(1.0);
+      if (input.Pressed(Key::kSpeed50)) replay->speed.store(0.5);
+      if (input.Pressed(Key::kSpeed25)) replay->speed.store(0.25);
+    }
     offset += (0.05 / zoom) * dt * v;
     if (input.Pressed(Key::kZoomIn)) zoom = std::min(8.0, zoom * 1.25);
     if (input.Pressed(Key::kZoomOut)) zoom = std::max(1.0, zoom / 1.25);
     zoom = std::clamp(zoom * std::pow(1.1, input.scroll), 1.0, 8.0);
-    if (input.Pressed(Key::kSpeed100)) speed = 1.0;
-    if (input.Pressed(Key::kSpeed50)) speed = 0.5;
-    if (input.Pressed(Key::kSpeed25)) speed = 0.25;
+    if (input.Pressed(Key::kSpeed100) && !o.replay) speed = 1.0;
+    if (input.Pressed(Key::kSpeed50) && !o.replay) speed = 0.5;
+    if (input.Pressed(Key::kSpeed25) && !o.replay) speed = 0.25;
     if (input.Pressed(Key::kViewNext)) {
       view = (view + 1) % views.size();
       camera = render::Camera::Named(views[view], scene.WorkpieceCentre());
     }
-    if (input.Pressed(Key::kAbort)) live.abort.store(true);
-    if (input.Pressed(Key::kReset)) live.reset.store(true);
+    if (input.Pressed(Key::kAbort) && !o.replay) live.abort.store(true);
+    if (input.Pressed(Key::kReset) && !o.replay) live.reset.store(true);
     camera.yaw -= 0.005 * input.mouse_dx;
     camera.pitch = std::clamp(camera.pitch + 0.005 * input.mouse_dy, -0.2, 1.5);
     camera.zoom = zoom;
@@ -271,7 +286,7 @@ GuiResult RunGui(Platform& platform, const GuiOptions& o) {
     live.dz.store(offset.z());
     // the deadman: the key (or button A); in the headset only while the operator sees the cell
     // (the session FOCUSED), and after a lost view only once let go and pressed again
-    const bool deadman_input = input.Down(Key::kDeadman) || input.gamepad_deadman;
+    const bool deadman_input = !replay && (input.Down(Key::kDeadman) || input.gamepad_deadman);
     if (headset && !headset->focused() && deadman_input && !deadman_latched) {
       deadman_latched = true;
       std::printf("[avteleop] --xr: the headset's view is not the operator's (session %s): the deadman released\n",
@@ -289,7 +304,17 @@ GuiResult RunGui(Platform& platform, const GuiOptions& o) {
     if (ready) {
       state = FromWire(wire);
       const uint64_t key = static_cast<uint64_t>(std::llround(state.t * 100.0));
-      if (key != last_t_key) history.Push(state);  // one sample per new control period seen
+      if (replay && replay->recording && key != last_t_key) {
+        // a replay's plots: the recorded periods before the one shown (every 2nd: ~8 s), also after a seek
+        const auto& periods = replay->recording->periods;
+        const size_t k = replay->recording->PeriodAt(state.t);
+        history = History{};
+        for (size_t i = k >= 2 * History::kLength ? k - 2 * History::kLength + 2 : k % 2; i <= k; i += 2) {
+          history.Push(FrameFromRecord(periods[i]));
+        }
+      } else if (key != last_t_key) {
+        history.Push(state);  // one sample per new control period seen
+      }
       last_t_key = key;
     } else {
       state.SetJoints(cell.robot.home);
@@ -334,15 +359,23 @@ GuiResult RunGui(Platform& platform, const GuiOptions& o) {
     if (state.reason && state.reason[0]) ImGui::Text("stopped: %s", state.reason);
     if (state.intrusion) ImGui::TextColored(ImVec4(0.9f, 0.1f, 0.1f, 1.0f), "INTRUSION: something unmodelled in the workspace");
     ImGui::Text("t %.2f s   d %.1f mm   phi_d %.1f mm   force %.1f N", state.t, 1e3 * state.d, 1e3 * state.phi_d, state.force);
-    ImGui::Text("deadman [space] %s   zoom [+/-] %.2f   speed [1/2/3] %.0f %%", live.deadman.load() ? "held" : "open",
-                zoom, 100.0 * speed);
+    if (replay) {
+      ImGui::Text("replay %s   zoom [+/-] %.2f", replay->file.c_str(), zoom);
+      if (!replay->note.empty()) ImGui::TextColored(ImVec4(0.9f, 0.6f, 0.1f, 1.0f), "%s", replay->note.c_str());
+    } else {
+      ImGui::Text("deadman [space] %s   zoom [+/-] %.2f   speed [1/2/3] %.0f %%", live.deadman.load() ? "held" : "open",
+                  zoom, 100.0 * speed);
+      if (!o.record_file.empty()) ImGui::TextDisabled("recording to %s", o.record_file.string().c_str());
+    }
     ImGui::Separator();
-    ImGui::Text("devices (rates)");
+    ImGui::Text(replay ? "devices (rates; as recorded, none runs)" : "devices (rates)");
     const double elapsed = std::max(1e-3, platform.Time() - start);
     for (const auto& p : cell.plugins) {
       ImGui::BulletText("%s  %s  %.0f Hz", p.name.c_str(), p.plugin_id.c_str(), 1.0 / p.period_s);
     }
-    if (o.backend) {
+    if (replay) {
+      ImGui::BulletText("recorded periods shown: %.0f /s", static_cast<double>(period_count) / elapsed);
+    } else if (o.backend) {
       ImGui::BulletText("cell statuses over the link: %.0f /s", static_cast<double>(period_count) / elapsed);
     } else {
       ImGui::BulletText("control periods logged: %.0f /s (100 nominal)", static_cast<double>(period_count) / elapsed);
@@ -357,18 +390,41 @@ GuiResult RunGui(Platform& platform, const GuiOptions& o) {
     ImGui::Separator();
     const char* colorings[] = {"depth", "height", "distance to the model"};
     ImGui::Combo("cloud colour", &coloring, colorings, 3);
-    float speed_f = static_cast<float>(speed);
-    if (ImGui::SliderFloat("velocity reduction", &speed_f, 0.1f, 1.0f)) speed = speed_f;
-    ImGui::PushStyleColor(ImGuiCol_Button, ImVec4(0.75f, 0.08f, 0.08f, 1.0f));
-    if (ImGui::Button("ABORT [esc]", ImVec2(150, 40))) live.abort.store(true);
-    ImGui::PopStyleColor();
-    ImGui::SameLine();
-    if (ImGui::Button("reset [backspace]", ImVec2(150, 40))) live.reset.store(true);
-    if (has_vision) {
+    if (replay) {  // the timeline
+      float at = static_cast<float>(replay->position.load());
+      if (ImGui::SliderFloat("##timeline", &at, static_cast<float>(replay->start), static_cast<float>(replay->end),
+                             "%.2f s")) {
+        replay->seek.store(at);
+      }
       ImGui::SameLine();
-      if (ImGui::Button("re-register", ImVec2(110, 40))) live.reregister.store(true);
+      ImGui::Text("of %.1f s", replay->end);
+      if (ImGui::Button(replay->paused.load() ? "play [space]" : "pause [space]", ImVec2(120, 30))) {
+        replay->paused.store(!replay->paused.load());
+      }
+      ImGui::SameLine();
+      const float speeds[] = {0.25f, 0.5f, 1.0f, 2.0f, 4.0f, 8.0f};
+      const char* speed_names[] = {"0.25x", "0.5x", "1x", "2x", "4x", "8x"};
+      int chosen = 2;
+      for (int k = 0; k < 6; ++k) {
+        if (std::abs(replay->speed.load() - speeds[k]) < 1e-6) chosen = k;
+      }
+      ImGui::SetNextItemWidth(80);
+      if (ImGui::Combo("speed", &chosen, speed_names, 6)) replay->speed.store(speeds[chosen]);
+      ImGui::TextDisabled("keys: space play/pause, a/d seek 5 s, 1/2/3 speed, v view, right-drag orbit, wheel zoom");
+    } else {
+      float speed_f = static_cast<float>(speed);
+      if (ImGui::SliderFloat("velocity reduction", &speed_f, 0.1f, 1.0f)) speed = speed_f;
+      ImGui::PushStyleColor(ImGuiCol_Button, ImVec4(0.75f, 0.08f, 0.08f, 1.0f));
+      if (ImGui::Button("ABORT [esc]", ImVec2(150, 40))) live.abort.store(true);
+      ImGui::PopStyleColor();
+      ImGui::SameLine();
+      if (ImGui::Button("reset [backspace]", ImVec2(150, 40))) live.reset.store(true);
+      if (has_vision) {
+        ImGui::SameLine();
+        if (ImGui::Button("re-register", ImVec2(110, 40))) live.reregister.store(true);
+      }
+      ImGui::TextDisabled("keys: w/s a/d r/f move, v view, right-drag orbit, wheel zoom");
     }
-    ImGui::TextDisabled("keys: w/s a/d r/f move, v view, right-drag orbit, wheel zoom");
     ImGui::End();
     ImGui::Render();
     ImGui_ImplOpenGL3_RenderDrawData(ImGui::GetDrawData());
@@ -400,6 +456,8 @@ GuiResult RunGui(Platform& platform, const GuiOptions& o) {
   live.stop.store(true);
   cell_thread.join();
   result.camera_clouds = camera_clouds;
+  result.record_summary = record_summary;
+  result.record_error = record_error;
   ImGui_ImplOpenGL3_Shutdown();
   result.seconds = platform.Time() - start;
   if (cell_failed.load(std::memory_order_acquire)) throw std::runtime_error(cell_error);

@@ -2,6 +2,7 @@
 #include <algorithm>
 #include <csignal>
 #include <cstdio>
+#include <ctime>
 #include <unistd.h>
 #include <cstdlib>
 #include <cstring>
@@ -30,7 +31,9 @@
 #include "avt/plugin_host/conformance.h"
 #include "avt/plugin_host/discovery.h"
 #include "avt/mcap/mcap.h"
+#include "avt/record/recording.h"
 #include "avt/record/session_recorder.h"
+#include "avt/app/replay.h"
 
 namespace {
 
@@ -72,7 +75,7 @@ commands:
                          headset's two eyes as submitted to the OpenXR runtime (XR_RUNTIME_JSON;
                          --size per eye, default the runtime's), docs/XR.md.
   gui [--cell FILE] [--duration S] [--inject T:KEY[:up],...] [--screenshot F.png]
-      [--screenshot-at T] [--points N] [--size WxH] [--log FILE.csv]
+      [--screenshot-at T] [--points N] [--size WxH] [--log FILE.csv] [--record F.mcap | --no-record]
       [--xr [--xr-validation] [--xr-size WxH] [--xr-fail-after N]]
       [--station [--domain N] [--interface IF] [--peer ADDR]... [--wait S]]
                          the desktop GUI on a cell with a haptic device (default: the
@@ -80,8 +83,17 @@ commands:
                          mouse or gamepad stand in for the stylus (docs/GUI.md). --xr: the
                          headset through OpenXR (docs/XR.md), the window mirroring the left eye;
                          with no runtime, the window, saying why.
+                         Every session is recorded (MCAP, docs/RECORDING.md) into
+                         avteleop-out/sessions/<date>-<time>.mcap, or --record F.mcap;
+                         --no-record: none.
                          --station: the operator's site of a two-program run: the robot is
                          `avteleop cell`'s, over DDS (docs/DEPLOYMENT.md).
+  replay F.mcap [--cell FILE] [--start T] [--speed X] [--paused] [--duration S]
+         [--screenshot F.png] [--screenshot-at T] [--size WxH] [--inject ...]
+                         a recording played in the GUI: the scene, the state colours, the plots
+                         and the cloud as recorded, on a timeline (pause, seek, speed: space,
+                         a/d, 1/2/3 or the panel). The cell is the one it was recorded on
+                         (its file, if on this machine) or --cell. T: s from the recording's start.
   cell [--cell FILE | --scenario FILE] [--duration S] [--wait S] [--domain N]
        [--interface IF] [--peer ADDR]... [--cloud-mbps M] [--log FILE.csv] [--out DIR]
        [--record F.mcap]
@@ -210,11 +222,28 @@ void WatchStopSignals() {
   for (int s : {SIGINT, SIGTERM, SIGHUP}) sigaction(s, &action, nullptr);
 }
 
-int Gui(Args& args, const std::string& cell_default) {
+// A new session file in avteleop-out/sessions/ (the GUI records every session by default): the
+// local time it started, e.g. 20261220-141503.mcap (-2, -3, ... when taken)
+std::filesystem::path NewSessionFile() {
+  const std::time_t now = std::time(nullptr);
+  std::tm local{};
+  localtime_r(&now, &local);
+  char stamp[32];
+  std::strftime(stamp, sizeof stamp, "%Y%m%d-%H%M%S", &local);
+  const std::filesystem::path dir = std::filesystem::path("avteleop-out") / "sessions";
+  std::filesystem::path file = dir / (std::string(stamp) + ".mcap");
+  for (int k = 2; std::filesystem::exists(file); ++k) file = dir / (std::string(stamp) + "-" + std::to_string(k) + ".mcap");
+  return file;
+}
+
+// `avteleop gui` and `avteleop replay F.mcap` (replay set: the recording instead of a cell)
+int Gui(Args& args, const std::string& cell_default, const std::string& replay_file = std::string()) {
   avt::app::GuiOptions o;
   o.cell = cell_default;
   int width = 1280, height = 720;
-  bool xr = false, station = false;
+  bool xr = false, station = false, record = replay_file.empty();
+  avt::app::ReplayControl replay;
+  bool cell_given = false;
 #ifdef AVT_HAVE_DDS
   avt::app::SiteRunOptions site;
 #endif
@@ -242,8 +271,15 @@ int Gui(Args& args, const std::string& cell_default) {
       continue;
     }
 #endif
-    if (a == "--cell") o.cell = TakeValue(args, a);
-    else if (a == "--duration") o.duration = TakeNumber(args, a, 0.1, 36000.0);
+    if (a == "--cell") {
+      o.cell = TakeValue(args, a);
+      cell_given = true;
+    } else if (a == "--duration") o.duration = TakeNumber(args, a, 0.1, 36000.0);
+    else if (a == "--record" && replay_file.empty()) o.record_file = TakeValue(args, a);
+    else if (a == "--no-record" && replay_file.empty()) record = false;
+    else if (a == "--speed" && !replay_file.empty()) replay.speed = TakeNumber(args, a, 0.01, 100.0);
+    else if (a == "--start" && !replay_file.empty()) replay.position = TakeNumber(args, a, 0.0, 1e7);
+    else if (a == "--paused" && !replay_file.empty()) replay.paused = true;
     else if (a == "--inject") {
       try {
         o.inject = avt::app::ParseInjection(TakeValue(args, a));
@@ -272,6 +308,34 @@ int Gui(Args& args, const std::string& cell_default) {
     }
   }
   o.xr = xr;
+  avt::record::Recording recording;
+  if (!replay_file.empty()) {  // the recording, and the cell it was made on (or --cell)
+    std::string error;
+    if (!avt::record::LoadRecording(replay_file, &recording, &error)) throw avt::ConfigError(replay_file, "", error);
+    if (!cell_given) {
+      if (recording.cell_file.empty() || !std::filesystem::exists(recording.cell_file)) {
+        throw avt::ConfigError(replay_file, "",
+                               "the cell it was recorded on ('" + recording.cell_name + "', " +
+                                   (recording.cell_file.empty() ? std::string("no file named") : recording.cell_file.string()) +
+                                   ") is not on this machine: give it with --cell FILE");
+      }
+      o.cell = recording.cell_file;
+    }
+    replay.file = replay_file;
+    replay.note = recording.note;
+    replay.start = recording.start();
+    replay.end = recording.end();
+    replay.recording = &recording;
+    replay.position = std::clamp(replay.position.load() + recording.start(), recording.start(), recording.end());
+    o.replay = &replay;
+    o.backend = [&](avt::app::LiveOperator* live, const std::function<void(const avt::app::CellFrameState&)>& on_period,
+                    avt::app::CloudExchange* cloud) { avt::app::PlayRecording(recording, &replay, *live, on_period, cloud); };
+    std::printf("[avteleop] replay %s: %zu periods, %.2f-%.2f s, %zu clouds, %zu events, cell '%s' (%s)%s%s\n",
+                replay_file.c_str(), recording.periods.size(), replay.start, replay.end, recording.clouds.size(),
+                recording.events.size(), recording.cell_name.c_str(), o.cell.c_str(), recording.note.empty() ? "" : "; ",
+                recording.note.c_str());
+    std::fflush(stdout);
+  }
 #ifdef AVT_HAVE_DDS
   std::optional<avt::config::CellConfig> station_cell;
   if (station) {  // the operator's site of a two-program run: the robot is `avteleop cell`'s
@@ -292,12 +356,25 @@ int Gui(Args& args, const std::string& cell_default) {
 #else
   if (station) UsageError("gui --station: this build has no DDS link (Cyclone DDS)");
 #endif
+  if (station) record = false;  // the station's session is recorded by the cell (avteleop cell --record)
+  if (record && o.record_file.empty()) o.record_file = NewSessionFile();
+  if (!record) o.record_file.clear();
+  if (!o.record_file.empty()) {
+    o.record_attachments = {o.cell.empty() ? avt::config::DefaultCellConfigPath().parent_path() / "teleoperation.toml" : o.cell};
+    std::printf("[avteleop] gui: recording the session to %s (--no-record: none)\n", o.record_file.c_str());
+    std::fflush(stdout);
+  }
   auto platform = avt::app::MakeGlfwPlatform(width, height, "avteleop");
   const auto r = avt::app::RunGui(*platform, o);
   std::printf("[avteleop] gui: %d frames in %.1f s (%.1f FPS) on %s; simulated %.2f s; state at the end: %s\n",
               r.frames, r.seconds, r.frames / std::max(1e-3, r.seconds), r.platform.c_str(), r.simulated_s,
               r.last_state.c_str());
   if (r.camera_clouds > 0) std::printf("[avteleop] gui: %d clouds from the cell's cameras shown\n", r.camera_clouds);
+  if (!r.record_summary.empty()) {
+    std::fprintf(r.record_error.empty() ? stdout : stderr, "[avteleop] %s%s\n", r.record_error.empty() ? "" : "error: ",
+                 r.record_summary.c_str());
+  }
+  if (o.replay) std::printf("[avteleop] replay: stopped at %.2f s of %.2f s\n", replay.position.load(), replay.end);
   if (o.xr && r.xr_frames > 0) {
     std::printf("[avteleop] gui --xr: %d headset frames (%d drawn), %d missed, longest xrWaitFrame %.1f ms%s\n", r.xr_frames,
                 r.xr_rendered, r.xr_missed, r.xr_max_wait_ms,
@@ -310,7 +387,7 @@ int Gui(Args& args, const std::string& cell_default) {
       std::printf("[avteleop] warning: no screenshot taken (--screenshot-at past the run's end?): %s\n", o.screenshot.c_str());
     }
   }
-  return 0;
+  return r.record_error.empty() ? 0 : 1;  // the session ran; its recording is not whole
 }
 
 int Reach(const std::string& cell_file, const std::string& out_dir) {
@@ -769,6 +846,11 @@ int main(int argc, char** argv) {
     if (command == "recover") return Recover(args);
     if (command == "snapshot") return Snapshot(args);
     if (command == "gui") return Gui(args, std::string());
+    if (command == "replay") {
+      if (args.empty() || args.items[args.next].rfind("--", 0) == 0) UsageError("replay needs a recording (F.mcap)");
+      const std::string file = args.take();
+      return Gui(args, std::string(), file);
+    }
 #ifdef AVT_HAVE_DDS
     if (command == "cell") return Site(args, false);
     if (command == "station") return Site(args, true);

@@ -13,6 +13,7 @@
 
 #include "avt/mcap/cdr.h"
 #include "avt/mcap/mcap.h"
+#include "avt/record/recording.h"
 #include "avt/record/session_recorder.h"
 #include "test_support.h"
 
@@ -254,4 +255,94 @@ TEST_CASE("a period's message holds the CSV row's every column and decodes back"
   CHECK(back.intrusion);
   // cut short anywhere: refused, never read past the end
   for (size_t n = 0; n < bytes.size(); ++n) CHECK(!DecodePeriodState(bytes.data(), n, &back));
+}
+
+TEST_CASE("a recording read for playback: periods on the run's time, events, clouds, its cell; cut short, what it holds") {
+  const auto dir = avt::test::ScratchDir("mcap_playback");
+  const auto file = dir / "session.mcap";
+  avt::record::SessionInfo info;
+  info.joint_names = {"a1", "a2", "a3", "a4", "a5", "a6"};
+  info.metadata = {{"avteleop", "test"}, {"cell", "kr6"}, {"cell_file", "/somewhere/cell.toml"}};
+  info.start_epoch_s = 1.8e9;  // the wall clock at t = 0
+  avt::cell::StampedCloudExchange clouds;
+  info.cloud = &clouds;
+  info.cloud_hz = 1.0;
+  info.options.chunk_seconds = 0.5;
+  info.options.sync = false;
+  avt::record::SessionRecorder recorder;
+  std::string error;
+  REQUIRE_MESSAGE(recorder.Open(file, info, &error), error);
+  constexpr int kPeriods = 500;  // 5 s
+  for (int k = 0; k < kPeriods; ++k) {
+    avt::cell::PeriodRecord r;
+    r.t = 0.01 * k;
+    r.joints = 6;
+    r.q[0] = 0.001 * k;
+    r.indicator = k < 300 ? avt::safety::State::kNear : avt::safety::State::kEngaged;
+    avt::cell::SetRecordState(&r, k < 300 ? "holding:" : "engaged", k < 300 ? "operator not engaged" : "");
+    recorder.OnRecord(r);
+    if (k == 300) {
+      avt::cell::JournalEvent e;
+      e.kind = avt::cell::JournalEvent::Kind::kTransition;
+      e.t = r.t;
+      e.from = avt::safety::State::kNear;
+      e.to = avt::safety::State::kEngaged;
+      recorder.OnEvent(e);
+    }
+    if (k % 100 == 50) {  // vision's cloud, three points with their distance to the model
+      clouds.WriteBuffer() = avt::cell::StampedCloud{r.t, {{0.1f, 0.2f, 0.3f, 0.0f}, {0.4f, 0.5f, 0.6f, 0.01f}, {0.7f, 0.8f, 0.9f, 0.02f}}};
+      clouds.Publish();
+    }
+    recorder.OnDrained();
+  }
+  REQUIRE(recorder.Close());
+
+  avt::record::Recording rec;
+  REQUIRE_MESSAGE(avt::record::LoadRecording(file, &rec, &error), error);
+  CHECK(rec.note.empty());
+  REQUIRE(rec.periods.size() == kPeriods);
+  CHECK(rec.start() == 0.0);
+  CHECK(rec.end() == doctest::Approx(4.99));
+  CHECK(rec.cell_name == "kr6");
+  CHECK(rec.cell_file == "/somewhere/cell.toml");
+  // the period shown at a time: the last at or before it
+  CHECK(rec.PeriodAt(-1.0) == 0);
+  CHECK(rec.PeriodAt(2.0) == 200);
+  CHECK(rec.PeriodAt(2.005) == 200);
+  CHECK(rec.PeriodAt(99.0) == kPeriods - 1);
+  CHECK(rec.periods[200].q[0] == doctest::Approx(0.2));
+  CHECK(rec.periods[400].indicator == avt::safety::State::kEngaged);
+  // the transition, on the run's time axis (not the wall clock's)
+  REQUIRE(rec.events.size() == 1);
+  CHECK(rec.events[0].t == doctest::Approx(3.0).epsilon(1e-6));
+  CHECK(rec.events[0].text == "supervisor: near -> engaged");
+  // the clouds, at most 1 Hz, decoded point by point
+  REQUIRE(rec.clouds.size() >= 4);
+  CHECK(rec.clouds[0].t == doctest::Approx(0.5).epsilon(1e-6));
+  REQUIRE(rec.clouds[0].points.size() == 3);
+  CHECK(rec.clouds[0].points[1].y == 0.5f);
+  CHECK(rec.clouds[0].points[2].distance == 0.02f);
+  CHECK(rec.CloudAt(0.4) == -1);
+  CHECK(rec.CloudAt(1.7) == 1);
+
+  // cut short (killed): the periods of its whole chunks, and a note saying so
+  const auto bytes = ReadBytes(file);
+  const auto cut = dir / "cut.mcap";
+  WriteBytes(cut, bytes.data(), bytes.size() * 2 / 3);
+  avt::record::Recording partial;
+  REQUIRE_MESSAGE(avt::record::LoadRecording(cut, &partial, &error), error);
+  CHECK(!partial.note.empty());
+  CHECK(partial.periods.size() > 50);
+  CHECK(partial.periods.size() < kPeriods);
+  for (size_t k = 0; k < partial.periods.size(); ++k) CHECK(partial.periods[k].t == rec.periods[k].t);
+
+  // not a recording of ours, not MCAP at all: errors naming the file
+  const auto other = Sample(dir, 400);
+  CHECK(!avt::record::LoadRecording(other, &partial, &error));
+  CHECK(error.find("no /avteleop/period channel") != std::string::npos);
+  CHECK(error.find(other.string()) != std::string::npos);
+  const auto junk = dir / "junk.mcap";
+  WriteBytes(junk, reinterpret_cast<const uint8_t*>("not a recording"), 15);
+  CHECK(!avt::record::LoadRecording(junk, &partial, &error));
+  CHECK(error.find(junk.string()) != std::string::npos);
 }

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "avt/app/cell_run.h"
+#include "avt/app/replay.h"
 #include "avt/app/platform.h"
 
 namespace avt::app {
@@ -42,6 +43,14 @@ struct GuiOptions {
   std::function<void(LiveOperator* live, const std::function<void(const CellFrameState&)>& on_period,
                      CloudExchange* cloud)>
       backend;
+  // A recording played back (`avteleop replay`, set with a backend that plays it): the panel shows
+  // its timeline instead of the operator's controls; space pauses, a / d seek 5 s, 1 / 2 / 3 set
+  // the speed to 1, 0.5, 0.25.
+  ReplayControl* replay = nullptr;
+  // non-empty: the session recorded as MCAP (the GUI's default: avteleop-out/sessions/, `--no-record`
+  // turns it off), with `record_attachments`
+  std::filesystem::path record_file;
+  std::vector<std::filesystem::path> record_attachments;
 };
 
 struct GuiResult {
@@ -54,6 +63,7 @@ struct GuiResult {
   // the headset
   int xr_frames = 0, xr_rendered = 0, xr_missed = 0, xr_validation_errors = 0;
   double xr_max_wait_ms = 0.0;
+  std::string record_summary, record_error;  // the session's recording (empty: none)
 };
 
 // Parses "T:KEY[:up]" items separated by commas, e.g. "0.5:space,2:plus,3:space:up".

@@ -89,6 +89,16 @@ class CdrReader {
     F64Array(v.data(), n);
     return v;
   }
+  // n bytes as they are (octets: no alignment)
+  void Raw(void* out, size_t n) {
+    if (!ok_ || at_ > n_ || n > n_ - at_) {
+      ok_ = false;
+      std::memset(out, 0, n);
+      return;
+    }
+    std::memcpy(out, d_ + at_, n);
+    at_ += n;
+  }
   double Time() {
     const int32_t s = I32();
     const uint32_t ns = U32();
