@@ -3,6 +3,8 @@
 // it should (the state colour on the tool, the abort button).
 #include <cstdio>
 #include <cstdlib>
+#include <fstream>
+#include <iterator>
 #include <string>
 
 #include <doctest/doctest.h>
@@ -18,14 +20,22 @@ struct GuiRun {
   int status = -1;
   std::string output;
   avt::render::Image shot;
+  std::filesystem::path dir;  // its scratch folder (the screenshot, the session's recording)
 };
 
+// `avteleop gui` (or `avteleop replay ...` when arguments start with "replay") under Xvfb; a GUI
+// session records into its scratch folder (the default would be ./avteleop-out/sessions/)
 GuiRun RunGui(const std::string& name, const std::string& arguments, const std::string& environment = "") {
   const auto dir = avt::test::ScratchDir("gui_" + name);
   const auto png = dir / "shot.png";
+  const bool replay = arguments.rfind("replay ", 0) == 0;
+  const std::string options = " --points 60000 --screenshot " + png.string() + " ";
   const std::string command = environment + "xvfb-run -a -s '-screen 0 1280x800x24' " + std::string(AVT_EXECUTABLE) +
-                              " gui --points 60000 --screenshot " + png.string() + " " + arguments + " 2>&1";
+                              (replay ? " " + arguments + options
+                                      : " gui --record " + (dir / "session.mcap").string() + options + arguments) +
+                              " 2>&1";
   GuiRun r;
+  r.dir = dir;
   FILE* pipe = popen(command.c_str(), "r");
   REQUIRE(pipe);
   char buffer[512];
@@ -75,6 +85,64 @@ TEST_CASE("the GUI under Xvfb: frames, injected keys, and a screenshot with the 
   MESSAGE("driving, zoomed 1.56x: " << drive_dark << " pixels of the engaged colour");
   CHECK(drive_dark > 1.5 * idle_green);  // the zoomed view shows the indicator bigger
   CHECK(Count(drive.shot, near.r, near.g, near.b) == 0);
+  // the session was recorded (the GUI's default), and its report is the run's
+  const auto session = drive.dir / "session.mcap";
+  CHECK(drive.output.find("gui: recording the session to " + session.string()) != std::string::npos);
+  CHECK(drive.output.find("recording " + session.string() + ": ") != std::string::npos);
+  const auto report = drive.dir / "report";
+  REQUIRE(std::system((std::string(AVT_EXECUTABLE) + " report " + session.string() + " --out " + report.string() +
+                       " >/dev/null 2>&1").c_str()) == 0);
+  std::ifstream in(report / "summary.json");
+  const std::string summary((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  CHECK(summary.find("\"duration_s\"") != std::string::npos);
+}
+
+TEST_CASE("a recording replayed in the GUI: the scene at a time, seeking, speed, the end") {
+  using avt::safety::State;
+  const auto dir = avt::test::ScratchDir("gui_replay");
+  const auto mcap = dir / "e1.mcap", csv = dir / "e1.csv";
+  REQUIRE(std::system((std::string(AVT_EXECUTABLE) + " run --headless --duration 20 --scenario " +
+                       (avt::test::SourceDir() / "assets/scenarios/experiment1_three_points.toml").string() + " --log " +
+                       csv.string() + " --record " + mcap.string() + " >" + (dir / "run.out").string() + " 2>&1")
+                          .c_str()) == 0);
+  const auto rows = avt::test::ReadCsvLog(csv);
+  REQUIRE(rows.size() == 2000);
+  const std::string at12 = rows[1200]["indicator"];  // t = 12.00 s
+
+  // paused at 12 s: the scene and the state of that period, the indicator's colour on the tool
+  const GuiRun still = RunGui("replay_still", "replay " + mcap.string() + " --start 12 --paused --duration 2");
+  INFO(still.output);
+  REQUIRE(still.status == 0);
+  CHECK(still.output.find("replay " + mcap.string() + ": 2000 periods, 0.00-19.99 s") != std::string::npos);
+  CHECK(still.output.find("simulated 12.00 s; state at the end: " + at12) != std::string::npos);
+  CHECK(still.output.find("replay: stopped at 12.00 s of 19.99 s") != std::string::npos);
+  REQUIRE(still.shot.width == 1280);
+  State shown = State::kFar;
+  for (int k = 0; k <= static_cast<int>(State::kStopped); ++k) {
+    if (at12 == avt::safety::StateName(static_cast<State>(k))) shown = static_cast<State>(k);
+  }
+  const auto colour = avt::safety::StateColor(shown);
+  const int tool = Count(still.shot, colour.r, colour.g, colour.b);
+  MESSAGE("replay at 12 s: " << tool << " pixels of the " << at12 << " colour");
+  CHECK(tool > 200);
+
+  // seeking with the keys while paused: d +5 s, d +5 s, a -5 s from 2 s: at 7 s
+  const GuiRun seek =
+      RunGui("replay_seek", "replay " + mcap.string() + " --start 2 --paused --duration 2.5 --inject 0.5:d,0.6:d:up,1.0:d,1.1:d:up,1.5:a,1.6:a:up");
+  INFO(seek.output);
+  REQUIRE(seek.status == 0);
+  CHECK(seek.output.find("replay: stopped at 7.00 s of 19.99 s") != std::string::npos);
+
+  // playing at 8x from 17 s: at the end in well under 2.5 s, and it stays there, paused
+  const GuiRun end = RunGui("replay_end", "replay " + mcap.string() + " --start 17 --speed 8 --duration 2.5");
+  INFO(end.output);
+  REQUIRE(end.status == 0);
+  CHECK(end.output.find("replay: stopped at 19.99 s of 19.99 s") != std::string::npos);
+
+  // not a recording: an error naming the file, no window
+  const GuiRun bad = RunGui("replay_bad", "replay " + csv.string());
+  CHECK(bad.status != 0);
+  CHECK(bad.output.find(csv.string()) != std::string::npos);
 }
 
 TEST_CASE("--xr with no OpenXR runtime falls back to the window with one line saying why") {

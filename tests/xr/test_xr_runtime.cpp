@@ -353,7 +353,7 @@ TEST_CASE("snapshot --xr (EGL, no display): the two eyes as submitted, stereo go
 TEST_CASE("gui --xr: validated, the window mirrors the left eye; the runtime failing mid-session with the operator engaged") {
   const auto dir = avt::test::ScratchDir("xr_gui");
   const auto shot = dir / "shot.png";
-  const std::string gui = std::string(AVT_EXECUTABLE) + " gui --points 60000 --size 640x480 --xr-validation --screenshot " + shot.string();
+  const std::string gui = std::string(AVT_EXECUTABLE) + " gui --record " + (dir / "session.mcap").string() + " --points 60000 --size 640x480 --xr-validation --screenshot " + shot.string();
   {  // a plain run: the mirror shows the cell, the state's colour in it
     const Command c = Execute(gui + " --duration 2.5");
     INFO(c.output);
