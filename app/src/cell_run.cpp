@@ -27,6 +27,7 @@
 #include "avt/geometry/mesh_distance.h"
 #include "avt/kinematics/chain.h"
 #include "avt/kinematics/rpy.h"
+#include "avt/kinematics/visuals.h"
 #include "avt/plugin_host/cell_runtime.h"
 #ifdef AVT_HAVE_PCD
 #include "avt/geometry/abi_pose.h"
@@ -110,6 +111,58 @@ const char* SignalReason(int signal) {
 
 }  // namespace
 
+namespace {
+
+// The scene for the recording (/avteleop/scene): the robot's visual meshes in frames named after
+// their links (moved by /tf), the workpiece and the table at their configured poses in the base
+// frame (a registration that moves the workpiece is in the events, not in the scene yet)
+void AddScene(const config::CellConfig& cell, const kinematics::Chain& chain, record::SessionInfo* info) {
+  auto soup = [](const geometry::Mesh& mesh, const Eigen::Vector3f& scale) {
+    std::vector<Eigen::Vector3f> v;
+    v.reserve(3 * mesh.triangles.size());
+    for (const auto& t : mesh.triangles) {
+      for (int k = 0; k < 3; ++k) v.push_back(mesh.positions[t[static_cast<size_t>(k)]].cwiseProduct(scale));
+    }
+    return v;
+  };
+  auto visuals = std::make_shared<std::vector<kinematics::LinkVisual>>(
+      kinematics::LoadVisuals(cell.robot.urdf, chain, kinematics::PackagePaths::WithEnvironment(cell.robot.packages)));
+  for (size_t i = 0; i < visuals->size(); ++i) {
+    const auto& v = (*visuals)[i];
+    std::string frame = v.link;
+    for (const auto& f : info->moving_frames) {
+      if (f == frame) frame = v.link + "#" + std::to_string(i);  // a second visual on one link
+    }
+    info->moving_frames.push_back(frame);
+    record::SceneMesh m;
+    m.name = "robot/" + v.link;
+    m.frame = frame;
+    m.vertices = soup(geometry::LoadMesh(v.mesh), v.scale.cast<float>());
+    m.rgba = v.rgba;
+    info->scene.push_back(std::move(m));
+  }
+  auto fixed = [&](const std::string& name, const std::filesystem::path& file, const config::Placement& placement,
+                   std::array<float, 4> rgba) {
+    record::SceneMesh m;
+    m.name = name;
+    m.frame = info->base_frame;
+    m.X_FM = ToIsometry(placement);
+    m.vertices = soup(geometry::LoadMesh(file), Eigen::Vector3f::Ones());
+    m.rgba = rgba;
+    info->scene.push_back(std::move(m));
+  };
+  fixed("workpiece", cell.workpiece.mesh, cell.workpiece.X_BO, {175 / 255.0f, 185 / 255.0f, 200 / 255.0f, 1.0f});
+  if (cell.table) fixed("table", cell.table->mesh, cell.table->X_BO, {120 / 255.0f, 105 / 255.0f, 90 / 255.0f, 1.0f});
+  const int n = chain.num_joints();
+  info->moving_poses = [visuals, chain, n](const cell::PeriodRecord& r, std::vector<Eigen::Isometry3d>* poses) {
+    kinematics::JointVector q(n);
+    for (int i = 0; i < n; ++i) q[i] = i < r.joints ? r.q[static_cast<size_t>(i)] : 0.0;
+    kinematics::VisualPoses(chain, *visuals, q, poses);
+  };
+}
+
+}  // namespace
+
 CellRunSummary RunCell(const config::CellConfig& nominal_cell, const CellRunOptions& options,
                        const std::filesystem::path& log_file) {
   // where the workpiece really is (the simulated sensors see it there): the cell's plugins get the
@@ -188,6 +241,7 @@ CellRunSummary RunCell(const config::CellConfig& nominal_cell, const CellRunOpti
       info.cloud = &record_cloud;
     }
     info.metadata = {{"avteleop", AVT_VERSION_STRING}, {"cell", cell.name}, {"cell_file", cell.source.string()}};
+    AddScene(cell, chain, &info);
     std::string error;
     if (!session.Open(options.record_file, info, &error)) throw ConfigError(options.record_file.string(), "", error);
     journal.SetSink(&session);

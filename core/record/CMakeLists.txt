@@ -2,5 +2,4 @@
 # messages: ros2msg schemas, CDR), the log rebuilt from a recording (docs/RECORDING.md).
 avt_add_module(record
   SOURCES src/session_recorder.cpp src/recording.cpp
-  PUBLIC_DEPS avt::mcap avt::cell avt::base
-  PRIVATE_DEPS Eigen3::Eigen)
+  PUBLIC_DEPS avt::mcap avt::cell avt::base Eigen3::Eigen)

@@ -150,9 +150,59 @@ for (const { value: c } of clouds) {
   }
   cloudPoints += c.width;
 }
+// the scene: one MarkerArray at the start, a triangle list per mesh in the base frame or in a
+// frame /tf moves; placed by its frame's transform, the robot's meshes are around the tool and
+// the workpiece's vertices within reach of the tool where it came closest to the door
+const scenes = decoded.get("/avteleop/scene") ?? [];
+check(scenes.length === 1, `one scene message (${scenes.length})`);
+const rotate = (q, v) => {  // v rotated by the unit quaternion q
+  const { x, y, z, w } = q;
+  const tx = 2 * (y * v[2] - z * v[1]), ty = 2 * (z * v[0] - x * v[2]), tz = 2 * (x * v[1] - y * v[0]);
+  return [v[0] + w * tx + (y * tz - z * ty), v[1] + w * ty + (z * tx - x * tz), v[2] + w * tz + (x * ty - y * tx)];
+};
+const place = (t, p) => {
+  const r = rotate(t.rotation, p);
+  return [r[0] + t.translation.x, r[1] + t.translation.y, r[2] + t.translation.z];
+};
+let sceneTriangles = 0;
+if (scenes.length === 1) {
+  const markers = scenes[0].value.markers;
+  check(markers.length >= 3, `${markers.length} scene meshes`);
+  const tfs = decoded.get("/tf") ?? [];
+  const linkTf = tfs.find((m) => m.value.transforms.length > 1);
+  check(linkTf !== undefined, "/tf carries the robot's link frames");
+  const frames = new Map(linkTf ? linkTf.value.transforms.map((t) => [t.child_frame_id, t.transform]) : []);
+  const base = linkTf ? linkTf.value.transforms[0].header.frame_id : "";
+  const toolAt = linkTf ? linkTf.value.transforms[0].transform.translation : { x: 0, y: 0, z: 0 };
+  let nearestRobot = Infinity;
+  let workpiece = null;
+  for (const m of markers) {
+    check(m.type === 11 && m.points.length > 0 && m.points.length % 3 === 0, `marker ${m.ns}: a triangle list`);
+    const inBase = m.header.frame_id === base;
+    check(inBase || frames.has(m.header.frame_id), `marker ${m.ns}: frame ${m.header.frame_id} in /tf`);
+    sceneTriangles += m.points.length / 3;
+    const pose = { translation: m.pose.position, rotation: m.pose.orientation };
+    const frame = inBase ? { translation: { x: 0, y: 0, z: 0 }, rotation: { x: 0, y: 0, z: 0, w: 1 } } : frames.get(m.header.frame_id);
+    if (!frame) continue;
+    const world = m.points.map((p) => place(frame, place(pose, [p.x, p.y, p.z])));
+    if (m.ns.startsWith("robot/")) {
+      for (const w of world) nearestRobot = Math.min(nearestRobot, Math.hypot(w[0] - toolAt.x, w[1] - toolAt.y, w[2] - toolAt.z));
+    }
+    if (m.ns === "workpiece") workpiece = world;
+  }
+  check(nearestRobot < 0.05, `the robot's meshes ${nearestRobot.toFixed(3)} m from the tool`);
+  check(workpiece !== null, "the workpiece in the scene");
+  if (workpiece && periods.length) {
+    const closest = periods.reduce((a, b) => (b.value.d < a.value.d ? b : a)).value;
+    let nearest = Infinity;
+    for (const w of workpiece) nearest = Math.min(nearest, Math.hypot(w[0] - closest.pose[0], w[1] - closest.pose[1], w[2] - closest.pose[2]));
+    check(nearest < closest.d + 0.02, `the workpiece's vertices ${nearest.toFixed(4)} m from the tool at d = ${closest.d.toFixed(4)} m`);
+  }
+}
 console.log(
   `${file}: ${total} messages on ${reader.channelsById.size} channels in ${reader.chunkIndexes.length} chunks; ` +
     `${compared} periods equal to the CSV's rows; ${events.length} events; ${clouds.length} clouds ` +
-    `(${clouds.length ? Math.round(cloudPoints / clouds.length) : 0} points each); CRCs checked; ${failures} failures`,
+    `(${clouds.length ? Math.round(cloudPoints / clouds.length) : 0} points each); scene ${sceneTriangles} triangles; ` +
+    `CRCs checked; ${failures} failures`,
 );
 process.exit(failures ? 1 : 0);

@@ -48,6 +48,19 @@ const std::map<std::string, std::string>& Definitions() {
         "std_msgs/Header header\nuint32 height\nuint32 width\nsensor_msgs/PointField[] fields\nbool is_bigendian\n"
         "uint32 point_step\nuint32 row_step\nuint8[] data\nbool is_dense\n";
     d["tf2_msgs/msg/TFMessage"] = "geometry_msgs/TransformStamped[] transforms\n";
+    d["std_msgs/ColorRGBA"] = "float32 r\nfloat32 g\nfloat32 b\nfloat32 a\n";
+    d["builtin_interfaces/Duration"] = "int32 sec\nuint32 nanosec\n";
+    // Humble's Marker (Iron added textures and mesh files after mesh_resource; a reader takes the
+    // definition written here)
+    d["visualization_msgs/Marker"] =
+        "int32 ARROW=0\nint32 CUBE=1\nint32 SPHERE=2\nint32 CYLINDER=3\nint32 LINE_STRIP=4\nint32 LINE_LIST=5\n"
+        "int32 CUBE_LIST=6\nint32 SPHERE_LIST=7\nint32 POINTS=8\nint32 TEXT_VIEW_FACING=9\nint32 MESH_RESOURCE=10\n"
+        "int32 TRIANGLE_LIST=11\nint32 ADD=0\nint32 MODIFY=0\nint32 DELETE=2\nint32 DELETEALL=3\n"
+        "std_msgs/Header header\nstring ns\nint32 id\nint32 type\nint32 action\ngeometry_msgs/Pose pose\n"
+        "geometry_msgs/Vector3 scale\nstd_msgs/ColorRGBA color\nbuiltin_interfaces/Duration lifetime\n"
+        "bool frame_locked\ngeometry_msgs/Point[] points\nstd_msgs/ColorRGBA[] colors\nstring text\n"
+        "string mesh_resource\nbool mesh_use_embedded_materials\n";
+    d["visualization_msgs/msg/MarkerArray"] = "visualization_msgs/Marker[] markers\n";
     d["geometry_msgs/msg/PoseStamped"] = "std_msgs/Header header\ngeometry_msgs/Pose pose\n";
     d["geometry_msgs/msg/PointStamped"] = "std_msgs/Header header\ngeometry_msgs/Point point\n";
     d["geometry_msgs/msg/WrenchStamped"] = "std_msgs/Header header\ngeometry_msgs/Wrench wrench\n";
@@ -105,6 +118,10 @@ const std::map<std::string, std::vector<std::string>>& Dependencies() {
       {"rcl_interfaces/msg/Log", {"builtin_interfaces/Time"}},
       {"sensor_msgs/msg/PointCloud2", {"std_msgs/Header", "builtin_interfaces/Time", "sensor_msgs/PointField"}},
       {"avteleop_msgs/msg/PeriodState", {}},
+      {"visualization_msgs/msg/MarkerArray",
+       {"visualization_msgs/Marker", "std_msgs/Header", "builtin_interfaces/Time", "geometry_msgs/Pose",
+        "geometry_msgs/Point", "geometry_msgs/Quaternion", "geometry_msgs/Vector3", "std_msgs/ColorRGBA",
+        "builtin_interfaces/Duration"}},
   };
   return deps;
 }
@@ -238,6 +255,7 @@ bool SessionRecorder::Open(const std::filesystem::path& file, const SessionInfo&
   period_ = channel("avteleop_msgs/msg/PeriodState", "/avteleop/period");
   events_ = channel("rcl_interfaces/msg/Log", "/avteleop/events");
   if (info.cloud) cloud_ = channel("sensor_msgs/msg/PointCloud2", "/avteleop/cloud");
+  if (!info.scene.empty()) scene_ = channel("visualization_msgs/msg/MarkerArray", "/avteleop/scene");
   const auto now_ns = static_cast<uint64_t>(info.start_epoch_s * 1e9);
   for (const auto& path : info.attachments) {
     bool ok = false;
@@ -250,7 +268,51 @@ bool SessionRecorder::Open(const std::filesystem::path& file, const SessionInfo&
     *error = writer_.error();
     return false;
   }
+  PutScene();  // a disk that fills with it stops the recording as any later write would, not the run
   return true;
+}
+
+// The scene once, at t = 0: a TRIANGLE_LIST marker per mesh, frame-locked to its frame (Foxglove
+// and RViz draw the robot's with its links as /tf moves them; they keep a marker of lifetime 0)
+void SessionRecorder::PutScene() {
+  if (!scene_) return;
+  CdrWriter w;
+  w.U32(static_cast<uint32_t>(info_.scene.size()));
+  int32_t id = 0;
+  for (const SceneMesh& m : info_.scene) {
+    Header(&w, info_.start_epoch_s, m.frame);
+    w.String(m.name);
+    w.I32(id++);
+    w.I32(11);  // TRIANGLE_LIST
+    w.I32(0);   // ADD
+    const Eigen::Quaterniond q(m.X_FM.linear());
+    const Eigen::Vector3d p = m.X_FM.translation();
+    w.F64(p.x());
+    w.F64(p.y());
+    w.F64(p.z());
+    w.F64(q.x());
+    w.F64(q.y());
+    w.F64(q.z());
+    w.F64(q.w());
+    w.F64(1.0);
+    w.F64(1.0);
+    w.F64(1.0);
+    for (float c : m.rgba) w.F32(c);
+    w.I32(0);  // lifetime: forever
+    w.U32(0);
+    w.Bool(m.frame != info_.base_frame);
+    w.U32(static_cast<uint32_t>(m.vertices.size()));
+    for (const Eigen::Vector3f& v : m.vertices) {
+      w.F64(v.x());
+      w.F64(v.y());
+      w.F64(v.z());
+    }
+    w.U32(0);  // colors: the marker's
+    w.String("");
+    w.String("");
+    w.Bool(false);
+  }
+  Put(scene_, 0.0, w.bytes());
 }
 
 void SessionRecorder::Put(uint16_t channel, double t, const std::vector<uint8_t>& bytes) {
@@ -288,14 +350,32 @@ void SessionRecorder::OnRecord(const cell::PeriodRecord& r) {
     Put(joints_, r.t, w.bytes());
   }
   const Eigen::Quaterniond q = Rpy(r.pose[3], r.pose[4], r.pose[5]);
-  {
+  {  // the tool every period; the robot's link frames (the scene's) every scene_tf_every
+    const bool links = scene_ && info_.moving_poses && !info_.moving_frames.empty() &&
+                       records_ % static_cast<uint64_t>(std::max(1, info_.scene_tf_every)) == 0;
+    if (links) info_.moving_poses(r, &moving_);
+    const size_t n_links = links ? std::min(moving_.size(), info_.moving_frames.size()) : 0;
     CdrWriter w;
-    w.U32(1);
+    w.U32(static_cast<uint32_t>(1 + n_links));
     Header(&w, stamp, info_.base_frame);
     w.String(info_.tool_frame);
     PutPose(&w, r.pose, q);
+    for (size_t i = 0; i < n_links; ++i) {
+      Header(&w, stamp, info_.base_frame);
+      w.String(info_.moving_frames[i]);
+      const Eigen::Vector3d p = moving_[i].translation();
+      const Eigen::Quaterniond o(moving_[i].linear());
+      w.F64(p.x());
+      w.F64(p.y());
+      w.F64(p.z());
+      w.F64(o.x());
+      w.F64(o.y());
+      w.F64(o.z());
+      w.F64(o.w());
+    }
     Put(tf_, r.t, w.bytes());
   }
+  ++records_;
   {
     CdrWriter w;
     Header(&w, stamp, info_.base_frame);

@@ -21,6 +21,7 @@ class CdrWriter {
   void Bool(bool v) { U8(v ? 1 : 0); }
   void U32(uint32_t v) { Put(&v, 4); }
   void I32(int32_t v) { Put(&v, 4); }
+  void F32(float v) { Put(&v, 4); }
   void F64(double v) { Put(&v, 8); }
   void String(const char* s) {
     const size_t n = std::strlen(s);

@@ -15,14 +15,20 @@
 //                                                            host's and the plugins' messages (each event)
 //   /avteleop/cloud         sensor_msgs/msg/PointCloud2      vision's checked cloud (x y z, and each point's
 //                                                            distance to the model), decimated (cells with cameras)
+//   /avteleop/scene         visualization_msgs/msg/MarkerArray  the robot's link meshes, the workpiece and the
+//                                                            table as triangle lists, once at the start; the
+//                                                            robot's in their link frames, which /tf moves
+//                                                            (every scene_tf_every periods)
 // Attachments: the cell and scenario files as run. Metadata "avteleop": version, plugins, cell.
 //
 // A write error (a full disk) stops the recording, loudly, once; the run and its CSV log go on,
 // and every later message is counted as dropped. Nothing of this runs on the loop.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -30,7 +36,18 @@
 #include "avt/cell/vision_runtime.h"
 #include "avt/mcap/mcap.h"
 
+#include <Eigen/Geometry>
+
 namespace avt::record {
+
+// One mesh of the scene: a triangle soup (three vertices a triangle, m) placed by X_FM in frame F.
+struct SceneMesh {
+  std::string name;   // the marker's namespace: "robot/<link>", "workpiece", "table"
+  std::string frame;  // the base frame (fixed) or one of SessionInfo::moving_frames
+  Eigen::Isometry3d X_FM = Eigen::Isometry3d::Identity();
+  std::vector<Eigen::Vector3f> vertices;
+  std::array<float, 4> rgba{0.7f, 0.7f, 0.7f, 1.0f};
+};
 
 struct SessionInfo {
   std::vector<std::string> joint_names;
@@ -45,6 +62,12 @@ struct SessionInfo {
   cell::StampedCloudExchange* cloud = nullptr;
   double cloud_hz = 2.0;
   size_t cloud_points = 5000;
+  // the scene (empty: no /avteleop/scene), and the frames that move with the robot: their poses in
+  // the base frame at a period's joints, published on /tf every scene_tf_every periods
+  std::vector<SceneMesh> scene;
+  std::vector<std::string> moving_frames;
+  std::function<void(const cell::PeriodRecord&, std::vector<Eigen::Isometry3d>*)> moving_poses;
+  int scene_tf_every = 4;
   mcap::McapOptions options;
 };
 
@@ -74,7 +97,10 @@ class SessionRecorder : public cell::JournalSink {
   mcap::McapWriter writer_;
   SessionInfo info_;
   void PutCloud();
-  uint16_t joints_ = 0, tf_ = 0, pose_ = 0, reference_ = 0, wrench_ = 0, period_ = 0, events_ = 0, cloud_ = 0;
+  void PutScene();
+  uint16_t joints_ = 0, tf_ = 0, pose_ = 0, reference_ = 0, wrench_ = 0, period_ = 0, events_ = 0, cloud_ = 0, scene_ = 0;
+  uint64_t records_ = 0;
+  std::vector<Eigen::Isometry3d> moving_;
   double last_cloud_t_ = -1e9;
   uint64_t clouds_ = 0;
   uint64_t dropped_ = 0;
