@@ -231,6 +231,7 @@ CellRunSummary RunCell(const config::CellConfig& nominal_cell, const CellRunOpti
     for (int i = 0; i < chain.num_joints(); ++i) info.joint_names.push_back(chain.joint(i).name);
     info.base_frame = cell.robot.base_link;
     info.tool_frame = cell.robot.tip_link;
+    info.sensor_frame = cell.tool && !cell.tool->sensor_link.empty() ? cell.tool->sensor_link : cell.robot.tip_link;
     info.attachments = options.record_attachments;
     if (info.attachments.empty() && !cell.source.empty()) info.attachments.push_back(cell.source);
     info.start_epoch_s =

@@ -131,6 +131,18 @@ for (let i = 0; i < wanted.length && i < periods.length; i++) {
   if (failures > 20) break;
 }
 check(compared === wanted.length, `${compared} of ${wanted.length} rows compared`);
+// beyond the CSV: the raw F/T reading on its own channel, as in the period; the deadman
+const raw = decoded.get("/avteleop/wrench_raw") ?? [];
+const withRaw = periods.filter((p) => p.value.has_raw_wrench);
+check(Math.abs(raw.length - withRaw.length) <= slack && raw.length > 0, `${raw.length} raw wrenches, ${withRaw.length} periods with one`);
+for (let i = 0; i < Math.min(raw.length, withRaw.length); i++) {
+  const w = raw[i].value.wrench, p = withRaw[i].value;
+  if (!(w.force.z === p.raw_force[2] && w.torque.x === p.raw_torque[0] && raw[i].logTime === withRaw[i].logTime)) {
+    check(false, `raw wrench ${i}: ${w.force.z} vs the period's ${p.raw_force[2]}`);
+    break;
+  }
+}
+check(periods.some((p) => p.value.deadman) && periods.some((p) => !p.value.deadman), "the deadman held and released");
 check(events.some((e) => e.value.name === "supervisor"), "the supervisor's transitions in /avteleop/events");
 // vision's clouds: PointCloud2 with x y z distance as float32, every point finite, within the cell
 const clouds = decoded.get("/avteleop/cloud") ?? [];

@@ -239,6 +239,10 @@ TEST_CASE("a period's message holds the CSV row's every column and decodes back"
   r.has_vision = true;
   r.intrusion = true;
   r.fit_median = 0.0004;
+  r.deadman = true;
+  r.has_raw_wrench = true;
+  r.raw_force = {1.5, -2.5, -11.8};
+  r.raw_torque = {0.2, -0.1, 0.05};
   const auto bytes = EncodePeriodState(r);
   avt::cell::PeriodRecord back;
   REQUIRE(DecodePeriodState(bytes.data(), bytes.size(), &back));
@@ -253,8 +257,22 @@ TEST_CASE("a period's message holds the CSV row's every column and decodes back"
   CHECK(back.stylus == r.stylus);
   CHECK(back.fit_median == r.fit_median);
   CHECK(back.intrusion);
-  // cut short anywhere: refused, never read past the end
-  for (size_t n = 0; n < bytes.size(); ++n) CHECK(!DecodePeriodState(bytes.data(), n, &back));
+  CHECK(back.deadman);
+  CHECK(back.has_raw_wrench);
+  CHECK(back.raw_force == r.raw_force);
+  CHECK(back.raw_torque == r.raw_torque);
+  // a recording made before the fields beyond the CSV's (its message ends at fit_median) decodes
+  // with them off
+  const size_t older = bytes.size() - 2 - 6 * 8 - 6;  // two bools, six float64, the alignment before them
+  avt::cell::PeriodRecord old_back;
+  REQUIRE(DecodePeriodState(bytes.data(), older, &old_back));
+  CHECK(old_back.fit_median == r.fit_median);
+  CHECK(!old_back.deadman);
+  CHECK(!old_back.has_raw_wrench);
+  // cut short anywhere else: refused, never read past the end
+  for (size_t n = 0; n < bytes.size(); ++n) {
+    if (n != older) CHECK(!DecodePeriodState(bytes.data(), n, &back));
+  }
 }
 
 TEST_CASE("a recording read for playback: periods on the run's time, events, clouds, its cell; cut short, what it holds") {

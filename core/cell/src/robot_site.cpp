@@ -128,6 +128,14 @@ bool RobotSite::Sense(double t) {
   bool wrench_valid = runtime_.wrench_valid();
   faults_.Wrench(&wrench_valid);
   if (runtime_.wrench_read()) supervisor_.Feed(safety::Stream::kWrench, t, runtime_.wrench().stamp_s, wrench_valid);
+  raw_valid_ = wrench_valid;
+  if (wrench_valid) {
+    const auto& w = runtime_.wrench();
+    for (int i = 0; i < 3; ++i) {
+      raw_force_[static_cast<size_t>(i)] = w.force[i];
+      raw_torque_[static_cast<size_t>(i)] = w.torque[i];
+    }
+  }
   if (compensation_ && wrench_valid) {
     const auto& w = runtime_.wrench();
     if (compensation_->Update(t, Eigen::Vector3d(w.force[0], w.force[1], w.force[2]),
@@ -268,6 +276,10 @@ bool RobotSite::FillRecord(double t, PeriodRecord* r) {
   r->fit_median = r->has_vision ? vision_->fit_median() : 0.0;
   r->has_haptic_force = false;
   r->has_device = false;
+  r->deadman = have_command_ && deadman_;
+  r->has_raw_wrench = raw_valid_;
+  r->raw_force = raw_force_;
+  r->raw_torque = raw_torque_;
   ++stats_.rows;
   if (contact_valid_) stats_.max_force_n = std::max(stats_.max_force_n, r->force_normal);
   const double period = runtime_.controller_period_s();

@@ -96,7 +96,12 @@ const std::map<std::string, std::string>& Definitions() {
         "float64 wall_penetration\n"
         "bool has_vision\n"
         "bool intrusion\n"
-        "float64 fit_median\n";
+        "float64 fit_median\n"
+        "# beyond the CSV's columns (recordings before these fields end at fit_median)\n"
+        "bool deadman           # the operator's deadman as the robot's site received it\n"
+        "bool has_raw_wrench\n"
+        "float64[3] raw_force   # N, the F/T sensor's reading in its own frame, before compensation\n"
+        "float64[3] raw_torque  # N m\n";
     return d;
   }();
   return defs;
@@ -193,6 +198,10 @@ std::vector<uint8_t> EncodePeriodState(const cell::PeriodRecord& r) {
   w.Bool(r.has_vision);
   w.Bool(r.intrusion);
   w.F64(r.fit_median);
+  w.Bool(r.deadman);
+  w.Bool(r.has_raw_wrench);
+  w.F64Array(r.raw_force.data(), 3);
+  w.F64Array(r.raw_torque.data(), 3);
   return w.bytes();
 }
 
@@ -232,6 +241,12 @@ bool DecodePeriodState(const uint8_t* data, size_t size, cell::PeriodRecord* out
   r.has_vision = c.Bool();
   r.intrusion = c.Bool();
   r.fit_median = c.F64();
+  if (c.ok() && !c.AtEnd()) {  // a recording with the fields beyond the CSV's
+    r.deadman = c.Bool();
+    r.has_raw_wrench = c.Bool();
+    c.F64Array(r.raw_force.data(), 3);
+    c.F64Array(r.raw_torque.data(), 3);
+  }
   if (!c.ok()) return false;
   *out = r;
   return true;
@@ -252,6 +267,7 @@ bool SessionRecorder::Open(const std::filesystem::path& file, const SessionInfo&
   pose_ = channel("geometry_msgs/msg/PoseStamped", "/avteleop/tool_pose");
   reference_ = channel("geometry_msgs/msg/PointStamped", "/avteleop/reference");
   if (info.has_wrench) wrench_ = channel("geometry_msgs/msg/WrenchStamped", "/avteleop/wrench");
+  if (info.has_wrench) wrench_raw_ = channel("geometry_msgs/msg/WrenchStamped", "/avteleop/wrench_raw");
   period_ = channel("avteleop_msgs/msg/PeriodState", "/avteleop/period");
   events_ = channel("rcl_interfaces/msg/Log", "/avteleop/events");
   if (info.cloud) cloud_ = channel("sensor_msgs/msg/PointCloud2", "/avteleop/cloud");
@@ -394,6 +410,13 @@ void SessionRecorder::OnRecord(const cell::PeriodRecord& r) {
     w.F64Array(r.force.data(), 3);
     w.F64Array(r.torque.data(), 3);
     Put(wrench_, r.t, w.bytes());
+  }
+  if (r.has_raw_wrench && wrench_raw_) {  // as the sensor gave it, in its frame
+    CdrWriter w;
+    Header(&w, stamp, info_.sensor_frame);
+    w.F64Array(r.raw_force.data(), 3);
+    w.F64Array(r.raw_torque.data(), 3);
+    Put(wrench_raw_, r.t, w.bytes());
   }
   Put(period_, r.t, EncodePeriodState(r));
 }

@@ -43,6 +43,11 @@ struct PeriodRecord {
   bool has_vision = false;               // the cell has depth cameras
   bool intrusion = false;
   double fit_median = 0.0;               // m
+  // the recording's, not the CSV's (docs/RECORDING.md)
+  bool deadman = false;                  // the operator's deadman as the robot's site last received it
+  bool has_raw_wrench = false;           // the F/T sensor's reading this period, before compensation
+  std::array<double, 3> raw_force{};     // N, in the sensor's frame
+  std::array<double, 3> raw_torque{};    // N m
 };
 
 // Sets `record.state` from its parts (static or short text), commas and newlines replaced: the loop's

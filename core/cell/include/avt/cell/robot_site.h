@@ -13,6 +13,7 @@
 // state, holds, faults, state changes: reasons are static text, messages go to the Journal's rings.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <optional>
 
@@ -110,6 +111,8 @@ class RobotSite {
   // the compensated F/T reading
   Eigen::Vector3d contact_ = Eigen::Vector3d::Zero();
   bool contact_valid_ = false;
+  bool raw_valid_ = false;                    // the F/T reading of this period, as the sensor gave it
+  std::array<double, 3> raw_force_{}, raw_torque_{};
   // the operator's latest command
   OperatorCommand command_;
   bool have_command_ = false;

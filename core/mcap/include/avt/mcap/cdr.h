@@ -68,6 +68,7 @@ class CdrReader {
     at_ = 4;
   }
   bool ok() const { return ok_; }
+  bool AtEnd() const { return at_ >= n_; }  // every byte read (a message of an older, shorter type)
   uint8_t U8() { uint8_t v = 0; Get(&v, 1); return v; }
   bool Bool() { return U8() != 0; }
   uint32_t U32() { uint32_t v = 0; Get(&v, 4); return v; }

@@ -9,8 +9,11 @@
 //   /avteleop/tool_pose     geometry_msgs/msg/PoseStamped
 //   /avteleop/reference     geometry_msgs/msg/PointStamped   the operator's reference p_ref
 //   /avteleop/wrench        geometry_msgs/msg/WrenchStamped  the compensated F/T (when the cell has one)
+//   /avteleop/wrench_raw    geometry_msgs/msg/WrenchStamped  the sensor's reading before compensation, in
+//                                                            its own frame (sensor_frame)
 //   /avteleop/period        avteleop_msgs/msg/PeriodState    the whole period: {d, n}, the state and
-//                                                            indicator, haptic force, stylus, ... (= a CSV row)
+//                                                            indicator, haptic force, stylus, ... (a CSV row,
+//                                                            and the deadman and raw wrench beyond it)
 //   /avteleop/events        rcl_interfaces/msg/Log           state transitions with their reasons, the
 //                                                            host's and the plugins' messages (each event)
 //   /avteleop/cloud         sensor_msgs/msg/PointCloud2      vision's checked cloud (x y z, and each point's
@@ -53,6 +56,7 @@ struct SessionInfo {
   std::vector<std::string> joint_names;
   std::string base_frame = "base_link";
   std::string tool_frame = "tool";
+  std::string sensor_frame = "ft_sensor";  // the F/T sensor's link (the raw wrench's frame)
   std::vector<std::filesystem::path> attachments;  // the cell and scenario files
   mcap::StringMap metadata;                              // version, plugins, ...
   double start_epoch_s = 0.0;                      // the wall clock at the run's t = 0 (the messages' time base)
@@ -98,7 +102,7 @@ class SessionRecorder : public cell::JournalSink {
   SessionInfo info_;
   void PutCloud();
   void PutScene();
-  uint16_t joints_ = 0, tf_ = 0, pose_ = 0, reference_ = 0, wrench_ = 0, period_ = 0, events_ = 0, cloud_ = 0, scene_ = 0;
+  uint16_t joints_ = 0, tf_ = 0, pose_ = 0, reference_ = 0, wrench_ = 0, wrench_raw_ = 0, period_ = 0, events_ = 0, cloud_ = 0, scene_ = 0;
   uint64_t records_ = 0;
   std::vector<Eigen::Isometry3d> moving_;
   double last_cloud_t_ = -1e9;
