@@ -243,6 +243,7 @@ CellRunSummary RunCell(const config::CellConfig& nominal_cell, const CellRunOpti
     }
     info.metadata = {{"avteleop", AVT_VERSION_STRING}, {"cell", cell.name}, {"cell_file", cell.source.string()}};
     AddScene(cell, chain, &info);
+    info.options.compression = options.record_compression == "none" ? "" : options.record_compression;
     std::string error;
     if (!session.Open(options.record_file, info, &error)) throw ConfigError(options.record_file.string(), "", error);
     journal.SetSink(&session);

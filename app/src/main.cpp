@@ -41,7 +41,8 @@ constexpr const char* kUsage = R"(usage: avteleop [COMMAND] [OPTIONS]
 
 commands:
   run [--headless] [--cell FILE | --scenario FILE] [--out DIR] [--log FILE.csv]
-      [--duration S] [--realtime] [--record-clouds DIR] [--record F.mcap] [--allow-faults]
+      [--duration S] [--realtime] [--record-clouds DIR] [--record F.mcap]
+      [--record-compression zstd|lz4|none] [--allow-faults]
                          the main job on a cell (default: the embedded simulated cell): its
                          plugins in closed loop, in simulated time, logged to DIR/log.csv
                          (default 60 s). With a display and without --headless or a scenario it
@@ -52,7 +53,7 @@ commands:
                          --realtime paces the run to the wall clock. --record-clouds writes
                          every depth camera's frames to DIR/<camera>/<n>.pcd (org.avteleop.pcd
                          replays them). --record writes the run as MCAP (Foxglove opens it;
-                         docs/RECORDING.md). Exit 3 when a device or the link faulted (a
+                         docs/RECORDING.md), its chunks zstd (default), lz4 or uncompressed. Exit 3 when a device or the link faulted (a
                          watchdog stopped the robot) or a plugin stopped, unless --allow-faults
                          or the scenario injects faults ([[faults]]). (default command)
   reach [--cell FILE] [--out DIR]
@@ -76,6 +77,7 @@ commands:
                          --size per eye, default the runtime's), docs/XR.md.
   gui [--cell FILE] [--duration S] [--inject T:KEY[:up],...] [--screenshot F.png]
       [--screenshot-at T] [--points N] [--size WxH] [--log FILE.csv] [--record F.mcap | --no-record]
+      [--record-compression zstd|lz4|none]
       [--xr [--xr-validation] [--xr-size WxH] [--xr-fail-after N]]
       [--station [--domain N] [--interface IF] [--peer ADDR]... [--wait S]]
                          the desktop GUI on a cell with a haptic device (default: the
@@ -96,7 +98,7 @@ commands:
                          (its file, if on this machine) or --cell. T: s from the recording's start.
   cell [--cell FILE | --scenario FILE] [--duration S] [--wait S] [--domain N]
        [--interface IF] [--peer ADDR]... [--cloud-mbps M] [--log FILE.csv] [--out DIR]
-       [--record F.mcap]
+       [--record F.mcap] [--record-compression zstd|lz4|none]
                          the robot's site alone (headless, on the wall clock): the devices, the
                          controller, the supervisor and vision, taking the operator's commands
                          over DDS from `avteleop station` (docs/DEPLOYMENT.md). It waits up to
@@ -136,6 +138,13 @@ struct Args {
 std::string TakeValue(Args& args, const std::string& option) {
   if (args.empty()) UsageError(option + " needs a value");
   return args.take();
+}
+
+// --record-compression: the recording's chunks
+std::string TakeCompression(Args& args, const std::string& option) {
+  const std::string v = TakeValue(args, option);
+  if (v != "zstd" && v != "lz4" && v != "none") UsageError(option + ": zstd, lz4 or none, not '" + v + "'");
+  return v;
 }
 
 double TakeNumber(Args& args, const std::string& option, double lo, double hi) {
@@ -276,6 +285,7 @@ int Gui(Args& args, const std::string& cell_default, const std::string& replay_f
       cell_given = true;
     } else if (a == "--duration") o.duration = TakeNumber(args, a, 0.1, 36000.0);
     else if (a == "--record" && replay_file.empty()) o.record_file = TakeValue(args, a);
+    else if (a == "--record-compression" && replay_file.empty()) o.record_compression = TakeCompression(args, a);
     else if (a == "--no-record" && replay_file.empty()) record = false;
     else if (a == "--speed" && !replay_file.empty()) replay.speed = TakeNumber(args, a, 0.01, 100.0);
     else if (a == "--start" && !replay_file.empty()) replay.position = TakeNumber(args, a, 0.0, 1e7);
@@ -499,7 +509,7 @@ int Run(Args& args, bool reach_only) {
   std::string out_dir = reach_only ? "avteleop-out/reach" : "avteleop-out/headless-demo";
   double duration = 60.0;
   bool duration_given = false;
-  std::string scenario_file, log_file, record_dir, record_file;
+  std::string scenario_file, log_file, record_dir, record_file, record_compression = "zstd";
   bool realtime = false;
   bool headless = false;
   bool cell_given = false;
@@ -517,6 +527,7 @@ int Run(Args& args, bool reach_only) {
     else if (a == "--realtime" && !reach_only) realtime = true;
     else if (a == "--record-clouds" && !reach_only) record_dir = TakeValue(args, a);
     else if (a == "--record" && !reach_only) record_file = TakeValue(args, a);
+    else if (a == "--record-compression" && !reach_only) record_compression = TakeCompression(args, a);
     else if (a == "--allow-faults" && !reach_only) allow_faults = true;
     else if (a == "--out") out_dir = TakeValue(args, a);
     else if (a == "--duration" && !reach_only) {
@@ -568,6 +579,7 @@ int Run(Args& args, bool reach_only) {
   options.realtime = realtime;
   options.record_dir = record_dir;
   options.record_file = record_file;
+  options.record_compression = record_compression;
   options.record_attachments = {cell_file};
   if (!scenario_file.empty()) options.record_attachments.push_back(scenario_file);
   options.stop_signal = &g_stop_signal;
@@ -585,7 +597,7 @@ int Site(Args& args, bool station) {
   std::string cell_file = avt::config::DefaultCellConfigPath().string(), scenario_file, log_file;
   std::string out_dir = "avteleop-out/cell";
   avt::app::SiteRunOptions site;
-  std::string record_file;
+  std::string record_file, record_compression = "zstd";
   bool duration_given = false;
   while (!args.empty()) {
     const std::string a = args.take();
@@ -602,6 +614,7 @@ int Site(Args& args, bool station) {
     else if (a == "--peer") site.link.peers.push_back(TakeValue(args, a));
     else if (a == "--cloud-mbps" && !station) site.link.cloud_mbps = TakeNumber(args, a, 0.0, 10000.0);
     else if (a == "--record" && !station) record_file = TakeValue(args, a);
+    else if (a == "--record-compression" && !station) record_compression = TakeCompression(args, a);
     else UsageError(std::string(name) + ": unknown option '" + a + "'");
   }
   if (station && scenario_file.empty()) {
@@ -646,6 +659,7 @@ int Site(Args& args, bool station) {
   const std::filesystem::path log =
       log_file.empty() ? std::filesystem::path(out_dir) / "log.csv" : std::filesystem::path(log_file);
   options.record_file = record_file;
+  options.record_compression = record_compression;
   options.record_attachments = {cell_file};
   if (!scenario_file.empty()) options.record_attachments.push_back(scenario_file);
   const auto summary = avt::app::RunCellSite(cell, options, site, log);

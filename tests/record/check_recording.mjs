@@ -16,6 +16,7 @@ import { readFileSync } from "node:fs";
 import { McapIndexedReader, McapStreamReader } from "@mcap/core";
 import { crc32 } from "@foxglove/crc";
 import { decompress } from "fzstd";
+import lz4 from "lz4js";
 import { parse } from "@foxglove/rosmsg";
 import { MessageReader } from "@foxglove/rosmsg2-serialization";
 
@@ -30,7 +31,14 @@ const check = (ok, what) => {
     console.error(`FAIL: ${what}`);
   }
 };
-const decompressHandlers = { zstd: (data, size) => decompress(data, new Uint8Array(Number(size))) };
+const decompressHandlers = {
+  zstd: (data, size) => decompress(data, new Uint8Array(Number(size))),
+  lz4: (data, size) => {
+    const out = lz4.decompress(data, Number(size));
+    check(out.length === Number(size), `an LZ4 chunk of ${out.length} bytes, ${size} stated`);
+    return out;
+  },
+};
 
 const readable = {
   size: async () => BigInt(bytes.byteLength),
@@ -39,6 +47,8 @@ const readable = {
 const reader = await McapIndexedReader.Initialize({ readable, decompressHandlers });
 check(reader.header.profile === "ros2", `profile '${reader.header.profile}'`);
 check(reader.chunkIndexes.length > 0, "chunk indexes");
+const compression = modes.includes("--lz4") ? "lz4" : "zstd";
+check(reader.chunkIndexes.every((c) => c.compression === compression), `every chunk ${compression}`);
 const stats = reader.statistics;
 check(stats !== undefined, "statistics in the summary");
 

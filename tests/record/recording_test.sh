@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The recording, checked by software nobody here wrote, and its failure modes:
 #   1. experiment 1 recorded: @mcap/core reads it (indexes, summary, CRCs), Foxglove's ROS 2
-#      parser decodes every message, the periods equal the CSV log's rows; a vision scenario's
+#      parser decodes every message, the periods equal the CSV log's rows (zstd chunks, and LZ4
+#      chunks read by lz4js); the scene and the raw wrench are checked too; a vision scenario's
 #      recording holds its clouds (PointCloud2, decoded and checked point by point);
 #   2. a --realtime run killed with SIGKILL mid-run: `avteleop recover` makes the file whole, and
 #      it holds every period older than 1 s before the kill (the CSV's last row stands for it);
@@ -21,8 +22,8 @@ if ! command -v node >/dev/null; then
   echo "SKIPPED: node is not installed (the reference MCAP reader is TypeScript: @mcap/core)"
   exit 77
 fi
-packages=(@mcap/core@2 fzstd@0.1 @foxglove/rosmsg@5 @foxglove/rosmsg2-serialization@2 @foxglove/crc@0.0.3)
-if [[ ! -d $js/node_modules/@mcap/core || ! -d $js/node_modules/@foxglove/rosmsg2-serialization ]]; then
+packages=(@mcap/core@2 fzstd@0.1 lz4js@0.2 @foxglove/rosmsg@5 @foxglove/rosmsg2-serialization@2 @foxglove/crc@0.0.3)
+if [[ ! -d $js/node_modules/@mcap/core || ! -d $js/node_modules/@foxglove/rosmsg2-serialization || ! -d $js/node_modules/lz4js ]]; then
   if ! timeout 180 npm install --prefix "$js" --no-audit --no-fund --loglevel=error "${packages[@]}" >"$work/npm.log" 2>&1; then
     echo "SKIPPED: npm cannot install ${packages[*]} (no registry?):"
     tail -5 "$work/npm.log"
@@ -42,6 +43,12 @@ node "$js/check_recording.mjs" "$work/run.mcap" "$work/run.csv" || fail "the ref
 "$avteleop" report "$work/run.mcap" --out "$work/report" >"$work/report.out" 2>&1 || fail "report of the recording"
 "$avteleop" report "$work/run.csv" --out "$work/report_csv" >/dev/null 2>&1 || fail "report of the CSV"
 cmp -s "$work/report/summary.json" "$work/report_csv/summary.json" || fail "the recording's report differs from the CSV's"
+
+# 1a. LZ4 chunks, read with the JS LZ4 decoder lz4js
+"$avteleop" run --headless --scenario "$scenario" --duration 10 --record "$work/lz4.mcap" --record-compression lz4 \
+  --log "$work/lz4.csv" --out "$work" >"$work/lz4.out" 2>&1 || fail "the lz4-recorded run exited $?"
+grep "recording" "$work/lz4.out"
+node "$js/check_recording.mjs" "$work/lz4.mcap" "$work/lz4.csv" --lz4 || fail "the reference reader on LZ4 chunks"
 
 # 1b. a cell with cameras: vision's clouds too
 "$avteleop" run --headless --scenario "$src/assets/scenarios/vision_no_intrusion.toml" --duration 4 \

@@ -74,7 +74,8 @@ TEST_CASE("CRC-32 is zlib's") {
 
 TEST_CASE("a file written is read back whole: schemas, channels, messages in order, attachments, metadata, summary") {
   const auto dir = avt::test::ScratchDir("record_roundtrip");
-  for (const std::string compression : {"zstd", ""}) {
+  for (const std::string compression : {"zstd", "lz4", ""}) {
+    CAPTURE(compression);
     const auto file = Sample(dir, 1000, compression);
     McapContent c;
     std::string error;
@@ -103,7 +104,9 @@ TEST_CASE("a file written is read back whole: schemas, channels, messages in ord
 
 TEST_CASE("a file cut short at any byte gives every message of its whole chunks; recovered, it is complete") {
   const auto dir = avt::test::ScratchDir("record_truncated");
-  const auto file = Sample(dir, 400);
+  for (const std::string compression : {"zstd", "lz4"}) {
+  CAPTURE(compression);
+  const auto file = Sample(dir, 400, compression);
   const auto bytes = ReadBytes(file);
   McapContent whole;
   std::string error;
@@ -139,6 +142,31 @@ TEST_CASE("a file cut short at any byte gives every message of its whole chunks;
   CHECK(r.messages.size() == whole.messages.size());
   CHECK(r.attachments.size() == 1);
   for (size_t i = 0; i < r.messages.size(); ++i) CHECK(r.messages[i].sequence == whole.messages[i].sequence);
+  }
+}
+
+TEST_CASE("an LZ4 chunk that is damaged anywhere stops the reading there; nothing crashes") {
+  const auto dir = avt::test::ScratchDir("record_lz4_damaged");
+  const auto file = Sample(dir, 400, "lz4");
+  const auto bytes = ReadBytes(file);
+  McapContent whole;
+  std::string error;
+  REQUIRE(McapRead(file, &whole, &error));
+  int stopped = 0, flips = 0;
+  for (size_t at = 100; at < bytes.size(); at += 53) {
+    auto damaged = bytes;
+    damaged[at] ^= 0x5a;
+    const auto f = dir / "damaged.mcap";
+    WriteBytes(f, damaged.data(), damaged.size());
+    McapContent c;
+    if (!McapRead(f, &c, &error)) continue;  // the header itself: not MCAP
+    ++flips;
+    REQUIRE(c.messages.size() <= whole.messages.size());
+    for (size_t i = 0; i < c.messages.size(); ++i) CHECK(c.messages[i].data == whole.messages[i].data);
+    if (!c.stopped.empty()) ++stopped;
+  }
+  MESSAGE(flips << " damaged files, " << stopped << " stopped early with a reason");
+  CHECK(stopped > flips / 2);
 }
 
 TEST_CASE("a corrupted chunk stops the reading there, saying where; not MCAP at all is an error") {

@@ -2,6 +2,7 @@
 
 #include <fcntl.h>
 #include <unistd.h>
+#include <lz4frame.h>
 #include <zstd.h>
 
 #include <array>
@@ -124,8 +125,8 @@ bool McapWriter::Emit(const std::vector<uint8_t>& bytes) {
 bool McapWriter::Open(const std::filesystem::path& file, const McapOptions& options) {
   path_ = file;
   options_ = options;
-  if (options_.compression != "zstd" && !options_.compression.empty()) {
-    return Fail("compression '" + options_.compression + "' is not supported (zstd or none)");
+  if (options_.compression != "zstd" && options_.compression != "lz4" && !options_.compression.empty()) {
+    return Fail("compression '" + options_.compression + "' is not supported (zstd, lz4 or none)");
   }
   std::error_code ec;
   if (file.has_parent_path()) std::filesystem::create_directories(file.parent_path(), ec);
@@ -205,6 +206,15 @@ bool McapWriter::FlushChunk() {
     compressed.resize(ZSTD_compressBound(chunk_.size()));
     const size_t n = ZSTD_compress(compressed.data(), compressed.size(), chunk_.data(), chunk_.size(), options_.zstd_level);
     if (ZSTD_isError(n)) return Fail(std::string("zstd: ") + ZSTD_getErrorName(n));
+    compressed.resize(n);
+    records = &compressed;
+  } else if (options_.compression == "lz4") {
+    LZ4F_preferences_t prefs{};
+    prefs.frameInfo.contentSize = chunk_.size();
+    prefs.compressionLevel = options_.lz4_level;
+    compressed.resize(LZ4F_compressFrameBound(chunk_.size(), &prefs));
+    const size_t n = LZ4F_compressFrame(compressed.data(), compressed.size(), chunk_.data(), chunk_.size(), &prefs);
+    if (LZ4F_isError(n)) return Fail(std::string("lz4: ") + LZ4F_getErrorName(n));
     compressed.resize(n);
     records = &compressed;
   }
@@ -412,6 +422,31 @@ uint16_t McapContent::ChannelOf(const std::string& topic) const {
 
 namespace {
 
+// An LZ4 frame of n bytes that must give exactly `size` bytes: false for anything else (a frame
+// cut short, garbage, more or less output, bytes left over)
+bool Lz4Decompress(const uint8_t* in, uint64_t n, uint64_t size, std::vector<uint8_t>* out) {
+  LZ4F_dctx* dctx = nullptr;
+  if (LZ4F_isError(LZ4F_createDecompressionContext(&dctx, LZ4F_VERSION))) return false;
+  out->resize(size);
+  size_t in_at = 0, out_at = 0;
+  bool ok = true, done = false;
+  while (ok && !done) {
+    size_t in_left = n - in_at, out_left = size - out_at;
+    const size_t hint = LZ4F_decompress(dctx, out->data() + out_at, &out_left, in + in_at, &in_left, nullptr);
+    in_at += in_left;
+    out_at += out_left;
+    if (LZ4F_isError(hint)) {
+      ok = false;
+    } else if (hint == 0) {
+      done = true;  // the frame's end
+    } else if (in_left == 0 && out_left == 0) {
+      ok = false;   // no progress: cut short, or the output is full before the frame ends
+    }
+  }
+  LZ4F_freeDecompressionContext(dctx);
+  return ok && in_at == n && out_at == size;
+}
+
 // The records of a chunk (or of the data section) into `out`; false with `why` at the first bad one.
 // What the data end and the footer say, for the checks of a complete file
 struct SectionEnd {
@@ -505,8 +540,14 @@ bool ReadRecords(const uint8_t* data, size_t size, uint64_t base_offset, McapCon
             *consumed = at;
             return false;
           }
+        } else if (compression == "lz4") {
+          if (uncompressed_size > (1ull << 32) || !Lz4Decompress(r.here(), n, uncompressed_size, &plain)) {
+            *why = "a chunk that does not decompress" + where(at);
+            *consumed = at;
+            return false;
+          }
         } else {
-          *why = "a chunk compressed with '" + compression + "' (this reader: zstd or none)" + where(at);
+          *why = "a chunk compressed with '" + compression + "' (this reader: zstd, lz4 or none)" + where(at);
           *consumed = at;
           return false;
         }

@@ -94,6 +94,7 @@ struct CellRunOptions {
   // `record_attachments` (the cell and scenario files) in it
   std::filesystem::path record_file;
   std::vector<std::filesystem::path> record_attachments;
+  std::string record_compression = "zstd";  // the chunks': "zstd", "lz4" or "none"
 };
 
 // How long a stopping run goes on for the robot to come to rest (s of cell time).

@@ -51,6 +51,7 @@ struct GuiOptions {
   // turns it off), with `record_attachments`
   std::filesystem::path record_file;
   std::vector<std::filesystem::path> record_attachments;
+  std::string record_compression = "zstd";
 };
 
 struct GuiResult {

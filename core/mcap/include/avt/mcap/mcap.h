@@ -31,8 +31,9 @@ using StringMap = std::vector<std::pair<std::string, std::string>>;
 struct McapOptions {
   std::string profile = "ros2";     // the header's profile (ros2: ros2msg schemas, CDR messages)
   std::string library = "avteleop";
-  std::string compression = "zstd"; // "zstd" or "" (none)
+  std::string compression = "zstd"; // "zstd", "lz4" (LZ4 frames) or "" (none)
   int zstd_level = 3;
+  int lz4_level = 0;                 // 0: LZ4's fast mode; 3-12: LZ4 HC
   size_t chunk_bytes = 1u << 20;    // a chunk is closed at this many uncompressed bytes ...
   // ... or this much log time, or this long open (wall clock): 0.9 s, so that with a writer that
   // looks every 50 ms (the journal's) no message is more than 1 s older than its chunk on disk
