@@ -111,12 +111,8 @@ const char* SignalReason(int signal) {
 
 }  // namespace
 
-namespace {
-
-// The scene for the recording (/avteleop/scene): the robot's visual meshes in frames named after
-// their links (moved by /tf), the workpiece and the table at their configured poses in the base
-// frame (a registration that moves the workpiece is in the events, not in the scene yet)
-void AddScene(const config::CellConfig& cell, const kinematics::Chain& chain, record::SessionInfo* info) {
+// (a registration that moves the workpiece is in the events, not in the scene yet)
+void AddRecordingScene(const config::CellConfig& cell, const kinematics::Chain& chain, record::SessionInfo* info) {
   auto soup = [](const geometry::Mesh& mesh, const Eigen::Vector3f& scale) {
     std::vector<Eigen::Vector3f> v;
     v.reserve(3 * mesh.triangles.size());
@@ -160,8 +156,6 @@ void AddScene(const config::CellConfig& cell, const kinematics::Chain& chain, re
     kinematics::VisualPoses(chain, *visuals, q, poses);
   };
 }
-
-}  // namespace
 
 CellRunSummary RunCell(const config::CellConfig& nominal_cell, const CellRunOptions& options,
                        const std::filesystem::path& log_file) {
@@ -242,7 +236,7 @@ CellRunSummary RunCell(const config::CellConfig& nominal_cell, const CellRunOpti
       info.cloud = &record_cloud;
     }
     info.metadata = {{"avteleop", AVT_VERSION_STRING}, {"cell", cell.name}, {"cell_file", cell.source.string()}};
-    AddScene(cell, chain, &info);
+    AddRecordingScene(cell, chain, &info);
     info.options.compression = options.record_compression == "none" ? "" : options.record_compression;
     std::string error;
     if (!session.Open(options.record_file, info, &error)) throw ConfigError(options.record_file.string(), "", error);

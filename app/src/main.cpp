@@ -106,11 +106,13 @@ commands:
                          the scenario's, else 60). A scenario gives the cell's side of it (the
                          workpiece's placement, objects, faults); its operator is the station's.
   station --scenario FILE [--duration S] [--wait S] [--domain N] [--interface IF]
-          [--peer ADDR]...
+          [--peer ADDR]... [--record F.mcap] [--record-compression zstd|lz4|none]
                          the operator's site alone: the scenario's scripted operator at the stylus
                          (the cell's haptic device, if it has one), Eq. (10) from the cell's state,
                          commands to `avteleop cell` over DDS. --domain, --interface and --peer
-                         override the cell's [link] on both programs.
+                         override the cell's [link] on both programs. --record: the station's
+                         side as MCAP (each cell status as taken, the stylus, the deadman,
+                         the haptic force).
   fk [--cell FILE] Q1 .. QN
                          the tool pose p = [x y z roll pitch yaw] (m, rad) at joint values (rad)
   plugins                list the plugin files found (file, id, kind, ABI version)
@@ -361,14 +363,24 @@ int Gui(Args& args, const std::string& cell_default, const std::string& replay_f
       std::printf("[avteleop] station: %llu commands sent, %llu cell statuses taken, the cell restarted %d time(s), "
                   "silent %d time(s)\n", static_cast<unsigned long long>(s.commands_sent),
                   static_cast<unsigned long long>(s.statuses_received), s.cell_restarts, s.silences);
+      if (!s.record_summary.empty()) {
+        std::fprintf(s.record_error.empty() ? stdout : stderr, "[avteleop] station: %s%s\n",
+                     s.record_error.empty() ? "" : "error: ", s.record_summary.c_str());
+      }
     };
   }
 #else
   if (station) UsageError("gui --station: this build has no DDS link (Cyclone DDS)");
 #endif
-  if (station) record = false;  // the station's session is recorded by the cell (avteleop cell --record)
   if (record && o.record_file.empty()) o.record_file = NewSessionFile();
   if (!record) o.record_file.clear();
+#ifdef AVT_HAVE_DDS
+  if (station) {  // the station's side of the session (the cell records its own: avteleop cell --record)
+    site.record_file = o.record_file;
+    site.record_compression = o.record_compression;
+    site.record_attachments = {station_cell->source};
+  }
+#endif
   if (!o.record_file.empty()) {
     o.record_attachments = {o.cell.empty() ? avt::config::DefaultCellConfigPath().parent_path() / "teleoperation.toml" : o.cell};
     std::printf("[avteleop] gui: recording the session to %s (--no-record: none)\n", o.record_file.c_str());
@@ -613,8 +625,8 @@ int Site(Args& args, bool station) {
     else if (a == "--interface") site.link.interface = TakeValue(args, a);
     else if (a == "--peer") site.link.peers.push_back(TakeValue(args, a));
     else if (a == "--cloud-mbps" && !station) site.link.cloud_mbps = TakeNumber(args, a, 0.0, 10000.0);
-    else if (a == "--record" && !station) record_file = TakeValue(args, a);
-    else if (a == "--record-compression" && !station) record_compression = TakeCompression(args, a);
+    else if (a == "--record") record_file = TakeValue(args, a);
+    else if (a == "--record-compression") record_compression = TakeCompression(args, a);
     else UsageError(std::string(name) + ": unknown option '" + a + "'");
   }
   if (station && scenario_file.empty()) {
@@ -640,6 +652,9 @@ int Site(Args& args, bool station) {
     if (!scenario.has_operator) {
       throw avt::ConfigError(scenario_file, "operator", "the station needs the scenario's [operator] script");
     }
+    site.record_file = record_file;
+    site.record_compression = record_compression;
+    site.record_attachments = {cell_file, scenario_file};
     const auto s = avt::app::RunStation(cell, &scenario.operator_script, site);
     std::printf("[avteleop] station: ran %.2f s: %llu commands sent, %llu cell statuses taken (%llu rejected), the cell "
                 "restarted %d time(s), silent %d time(s) (longest %.3f s), largest haptic force %.2f N\n",
@@ -654,7 +669,12 @@ int Site(Args& args, bool station) {
                   static_cast<unsigned long long>(s.clouds), s.clouds ? static_cast<double>(s.cloud_points) / s.clouds : 0.0,
                   static_cast<unsigned long long>(s.cloud_chunks_lost));
     }
-    return s.stopped_by_signal ? 128 + s.stopped_by_signal : 0;
+    if (!s.record_summary.empty()) {
+      std::fprintf(s.record_error.empty() ? stdout : stderr, "[avteleop] station: %s%s\n",
+                   s.record_error.empty() ? "" : "error: ", s.record_summary.c_str());
+    }
+    if (s.stopped_by_signal) return 128 + s.stopped_by_signal;
+    return s.record_error.empty() ? 0 : 1;
   }
   const std::filesystem::path log =
       log_file.empty() ? std::filesystem::path(out_dir) / "log.csv" : std::filesystem::path(log_file);

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdio>
 #include <memory>
+#include <optional>
 #include <stdexcept>
 #include <thread>
 
@@ -16,6 +17,9 @@
 #include "avt/geometry/mesh.h"
 #include "avt/geometry/mesh_distance.h"
 #include "avt/kinematics/chain.h"
+#include "avt/kinematics/rpy.h"
+#include "avt/base/version.h"
+#include "avt/record/session_recorder.h"
 #include "avt/link/dds_link.h"
 #include "avt/plugin_host/cell_runtime.h"
 #include "placement.h"
@@ -204,6 +208,27 @@ StationRunSummary RunStation(const config::CellConfig& cell, const config::Opera
   std::printf("[avteleop] station: the robot cell is there\n");
   std::fflush(stdout);
 
+  // the station's recording: each cell status as taken here, the operator's side beside it
+  std::optional<kinematics::Chain> chain;
+  record::SessionRecorder session;
+  if (!site.record_file.empty()) {
+    chain.emplace(kinematics::Chain::FromUrdfFile(cell.robot.urdf, cell.robot.base_link, cell.robot.tip_link, cell.robot.joints));
+    record::SessionInfo info;
+    for (int i = 0; i < chain->num_joints(); ++i) info.joint_names.push_back(chain->joint(i).name);
+    info.base_frame = cell.robot.base_link;
+    info.tool_frame = cell.robot.tip_link;
+    info.attachments = site.record_attachments;
+    info.start_epoch_s = std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+    info.has_wrench = false;  // the station has the cell's compensated force (in the period), not the sensor
+    info.metadata = {{"avteleop", AVT_VERSION_STRING}, {"cell", cell.name}, {"cell_file", cell.source.string()},
+                     {"site", "station"}};
+    AddRecordingScene(cell, *chain, &info);
+    info.options.compression = site.record_compression == "none" ? "" : site.record_compression;
+    std::string error;
+    if (!session.Open(site.record_file, info, &error)) throw ConfigError(site.record_file.string(), "", error);
+    journal.SetSink(&session);
+  }
+
   // the cameras' cloud from the cell, gathered by the link, to the GUI (or only counted)
   std::atomic<bool> cloud_quit{false};
   uint64_t cloud_points = 0;
@@ -281,6 +306,32 @@ StationRunSummary RunStation(const config::CellConfig& cell, const config::Opera
         frame.reason = f.reason;  // valid until the next status: the GUI copies the frame at once
         on_period(frame);
       }
+      if (chain) {  // the status as a period of the station's recording (no allocation)
+        if (cell::PeriodRecord* r = journal.ClaimRecord()) {
+          const cell::CellFeedback& f = op.feedback();
+          *r = scratch;  // the operator's columns: the device force, Eq. (10)'s, the wall
+          r->t = t;
+          r->joints = std::min<int>(f.joints, chain->num_joints());
+          kinematics::JointVector q(chain->num_joints());
+          q.setZero();
+          for (int i = 0; i < r->joints; ++i) q[i] = r->q[static_cast<size_t>(i)] = f.q[static_cast<size_t>(i)];
+          const auto pose = kinematics::PoseVector(chain->ForwardKinematics(q));
+          for (int i = 0; i < 6; ++i) r->pose[static_cast<size_t>(i)] = pose[i];
+          r->d = f.d;
+          r->indicator = f.state;
+          cell::SetRecordState(r, "station:", f.reason[0] ? f.reason : (f.feedback ? "driving" : "not driving"));
+          r->has_force = true;
+          for (int i = 0; i < 3; ++i) r->force[static_cast<size_t>(i)] = f.force[i];
+          r->force_normal = f.force.norm();
+          r->has_stylus = op.anchored();
+          for (int i = 0; i < 3; ++i) {
+            r->stylus[static_cast<size_t>(i)] = op.command().stylus[i];
+            r->p_ref[static_cast<size_t>(i)] = op.command().stylus[i];
+          }
+          r->deadman = op.command().deadman;
+          journal.CommitRecord();
+        }
+      }
       last_status_t = t;
       if (silence_from >= 0.0) {
         journal.Message(t, AVT_LOG_INFO, "station", "the robot cell is heard again", nullptr);
@@ -297,6 +348,11 @@ StationRunSummary RunStation(const config::CellConfig& cell, const config::Opera
   if (silence_from >= 0.0) summary.longest_silence_s = std::max(summary.longest_silence_s, now - silence_from);
   runtime.Deactivate();
   journal.Finish();
+  if (chain) {
+    session.Close();
+    summary.record_summary = session.Summary();
+    if (session.failed()) summary.record_error = session.error();
+  }
   summary.wall_s = std::chrono::duration<double>(Clock::now() - pace_start).count();
   const link::DdsLinkStats s = dds.stats();
   summary.commands_sent = s.sent;

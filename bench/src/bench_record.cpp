@@ -8,6 +8,7 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <string>
 #include <vector>
 
 #include "avt/app/cell_run.h"
@@ -24,7 +25,8 @@ struct Result {
   std::vector<double> periods_s;
 };
 
-Result Run(const std::filesystem::path& scenario_file, bool realtime, double duration, const std::filesystem::path& record) {
+Result Run(const std::filesystem::path& scenario_file, bool realtime, double duration, const std::filesystem::path& record,
+           const std::string& compression = "zstd") {
   const auto scenario = config::LoadScenarioConfig(scenario_file);
   const auto cell = config::LoadCellConfig(scenario.cell);
   app::CellRunOptions options;
@@ -32,6 +34,7 @@ Result Run(const std::filesystem::path& scenario_file, bool realtime, double dur
   options.realtime = realtime;
   if (duration > 0.0) options.duration_s = duration;
   options.record_file = record;
+  options.record_compression = compression;
   options.record_attachments = {scenario.cell, scenario_file};
   Result r;
   r.periods_s.reserve(static_cast<size_t>(options.duration_s * 100.0) + 16);
@@ -47,17 +50,19 @@ Result Run(const std::filesystem::path& scenario_file, bool realtime, double dur
   return r;
 }
 
-void Size(const char* name, const std::filesystem::path& scenario) {
+void Size(const char* name, const std::filesystem::path& scenario, const std::string& compression) {
   const auto file = std::filesystem::temp_directory_path() / "avteleop-bench-record.mcap";
-  const Result r = Run(scenario, false, 0.0, file);
+  const auto start = std::chrono::steady_clock::now();
+  const Result r = Run(scenario, false, 0.0, file, compression);
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   const double minutes = r.summary.simulated_s / 60.0;
   std::printf("%-28s %6.1f s run: %s\n", name, r.summary.simulated_s, r.summary.record_summary.c_str());
   const double file_mb = static_cast<double>(r.summary.record_bytes) / 1e6;
   const double raw_mb = static_cast<double>(r.summary.record_message_bytes) / 1e6;
-  std::printf("%-28s %.2f MB per minute of run (the file), %.2f MB/min of messages before compression, zstd "
-              "ratio %.2f; %llu messages\n",
-              "", file_mb / minutes, raw_mb / minutes, raw_mb / std::max(1e-9, file_mb),
-              static_cast<unsigned long long>(r.summary.record_messages));
+  std::printf("%-28s %s: %.2f MB per minute of run (the file), %.2f MB/min of messages before compression, "
+              "ratio %.2f; %llu messages; the whole run in simulated time %.2f s of wall time\n",
+              "", compression.c_str(), file_mb / minutes, raw_mb / minutes, raw_mb / std::max(1e-9, file_mb),
+              static_cast<unsigned long long>(r.summary.record_messages), wall);
 }
 
 void Loop(const char* name, const std::filesystem::path& scenario, bool record) {
@@ -75,11 +80,11 @@ void Loop(const char* name, const std::filesystem::path& scenario, bool record) 
 }  // namespace
 
 int BenchRecord() {
-  std::printf("record: a run as MCAP (zstd chunks of <= 1 s, ros2msg/CDR messages)\n");
+  std::printf("record: a run as MCAP (zstd, lz4 or uncompressed chunks of <= 1 s, ros2msg/CDR messages)\n");
   std::printf("machine: %u hardware threads\n", std::thread::hardware_concurrency());
   const std::filesystem::path scenarios = std::filesystem::path(AVT_SOURCE_DIR) / "assets/scenarios";
-  Size("experiment 1", scenarios / "experiment1_three_points.toml");
-  Size("vision, no intrusion", scenarios / "vision_no_intrusion.toml");
+  for (const char* compression : {"zstd", "lz4", "none"}) Size("experiment 1", scenarios / "experiment1_three_points.toml", compression);
+  for (const char* compression : {"zstd", "lz4"}) Size("vision, no intrusion", scenarios / "vision_no_intrusion.toml", compression);
   Loop("vision, no intrusion (30 s)", scenarios / "vision_no_intrusion.toml", false);
   Loop("vision, no intrusion (30 s)", scenarios / "vision_no_intrusion.toml", true);
   return 0;

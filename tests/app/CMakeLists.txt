@@ -5,7 +5,7 @@ target_compile_definitions(test_app PRIVATE AVT_EXECUTABLE="$<TARGET_FILE:avtele
 
 # the two programs in network namespaces, joined by avt-wire (tests/link), where DDS is built
 if(TARGET avt_link)
-  avt_add_test(test_sites SOURCES test_sites.cpp DEPS avt::render avt::safety)
+  avt_add_test(test_sites SOURCES test_sites.cpp DEPS avt::render avt::safety avt::record)
   add_dependencies(test_sites avteleop avt-wire)
   # two real-time programs on 2 cores: alone, so neither they nor the wall-clock GUI tests starve
   set_tests_properties(test_sites PROPERTIES RUN_SERIAL TRUE)

@@ -21,6 +21,7 @@
 
 #include <doctest/doctest.h>
 
+#include "avt/record/recording.h"
 #include "avt/render/image.h"
 #include "avt/safety/supervisor.h"
 #include "processes.h"
@@ -85,9 +86,12 @@ std::vector<std::string> CellSite(const Namespaces& ns, const std::string& scena
                            "--wait", "20", "--interface", "vc", "--domain", "7", "--log", log.string()});
 }
 
-std::vector<std::string> StationSite(const Namespaces& ns, const std::string& scenario, double duration) {
-  return ns.In(ns.station(), {Bin("avteleop"), "station", "--scenario", scenario, "--duration",
-                              std::to_string(duration), "--wait", "20", "--interface", "vs", "--domain", "7"});
+std::vector<std::string> StationSite(const Namespaces& ns, const std::string& scenario, double duration,
+                                     const std::filesystem::path& record = {}) {
+  std::vector<std::string> args = {Bin("avteleop"), "station", "--scenario", scenario, "--duration",
+                                   std::to_string(duration), "--wait", "20", "--interface", "vs", "--domain", "7"};
+  if (!record.empty()) args.insert(args.end(), {"--record", record.string()});
+  return ns.In(ns.station(), args);
 }
 
 #define REQUIRE_NAMESPACES(ns)                                                           \
@@ -252,7 +256,7 @@ TEST_CASE("two sites: a restarted cell is announced at the station, which anchor
   const auto dir = avt::test::ScratchDir("sites_cell_restart");
   const std::string scenario = Scenario("experiment1_three_points");
   const auto wire = StartWire(ns, 0.002, 0.0, 0.0, dir / "wire.out");
-  Process station(StationSite(ns, scenario, 25.0), dir / "station.out");
+  Process station(StationSite(ns, scenario, 25.0, dir / "station.mcap"), dir / "station.out");
   {
     Process cell(CellSite(ns, scenario, 30.0, dir / "cell1.csv"), dir / "cell1.out");
     REQUIRE(cell.WaitFor("near -> engaged", 25.0));
@@ -278,6 +282,33 @@ TEST_CASE("two sites: a restarted cell is announced at the station, which anchor
   CHECK(commanded);
   station.Kill(SIGTERM);
   CHECK(station.Wait(10.0) == 128 + SIGTERM);
+  // the station's recording (closed whole on SIGTERM): both cells' statuses as it took them, the
+  // operator's deadman and haptic force beside them, and what it announced
+  avt::record::Recording rec;
+  std::string error;
+  REQUIRE_MESSAGE(avt::record::LoadRecording(dir / "station.mcap", &rec, &error), error);
+  CHECK(rec.note.empty());
+  MESSAGE("the station's recording: " << rec.periods.size() << " statuses over " << rec.end() - rec.start() << " s, "
+                                      << rec.events.size() << " events");
+  CHECK(rec.periods.size() > 500);
+  bool engaged = false, deadman = false, haptic = false;
+  for (const auto& p : rec.periods) {
+    engaged = engaged || p.indicator == avt::safety::State::kEngaged;
+    deadman = deadman || p.deadman;
+    haptic = haptic || (p.has_haptic_force && std::abs(p.haptic_force[2]) + std::abs(p.haptic_force[0]) > 0.0);
+    CHECK(std::string(p.state).rfind("station:", 0) == 0);
+  }
+  CHECK(engaged);  // the first cell, driven
+  CHECK(deadman);
+  CHECK(haptic);
+  auto said = [&](const std::string& text) {
+    for (const auto& e : rec.events) {
+      if (e.text.find(text) != std::string::npos) return true;
+    }
+    return false;
+  };
+  CHECK(said("the robot cell is silent"));
+  CHECK(said("the robot cell restarted"));
 }
 
 TEST_CASE("two sites: the desktop GUI as the station drives the cell, and shows it from its status") {
@@ -292,7 +323,7 @@ TEST_CASE("two sites: the desktop GUI as the station drives the cell, and shows 
   // the deadman at 1 s, forward (w) from 2 s to 4 s
   Process gui({"/usr/bin/xvfb-run", "-a", "-s", "-screen 0 1280x800x24", Bin("avteleop"), "gui", "--station",
                "--domain", domain, "--duration", "7", "--points", "20000", "--inject", "1:space,2:w,4:w:up",
-               "--screenshot", png.string()},
+               "--screenshot", png.string(), "--record", (dir / "station.mcap").string()},
               dir / "gui.out");
   const int gui_status = gui.Wait(60.0);
   const int cell_status = cell.Wait(30.0);

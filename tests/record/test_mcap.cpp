@@ -392,3 +392,15 @@ TEST_CASE("a recording read for playback: periods on the run's time, events, clo
   CHECK(!avt::record::LoadRecording(junk, &partial, &error));
   CHECK(error.find(junk.string()) != std::string::npos);
 }
+
+TEST_CASE("a chunk claiming more than it can hold is refused before anything is allocated for it") {
+  // the fuzzer's finding (2026-12-20): an LZ4 chunk of 60 bytes saying it holds ~1 GB; before the
+  // bound, the reader allocated and zeroed it (a timeout under the fuzzer, memory on a device)
+  const auto file = avt::test::SourceDir() / "tests/fuzz/corpus/fuzz_mcap/lz4_claims_4gib.mcap";
+  McapContent c;
+  std::string error;
+  REQUIRE_MESSAGE(McapRead(file, &c, &error), error);
+  CHECK(!c.complete);
+  CHECK(c.stopped.find("a chunk that says it holds 989855939 bytes (this reader: at most 67108864)") != std::string::npos);
+  CHECK(c.messages.size() == 7);  // the chunk before it
+}

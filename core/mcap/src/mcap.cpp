@@ -422,6 +422,8 @@ uint16_t McapContent::ChannelOf(const std::string& topic) const {
 
 namespace {
 
+constexpr uint64_t kMaxChunkBytes = 64ull << 20;  // 64 MiB uncompressed
+
 // An LZ4 frame of n bytes that must give exactly `size` bytes: false for anything else (a frame
 // cut short, garbage, more or less output, bytes left over)
 bool Lz4Decompress(const uint8_t* in, uint64_t n, uint64_t size, std::vector<uint8_t>* out) {
@@ -529,19 +531,33 @@ bool ReadRecords(const uint8_t* data, size_t size, uint64_t base_offset, McapCon
         const uint64_t n = r.U64();
         if (!r.ok() || n > r.left()) { record_ok = false; break; }
         std::vector<uint8_t> plain;
+        // what a chunk may say it holds before anything is allocated for it: at most kMaxChunkBytes
+        // (ours: 1 MiB and one message past it), for zstd what its frame header says too, for LZ4
+        // no more than the format can expand (255:1). A 4 GiB claim in 60 bytes (the fuzzer,
+        // 2026-12-20) was allocated and zeroed before this.
+        if (!compression.empty() && uncompressed_size > kMaxChunkBytes) {
+          *why = "a chunk that says it holds " + std::to_string(uncompressed_size) + " bytes (this reader: at most " +
+                 std::to_string(kMaxChunkBytes) + ")" + where(at);
+          *consumed = at;
+          return false;
+        }
         if (compression.empty()) {
           plain.assign(r.here(), r.here() + n);
         } else if (compression == "zstd") {
-          if (uncompressed_size > (1ull << 32)) { record_ok = false; break; }
-          plain.resize(uncompressed_size);
-          const size_t got = ZSTD_decompress(plain.data(), plain.size(), r.here(), n);
-          if (ZSTD_isError(got) || got != uncompressed_size) {
+          const unsigned long long framed = ZSTD_getFrameContentSize(r.here(), n);
+          bool ok = framed == uncompressed_size;
+          if (ok) {
+            plain.resize(uncompressed_size);
+            const size_t got = ZSTD_decompress(plain.data(), plain.size(), r.here(), n);
+            ok = !ZSTD_isError(got) && got == uncompressed_size;
+          }
+          if (!ok) {
             *why = "a chunk that does not decompress" + where(at);
             *consumed = at;
             return false;
           }
         } else if (compression == "lz4") {
-          if (uncompressed_size > (1ull << 32) || !Lz4Decompress(r.here(), n, uncompressed_size, &plain)) {
+          if (uncompressed_size > 255 * n + 64 || !Lz4Decompress(r.here(), n, uncompressed_size, &plain)) {
             *why = "a chunk that does not decompress" + where(at);
             *consumed = at;
             return false;

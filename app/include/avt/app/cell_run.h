@@ -26,6 +26,8 @@
 #include "avt/cell/vision_runtime.h"
 #include "avt/config/cell_config.h"
 #include "avt/config/scenario_config.h"
+#include "avt/kinematics/chain.h"
+#include "avt/record/session_recorder.h"
 #include "avt/render/renderer.h"
 
 namespace avt::app {
@@ -96,6 +98,10 @@ struct CellRunOptions {
   std::vector<std::filesystem::path> record_attachments;
   std::string record_compression = "zstd";  // the chunks': "zstd", "lz4" or "none"
 };
+
+// The recording's scene (/avteleop/scene): the robot's visual meshes in frames named after their
+// links (moved by /tf), the workpiece and the table at their configured poses.
+void AddRecordingScene(const config::CellConfig& cell, const kinematics::Chain& chain, record::SessionInfo* info);
 
 // How long a stopping run goes on for the robot to come to rest (s of cell time).
 inline constexpr double kStopGraceS = 2.0;

@@ -29,6 +29,11 @@ struct SiteRunOptions {
   double wait_s = 60.0;      // s to wait for the other site before giving up (exit 1)
   LinkOverrides link;
   const volatile std::sig_atomic_t* stop_signal = nullptr;
+  // the station's side recorded as MCAP (`avteleop station --record F.mcap`, docs/RECORDING.md):
+  // each cell status as the station took it, with the operator's stylus, deadman and haptic force
+  std::filesystem::path record_file;
+  std::string record_compression = "zstd";
+  std::vector<std::filesystem::path> record_attachments;
 };
 
 // The robot's site: RunCell with the operator's commands from the network, after the station is
@@ -50,6 +55,7 @@ struct StationRunSummary {
   // clocks synchronised)
   link::DelayFigures status_delay;
   uint64_t clouds = 0, cloud_points = 0, cloud_chunks_lost = 0;  // the cameras' cloud received whole
+  std::string record_summary, record_error;  // the station's recording (empty: none)
 };
 
 // The operator's site: the scenario's scripted operator at the stylus (headless), or a person at
