@@ -257,9 +257,14 @@ GuiResult RunGui(Platform& platform, const GuiOptions& o) {
     v.y() += (input.Down(Key::kLeft) ? 1.0 : 0.0) - (input.Down(Key::kRight) ? 1.0 : 0.0) - input.stick_x;
     v.z() += (input.Down(Key::kUp) ? 1.0 : 0.0) - (input.Down(Key::kDown) ? 1.0 : 0.0) + input.lift;
     ReplayControl* replay = o.replay;
+    // play / pause; play at the end starts over
+    auto toggle_play = [&] {
+      if (replay->paused.load() && replay->position.load() >= replay->end) replay->seek.store(replay->start);
+      replay->paused.store(!replay->paused.load());
+    };
     if (replay) {  // the keys drive the timeline; nothing moves a robot
       v.setZero();
-      if (input.Pressed(Key::kDeadman)) replay->paused.store(!replay->paused.load());
+      if (input.Pressed(Key::kDeadman)) toggle_play();
       if (input.Pressed(Key::kLeft)) replay->seek.store(std::max(replay->start, replay->position.load() - 5.0));
       if (input.Pressed(Key::kRight)) replay->seek.store(std::min(replay->end, replay->position.load() + 5.0));
       if (input.Pressed(Key::kSpeed100)) replay->speed.store(1.0);
@@ -399,9 +404,7 @@ GuiResult RunGui(Platform& platform, const GuiOptions& o) {
       }
       ImGui::SameLine();
       ImGui::Text("of %.1f s", replay->end);
-      if (ImGui::Button(replay->paused.load() ? "play [space]" : "pause [space]", ImVec2(120, 30))) {
-        replay->paused.store(!replay->paused.load());
-      }
+      if (ImGui::Button(replay->paused.load() ? "play [space]" : "pause [space]", ImVec2(120, 30))) toggle_play();
       ImGui::SameLine();
       const float speeds[] = {0.25f, 0.5f, 1.0f, 2.0f, 4.0f, 8.0f};
       const char* speed_names[] = {"0.25x", "0.5x", "1x", "2x", "4x", "8x"};

@@ -138,6 +138,17 @@ TEST_CASE("a recording replayed in the GUI: the scene at a time, seeking, speed,
   INFO(end.output);
   REQUIRE(end.status == 0);
   CHECK(end.output.find("replay: stopped at 19.99 s of 19.99 s") != std::string::npos);
+  // play at the end starts over: space at 2 s (the end reached by then), 0.5 s more at 8x
+  const GuiRun again =
+      RunGui("replay_again", "replay " + mcap.string() + " --start 17 --speed 8 --duration 2.5 --inject 2.0:space,2.1:space:up");
+  INFO(again.output);
+  REQUIRE(again.status == 0);
+  const auto at = again.output.find("replay: stopped at ");
+  REQUIRE(at != std::string::npos);
+  const double stopped = std::stod(again.output.substr(at + 19));
+  MESSAGE("started over at the end: stopped at " << stopped << " s");
+  CHECK(stopped > 0.5);
+  CHECK(stopped < 15.0);
 
   // not a recording: an error naming the file, no window
   const GuiRun bad = RunGui("replay_bad", "replay " + csv.string());
