@@ -147,7 +147,20 @@ Eigen::Quaterniond Rpy(double roll, double pitch, double yaw) {
          Eigen::AngleAxisd(roll, Eigen::Vector3d::UnitX());
 }
 
-// geometry_msgs Point/Vector3 then Quaternion: the tool's pose in a Transform or a Pose
+// geometry_msgs Point/Vector3 then Quaternion: a rigid transform as a Transform or a Pose
+void PutIsometry(CdrWriter* w, const Eigen::Isometry3d& X) {
+  const Eigen::Vector3d p = X.translation();
+  const Eigen::Quaterniond q(X.linear());
+  w->F64(p.x());
+  w->F64(p.y());
+  w->F64(p.z());
+  w->F64(q.x());
+  w->F64(q.y());
+  w->F64(q.z());
+  w->F64(q.w());
+}
+
+// the same for the tool's pose (x y z, and its orientation as a quaternion)
 void PutPose(CdrWriter* w, const std::array<double, 6>& pose, const Eigen::Quaterniond& q) {
   w->F64Array(pose.data(), 3);
   w->F64(q.x());
@@ -301,15 +314,7 @@ void SessionRecorder::PutScene() {
     w.I32(id++);
     w.I32(11);  // TRIANGLE_LIST
     w.I32(0);   // ADD
-    const Eigen::Quaterniond q(m.X_FM.linear());
-    const Eigen::Vector3d p = m.X_FM.translation();
-    w.F64(p.x());
-    w.F64(p.y());
-    w.F64(p.z());
-    w.F64(q.x());
-    w.F64(q.y());
-    w.F64(q.z());
-    w.F64(q.w());
+    PutIsometry(&w, m.X_FM);
     w.F64(1.0);
     w.F64(1.0);
     w.F64(1.0);
@@ -379,15 +384,7 @@ void SessionRecorder::OnRecord(const cell::PeriodRecord& r) {
     for (size_t i = 0; i < n_links; ++i) {
       Header(&w, stamp, info_.base_frame);
       w.String(info_.moving_frames[i]);
-      const Eigen::Vector3d p = moving_[i].translation();
-      const Eigen::Quaterniond o(moving_[i].linear());
-      w.F64(p.x());
-      w.F64(p.y());
-      w.F64(p.z());
-      w.F64(o.x());
-      w.F64(o.y());
-      w.F64(o.z());
-      w.F64(o.w());
+      PutIsometry(&w, moving_[i]);
     }
     Put(tf_, r.t, w.bytes());
   }

@@ -108,15 +108,9 @@ class CdrReader {
   }
 
  private:
-  void Get(void* out, size_t n) {
+  void Get(void* out, size_t n) {  // a primitive of n bytes, aligned to n from the encapsulation's end
     while (ok_ && (at_ - 4) % n) ++at_;
-    if (!ok_ || at_ > n_ || n > n_ - at_) {
-      ok_ = false;
-      std::memset(out, 0, n);
-      return;
-    }
-    std::memcpy(out, d_ + at_, n);
-    at_ += n;
+    Raw(out, n);
   }
   const uint8_t* d_;
   size_t n_;
