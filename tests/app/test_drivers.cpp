@@ -7,6 +7,7 @@
 #include <fstream>
 #include <regex>
 #include <string>
+#include <vector>
 
 #include <doctest/doctest.h>
 
@@ -98,8 +99,20 @@ void Experiment1(double cycle) {
   const auto dir = avt::test::ScratchDir(cycle == 0.004 ? "drivers_experiment1_4ms" : "drivers_experiment1_12ms");
   const std::string scenario = Scenario("experiment1_three_points");
   const std::string cell = Cell(dir, cycle);
-  const DriverRun run = Run(dir, cell, scenario, 95.0,
-                            {"rsi", "--cycle", cycle == 0.004 ? "0.004" : "0.012", "netft"});
+  const std::vector<std::string> sim = {"rsi", "--cycle", cycle == 0.004 ? "0.004" : "0.012", "netft"};
+  DriverRun run = Run(dir, cell, scenario, 95.0, sim);
+  // A stall of this PC past the cell's silence window is a fault the cell must stop on, and does;
+  // it says nothing of the drivers. Seen in CI (2026-12-20): the RSI thread's slowest answer 95 ms,
+  // the robot-state watchdog at 27 s, on an idle machine. The evidence is the plugin's own slowest
+  // answer (from the kernel's arrival stamp): past the window, the run is repeated once.
+  const double window_ms = kSilenceCycles * cycle * 1e3;
+  std::smatch slowest;
+  if (run.host_status == 3 && std::regex_search(run.host, slowest, std::regex(R"(slowest ([0-9.]+) ms)")) &&
+      std::stod(slowest[1].str()) > window_ms) {
+    MESSAGE("this PC stalled: the RSI thread's slowest answer " << slowest[1].str() << " ms, past the " << window_ms
+                                                               << " ms silence window; the run is repeated once");
+    run = Run(dir, cell, scenario, 95.0, sim);
+  }
   INFO("host:\n" << run.host << "\nsimulators:\n" << run.sim);
   REQUIRE(run.host_status == 0);
   const Experiment1Figures drivers = Figures(avt::test::ReadCsvLog(dir / "log.csv"));
