@@ -7,6 +7,7 @@
 #include <csignal>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <limits>
 #include <memory>
 #include <optional>
@@ -110,6 +111,28 @@ const char* SignalReason(int signal) {
 }
 
 }  // namespace
+
+CellFrameState FrameFromRecord(const cell::PeriodRecord& r) {
+  CellFrameState s;
+  s.t = r.t;
+  s.joints = std::min<int>(r.joints, static_cast<int>(s.q.size()));
+  for (int i = 0; i < s.joints; ++i) s.q[static_cast<size_t>(i)] = r.q[static_cast<size_t>(i)];
+  s.tool = Eigen::Vector3d(r.pose[0], r.pose[1], r.pose[2]);
+  s.indicator = static_cast<int>(r.indicator);
+  s.has_stylus = r.has_stylus;
+  s.stylus = Eigen::Vector3d(r.stylus[0], r.stylus[1], r.stylus[2]);
+  s.d = r.d;
+  s.phi_d = r.phi_d;
+  s.force = r.has_force ? r.force_normal : 0.0;
+  s.device_force = Eigen::Vector3d(r.device_force[0], r.device_force[1], r.device_force[2]);
+  // the supervisor's reason is in the record's state ("holding:<why>") while it holds the robot
+  // after a stop; in the other states the GUI shows none
+  const bool stopped = r.indicator == safety::State::kStopped || r.indicator == safety::State::kCollision;
+  s.reason = stopped && std::strncmp(r.state, "holding:", 8) == 0 ? r.state + 8 : "";
+  s.holding = std::strncmp(r.state, "holding", 7) == 0;
+  s.intrusion = r.intrusion;
+  return s;
+}
 
 // (a registration that moves the workpiece is in the events, not in the scene yet)
 void AddRecordingScene(const config::CellConfig& cell, const kinematics::Chain& chain, record::SessionInfo* info) {
@@ -328,22 +351,12 @@ CellRunSummary RunCell(const config::CellConfig& nominal_cell, const CellRunOpti
     if (!pipeline.Finish()) continue;
     if (!options.realtime) journal.Drain();
     if (options.on_period) {
-      const cell::PeriodRecord& r = robot_site.last_record();
-      CellFrameState frame;
+      CellFrameState frame = FrameFromRecord(robot_site.last_record());
       frame.t = t;
-      frame.joints = std::min<int>(r.joints, static_cast<int>(frame.q.size()));
-      for (int i = 0; i < frame.joints; ++i) frame.q[static_cast<size_t>(i)] = r.q[static_cast<size_t>(i)];
-      frame.tool = robot_site.kinematics().tool;
-      frame.indicator = static_cast<int>(r.indicator);
-      frame.has_stylus = r.has_stylus;
-      frame.stylus = robot_site.stylus();
-      frame.d = r.d;
-      frame.phi_d = r.phi_d;
-      frame.force = r.has_force ? r.force_normal : 0.0;
-      if (operator_site) frame.device_force = operator_site->haptic_output().force;
+      // the live parts the robot site's record does not carry
+      frame.device_force = operator_site ? operator_site->haptic_output().force : Eigen::Vector3d::Zero();
       frame.reason = robot_site.supervisor().output().reason;
       frame.holding = robot_site.holding();
-      frame.intrusion = r.intrusion;
       options.on_period(frame);
     }
   }

@@ -138,7 +138,6 @@ GuiResult RunGui(Platform& platform, const GuiOptions& o) {
   run.realtime = true;
   run.live = &live;
   run.record_file = o.record_file;
-  run.record_attachments = o.record_attachments;
   run.record_compression = o.record_compression;
   std::string record_summary, record_error;  // the cell thread's, read after the join
   run.on_period = [&](const CellFrameState& s) { latest.Write(ToWire(s)); };

@@ -378,11 +378,9 @@ int Gui(Args& args, const std::string& cell_default, const std::string& replay_f
   if (station) {  // the station's side of the session (the cell records its own: avteleop cell --record)
     site.record_file = o.record_file;
     site.record_compression = o.record_compression;
-    site.record_attachments = {station_cell->source};
   }
 #endif
   if (!o.record_file.empty()) {
-    o.record_attachments = {o.cell.empty() ? avt::config::DefaultCellConfigPath().parent_path() / "teleoperation.toml" : o.cell};
     std::printf("[avteleop] gui: recording the session to %s (--no-record: none)\n", o.record_file.c_str());
     std::fflush(stdout);
   }

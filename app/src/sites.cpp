@@ -218,6 +218,7 @@ StationRunSummary RunStation(const config::CellConfig& cell, const config::Opera
     info.base_frame = cell.robot.base_link;
     info.tool_frame = cell.robot.tip_link;
     info.attachments = site.record_attachments;
+    if (info.attachments.empty() && !cell.source.empty()) info.attachments.push_back(cell.source);
     info.start_epoch_s = std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
     info.has_wrench = false;  // the station has the cell's compensated force (in the period), not the sensor
     info.metadata = {{"avteleop", AVT_VERSION_STRING}, {"cell", cell.name}, {"cell_file", cell.source.string()},

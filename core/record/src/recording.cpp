@@ -51,18 +51,66 @@ bool DecodeCloud(const std::vector<uint8_t>& bytes, std::vector<render::CloudPoi
   return c.ok();
 }
 
-}  // namespace
-
-bool LoadRecording(const std::filesystem::path& file, Recording* out, std::string* error) {
-  mcap::McapContent content;
-  if (!mcap::McapRead(file, &content, error)) return false;
-  const uint16_t period = content.ChannelOf("/avteleop/period");
+// The recording's /avteleop/period messages, decoded, in time order; `epoch` the wall clock of the
+// run's t = 0 (the recorder stamps every message with it plus the run's time). false with `error`.
+bool ReadPeriods(const std::filesystem::path& file, mcap::McapContent* content, std::vector<cell::PeriodRecord>* periods,
+                 double* epoch, std::string* error) {
+  if (!mcap::McapRead(file, content, error)) return false;
+  const uint16_t period = content->ChannelOf("/avteleop/period");
   if (!period) {
     *error = file.string() + ": no /avteleop/period channel (not an avteleop recording)";
     return false;
   }
-  const uint16_t cloud = content.ChannelOf("/avteleop/cloud"), events = content.ChannelOf("/avteleop/events");
+  *epoch = std::nan("");
+  for (const auto& m : content->messages) {
+    if (m.channel != period) continue;
+    cell::PeriodRecord p;
+    if (!DecodePeriodState(m.data.data(), m.data.size(), &p)) {
+      *error = file.string() + ": a /avteleop/period message that does not decode (sequence " + std::to_string(m.sequence) + ")";
+      return false;
+    }
+    if (std::isnan(*epoch)) *epoch = 1e-9 * static_cast<double>(m.log_time) - p.t;
+    if (!periods->empty() && p.t < periods->back().t) {
+      *error = file.string() + ": its periods go back in time (sequence " + std::to_string(m.sequence) + ")";
+      return false;
+    }
+    periods->push_back(p);
+  }
+  if (periods->empty()) {
+    *error = file.string() + ": no period in the recording";
+    return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+bool RecordingToCsv(const std::filesystem::path& mcap, const std::filesystem::path& csv, std::string* error,
+                    std::string* note) {
+  mcap::McapContent content;
+  std::vector<cell::PeriodRecord> periods;
+  double epoch = 0.0;
+  if (!ReadPeriods(mcap, &content, &periods, &epoch, error)) return false;
+  if (!content.complete) *note = "the recording is incomplete (" + content.stopped + "): the report covers what it holds";
+  cell::CsvLog log;
+  if (!log.Open(csv, periods.front().joints)) {
+    *error = log.error();
+    return false;
+  }
+  for (const auto& r : periods) log.Write(r);
+  if (!log.Close()) {
+    *error = log.error();
+    return false;
+  }
+  return true;
+}
+
+bool LoadRecording(const std::filesystem::path& file, Recording* out, std::string* error) {
+  mcap::McapContent content;
   Recording r;
+  double epoch = 0.0;
+  if (!ReadPeriods(file, &content, &r.periods, &epoch, error)) return false;
+  const uint16_t cloud = content.ChannelOf("/avteleop/cloud"), events = content.ChannelOf("/avteleop/events");
   if (!content.complete) r.note = "the recording is incomplete (" + content.stopped + "): it plays what it holds";
   for (const auto& [name, map] : content.metadata) {
     if (name != "avteleop") continue;
@@ -71,28 +119,7 @@ bool LoadRecording(const std::filesystem::path& file, Recording* out, std::strin
       if (key == "cell_file") r.cell_file = value;
     }
   }
-  // the run's time of a message: its log time against the first period's (the recorder stamps
-  // every message with the wall clock at t = 0 plus the run's time)
-  double epoch = std::nan("");
-  for (const auto& m : content.messages) {
-    if (m.channel != period) continue;
-    cell::PeriodRecord p;
-    if (!DecodePeriodState(m.data.data(), m.data.size(), &p)) {
-      *error = file.string() + ": a /avteleop/period message that does not decode (sequence " + std::to_string(m.sequence) + ")";
-      return false;
-    }
-    if (std::isnan(epoch)) epoch = 1e-9 * static_cast<double>(m.log_time) - p.t;
-    if (!r.periods.empty() && p.t < r.periods.back().t) {
-      *error = file.string() + ": its periods go back in time (sequence " + std::to_string(m.sequence) + ")";
-      return false;
-    }
-    r.periods.push_back(p);
-  }
-  if (r.periods.empty()) {
-    *error = file.string() + ": no period in the recording";
-    return false;
-  }
-  for (const auto& m : content.messages) {
+  for (const auto& m : content.messages) {  // the run's time of each: its log time against the epoch
     const double t = 1e-9 * static_cast<double>(m.log_time) - epoch;
     if (cloud && m.channel == cloud) {
       RecordedCloud c;

@@ -18,8 +18,6 @@ namespace avt::record {
 
 using mcap::CdrReader;
 using mcap::CdrWriter;
-using mcap::McapContent;
-using mcap::McapRead;
 
 namespace {
 
@@ -401,20 +399,16 @@ void SessionRecorder::OnRecord(const cell::PeriodRecord& r) {
     w.F64Array(r.p_ref.data(), 3);
     Put(reference_, r.t, w.bytes());
   }
-  if (r.has_force && wrench_) {
+  auto wrench = [&](uint16_t channel, const std::string& frame, const std::array<double, 3>& force,
+                    const std::array<double, 3>& torque) {
     CdrWriter w;
-    Header(&w, stamp, info_.base_frame);
-    w.F64Array(r.force.data(), 3);
-    w.F64Array(r.torque.data(), 3);
-    Put(wrench_, r.t, w.bytes());
-  }
-  if (r.has_raw_wrench && wrench_raw_) {  // as the sensor gave it, in its frame
-    CdrWriter w;
-    Header(&w, stamp, info_.sensor_frame);
-    w.F64Array(r.raw_force.data(), 3);
-    w.F64Array(r.raw_torque.data(), 3);
-    Put(wrench_raw_, r.t, w.bytes());
-  }
+    Header(&w, stamp, frame);
+    w.F64Array(force.data(), 3);
+    w.F64Array(torque.data(), 3);
+    Put(channel, r.t, w.bytes());
+  };
+  if (r.has_force && wrench_) wrench(wrench_, info_.base_frame, r.force, r.torque);
+  if (r.has_raw_wrench && wrench_raw_) wrench(wrench_raw_, info_.sensor_frame, r.raw_force, r.raw_torque);  // as the sensor gave it
   Put(period_, r.t, EncodePeriodState(r));
 }
 
@@ -509,43 +503,5 @@ std::string SessionRecorder::Summary() const {
   return line;
 }
 
-bool RecordingToCsv(const std::filesystem::path& mcap, const std::filesystem::path& csv, std::string* error,
-                    std::string* note) {
-  McapContent content;
-  if (!McapRead(mcap, &content, error)) return false;
-  const uint16_t period = content.ChannelOf("/avteleop/period");
-  if (!period) {
-    *error = mcap.string() + ": no /avteleop/period channel (not an avteleop recording)";
-    return false;
-  }
-  if (!content.complete) *note = "the recording is incomplete (" + content.stopped + "): the report covers what it holds";
-  cell::CsvLog log;
-  bool opened = false;
-  for (const auto& m : content.messages) {
-    if (m.channel != period) continue;
-    cell::PeriodRecord r;
-    if (!DecodePeriodState(m.data.data(), m.data.size(), &r)) {
-      *error = mcap.string() + ": a /avteleop/period message that does not decode (sequence " + std::to_string(m.sequence) + ")";
-      return false;
-    }
-    if (!opened) {
-      if (!log.Open(csv, r.joints)) {
-        *error = log.error();
-        return false;
-      }
-      opened = true;
-    }
-    log.Write(r);
-  }
-  if (!opened) {
-    *error = mcap.string() + ": no period in the recording";
-    return false;
-  }
-  if (!log.Close()) {
-    *error = log.error();
-    return false;
-  }
-  return true;
-}
 
 }  // namespace avt::record

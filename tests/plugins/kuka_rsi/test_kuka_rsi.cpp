@@ -56,6 +56,33 @@ struct Pair {
   }
 };
 
+// A client without its thread (the test is its network thread, as late as it likes) and a raw
+// socket playing the controller
+struct Lone {
+  RsiClient client;
+  avt::plugins::UdpSocket robot;
+  sockaddr_in to{};
+  char buffer[kMaxTelegramBytes + 1];
+
+  explicit Lone(RsiClientConfig config) {
+    config.bind_address = "127.0.0.1";
+    config.port = 0;
+    config.rt_priority = 0;
+    std::string error;
+    REQUIRE(client.Open(config, &error));
+    client.SetClock(&TestClock, nullptr);
+    REQUIRE(robot.Bind("127.0.0.1", 0, &error));
+    REQUIRE(avt::plugins::ParseIpv4("127.0.0.1", client.local_port(), &to));
+  }
+  // a valid state telegram with this IPOC
+  void Send(uint64_t ipoc) {
+    RobotTelegram t;
+    t.ipoc = ipoc;
+    t.has_setpoint = true;
+    REQUIRE(robot.SendTo(buffer, FormatRobotTelegram(t, buffer, sizeof buffer), to));
+  }
+};
+
 }  // namespace
 
 TEST_CASE("the robot follows the commands, never faster than the step limit") {
@@ -122,26 +149,10 @@ TEST_CASE("a controller that goes silent is a fault within two cycles; the next 
 
 TEST_CASE("a telegram waiting for a late network thread is not the robot's silence; none waiting is") {
   RsiClientConfig config;
-  config.bind_address = "127.0.0.1";
-  config.port = 0;
-  config.rt_priority = 0;
   config.rsi_timeout = 25;  // 100 ms
-  RsiClient client;
-  std::string error;
-  REQUIRE(client.Open(config, &error));
-  client.SetClock(&TestClock, nullptr);  // no thread: this test is the network thread, and late
-  avt::plugins::UdpSocket robot;
-  REQUIRE(robot.Bind("127.0.0.1", 0, &error));
-  sockaddr_in to;
-  REQUIRE(avt::plugins::ParseIpv4("127.0.0.1", client.local_port(), &to));
-  char buffer[kMaxTelegramBytes + 1];
-  auto send = [&](uint64_t ipoc) {
-    RobotTelegram t;
-    t.ipoc = ipoc;
-    t.has_setpoint = true;
-    const size_t n = FormatRobotTelegram(t, buffer, sizeof buffer);
-    REQUIRE(robot.SendTo(buffer, n, to));
-  };
+  Lone lone(config);
+  RsiClient& client = lone.client;
+  auto send = [&](uint64_t ipoc) { lone.Send(ipoc); };
   send(1000);
   REQUIRE(client.ServeOne(0.1));
   CHECK(!client.Silent(RsiClient::WallNow()));
@@ -168,26 +179,13 @@ TEST_CASE("telegrams of another cycle than configured are found; a lossy link's 
     CAPTURE(configured);
     CAPTURE(real);
     RsiClientConfig config;
-    config.bind_address = "127.0.0.1";
-    config.port = 0;
-    config.rt_priority = 0;
     config.cycle_s = configured;
-    RsiClient client;
-    std::string error;
-    REQUIRE(client.Open(config, &error));
-    client.SetClock(&TestClock, nullptr);
-    avt::plugins::UdpSocket robot;
-    REQUIRE(robot.Bind("127.0.0.1", 0, &error));
-    sockaddr_in to;
-    REQUIRE(avt::plugins::ParseIpv4("127.0.0.1", client.local_port(), &to));
-    char buffer[kMaxTelegramBytes + 1];
+    Lone lone(config);
+    RsiClient& client = lone.client;
     uint64_t ipoc = 5000;
     auto serve = [&](uint64_t step) {
       ipoc += step;
-      RobotTelegram t;
-      t.ipoc = ipoc;
-      t.has_setpoint = true;
-      REQUIRE(robot.SendTo(buffer, FormatRobotTelegram(t, buffer, sizeof buffer), to));
+      lone.Send(ipoc);
       REQUIRE(client.ServeOne(0.1));
     };
     const auto cycle_ms = static_cast<uint64_t>(std::lround(configured * 1e3));

@@ -54,6 +54,11 @@ struct CellFrameState {
   bool intrusion = false;                 // vision sees something unmodelled in the workspace
 };
 
+// The scene of one period's record (a run's, or a recording's: `avteleop replay`). `reason` is the
+// record's own hold reason while the supervisor has stopped the robot, and stays valid while
+// `record` does; `device_force` is the record's (the operator's site fills it).
+CellFrameState FrameFromRecord(const cell::PeriodRecord& record);
+
 using cell::CloudExchange;
 using cell::LiveOperator;
 

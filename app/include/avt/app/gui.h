@@ -48,9 +48,8 @@ struct GuiOptions {
   // the speed to 1, 0.5, 0.25.
   ReplayControl* replay = nullptr;
   // non-empty: the session recorded as MCAP (the GUI's default: avteleop-out/sessions/, `--no-record`
-  // turns it off), with `record_attachments`
+  // turns it off), the cell's file attached
   std::filesystem::path record_file;
-  std::vector<std::filesystem::path> record_attachments;
   std::string record_compression = "zstd";
 };
 

@@ -24,9 +24,6 @@ struct ReplayControl {
   const record::Recording* recording = nullptr;  // the GUI's plots: the periods before the position
 };
 
-// The scene of one recorded period. `reason` stays valid while `record` does.
-CellFrameState FrameFromRecord(const cell::PeriodRecord& record);
-
 // Plays `recording` from control->position until live->stop: a frame to `on_period` whenever the
 // period shown changes, the cloud of that moment to `cloud`; at the end it stays on the last
 // period, paused. [the GUI's cell thread]

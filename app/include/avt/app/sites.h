@@ -33,7 +33,7 @@ struct SiteRunOptions {
   // each cell status as the station took it, with the operator's stylus, deadman and haptic force
   std::filesystem::path record_file;
   std::string record_compression = "zstd";
-  std::vector<std::filesystem::path> record_attachments;
+  std::vector<std::filesystem::path> record_attachments;  // empty: the cell's file
 };
 
 // The robot's site: RunCell with the operator's commands from the network, after the station is
