@@ -1,10 +1,11 @@
 # The host application. Its logic lives in avt_app (tested directly); main.cpp is the command line.
 add_library(avt_app STATIC src/assets.cpp src/reach_study.cpp src/cell_run.cpp src/report.cpp
-  src/scene.cpp src/snapshot.cpp src/platform.cpp src/platform_glfw.cpp src/gui.cpp src/xr_view.cpp src/scenario_scene.cpp src/replay.cpp)
+  src/scene.cpp src/snapshot.cpp src/platform.cpp src/platform_glfw.cpp src/gui.cpp src/xr_view.cpp src/scenario_scene.cpp src/replay.cpp
+  src/treatment_run.cpp src/treatment_view.cpp)
 add_library(avt::app ALIAS avt_app)
 target_include_directories(avt_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(avt_app PUBLIC avt::config avt::kinematics avt::geometry avt::plugin_host avt::control avt::plot avt::safety avt::haptics avt::render avt::vision avt::cell avt::record avt::mcap avt::xr
-  PRIVATE avt::third_party::glfw3 avt::third_party::imgui avt::third_party::openxr)
+target_link_libraries(avt_app PUBLIC avt::config avt::kinematics avt::geometry avt::plugin_host avt::control avt::plot avt::safety avt::haptics avt::render avt::vision avt::cell avt::record avt::mcap avt::xr avt::treatment
+  PRIVATE avt::third_party::glfw3 avt::third_party::imgui avt::third_party::openxr avt::third_party::stb)
 avt_set_warnings(avt_app)
 # the recorder of depth frames (PCD, avt::pcd) where PCL's I/O is there
 if(TARGET avt_pcd)

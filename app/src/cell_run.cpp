@@ -35,6 +35,7 @@
 #include "avt/pcd/pcd_io.h"
 #include "avt/vision/abi_camera.h"
 #endif
+#include "avt/app/treatment_run.h"
 #include "placement.h"
 #include "scenario_scene.h"
 
@@ -131,6 +132,8 @@ CellFrameState FrameFromRecord(const cell::PeriodRecord& r) {
   s.reason = stopped && std::strncmp(r.state, "holding:", 8) == 0 ? r.state + 8 : "";
   s.holding = std::strncmp(r.state, "holding", 7) == 0;
   s.intrusion = r.intrusion;
+  s.workpiece = r.workpiece;
+  s.workpiece_version = r.workpiece_version;
   return s;
 }
 
@@ -263,8 +266,14 @@ CellRunSummary RunCell(const config::CellConfig& nominal_cell, const CellRunOpti
     info.options.compression = options.record_compression == "none" ? "" : options.record_compression;
     std::string error;
     if (!session.Open(options.record_file, info, &error)) throw ConfigError(options.record_file.string(), "", error);
-    journal.SetSink(&session);
+    journal.AddSink(&session);
   }
+  std::optional<treatment::TreatmentMap> own_map;
+  treatment::TreatmentMap* map = options.treatment;
+  if (!map && nominal_cell.treatment.enabled) map = &own_map.emplace(mesh, TreatmentParamsOf(nominal_cell));
+  if (map && !options.treatment_from.empty()) map->Load(options.treatment_from);
+  TreatmentRecorder treatment_sink(map, options.treatment_out, options.treatment_file, options.realtime ? 30.0 : 0.0);
+  if (map) journal.AddSink(&treatment_sink);
   FrameRecorder recorder(runtime, options.record_dir);
   if (options.misplacement && options.misplacement->registered && !vision.enabled()) {
     throw ConfigError(cell.source.string(), "plugins",
@@ -394,6 +403,21 @@ CellRunSummary RunCell(const config::CellConfig& nominal_cell, const CellRunOpti
     summary.record_bytes = session.bytes();
     summary.record_message_bytes = session.message_bytes();
     summary.record_dropped = session.dropped();
+  }
+
+  if (map) {
+    summary.has_treatment = true;
+    summary.treatment_has_area = map->has_area();
+    summary.treatment = map->ComputeCoverage();
+    summary.treatment_quantity = map->params().band_quantity;
+    summary.treatment_target = map->params().target;
+    summary.treatment_band = map->params().band;
+    summary.treatment_max_force_time = map->MaxValue(treatment::Quantity::kForceTime);
+    if (options.treatment_out) options.treatment_out->Publish(*map, true);
+    if (!options.treatment_file.empty()) {
+      if (treatment_sink.Save()) summary.treatment_file = options.treatment_file;
+      else summary.treatment_error = treatment_sink.error();
+    }
   }
 
   const cell::RobotSiteStats& rs = robot_site.stats();

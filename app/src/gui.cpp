@@ -11,11 +11,16 @@
 #include <deque>
 #include <sstream>
 #include <stdexcept>
+#include <optional>
 #include <thread>
 
 #include "avt/app/cell_run.h"
 #include "avt/cell/live_operator.h"
 #include "avt/app/scene.h"
+#include "avt/app/snapshot.h"
+#include "avt/app/treatment_run.h"
+#include "avt/app/treatment_view.h"
+#include "avt/geometry/mesh.h"
 #include "avt/app/xr.h"
 #include "avt/base/latest.h"
 #include "avt/config/cell_config.h"
@@ -52,7 +57,8 @@ namespace {
 
 // What the cell thread hands the GUI thread each control period: plain words (avt::Latest).
 struct GuiFrame {
-  double t, q[7], tool[3], stylus[3], d, phi_d, force, device_force[3];
+  double t, q[7], tool[3], stylus[3], d, phi_d, force, device_force[3], workpiece[7];
+  uint64_t workpiece_version;
   char reason[96];  // a copy: the station's comes from the network
   int joints, indicator;
   bool has_stylus, holding, intrusion;
@@ -70,6 +76,8 @@ GuiFrame ToWire(const CellFrameState& s) {
   w.d = s.d;
   w.phi_d = s.phi_d;
   w.force = s.force;
+  for (size_t i = 0; i < 7; ++i) w.workpiece[i] = s.workpiece[i];
+  w.workpiece_version = s.workpiece_version;
   const char* why = s.reason ? s.reason : "";
   size_t n = 0;
   for (; why[n] && n + 1 < sizeof w.reason; ++n) w.reason[n] = why[n];
@@ -92,6 +100,8 @@ CellFrameState FromWire(const GuiFrame& w) {
   s.d = w.d;
   s.phi_d = w.phi_d;
   s.force = w.force;
+  for (size_t i = 0; i < 7; ++i) s.workpiece[i] = w.workpiece[i];
+  s.workpiece_version = w.workpiece_version;
   s.reason = w.reason;  // valid while `w` is
   s.joints = w.joints;
   s.indicator = w.indicator;
@@ -141,6 +151,28 @@ GuiResult RunGui(Platform& platform, const GuiOptions& o) {
   run.record_compression = o.record_compression;
   std::string record_summary, record_error;  // the cell thread's, read after the join
   run.on_period = [&](const CellFrameState& s) { latest.Write(ToWire(s)); };
+  // the treatment map: fed on the cell's journal thread, drawn here from the exchange's copy; a
+  // replay's is rebuilt here from the recording's periods
+  TreatmentShading shading;
+  bool show_treatment = o.treatment_view != "off";
+  if (show_treatment && !ParseShading(o.treatment_view, &shading)) {
+    throw ConfigError("", "treatment", "'" + o.treatment_view + "': one of force_time, dwell, passes, band, off");
+  }
+  treatment::MapExchange map_exchange;
+  std::optional<treatment::TreatmentMap> shown_map;  // the GUI thread's copy
+  std::optional<treatment::TreatmentMap> replay_map;
+  size_t replay_next = 0;  // the recording's periods added to replay_map so far
+  const bool has_treatment = cell.treatment.enabled && !o.backend;
+  const bool replay_treatment = cell.treatment.enabled && o.replay && o.replay->recording;
+  std::string treatment_error;
+  if (has_treatment) {
+    run.treatment_out = &map_exchange;
+    run.treatment_file = o.treatment_file;
+    run.treatment_from = o.treatment_from;
+  }
+  if (replay_treatment) replay_map.emplace(geometry::LoadMesh(cell.workpiece.mesh), TreatmentParamsOf(cell));
+  treatment::Coverage final_coverage;
+  std::string treatment_saved;
   // a cell with a vision system ([vision], depth cameras): the cloud is what its cameras see, each
   // point coloured by its distance to the model, handed over from the vision thread
   CloudExchange camera_cloud;
@@ -160,6 +192,9 @@ GuiResult RunGui(Platform& platform, const GuiOptions& o) {
         const auto summary = RunCell(cell, run, o.log);
         record_summary = summary.record_summary;
         record_error = summary.record_error;
+        final_coverage = summary.treatment;
+        treatment_saved = summary.treatment_file.string();
+        treatment_error = summary.treatment_error;
         if (!summary.log_error.empty()) throw std::runtime_error("the log stopped: " + summary.log_error);
       }
     } catch (const std::exception& e) {
@@ -230,6 +265,11 @@ GuiResult RunGui(Platform& platform, const GuiOptions& o) {
     std::fflush(stdout);
   };
   InputState input;
+  uint64_t shown_workpiece = 0;
+  bool shading_changed = false;
+  uint64_t replay_shown_version = 0;
+  double replay_recoloured = -1.0;
+  int shading_choice = show_treatment ? (shading.band ? 3 : static_cast<int>(shading.quantity)) : 4;
   size_t next_injection = 0;
   const double start = platform.Time();
   double last = start;
@@ -333,6 +373,37 @@ GuiResult RunGui(Platform& platform, const GuiOptions& o) {
     int width = 0, height = 0;
     platform.FramebufferSize(&width, &height);
     glBindFramebuffer(GL_FRAMEBUFFER, 0);
+    if (ready && state.workpiece_version != shown_workpiece) {  // vision registered the workpiece again
+      shown_workpiece = state.workpiece_version;
+      Eigen::Isometry3d X_BW = Eigen::Isometry3d::Identity();
+      X_BW.translation() = Eigen::Vector3d(state.workpiece[0], state.workpiece[1], state.workpiece[2]);
+      X_BW.linear() = Eigen::Quaterniond(state.workpiece[3], state.workpiece[4], state.workpiece[5], state.workpiece[6])
+                          .normalized().toRotationMatrix();
+      scene.SetWorkpiecePose(X_BW);
+    }
+    bool recolour = shading_changed;
+    shading_changed = false;
+    if (has_treatment && map_exchange.TakeIfNewer(&shown_map)) recolour = true;
+    if (replay_map && ready) {  // the replay's map: the recording's periods up to the one shown
+      const auto& periods = replay->recording->periods;
+      const size_t k = replay->recording->PeriodAt(state.t) + 1;
+      if (k < replay_next) {
+        replay_map->Clear();
+        replay_next = 0;
+      }
+      for (; replay_next < k && replay_next < periods.size(); ++replay_next) {
+        replay_map->Add(ContactSampleOf(periods[replay_next]));
+      }
+      const double wall = platform.Time();
+      if (replay_map->version() != replay_shown_version && (wall - replay_recoloured >= 0.1 || replay->paused.load())) {
+        replay_shown_version = replay_map->version();
+        replay_recoloured = wall;
+        recolour = true;
+      }
+    }
+    const treatment::TreatmentMap* map = replay_map ? &*replay_map : shown_map ? &*shown_map : nullptr;
+    if (map && recolour) scene.SetTreatment(*map, shading);
+    scene.set_treatment_visible(show_treatment);
     render::Frame frame = scene.MakeFrame(state);
     frame.coloring = static_cast<render::CloudColoring>(coloring);
     if (frame.coloring == render::CloudColoring::kHeight) frame.range = {0.15f, 0.45f};
@@ -395,6 +466,24 @@ GuiResult RunGui(Platform& platform, const GuiOptions& o) {
     ImGui::Separator();
     const char* colorings[] = {"depth", "height", "distance to the model"};
     ImGui::Combo("cloud colour", &coloring, colorings, 3);
+    if (map) {  // the treatment map: what to show, and the coverage of the area to treat
+      const char* views_of_map[] = {"force x time", "dwell", "passes", "target band", "off"};
+      if (ImGui::Combo("treatment map", &shading_choice, views_of_map, 5)) {
+        show_treatment = shading_choice != 4;
+        shading.band = shading_choice == 3;
+        if (shading_choice < 3) shading.quantity = static_cast<treatment::Quantity>(shading_choice);
+        shading_changed = true;
+      }
+      const treatment::Coverage cov = map->ComputeCoverage();
+      const auto& mp = map->params();
+      ImGui::Text("%s %.3f m2: treated %.1f %%", map->has_area() ? "area to treat" : "whole workpiece", cov.area_m2,
+                  100.0 * cov.treated);
+      ImGui::Text("%s %.1f-%.1f %s: within %.1f %%  under %.1f %%  over %.1f %%", treatment::QuantityLabel(mp.band_quantity),
+                  mp.target * (1.0 - mp.band), mp.target * (1.0 + mp.band), treatment::QuantityUnit(mp.band_quantity),
+                  100.0 * cov.within, 100.0 * cov.under, 100.0 * cov.over);
+      result.has_treatment = true;
+      result.treatment = cov;
+    }
     if (replay) {  // the timeline
       float at = static_cast<float>(replay->position.load());
       if (ImGui::SliderFloat("##timeline", &at, static_cast<float>(replay->start), static_cast<float>(replay->end),
@@ -461,6 +550,13 @@ GuiResult RunGui(Platform& platform, const GuiOptions& o) {
   result.camera_clouds = camera_clouds;
   result.record_summary = record_summary;
   result.record_error = record_error;
+  if (has_treatment) {  // the cell's own figures at its end (the last frame may be 0.1 s older)
+    result.has_treatment = true;
+    result.treatment = final_coverage;
+    result.treatment_file = treatment_saved;
+    result.treatment_error = treatment_error;
+  }
+  result.treatment_drawn = scene.treatment_drawn();
   ImGui_ImplOpenGL3_Shutdown();
   result.seconds = platform.Time() - start;
   if (cell_failed.load(std::memory_order_acquire)) throw std::runtime_error(cell_error);

@@ -43,6 +43,7 @@ commands:
   run [--headless] [--cell FILE | --scenario FILE] [--out DIR] [--log FILE.csv]
       [--duration S] [--realtime] [--record-clouds DIR] [--record F.mcap]
       [--record-compression zstd|lz4|none] [--allow-faults]
+      [--treatment-map F.treatment | --no-treatment-map] [--treatment-from F.treatment]
                          the main job on a cell (default: the embedded simulated cell): its
                          plugins in closed loop, in simulated time, logged to DIR/log.csv
                          (default 60 s). With a display and without --headless or a scenario it
@@ -55,29 +56,35 @@ commands:
                          replays them). --record writes the run as MCAP (Foxglove opens it;
                          docs/RECORDING.md), its chunks zstd (default), lz4 or uncompressed. Exit 3 when a device or the link faulted (a
                          watchdog stopped the robot) or a plugin stopped, unless --allow-faults
-                         or the scenario injects faults ([[faults]]). (default command)
+                         or the scenario injects faults ([[faults]]). The treatment map
+                         (docs/TREATMENT.md) is saved beside the log (LOG.treatment, or
+                         --treatment-map); --treatment-from continues a saved one. (default command)
   reach [--cell FILE] [--out DIR]
                          the reach study: can the tool be put perpendicular on every part of the
                          workpiece within the joint limits?
-  report LOG.csv|F.mcap [--out DIR]
+  report LOG.csv|F.mcap [--out DIR] [--treatment-map F.treatment]
                          the figures (PNG) and numbers (summary.json, report.md) of a run's log,
                          in the manner of the paper's Figs. 9-13 and 20 (default DIR: LOG's folder);
-                         of a recording, from its periods
+                         of a recording, from its periods. With the run's treatment map
+                         (LOG.treatment beside it, or --treatment-map): treatment.png,
+                         treatment_band.png and its coverage in summary.json
   recover F.mcap [--out G.mcap]
                          a recording cut short (killed, a power cut, a full disk) rewritten whole:
                          everything up to its last valid chunk, indexed, with its summary
   snapshot [--scenario FILE | --cell FILE] [--time T] --out FILE.png [--size WxH]
            [--view NAME] [--zoom Z] [--color depth|height|distance] [--points N] [--no-legend]
-           [--xr [--xr-validation] --out LEFT.png,RIGHT.png]
+           [--treatment force_time|dwell|passes|band] [--xr [--xr-validation] --out LEFT.png,RIGHT.png]
                          the AV scene at simulated time T (default 0), rendered offscreen through
                          EGL: no display or X server needed. Views: operator, front, side, top, door.
                          The cloud (N points, default 200000) is sampled from the real scene and
                          coloured by distance to the model (default), depth or height. --xr: the
                          headset's two eyes as submitted to the OpenXR runtime (XR_RUNTIME_JSON;
-                         --size per eye, default the runtime's), docs/XR.md.
+                         --size per eye, default the runtime's), docs/XR.md. --treatment: the
+                         treatment map of the run up to T on the workpiece (docs/TREATMENT.md).
   gui [--cell FILE] [--duration S] [--inject T:KEY[:up],...] [--screenshot F.png]
       [--screenshot-at T] [--points N] [--size WxH] [--log FILE.csv] [--record F.mcap | --no-record]
       [--record-compression zstd|lz4|none]
+      [--treatment-view force_time|dwell|passes|band|off] [--treatment-map F] [--treatment-from F]
       [--xr [--xr-validation] [--xr-size WxH] [--xr-fail-after N]]
       [--station [--domain N] [--interface IF] [--peer ADDR]... [--wait S]]
                          the desktop GUI on a cell with a haptic device (default: the
@@ -87,7 +94,9 @@ commands:
                          with no runtime, the window, saying why.
                          Every session is recorded (MCAP, docs/RECORDING.md) into
                          avteleop-out/sessions/<date>-<time>.mcap, or --record F.mcap;
-                         --no-record: none.
+                         --no-record: none. The treatment map (docs/TREATMENT.md) is drawn on the
+                         workpiece and saved beside the recording (or --treatment-map);
+                         --treatment-from continues a saved one.
                          --station: the operator's site of a two-program run: the robot is
                          `avteleop cell`'s, over DDS (docs/DEPLOYMENT.md).
   replay F.mcap [--cell FILE] [--start T] [--speed X] [--paused] [--duration S]
@@ -173,6 +182,7 @@ int Snapshot(Args& args) {
     else if (a == "--zoom") o.zoom = TakeNumber(args, a, 0.1, 100.0);
     else if (a == "--points") o.cloud_points = static_cast<size_t>(TakeNumber(args, a, 0.0, 5e6));
     else if (a == "--no-legend") o.legend = false;
+    else if (a == "--treatment") o.treatment = TakeValue(args, a);
     else if (a == "--xr") o.xr = true;
     else if (a == "--xr-validation") o.xr = o.xr_validation = true;
     else if (a == "--size") {
@@ -302,6 +312,9 @@ int Gui(Args& args, const std::string& cell_default, const std::string& replay_f
     else if (a == "--screenshot-at") o.screenshot_at = TakeNumber(args, a, 0.0, 36000.0);
     else if (a == "--points") o.cloud_points = static_cast<size_t>(TakeNumber(args, a, 0.0, 5e6));
     else if (a == "--log") o.log = TakeValue(args, a);
+    else if (a == "--treatment-view") o.treatment_view = TakeValue(args, a);
+    else if (a == "--treatment-map" && replay_file.empty()) o.treatment_file = TakeValue(args, a);
+    else if (a == "--treatment-from" && replay_file.empty()) o.treatment_from = TakeValue(args, a);
     else if (a == "--xr") xr = true;
     else if (a == "--xr-validation") xr = o.xr_validation = true;
     else if (a == "--xr-fail-after") o.xr_fail_after_frames = static_cast<int>(TakeNumber(args, a, 0.0, 1e7));
@@ -384,6 +397,10 @@ int Gui(Args& args, const std::string& cell_default, const std::string& replay_f
     std::printf("[avteleop] gui: recording the session to %s (--no-record: none)\n", o.record_file.c_str());
     std::fflush(stdout);
   }
+  // the treatment map beside the session's recording (or --treatment-map)
+  if (o.treatment_file.empty() && !o.record_file.empty() && o.replay == nullptr && !station) {
+    o.treatment_file = std::filesystem::path(o.record_file).replace_extension(".treatment");
+  }
   auto platform = avt::app::MakeGlfwPlatform(width, height, "avteleop");
   const auto r = avt::app::RunGui(*platform, o);
   std::printf("[avteleop] gui: %d frames in %.1f s (%.1f FPS) on %s; simulated %.2f s; state at the end: %s\n",
@@ -395,6 +412,13 @@ int Gui(Args& args, const std::string& cell_default, const std::string& replay_f
                  r.record_summary.c_str());
   }
   if (o.replay) std::printf("[avteleop] replay: stopped at %.2f s of %.2f s\n", replay.position.load(), replay.end);
+  if (r.has_treatment) {
+    std::printf("[avteleop] gui: treatment map: %.1f %% treated, within the band %.1f %%, under %.1f %%, over %.1f %% "
+                "(%zu elements drawn)%s%s\n", 100.0 * r.treatment.treated, 100.0 * r.treatment.within,
+                100.0 * r.treatment.under, 100.0 * r.treatment.over, r.treatment_drawn,
+                r.treatment_file.empty() ? "" : "; saved to ", r.treatment_file.c_str());
+  }
+  if (!r.treatment_error.empty()) std::fprintf(stderr, "[avteleop] error: %s\n", r.treatment_error.c_str());
   if (o.xr && r.xr_frames > 0) {
     std::printf("[avteleop] gui --xr: %d headset frames (%d drawn), %d missed, longest xrWaitFrame %.1f ms%s\n", r.xr_frames,
                 r.xr_rendered, r.xr_missed, r.xr_max_wait_ms,
@@ -481,6 +505,19 @@ int PrintRunSummary(const avt::app::CellRunSummary& summary, const std::string& 
                  summary.stopped_by_signal, summary.simulated_s,
                  summary.stop_rest_s >= 0.0 ? "at rest" : "still moving when the grace period ended");
   }
+  if (summary.has_treatment) {
+    const auto& c = summary.treatment;
+    std::printf("[avteleop] treatment map: %s %.4f m2, %.1f %% treated; %s within %.2f %s +- %.0f %%: %.1f %%, under "
+                "%.1f %%, over %.1f %%%s%s\n",
+                summary.treatment_has_area ? "area to treat" : "whole workpiece", c.area_m2, 100.0 * c.treated,
+                avt::treatment::QuantityLabel(summary.treatment_quantity), summary.treatment_target,
+                avt::treatment::QuantityUnit(summary.treatment_quantity), 100.0 * summary.treatment_band,
+                100.0 * c.within, 100.0 * c.under, 100.0 * c.over, summary.treatment_file.empty() ? "" : "; saved to ",
+                summary.treatment_file.string().c_str());
+  }
+  if (!summary.treatment_error.empty()) {  // the run and its log are whole; the map can be rebuilt from a recording
+    std::fprintf(stderr, "[avteleop] error: the treatment map was not saved: %s\n", summary.treatment_error.c_str());
+  }
   if (!summary.record_summary.empty()) {
     std::fprintf(summary.record_error.empty() ? stdout : stderr, "[avteleop] %s%s\n",
                  summary.record_error.empty() ? "" : "error: ", summary.record_summary.c_str());
@@ -490,7 +527,7 @@ int PrintRunSummary(const avt::app::CellRunSummary& summary, const std::string& 
                  summary.log_rows, summary.rows, summary.log_error.c_str());
     return 1;
   }
-  if (!summary.record_error.empty()) return 1;  // the same for the recording
+  if (!summary.record_error.empty() || !summary.treatment_error.empty()) return 1;  // the same for the recording, the map
   std::printf("[avteleop] outputs: %s\n", summary.log.c_str());
   if (summary.stopped_by_signal) return 128 + summary.stopped_by_signal;
   const bool faulted = summary.faults > 0 || !summary.stopped_instances.empty();
@@ -520,6 +557,8 @@ int Run(Args& args, bool reach_only) {
   double duration = 60.0;
   bool duration_given = false;
   std::string scenario_file, log_file, record_dir, record_file, record_compression = "zstd";
+  std::string treatment_file, treatment_from;
+  bool no_treatment_file = false;
   bool realtime = false;
   bool headless = false;
   bool cell_given = false;
@@ -539,6 +578,9 @@ int Run(Args& args, bool reach_only) {
     else if (a == "--record" && !reach_only) record_file = TakeValue(args, a);
     else if (a == "--record-compression" && !reach_only) record_compression = TakeCompression(args, a);
     else if (a == "--allow-faults" && !reach_only) allow_faults = true;
+    else if (a == "--treatment-map" && !reach_only) treatment_file = TakeValue(args, a);
+    else if (a == "--treatment-from" && !reach_only) treatment_from = TakeValue(args, a);
+    else if (a == "--no-treatment-map" && !reach_only) no_treatment_file = true;
     else if (a == "--out") out_dir = TakeValue(args, a);
     else if (a == "--duration" && !reach_only) {
       const std::string value = TakeValue(args, a);
@@ -596,6 +638,12 @@ int Run(Args& args, bool reach_only) {
   WatchStopSignals();
   const std::filesystem::path log =
       log_file.empty() ? std::filesystem::path(out_dir) / "log.csv" : std::filesystem::path(log_file);
+  // the treatment map beside the log (e1.csv: e1.treatment), where `avteleop report` finds it
+  if (!no_treatment_file && cell.treatment.enabled) {
+    options.treatment_file = treatment_file.empty() ? std::filesystem::path(log).replace_extension(".treatment")
+                                                    : std::filesystem::path(treatment_file);
+  }
+  options.treatment_from = treatment_from;
   const auto summary = avt::app::RunCell(cell, options, log);
   return PrintRunSummary(summary, record_dir, allow_faults || (options.faults && !options.faults->empty()));
 }
@@ -781,9 +829,11 @@ int Report(Args& args) {
   if (args.empty()) UsageError("report needs a log file");
   const std::string log = args.take();
   std::string out_dir = std::filesystem::path(log).parent_path().string();
+  std::string treatment_map;
   while (!args.empty()) {
     const std::string a = args.take();
     if (a == "--out") out_dir = TakeValue(args, a);
+    else if (a == "--treatment-map") treatment_map = TakeValue(args, a);
     else UsageError("report: unknown option '" + a + "'");
   }
   if (out_dir.empty()) out_dir = ".";
@@ -795,9 +845,17 @@ int Report(Args& args) {
     if (!note.empty()) std::fprintf(stderr, "[avteleop] warning: %s: %s\n", log.c_str(), note.c_str());
     std::printf("[avteleop] the log of %s rebuilt from its /avteleop/period messages: %s\n", log.c_str(), csv.c_str());
   }
-  const auto s = avt::app::WriteReport(csv, out_dir);
+  avt::app::ReportOptions options;
+  options.treatment_map = treatment_map;
+  const auto s = avt::app::WriteReport(csv, out_dir, options);
   std::printf("[avteleop] report of %s: closest approach %.2f mm, constraint active %.1f s\n", log.c_str(),
               s.min_distance_mm, s.constraint_active_s);
+  if (s.has_treatment) {
+    std::printf("[avteleop] treatment map %s: %s %.4f m2, %.1f %% treated, within the band %.1f %%, under %.1f %%, over "
+                "%.1f %% (treatment.png, treatment_band.png)\n", s.treatment_map.string().c_str(),
+                s.treatment_has_area ? "area to treat" : "whole workpiece", s.treatment_area_m2, 100.0 * s.treatment_treated,
+                100.0 * s.treatment_within, 100.0 * s.treatment_under, 100.0 * s.treatment_over);
+  }
   std::printf("[avteleop] outputs: %s/summary.json, report.md, distance.png, pose.png, trajectory.png, "
               "trajectory_side.png, accelerations.png, force.png, haptic.png (with an operator)\n", out_dir.c_str());
   return 0;

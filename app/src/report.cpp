@@ -1,6 +1,10 @@
 #include "avt/base/input_file.h"
 #include "avt/app/report.h"
 
+#include "avt/app/treatment_view.h"
+#include "avt/render/image.h"
+#include "avt/treatment/treatment_map.h"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -292,6 +296,33 @@ ReportSummary WriteReport(const std::filesystem::path& log_file, const std::file
                   {{"force (N)", {series("force_normal", 1.0, "force", plot::kBlue)}, force_markers}}, 960, 260},
                  out_dir / "force.png");
 
+  // the treatment map, when the run left one beside its log
+  std::filesystem::path map_file = options.treatment_map;
+  if (map_file.empty()) {
+    std::filesystem::path beside = log_file;
+    beside.replace_extension(".treatment");
+    if (std::filesystem::exists(beside)) map_file = beside;
+  }
+  if (!map_file.empty()) {
+    const treatment::TreatmentMap map = treatment::TreatmentMap::LoadFile(map_file);
+    const auto& p = map.params();
+    render::WritePng(RenderTreatmentTopView(map, {p.band_quantity, false, 0.0}), out_dir / "treatment.png");
+    render::WritePng(RenderTreatmentTopView(map, {p.band_quantity, true, 0.0}), out_dir / "treatment_band.png");
+    const treatment::Coverage c = map.ComputeCoverage();
+    s.has_treatment = true;
+    s.treatment_has_area = map.has_area();
+    s.treatment_area_m2 = c.area_m2;
+    s.treatment_treated = c.treated;
+    s.treatment_within = c.within;
+    s.treatment_under = c.under;
+    s.treatment_over = c.over;
+    s.treatment_target = p.target;
+    s.treatment_band = p.band;
+    s.treatment_quantity = treatment::QuantityName(p.band_quantity);
+    s.treatment_max_force_time = map.MaxValue(treatment::Quantity::kForceTime);
+    s.treatment_map = map_file;
+  }
+
   // the numbers
   std::ofstream json(out_dir / "summary.json");
   json << "{\n"
@@ -307,8 +338,25 @@ ReportSummary WriteReport(const std::filesystem::path& log_file, const std::file
        << "  \"contact_force_mean_n\": " << Json(s.contact_force_mean_n) << ",\n"
        << "  \"contact_force_max_n\": " << Json(s.contact_force_max_n) << ",\n"
        << "  \"contact_force_range_n\": " << Json(s.contact_force_range_n) << ",\n"
-       << "  \"haptic_force_max_n\": " << Json(s.haptic_force_max_n) << "\n"
-       << "}\n";
+       << "  \"haptic_force_max_n\": " << Json(s.haptic_force_max_n) << ",\n";
+  if (s.has_treatment) {
+    json << "  \"treatment\": {\n"
+         << "    \"map\": \"" << s.treatment_map.filename().string() << "\",\n"
+         << "    \"area\": \"" << (s.treatment_has_area ? "area to treat" : "whole workpiece") << "\",\n"
+         << "    \"area_m2\": " << Json(s.treatment_area_m2) << ",\n"
+         << "    \"quantity\": \"" << s.treatment_quantity << "\",\n"
+         << "    \"target\": " << Json(s.treatment_target) << ",\n"
+         << "    \"band\": " << Json(s.treatment_band) << ",\n"
+         << "    \"treated_pct\": " << Json(100.0 * s.treatment_treated) << ",\n"
+         << "    \"within_pct\": " << Json(100.0 * s.treatment_within) << ",\n"
+         << "    \"under_pct\": " << Json(100.0 * s.treatment_under) << ",\n"
+         << "    \"over_pct\": " << Json(100.0 * s.treatment_over) << ",\n"
+         << "    \"max_force_time_ns\": " << Json(s.treatment_max_force_time) << "\n"
+         << "  }\n";
+  } else {
+    json << "  \"treatment\": null\n";
+  }
+  json << "}\n";
   std::ofstream md(out_dir / "report.md");
   md << "# Run report: " << log_file.filename().string() << "\n\n"
      << "| quantity | value |\n|---|---|\n"
@@ -328,6 +376,16 @@ ReportSummary WriteReport(const std::filesystem::path& log_file, const std::file
      << "![trajectory, side](trajectory_side.png)\n\n"
      << "![accelerations](accelerations.png)\n\n![force](force.png)\n\n"
      << (haptic ? "![haptic](haptic.png)\n" : "(No haptic force figure, Fig. 11: the run had no operator at the stylus.)\n");
+  if (s.has_treatment) {
+    char line[320];
+    std::snprintf(line, sizeof line,
+                  "\n## Treatment map\n\n%s %.4f m2: treated %.1f %%; %s within %.2f +- %.0f %%: %.1f %%, under %.1f %%, "
+                  "over %.1f %% (docs/TREATMENT.md)\n\n![treatment](treatment.png)\n\n![treatment band](treatment_band.png)\n",
+                  s.treatment_has_area ? "Area to treat" : "Whole workpiece", s.treatment_area_m2, 100.0 * s.treatment_treated,
+                  s.treatment_quantity.c_str(), s.treatment_target, 100.0 * s.treatment_band, 100.0 * s.treatment_within,
+                  100.0 * s.treatment_under, 100.0 * s.treatment_over);
+    md << line;
+  }
   return s;
 }
 

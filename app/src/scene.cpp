@@ -1,5 +1,6 @@
 #include "avt/app/scene.h"
 
+#include <cstdio>
 #include <random>
 
 #include "avt/base/error.h"
@@ -139,6 +140,37 @@ void AvScene::SimulateCloud(const Eigen::Isometry3d& X_BW_actual, const Eigen::I
   renderer_->SetCloud(cloud);
 }
 
+void AvScene::SetTreatment(const treatment::TreatmentMap& map, const TreatmentShading& shading) {
+  if (treatment_mesh_ < 0) {
+    std::vector<Eigen::Vector3f> normals(map.size());
+    for (size_t e = 0; e < map.size(); ++e) normals[e] = map.normal(e);
+    treatment_mesh_ = renderer_->AddColoredMesh(map.corners(), normals);
+  }
+  const double range = shading.range > 0.0 ? shading.range : DefaultRange(map, shading.quantity);
+  treatment_rgb_.resize(map.size());
+  treatment_drawn_.resize(map.size());
+  for (size_t e = 0; e < map.size(); ++e) treatment_drawn_[e] = ElementColor(map, e, shading, range, &treatment_rgb_[e]) ? 1 : 0;
+  renderer_->SetColoredMesh(treatment_mesh_, treatment_rgb_, treatment_drawn_);
+  render::MapLegend& l = treatment_legend_;
+  l.show = true;
+  l.title = "treatment: " + ShadingLabel(map, shading);
+  l.band = shading.band;
+  l.top = static_cast<float>(range);
+  l.unit = treatment::QuantityUnit(shading.quantity);
+  const auto& p = map.params();
+  char text[160];
+  std::snprintf(text, sizeof text, "under %.2f", p.target * (1.0 - p.band));
+  l.band_labels[0] = text;
+  std::snprintf(text, sizeof text, "within +-%.0f%%", 100.0 * p.band);
+  l.band_labels[1] = text;
+  std::snprintf(text, sizeof text, "over %.2f", p.target * (1.0 + p.band));
+  l.band_labels[2] = text;
+  const treatment::Coverage c = map.ComputeCoverage();
+  std::snprintf(text, sizeof text, "%s: treated %.0f%%  within %.0f%%  under %.0f%%  over %.0f%%",
+                map.has_area() ? "area" : "workpiece", 100.0 * c.treated, 100.0 * c.within, 100.0 * c.under, 100.0 * c.over);
+  l.footer = text;
+}
+
 render::Frame AvScene::MakeFrame(const CellFrameState& s) const {
   render::Frame f;
   kinematics::JointVector q(chain_.num_joints());
@@ -151,6 +183,10 @@ render::Frame AvScene::MakeFrame(const CellFrameState& s) const {
   }
   f.meshes.push_back({workpiece_mesh_, X_BW_, render::FromBytes(175, 185, 200), false});
   if (has_table_) f.meshes.push_back({table_mesh_, X_BT_table_, render::FromBytes(120, 105, 90), false});
+  if (treatment_mesh_ >= 0 && treatment_visible_) {  // on the workpiece, wherever vision has it
+    f.colored.push_back({treatment_mesh_, X_BW_});
+    f.map_legend = treatment_legend_;
+  }
   // the state indicator: a ball around the polisher's body, 11 cm behind the TCP along the tool
   // axis, wider than the tool so that it shows from every side
   const Eigen::Isometry3d X_BT = chain_.ForwardKinematics(q);

@@ -227,7 +227,7 @@ StationRunSummary RunStation(const config::CellConfig& cell, const config::Opera
     info.options.compression = site.record_compression == "none" ? "" : site.record_compression;
     std::string error;
     if (!session.Open(site.record_file, info, &error)) throw ConfigError(site.record_file.string(), "", error);
-    journal.SetSink(&session);
+    journal.AddSink(&session);
   }
 
   // the cameras' cloud from the cell, gathered by the link, to the GUI (or only counted)

@@ -2,9 +2,14 @@
 
 #include <chrono>
 #include <cstdio>
+#include <optional>
 #include <thread>
 
 #include "avt/app/cell_run.h"
+#include "avt/app/treatment_run.h"
+#include "avt/app/treatment_view.h"
+#include "avt/base/error.h"
+#include "avt/geometry/mesh.h"
 #include "avt/app/scene.h"
 #include "avt/config/cell_config.h"
 #include "avt/config/scenario_config.h"
@@ -16,6 +21,15 @@
 #include "placement.h"
 
 namespace avt::app {
+
+bool ParseShading(const std::string& name, TreatmentShading* shading) {
+  if (name == "band") {
+    shading->band = true;
+    return true;
+  }
+  shading->band = false;
+  return treatment::ParseQuantity(name, &shading->quantity);
+}
 
 SnapshotResult Snapshot(const SnapshotOptions& o, const std::filesystem::path& png) {
   config::ScenarioConfig scenario;
@@ -31,11 +45,18 @@ SnapshotResult Snapshot(const SnapshotOptions& o, const std::filesystem::path& p
   state.SetJoints(cell.robot.home);
   bool have_vision_pose = false;
   Eigen::Isometry3d X_BW_vision = Eigen::Isometry3d::Identity();
+  TreatmentShading shading;
+  if (!o.treatment.empty() && !ParseShading(o.treatment, &shading)) {
+    throw ConfigError("", "treatment", "'" + o.treatment + "': one of force_time, dwell, passes, band");
+  }
+  std::optional<treatment::TreatmentMap> map;
+  if (!o.treatment.empty()) map.emplace(geometry::LoadMesh(cell.workpiece.mesh), TreatmentParamsOf(cell));
   if (o.time > 0.0) {
     CellRunOptions run;
     ApplyScenario(scenario, &run);
     run.duration_s = o.time;
     run.on_period = [&](const CellFrameState& s) { state = s; };
+    if (map) run.treatment = &*map;
     X_BW_vision = RunCell(cell, run, {}).X_BW_vision;
     have_vision_pose = true;
   }
@@ -60,6 +81,7 @@ SnapshotResult Snapshot(const SnapshotOptions& o, const std::filesystem::path& p
     }
     scene.SimulateCloud(actual, model, o.cloud_points);
   }
+  if (map) scene.SetTreatment(*map, shading);
   render::Camera camera = render::Camera::Named(o.view, scene.WorkpieceCentre());
   camera.zoom = o.zoom;
   render::Frame frame = scene.MakeFrame(state);
@@ -112,6 +134,7 @@ SnapshotResult Snapshot(const SnapshotOptions& o, const std::filesystem::path& p
     render::WritePng(target.Read(), png);
   }
   r.renderer = name;
+  r.treatment_drawn = scene.treatment_drawn();
   r.time = state.t;
   r.indicator = state.indicator;
   return r;

@@ -1,5 +1,7 @@
 #include "avt/cell/journal.h"
 
+#include <stdexcept>
+
 #include <chrono>
 #include <cstring>
 
@@ -18,6 +20,12 @@ void Copy(char* out, size_t size, const char* a, const char* b = nullptr) {
 }  // namespace
 
 Journal::Journal() : records_(kRecords), events_(kEvents) {}
+
+void Journal::AddSink(JournalSink* sink) {
+  if (sink == nullptr) return;
+  if (num_sinks_ == kSinks) throw std::logic_error("Journal::AddSink: more than kSinks sinks");
+  sinks_[num_sinks_++] = sink;
+}
 
 Journal::~Journal() { Finish(); }
 
@@ -99,15 +107,15 @@ bool Journal::Drain() {
   // the events first: a state change is printed before the rows that follow it are written
   while (const JournalEvent* e = events_.Peek()) {
     Print(*e);
-    if (sink_) sink_->OnEvent(*e);
+    for (size_t i = 0; i < num_sinks_; ++i) sinks_[i]->OnEvent(*e);
     events_.Release();
   }
   while (const PeriodRecord* r = records_.Peek()) {
     if (has_log_ && log_.is_open()) log_.Write(*r);
-    if (sink_) sink_->OnRecord(*r);
+    for (size_t i = 0; i < num_sinks_; ++i) sinks_[i]->OnRecord(*r);
     records_.Release();
   }
-  if (sink_) sink_->OnDrained();
+  for (size_t i = 0; i < num_sinks_; ++i) sinks_[i]->OnDrained();
   // on disk within kFlushPeriodS of wall time, whoever drains: the writer thread, or the loop's
   // owner between simulated periods (a run killed with SIGKILL loses at most that much; the
   // rows' content does not depend on when they are flushed)

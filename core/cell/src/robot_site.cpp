@@ -280,6 +280,10 @@ bool RobotSite::FillRecord(double t, PeriodRecord* r) {
   r->has_raw_wrench = raw_valid_;
   r->raw_force = raw_force_;
   r->raw_torque = raw_torque_;
+  const Eigen::Isometry3d& X_BW = workpiece_.pose();
+  const Eigen::Quaterniond q_BW(X_BW.linear());
+  r->workpiece = {X_BW.translation().x(), X_BW.translation().y(), X_BW.translation().z(), q_BW.w(), q_BW.x(), q_BW.y(), q_BW.z()};
+  r->workpiece_version = workpiece_version_;
   ++stats_.rows;
   if (contact_valid_) stats_.max_force_n = std::max(stats_.max_force_n, r->force_normal);
   const double period = runtime_.controller_period_s();

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cstdlib>
+#include <optional>
 
 #include "avt/config/document.h"
 
@@ -163,6 +164,59 @@ CellConfig LoadCellConfig(const std::filesystem::path& file) {
       }
       plugin.params = table.TakeOpaqueTable("params");
       cell.plugins.push_back(std::move(plugin));
+    }
+  }
+
+  if (auto treatment = root.OptionalTable("treatment")) {
+    TreatmentConfig& t = cell.treatment;
+    t.line = root.LineOf("treatment");
+    t.enabled = treatment->GetBool("enabled", t.enabled);
+    t.pad_diameter = treatment->GetDouble("pad_diameter", t.pad_diameter);
+    t.contact_force = treatment->GetDouble("contact_force", t.contact_force);
+    t.reach = treatment->GetDouble("reach", t.reach);
+    t.element_size = treatment->GetDouble("element_size", t.element_size);
+    t.pass_gap = treatment->GetDouble("pass_gap", t.pass_gap);
+    t.quantity = treatment->GetString("quantity", t.quantity);
+    if (t.quantity != "force_time" && t.quantity != "dwell" && t.quantity != "passes") {
+      treatment->Fail("quantity", "is '" + t.quantity + "': one of force_time, dwell, passes");
+    }
+    t.target = treatment->GetDouble("target", t.target);
+    t.band = treatment->GetDouble("band", t.band);
+    if (treatment->Has("area")) {
+      std::optional<std::string> text;  // a string, or else the numbers
+      try {
+        text = treatment->RequireString("area");
+      } catch (const ConfigError&) {
+      }
+      if (text) {
+        if (*text != "automatic") treatment->Fail("area", "is '" + *text + "': x y z triples in B, or \"automatic\"");
+        t.area_automatic = true;
+      } else {
+        const std::vector<double> v = treatment->RequireNumbers("area");
+        if (v.size() % 3 != 0 || v.size() < 9) {
+          treatment->Fail("area", "needs x y z triples of at least 3 points (has " + std::to_string(v.size()) + " numbers), or \"automatic\"");
+        }
+        for (size_t i = 0; i < v.size(); i += 3) t.area_B.push_back({v[i], v[i + 1], v[i + 2]});
+      }
+    }
+  }
+  if (cell.treatment.area_automatic) {  // the controller's automatic_path: x y z triples in B
+    for (const PluginConfig& plugin : cell.plugins) {
+      const auto* path = plugin.params.table ? plugin.params.table->get_as<toml::array>("automatic_path") : nullptr;
+      if (!path) continue;
+      std::vector<double> v;
+      for (const toml::node& node : *path) {
+        double x = 0.0;
+        if (!ExactNumber(node, &x)) break;
+        v.push_back(x);
+      }
+      if (v.size() == path->size() && v.size() % 3 == 0 && v.size() >= 9) {
+        for (size_t i = 0; i < v.size(); i += 3) cell.treatment.area_B.push_back({v[i], v[i + 1], v[i + 2]});
+      }
+      break;
+    }
+    if (cell.treatment.area_B.empty()) {
+      root.RequireTable("treatment").Fail("area", "is \"automatic\", but no [plugins.*.params] has an automatic_path of at least 3 x y z points");
     }
   }
 

@@ -99,7 +99,10 @@ const std::map<std::string, std::string>& Definitions() {
         "bool deadman           # the operator's deadman as the robot's site received it\n"
         "bool has_raw_wrench\n"
         "float64[3] raw_force   # N, the F/T sensor's reading in its own frame, before compensation\n"
-        "float64[3] raw_torque  # N m\n";
+        "float64[3] raw_torque  # N m\n"
+        "# (recordings before these fields end at raw_torque)\n"
+        "float64[7] workpiece   # X_BW where vision has it: x y z (m), quaternion w x y z\n"
+        "uint64 workpiece_version  # changes with each registration\n";
     return d;
   }();
   return defs;
@@ -213,6 +216,8 @@ std::vector<uint8_t> EncodePeriodState(const cell::PeriodRecord& r) {
   w.Bool(r.has_raw_wrench);
   w.F64Array(r.raw_force.data(), 3);
   w.F64Array(r.raw_torque.data(), 3);
+  w.F64Array(r.workpiece.data(), 7);
+  w.U64(r.workpiece_version);
   return w.bytes();
 }
 
@@ -257,6 +262,10 @@ bool DecodePeriodState(const uint8_t* data, size_t size, cell::PeriodRecord* out
     r.has_raw_wrench = c.Bool();
     c.F64Array(r.raw_force.data(), 3);
     c.F64Array(r.raw_torque.data(), 3);
+  }
+  if (c.ok() && !c.AtEnd()) {  // with the workpiece's pose (the treatment map's)
+    c.F64Array(r.workpiece.data(), 7);
+    r.workpiece_version = c.U64();
   }
   if (!c.ok()) return false;
   *out = r;

@@ -85,6 +85,11 @@ Renderer::~Renderer() {
     glDeleteBuffers(1, &m.ebo);
     glDeleteVertexArrays(1, &m.vao);
   }
+  for (auto& m : colored_) {
+    const unsigned buffers[] = {m.vbo, m.color_vbo, m.ebo};
+    glDeleteBuffers(3, buffers);
+    glDeleteVertexArrays(1, &m.vao);
+  }
   const unsigned buffers[] = {cloud_vbo_, lines_vbo_, overlay_vbo_};
   glDeleteBuffers(3, buffers);
   const unsigned arrays[] = {cloud_vao_, lines_vao_, overlay_vao_};
@@ -119,6 +124,64 @@ int Renderer::AddMesh(const geometry::Mesh& mesh) {
   g.indices = static_cast<int>(mesh.triangles.size() * 3);
   meshes_.push_back(g);
   return static_cast<int>(meshes_.size()) - 1;
+}
+
+int Renderer::AddColoredMesh(const std::vector<Eigen::Vector3f>& corners, const std::vector<Eigen::Vector3f>& normals) {
+  if (corners.size() % 3 != 0 || normals.size() * 3 != corners.size()) {
+    throw std::invalid_argument("AddColoredMesh: 3 corners and one normal per triangle");
+  }
+  GpuColored g;
+  g.triangles = normals.size();
+  std::vector<float> data;
+  data.reserve(corners.size() * 6);
+  for (size_t i = 0; i < corners.size(); ++i) {
+    const Eigen::Vector3f& n = normals[i / 3];
+    data.insert(data.end(), {corners[i].x(), corners[i].y(), corners[i].z(), n.x(), n.y(), n.z()});
+  }
+  glGenVertexArrays(1, &g.vao);
+  glGenBuffers(1, &g.vbo);
+  glGenBuffers(1, &g.color_vbo);
+  glGenBuffers(1, &g.ebo);
+  glBindVertexArray(g.vao);
+  glBindBuffer(GL_ARRAY_BUFFER, g.vbo);
+  glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(data.size() * sizeof(float)), data.data(), GL_STATIC_DRAW);
+  glEnableVertexAttribArray(0);
+  glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, 6 * sizeof(float), nullptr);
+  glEnableVertexAttribArray(1);
+  glVertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, 6 * sizeof(float), reinterpret_cast<void*>(3 * sizeof(float)));
+  glBindBuffer(GL_ARRAY_BUFFER, g.color_vbo);
+  glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(corners.size() * 3 * sizeof(float)), nullptr, GL_DYNAMIC_DRAW);
+  glEnableVertexAttribArray(2);
+  glVertexAttribPointer(2, 3, GL_FLOAT, GL_FALSE, 3 * sizeof(float), nullptr);
+  glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, g.ebo);
+  glBindVertexArray(0);
+  colored_.push_back(g);
+  return static_cast<int>(colored_.size()) - 1;
+}
+
+void Renderer::SetColoredMesh(int mesh, const std::vector<std::array<float, 3>>& rgb, const std::vector<uint8_t>& drawn) {
+  GpuColored& g = colored_.at(static_cast<size_t>(mesh));
+  if (rgb.size() != g.triangles || drawn.size() != g.triangles) {
+    throw std::invalid_argument("SetColoredMesh: one colour and one flag per triangle");
+  }
+  scratch_.clear();
+  index_scratch_.clear();
+  for (size_t t = 0; t < g.triangles; ++t) {
+    for (int k = 0; k < 3; ++k) scratch_.insert(scratch_.end(), {rgb[t][0], rgb[t][1], rgb[t][2]});
+    if (drawn[t]) {
+      const auto first = static_cast<uint32_t>(3 * t);
+      index_scratch_.insert(index_scratch_.end(), {first, first + 1, first + 2});
+    }
+  }
+  glBindVertexArray(g.vao);
+  glBindBuffer(GL_ARRAY_BUFFER, g.color_vbo);
+  glBufferSubData(GL_ARRAY_BUFFER, 0, static_cast<GLsizeiptr>(scratch_.size() * sizeof(float)), scratch_.data());
+  glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, g.ebo);
+  glBufferData(GL_ELEMENT_ARRAY_BUFFER, static_cast<GLsizeiptr>(index_scratch_.size() * sizeof(uint32_t)),
+               index_scratch_.data(), GL_DYNAMIC_DRAW);
+  glBindVertexArray(0);
+  g.indices = static_cast<int>(index_scratch_.size());
+  uploaded_bytes_ += scratch_.size() * sizeof(float) + index_scratch_.size() * sizeof(uint32_t);
 }
 
 void Renderer::SetCloud(const std::vector<CloudPoint>& points) {
@@ -200,6 +263,23 @@ void Renderer::Render(const Frame& frame, const RenderView& view, int width, int
     if (m.mesh < 0 || m.mesh >= static_cast<int>(meshes_.size())) continue;
     draw(m.mesh, m.X_B.matrix().cast<float>(), m.color, m.unlit);
   }
+  // the coloured meshes over the surfaces they lie on: pulled towards the eye in depth
+  if (!frame.colored.empty()) {
+    glUniform1i(glGetUniformLocation(mesh_program_, "u_vertex_color"), 1);
+    glUniform1i(u_unlit, 0);
+    glEnable(GL_POLYGON_OFFSET_FILL);
+    glPolygonOffset(-1.0f, -4.0f);
+    for (const auto& c : frame.colored) {
+      if (c.mesh < 0 || c.mesh >= static_cast<int>(colored_.size())) continue;
+      const GpuColored& g = colored_[static_cast<size_t>(c.mesh)];
+      if (g.indices == 0) continue;
+      glUniformMatrix4fv(u_model, 1, GL_FALSE, c.X_B.matrix().cast<float>().eval().data());
+      glBindVertexArray(g.vao);
+      glDrawElements(GL_TRIANGLES, g.indices, GL_UNSIGNED_INT, nullptr);
+    }
+    glDisable(GL_POLYGON_OFFSET_FILL);
+    glUniform1i(glGetUniformLocation(mesh_program_, "u_vertex_color"), 0);
+  }
   for (const auto& k : frame.markers) {
     Eigen::Affine3d X = Eigen::Translation3d(k.position) * Eigen::Scaling(k.radius);
     draw(sphere_, X.matrix().cast<float>(), k.color, k.unlit);
@@ -237,6 +317,7 @@ void Renderer::Render(const Frame& frame, const RenderView& view, int width, int
     glDrawArrays(GL_POINTS, 0, static_cast<GLsizei>(cloud_size_ / static_cast<size_t>(stride)));
   }
   if (frame.legend && frame.show_cloud) DrawLegend(frame, width, height);
+  if (frame.legend && frame.map_legend.show) DrawMapLegend(frame.map_legend, width, height);
   glBindVertexArray(0);
   uploaded_bytes_ = 0;
 }
@@ -254,6 +335,32 @@ void Renderer::DrawLegend(const Frame& frame, int width, int height) {
   std::snprintf(label, sizeof label, "%.3f", frame.range[0]);
   AddText(label, x0 - 10.0f, y0 - 6.0f, 1.5f);
   AddText(CloudColoringName(frame.coloring), x0 - 30.0f, y1 + 34.0f, 1.5f);
+  DrawOverlay(width, height, Rgba{0.92f, 0.92f, 0.92f, 1.0f});
+}
+
+void Renderer::DrawMapLegend(const MapLegend& legend, int width, int height) {
+  // at the left edge, below the GUI's panel: a bar (or three swatches) 16 px wide and its labels
+  scratch_.clear();
+  const float x0 = 14.0f, x1 = x0 + 16.0f;
+  const float y0 = 0.08f * static_cast<float>(height), y1 = 0.34f * static_cast<float>(height);
+  char label[96];
+  if (legend.band) {
+    const float h = (y1 - y0) / 3.0f;
+    const float t[3] = {0.0f, 0.5f, 1.0f};  // under, within, over, bottom to top
+    for (int i = 0; i < 3; ++i) {
+      const float a = y0 + h * static_cast<float>(i) + 2.0f, b = a + h - 4.0f;
+      scratch_.insert(scratch_.end(), {x0, a, t[i], x1, a, t[i], x1, b, t[i], x0, a, t[i], x1, b, t[i], x0, b, t[i]});
+      AddText(legend.band_labels[static_cast<size_t>(i)].c_str(), x1 + 6.0f, b - 2.0f, 1.5f);
+    }
+  } else {
+    scratch_.insert(scratch_.end(), {x0, y0, 0.0f, x1, y0, 0.0f, x1, y1, 1.0f, x0, y0, 0.0f, x1, y1, 1.0f, x0, y1, 1.0f});
+    std::snprintf(label, sizeof label, "%.2f %s", legend.top, legend.unit.c_str());
+    AddText(label, x1 + 6.0f, y1, 1.5f);
+    AddText("0", x1 + 6.0f, y0 + 10.0f, 1.5f);
+  }
+  AddText(legend.title.c_str(), x0, y1 + 28.0f, 1.5f);
+  if (!legend.footer.empty()) AddText(legend.footer.c_str(), x0, y0 - 8.0f, 1.5f);
+  (void)width;
   DrawOverlay(width, height, Rgba{0.92f, 0.92f, 0.92f, 1.0f});
 }
 

@@ -7,6 +7,7 @@
 #include <cstring>
 #include <fstream>
 #include <limits>
+#include <stdexcept>
 #include <system_error>
 
 #include "avt/base/error.h"
@@ -303,6 +304,18 @@ void TreatmentMap::Clear() {
   last_sample_t_ = -1e300;
   samples_ = contact_samples_ = 0;
   ++version_;
+}
+
+void TreatmentMap::CopyValuesFrom(const TreatmentMap& other) {
+  if (other.size() != size()) throw std::invalid_argument("TreatmentMap::CopyValuesFrom: another workpiece's map");
+  dwell_ = other.dwell_;
+  force_time_ = other.force_time_;
+  passes_ = other.passes_;
+  last_t_ = other.last_t_;
+  last_sample_t_ = other.last_sample_t_;
+  samples_ = other.samples_;
+  contact_samples_ = other.contact_samples_;
+  version_ = other.version_;
 }
 
 double TreatmentMap::Value(Quantity q, size_t e) const {

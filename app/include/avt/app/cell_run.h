@@ -29,6 +29,8 @@
 #include "avt/kinematics/chain.h"
 #include "avt/record/session_recorder.h"
 #include "avt/render/renderer.h"
+#include "avt/treatment/exchange.h"
+#include "avt/treatment/treatment_map.h"
 
 namespace avt::app {
 
@@ -52,6 +54,10 @@ struct CellFrameState {
   const char* reason = "";                // why the supervisor stopped the robot (static text)
   bool holding = false;
   bool intrusion = false;                 // vision sees something unmodelled in the workspace
+  // the workpiece where vision has it (X_BW: x y z, quaternion w x y z) and its version (0: the
+  // configured pose, never registered)
+  std::array<double, 7> workpiece{0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0};
+  uint64_t workpiece_version = 0;
 };
 
 // The scene of one period's record (a run's, or a recording's: `avteleop replay`). `reason` is the
@@ -102,6 +108,13 @@ struct CellRunOptions {
   std::filesystem::path record_file;
   std::vector<std::filesystem::path> record_attachments;
   std::string record_compression = "zstd";  // the chunks': "zstd", "lz4" or "none"
+  // The treatment map (docs/TREATMENT.md), fed with every period off the loop. Null: the run makes
+  // its own from the cell's [treatment] (none with `enabled = false`). Not owned; it must be of
+  // this cell's workpiece.
+  treatment::TreatmentMap* treatment = nullptr;
+  treatment::MapExchange* treatment_out = nullptr;  // the map's values published for the GUI
+  std::filesystem::path treatment_file;  // non-empty: the map saved there at the end (wall clock: every 30 s too)
+  std::filesystem::path treatment_from;  // non-empty: the run continues this saved map
 };
 
 // The recording's scene (/avteleop/scene): the robot's visual meshes in frames named after their
@@ -164,6 +177,15 @@ struct CellRunSummary {
   std::string record_summary;  // the recording's line (empty: not recorded)
   std::string record_error;    // non-empty: the recording stopped (the file and why); the robot was not affected
   uint64_t record_messages = 0, record_bytes = 0, record_message_bytes = 0, record_dropped = 0;
+  // the treatment map at the end (has_treatment false: the cell has it off)
+  bool has_treatment = false;
+  bool treatment_has_area = false;       // [treatment] area (else the coverage is of the whole workpiece)
+  treatment::Coverage treatment;
+  treatment::Quantity treatment_quantity = treatment::Quantity::kForceTime;
+  double treatment_target = 0.0, treatment_band = 0.0;
+  double treatment_max_force_time = 0.0;  // N s, the most any element got
+  std::filesystem::path treatment_file;  // where it was saved (empty: not saved)
+  std::string treatment_error;           // non-empty: saving it failed (the file and why)
 };
 
 // Points `options` at what `scenario` says (the operator, the faults, the workpiece's placement

@@ -51,6 +51,12 @@ struct GuiOptions {
   // turns it off), the cell's file attached
   std::filesystem::path record_file;
   std::string record_compression = "zstd";
+  // The treatment map (docs/TREATMENT.md) on the workpiece: `treatment_view` force_time, dwell,
+  // passes, band, or off (not drawn; the panel can turn it on); saved to `treatment_file` (the
+  // GUI's default: beside the session's recording) every 30 s and at the end; `treatment_from`
+  // continues a saved one. A replay rebuilds it from the recording's periods up to the moment shown.
+  std::string treatment_view = "force_time";
+  std::filesystem::path treatment_file, treatment_from;
 };
 
 struct GuiResult {
@@ -64,6 +70,11 @@ struct GuiResult {
   int xr_frames = 0, xr_rendered = 0, xr_missed = 0, xr_validation_errors = 0;
   double xr_max_wait_ms = 0.0;
   std::string record_summary, record_error;  // the session's recording (empty: none)
+  // the treatment map at the end (as last drawn)
+  bool has_treatment = false;
+  treatment::Coverage treatment;
+  size_t treatment_drawn = 0;        // elements drawn in the last frame's map
+  std::string treatment_file, treatment_error;  // where it was saved; why not
 };
 
 // Parses "T:KEY[:up]" items separated by commas, e.g. "0.5:space,2:plus,3:space:up".

@@ -16,12 +16,14 @@
 #include <Eigen/Geometry>
 
 #include "avt/app/cell_run.h"
+#include "avt/app/treatment_view.h"
 #include "avt/config/cell_config.h"
 #include "avt/config/scenario_config.h"
 #include "avt/geometry/mesh_distance.h"
 #include "avt/kinematics/chain.h"
 #include "avt/kinematics/visuals.h"
 #include "avt/render/renderer.h"
+#include "avt/treatment/treatment_map.h"
 
 namespace avt::app {
 
@@ -42,6 +44,12 @@ class AvScene {
   // pose, once there is one.
   void SetWorkpiecePose(const Eigen::Isometry3d& X_BW);
 
+  // The treatment map on the workpiece (docs/TREATMENT.md), coloured as `shading` says, with its
+  // legend at the left edge; the first call uploads the map's elements. `visible` false: not drawn.
+  void SetTreatment(const treatment::TreatmentMap& map, const TreatmentShading& shading);
+  void set_treatment_visible(bool visible) { treatment_visible_ = visible; }
+  size_t treatment_drawn() const { return treatment_mesh_ < 0 ? 0 : renderer_->colored_drawn(treatment_mesh_); }
+
   render::Frame MakeFrame(const CellFrameState& state) const;
   const Eigen::Isometry3d& X_BW() const { return X_BW_; }
   Eigen::Vector3d WorkpieceCentre() const;
@@ -57,6 +65,11 @@ class AvScene {
   geometry::Mesh workpiece_, table_;
   bool has_table_ = false;
   std::unique_ptr<geometry::MeshDistance> model_;
+  int treatment_mesh_ = -1;
+  bool treatment_visible_ = true;
+  render::MapLegend treatment_legend_;
+  std::vector<std::array<float, 3>> treatment_rgb_;
+  std::vector<uint8_t> treatment_drawn_;
   std::vector<Eigen::Vector3d> goals_;
   std::vector<std::vector<Eigen::Vector3d>> paths_;
 };

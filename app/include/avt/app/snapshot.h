@@ -19,6 +19,9 @@ struct SnapshotOptions {
   render::CloudColoring coloring = render::CloudColoring::kDistanceToModel;
   size_t cloud_points = 200000;    // 0: no cloud
   bool legend = true;
+  // The treatment map of the run up to `time` on the workpiece (docs/TREATMENT.md): "" none, or
+  // force_time, dwell, passes, band (the target band's three colours)
+  std::string treatment;
   // The headset's two eyes instead of a desktop camera (docs/XR.md): a session on the OpenXR
   // runtime (XR_RUNTIME_JSON selects one) through EGL with no display, run until it renders a
   // frame; the eye images written as submitted, the left to `png`, the right to `right_png`.
@@ -34,7 +37,11 @@ struct SnapshotResult {
   int indicator = 0;     // safety::State shown
   std::string xr_runtime, xr_system;  // with xr: the runtime and headset that rendered
   int eye_width = 0, eye_height = 0, xr_frames = 0, xr_errors = 0;
+  size_t treatment_drawn = 0;  // the map's elements drawn (with `treatment`)
 };
+
+// "force_time" / "dwell" / "passes" / "band" as a shading; false for anything else.
+bool ParseShading(const std::string& name, struct TreatmentShading* shading);
 
 // Throws ConfigError / std::runtime_error naming the file or the rendering step that failed.
 SnapshotResult Snapshot(const SnapshotOptions& options, const std::filesystem::path& png);

@@ -9,6 +9,7 @@
 // touches the robot's path.
 #pragma once
 
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <cstdint>
@@ -57,8 +58,10 @@ class Journal {
   // The log file (none: records are counted, not written). False with log().error() when it cannot
   // be created. [before the loop]
   bool OpenLog(const std::filesystem::path& file, int joints);
-  // A sink that gets every record and event too (not owned; it outlives Finish). [before the loop]
-  void SetSink(JournalSink* sink) { sink_ = sink; }
+  // A sink that gets every record and event too, in the order added (not owned; it outlives
+  // Finish): the recording, the treatment map. At most kSinks. [before the loop]
+  static constexpr size_t kSinks = 4;
+  void AddSink(JournalSink* sink);
   // Starts the writer thread (the wall clock). [before the loop]
   void Start();
   // Stops the writer thread after a last Drain, closes the log (with `SetLastLine`'s line last).
@@ -90,7 +93,8 @@ class Journal {
   SpscRing<JournalEvent> events_;
   CsvLog log_;
   bool has_log_ = false;
-  JournalSink* sink_ = nullptr;
+  std::array<JournalSink*, kSinks> sinks_{};
+  size_t num_sinks_ = 0;
   bool reported_failure_ = false;
   std::string last_line_;
   const double* now_s_ = nullptr;

@@ -48,6 +48,10 @@ struct PeriodRecord {
   bool has_raw_wrench = false;           // the F/T sensor's reading this period, before compensation
   std::array<double, 3> raw_force{};     // N, in the sensor's frame
   std::array<double, 3> raw_torque{};    // N m
+  // the workpiece where vision has it this period (X_BW: x y z m, then the quaternion w x y z), and
+  // the version that changes with each registration (the treatment map's pose: docs/TREATMENT.md)
+  std::array<double, 7> workpiece{0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0};
+  uint64_t workpiece_version = 0;
 };
 
 // Sets `record.state` from its parts (static or short text), commas and newlines replaced: the loop's

@@ -121,6 +121,27 @@ struct LinkConfig {
   int line = 0;
 };
 
+// The treatment map (core/treatment, docs/TREATMENT.md): what the pad has polished. `[treatment]`;
+// on in every cell unless `enabled = false`. Ranges are checked where the map is made (the
+// treatment module's ValidateParams), with this section's line.
+struct TreatmentConfig {
+  bool enabled = true;
+  double pad_diameter = 0.029;  // m: the paper's disc
+  double contact_force = 1.0;   // N pressing along the normal from which the pad is in contact
+  double reach = 0.006;         // m along the tool axis from the TCP
+  double element_size = 0.006;  // m
+  double pass_gap = 0.2;        // s
+  std::string quantity = "force_time";  // the target band's quantity: force_time, dwell, passes
+  double target = 5.0;          // N s, s or passes
+  double band = 0.2;            // within target x (1 +- band)
+  // the area to treat: a closed polygon of x y z points in B at the workpiece's configured pose
+  // (the workpiece's own frame from then on), or `area = "automatic"`: the controller's
+  // automatic_path. Empty: the whole workpiece.
+  std::vector<std::array<double, 3>> area_B;
+  bool area_automatic = false;
+  int line = 0;
+};
+
 struct CellConfig {
   std::filesystem::path source;  // the file this was read from
   std::string name;
@@ -133,6 +154,7 @@ struct CellConfig {
   SafetyConfig safety;
   VisionConfig vision;
   LinkConfig link;
+  TreatmentConfig treatment;
 };
 
 // Reads and validates a cell config; throws avt::ConfigError naming the file, line and key.

@@ -20,6 +20,7 @@ class CdrWriter {
   void U8(uint8_t v) { b_.push_back(v); }
   void Bool(bool v) { U8(v ? 1 : 0); }
   void U32(uint32_t v) { Put(&v, 4); }
+  void U64(uint64_t v) { Put(&v, 8); }
   void I32(int32_t v) { Put(&v, 4); }
   void F32(float v) { Put(&v, 4); }
   void F64(double v) { Put(&v, 8); }
@@ -72,6 +73,7 @@ class CdrReader {
   uint8_t U8() { uint8_t v = 0; Get(&v, 1); return v; }
   bool Bool() { return U8() != 0; }
   uint32_t U32() { uint32_t v = 0; Get(&v, 4); return v; }
+  uint64_t U64() { uint64_t v = 0; Get(&v, 8); return v; }
   int32_t I32() { int32_t v = 0; Get(&v, 4); return v; }
   double F64() { double v = 0; Get(&v, 8); return v; }
   std::string String() {

@@ -41,6 +41,25 @@ struct MeshInstance {
   bool unlit = false;  // the exact colour, no shading (indicator, marks)
 };
 
+// A mesh whose triangles each have a colour of their own, drawn on top of a surface it lies on
+// (polygon offset): the treatment map on the workpiece. Only the triangles marked drawn are.
+struct ColoredMeshInstance {
+  int mesh = -1;  // a handle from AddColoredMesh
+  Eigen::Isometry3d X_B = Eigen::Isometry3d::Identity();
+};
+
+// A second legend, at the left edge: the treatment map's (a colormap bar over [0, top], or the
+// target band's three colours with their labels).
+struct MapLegend {
+  bool show = false;
+  std::string title;              // "force x time (N s)"
+  bool band = false;
+  float top = 1.0f;               // the bar's top value (bar mode)
+  std::string unit;
+  std::array<std::string, 3> band_labels;  // under, within, over (band mode)
+  std::string footer;             // a line under it (the coverage)
+};
+
 struct Marker {  // a sphere
   Eigen::Vector3d position = Eigen::Vector3d::Zero();
   double radius = 0.01;
@@ -50,6 +69,8 @@ struct Marker {  // a sphere
 
 struct Frame {
   std::vector<MeshInstance> meshes;
+  std::vector<ColoredMeshInstance> colored;  // after `meshes`, over them
+  MapLegend map_legend;
   std::vector<Marker> markers;
   std::vector<std::vector<Eigen::Vector3d>> paths;  // polylines, B
   Rgba path_color = FromBytes(255, 230, 0);
@@ -89,6 +110,12 @@ class Renderer {
   Renderer& operator=(const Renderer&) = delete;
 
   int AddMesh(const geometry::Mesh& mesh);
+  // A triangle soup: triangle t is corners[3t .. 3t+2], its normal normals[t] (mesh frame).
+  int AddColoredMesh(const std::vector<Eigen::Vector3f>& corners, const std::vector<Eigen::Vector3f>& normals);
+  // Triangle t's colour is rgb[t]; it is drawn when drawn[t] != 0. Uploads the colours and the
+  // index list of the drawn triangles.
+  void SetColoredMesh(int mesh, const std::vector<std::array<float, 3>>& rgb, const std::vector<uint8_t>& drawn);
+  size_t colored_drawn(int mesh) const { return static_cast<size_t>(colored_[static_cast<size_t>(mesh)].indices / 3); }
   // The whole cloud (allocates GPU memory only when it grows).
   void SetCloud(const std::vector<CloudPoint>& points);
   // Points [first, first + n) changed (one camera's part of the fused cloud).
@@ -116,7 +143,13 @@ class Renderer {
     unsigned vao = 0, vbo = 0, ebo = 0;
     int indices = 0;
   };
+  struct GpuColored {
+    unsigned vao = 0, vbo = 0, color_vbo = 0, ebo = 0;
+    size_t triangles = 0;
+    int indices = 0;
+  };
   void DrawLegend(const Frame& frame, int width, int height);
+  void DrawMapLegend(const MapLegend& legend, int width, int height);
   void AddText(const char* text, float x, float y_top, float scale);
   void DrawOverlay(int width, int height, const Rgba& text_color);
 
@@ -126,6 +159,8 @@ class Renderer {
   size_t max_software_points_ = kMaxSoftwarePoints;
   unsigned mesh_program_ = 0, points_program_ = 0, overlay_program_ = 0;
   std::vector<GpuMesh> meshes_;
+  std::vector<GpuColored> colored_;
+  std::vector<uint32_t> index_scratch_;
   int sphere_ = -1;
   unsigned cloud_vao_ = 0, cloud_vbo_ = 0;
   size_t cloud_size_ = 0, cloud_capacity_ = 0, uploaded_bytes_ = 0;

@@ -96,6 +96,8 @@ class TreatmentMap {
   int Add(const ContactSample& sample);
   // Back to untreated (the elements and the area kept).
   void Clear();
+  // The values (and the version) of `other`, a map of the same elements (the GUI's copy).
+  void CopyValuesFrom(const TreatmentMap& other);
 
   const TreatmentParams& params() const { return params_; }
   size_t size() const { return area_.size(); }
