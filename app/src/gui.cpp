@@ -391,9 +391,8 @@ GuiResult RunGui(Platform& platform, const GuiOptions& o) {
         replay_map->Clear();
         replay_next = 0;
       }
-      for (; replay_next < k && replay_next < periods.size(); ++replay_next) {
-        replay_map->Add(ContactSampleOf(periods[replay_next]));
-      }
+      RebuildTreatment(periods, cell, &*replay_map, replay_next, k);
+      replay_next = std::max(replay_next, std::min(k, periods.size()));
       const double wall = platform.Time();
       if (replay_map->version() != replay_shown_version && (wall - replay_recoloured >= 0.1 || replay->paused.load())) {
         replay_shown_version = replay_map->version();

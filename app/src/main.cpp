@@ -22,6 +22,9 @@
 #include "avt/app/sites.h"
 #endif
 #include "avt/app/snapshot.h"
+#include "avt/app/treatment_run.h"
+#include "avt/geometry/mesh.h"
+#include "avt/treatment/treatment_map.h"
 #include "avt/base/error.h"
 #include "avt/base/version.h"
 #include "avt/config/cell_config.h"
@@ -844,6 +847,19 @@ int Report(Args& args) {
     if (!avt::record::RecordingToCsv(log, csv, &error, &note)) throw avt::ConfigError(log, "", error);
     if (!note.empty()) std::fprintf(stderr, "[avteleop] warning: %s: %s\n", log.c_str(), note.c_str());
     std::printf("[avteleop] the log of %s rebuilt from its /avteleop/period messages: %s\n", log.c_str(), csv.c_str());
+    // and its treatment map, from the same periods on the cell it was recorded on (when that is here)
+    avt::record::Recording recording;
+    if (treatment_map.empty() && avt::record::LoadRecording(log, &recording, &error) && !recording.cell_file.empty() &&
+        std::filesystem::exists(recording.cell_file)) {
+      const auto cell = avt::config::LoadCellConfig(recording.cell_file);
+      if (cell.treatment.enabled) {
+        avt::treatment::TreatmentMap map(avt::geometry::LoadMesh(cell.workpiece.mesh), avt::app::TreatmentParamsOf(cell));
+        avt::app::RebuildTreatment(recording.periods, cell, &map);
+        const auto file = std::filesystem::path(csv).replace_extension(".treatment");
+        map.Save(file);
+        std::printf("[avteleop] its treatment map rebuilt from the same periods: %s\n", file.c_str());
+      }
+    }
   }
   avt::app::ReportOptions options;
   options.treatment_map = treatment_map;

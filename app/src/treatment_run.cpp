@@ -1,5 +1,7 @@
 #include "avt/app/treatment_run.h"
 
+#include <algorithm>
+
 #include <Eigen/Geometry>
 
 #include "avt/base/error.h"
@@ -44,6 +46,17 @@ treatment::ContactSample ContactSampleOf(const cell::PeriodRecord& r) {
   s.has_force = r.has_force;
   s.force_n = r.force_normal;
   return s;
+}
+
+void RebuildTreatment(const std::vector<cell::PeriodRecord>& periods, const config::CellConfig& cell,
+                      treatment::TreatmentMap* map, size_t first, size_t end) {
+  const Eigen::Isometry3d configured = ToIsometry(cell.workpiece.X_BO);
+  const cell::PeriodRecord none;
+  for (size_t i = first; i < std::min(end, periods.size()); ++i) {
+    treatment::ContactSample s = ContactSampleOf(periods[i]);
+    if (periods[i].workpiece == none.workpiece && periods[i].workpiece_version == 0) s.X_BW = configured;
+    map->Add(s);
+  }
 }
 
 TreatmentRecorder::TreatmentRecorder(treatment::TreatmentMap* map, treatment::MapExchange* out,

@@ -130,34 +130,35 @@ render::Image RenderTreatmentTopView(const treatment::TreatmentMap& map, const T
 
   // the title, the legend, the coverage
   canvas.Text("Treatment map, top view of the workpiece: " + ShadingLabel(map, shading), margin, 14, 2.0f, ink);
-  const int lx = width - legend + 20, ly0 = title + 10, ly1 = title + std::max(120, map_h - 10);
+  const int lx = width - legend + 20, ly0 = title + 10;
   char label[96];
+  int next = ly0;  // the legend's rows, top down
+  auto row = [&](const std::array<float, 3>& colour, const std::string& text) {
+    canvas.Fill(lx, next, lx + 22, next + 22, colour);
+    canvas.Text(text, lx + 30, next + 4, 1.6f, ink);
+    next += 32;
+  };
   if (shading.band) {
     const auto& p = map.params();
     const char* unit = treatment::QuantityUnit(p.band_quantity);
-    const int step = (ly1 - ly0) / 3;
-    struct Row { float t; std::string text; };
     std::snprintf(label, sizeof label, "over %.2f %s", p.target * (1.0 + p.band), unit);
-    const std::string over = label;
+    row(render::Colormap(1.0f), label);
     std::snprintf(label, sizeof label, "within +-%.0f%%", p.band * 100.0);
-    const std::string within = label;
+    row(render::Colormap(0.5f), label);
     std::snprintf(label, sizeof label, "under %.2f %s", p.target * (1.0 - p.band), unit);
-    const std::string under = label;
-    const Row rows[] = {{1.0f, over}, {0.5f, within}, {0.0f, under}};
-    for (int i = 0; i < 3; ++i) {
-      canvas.Fill(lx, ly0 + i * step, lx + 22, ly0 + i * step + 22, render::Colormap(rows[i].t));
-      canvas.Text(rows[i].text, lx + 30, ly0 + i * step + 4, 1.6f, ink);
-    }
+    row(render::Colormap(0.0f), label);
+    if (map.has_area()) row({0.45f, 0.45f, 0.45f}, "treated, outside");
   } else {
+    const int ly1 = ly0 + std::clamp(map_h - 80, 100, 320);
     for (int y = ly0; y < ly1; ++y) {
       canvas.Fill(lx, y, lx + 22, y + 1, render::Colormap(static_cast<float>(ly1 - 1 - y) / static_cast<float>(ly1 - ly0 - 1)));
     }
     std::snprintf(label, sizeof label, "%.2f %s", range, treatment::QuantityUnit(shading.quantity));
     canvas.Text(label, lx + 30, ly0, 1.6f, ink);
     canvas.Text("0", lx + 30, ly1 - 12, 1.6f, ink);
+    next = ly1 + 16;
   }
-  canvas.Fill(lx, ly1 + 16, lx + 22, ly1 + 38, bare);
-  canvas.Text("untreated", lx + 30, ly1 + 20, 1.6f, ink);
+  row(bare, "untreated");
 
   const treatment::Coverage c = map.ComputeCoverage();
   std::snprintf(label, sizeof label, "%s %.4f m2: treated %.1f %%, within the band %.1f %%, under %.1f %%, over %.1f %%",

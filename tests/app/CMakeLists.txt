@@ -1,4 +1,5 @@
-avt_add_test(test_app SOURCES test_assets.cpp test_cli.cpp test_scenarios.cpp test_report.cpp test_snapshot.cpp test_gui.cpp test_stop.cpp DEPS avt::app)
+avt_add_test(test_app SOURCES test_assets.cpp test_cli.cpp test_scenarios.cpp test_report.cpp test_snapshot.cpp test_gui.cpp test_stop.cpp
+  test_treatment.cpp DEPS avt::app)
 # the CLI tests run the real executable
 add_dependencies(test_app avteleop test_plugin_activate_hang)
 target_compile_definitions(test_app PRIVATE AVT_EXECUTABLE="$<TARGET_FILE:avteleop>")

@@ -271,6 +271,8 @@ TEST_CASE("a period's message holds the CSV row's every column and decodes back"
   r.has_raw_wrench = true;
   r.raw_force = {1.5, -2.5, -11.8};
   r.raw_torque = {0.2, -0.1, 0.05};
+  r.workpiece = {0.52, 0.01, 0.27, 0.7071, 0.0, 0.0, 0.7071};
+  r.workpiece_version = 3;
   const auto bytes = EncodePeriodState(r);
   avt::cell::PeriodRecord back;
   REQUIRE(DecodePeriodState(bytes.data(), bytes.size(), &back));
@@ -291,15 +293,25 @@ TEST_CASE("a period's message holds the CSV row's every column and decodes back"
   CHECK(back.raw_torque == r.raw_torque);
   // a recording made before the fields beyond the CSV's (its message ends at fit_median) decodes
   // with them off
-  const size_t older = bytes.size() - 2 - 6 * 8 - 6;  // two bools, six float64, the alignment before them
+  CHECK(back.workpiece == r.workpiece);
+  CHECK(back.workpiece_version == r.workpiece_version);
+  const size_t pose_fields = 7 * 8 + 8;  // the workpiece's pose and version (aligned: raw_torque ends on 8)
+  const size_t older = bytes.size() - pose_fields - 2 - 6 * 8 - 6;  // two bools, six float64, the alignment before them
   avt::cell::PeriodRecord old_back;
   REQUIRE(DecodePeriodState(bytes.data(), older, &old_back));
   CHECK(old_back.fit_median == r.fit_median);
   CHECK(!old_back.deadman);
   CHECK(!old_back.has_raw_wrench);
+  CHECK(old_back.workpiece_version == 0);
+  // one made before the workpiece's pose (it ends at raw_torque): the configured pose's defaults
+  avt::cell::PeriodRecord middle;
+  REQUIRE(DecodePeriodState(bytes.data(), bytes.size() - pose_fields, &middle));
+  CHECK(middle.raw_torque == r.raw_torque);
+  CHECK(middle.workpiece == avt::cell::PeriodRecord{}.workpiece);
+  CHECK(middle.workpiece_version == 0);
   // cut short anywhere else: refused, never read past the end
   for (size_t n = 0; n < bytes.size(); ++n) {
-    if (n != older) CHECK(!DecodePeriodState(bytes.data(), n, &back));
+    if (n != older && n != bytes.size() - pose_fields) CHECK(!DecodePeriodState(bytes.data(), n, &back));
   }
 }
 

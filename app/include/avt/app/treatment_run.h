@@ -4,11 +4,14 @@
 #pragma once
 
 #include <chrono>
+#include <cstdint>
+#include <vector>
 #include <filesystem>
 #include <string>
 
 #include "avt/cell/journal.h"
 #include "avt/config/cell_config.h"
+#include "avt/record/recording.h"
 #include "avt/treatment/exchange.h"
 #include "avt/treatment/treatment_map.h"
 
@@ -21,6 +24,12 @@ treatment::TreatmentParams TreatmentParamsOf(const config::CellConfig& cell);
 // What the map needs of one period: the tool (its position and z axis), the pressing force, the
 // workpiece where vision had it.
 treatment::ContactSample ContactSampleOf(const cell::PeriodRecord& record);
+
+// The map of a recorded session, rebuilt from its periods (`avteleop report F.mcap`, the replay):
+// the same periods make the same map as the run did. A recording made before the periods carried
+// the workpiece's pose places it at the cell's configured pose.
+void RebuildTreatment(const std::vector<cell::PeriodRecord>& periods, const config::CellConfig& cell,
+                      treatment::TreatmentMap* map, size_t first = 0, size_t end = SIZE_MAX);
 
 class TreatmentRecorder final : public cell::JournalSink {
  public:
