@@ -12,6 +12,7 @@
 #include "avt/render/image.h"
 #include "avt/safety/supervisor.h"
 #include "sanitized.h"
+#include "avt/treatment/treatment_map.h"
 #include "test_support.h"
 
 namespace {
@@ -89,6 +90,9 @@ TEST_CASE("the GUI under Xvfb: frames, injected keys, and a screenshot with the 
   const auto session = drive.dir / "session.mcap";
   CHECK(drive.output.find("gui: recording the session to " + session.string()) != std::string::npos);
   CHECK(drive.output.find("recording " + session.string() + ": ") != std::string::npos);
+  // and its treatment map, beside the recording (nothing pressed: untreated, but saved)
+  CHECK(drive.output.find("saved to " + (drive.dir / "session.treatment").string()) != std::string::npos);
+  CHECK(avt::treatment::TreatmentMap::LoadFile(drive.dir / "session.treatment").MaxValue(avt::treatment::Quantity::kDwell) == 0.0);
   const auto report = drive.dir / "report";
   REQUIRE(std::system((std::string(AVT_EXECUTABLE) + " report " + session.string() + " --out " + report.string() +
                        " >/dev/null 2>&1").c_str()) == 0);
@@ -125,6 +129,29 @@ TEST_CASE("a recording replayed in the GUI: the scene at a time, seeking, speed,
   const int tool = Count(still.shot, colour.r, colour.g, colour.b);
   MESSAGE("replay at 12 s: " << tool << " pixels of the " << at12 << " colour");
   CHECK(tool > 200);
+
+  // the treatment map, rebuilt from the recording's periods up to the moment shown: at the end,
+  // the run's own (its line: "treatment map: whole workpiece 0.5461 m2, 1.2 % treated; ...")
+  const std::string run_out = [&] {
+    std::ifstream f(dir / "run.out");
+    return std::string((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+  }();
+  const auto run_line = run_out.find("m2, ");
+  REQUIRE(run_line != std::string::npos);
+  const std::string treated = run_out.substr(run_line + 4, run_out.find(" % treated", run_line) - run_line - 4);
+  const GuiRun mapped = RunGui("replay_map", "replay " + mcap.string() + " --start 19.99 --paused --duration 2");
+  INFO(mapped.output);
+  REQUIRE(mapped.status == 0);
+  CHECK(mapped.output.find("gui: treatment map: " + treated + " % treated") != std::string::npos);
+  const auto drawn_at = mapped.output.find(" elements drawn)");
+  REQUIRE(drawn_at != std::string::npos);
+  const int drawn = std::stoi(mapped.output.substr(mapped.output.rfind('(', drawn_at) + 1));
+  MESSAGE("replay at the end: " << drawn << " elements of the map drawn, " << treated << " % of the door treated");
+  CHECK(drawn > 50);
+  // before the first press: nothing yet
+  const GuiRun early = RunGui("replay_map_early", "replay " + mcap.string() + " --start 1 --paused --duration 1.5");
+  INFO(early.output);
+  CHECK(early.output.find("(0 elements drawn)") != std::string::npos);
 
   // seeking with the keys while paused: d +5 s, d +5 s, a -5 s from 2 s: at 7 s
   const GuiRun seek =

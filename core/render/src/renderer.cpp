@@ -340,12 +340,14 @@ void Renderer::DrawLegend(const Frame& frame, int width, int height) {
 }
 
 void Renderer::DrawMapLegend(const MapLegend& legend, int width, int height) {
-  // at the left edge, below the GUI's panel: a bar (or three swatches) 16 px wide and its labels,
-  // the text smaller on a small view
+  // at the bottom right, under the cloud's legend and clear of the GUI's panel (top left): from
+  // the bottom up the coverage line, the title, then a bar (or three swatches) 16 px wide with its
+  // labels; the text smaller on a small view
   scratch_.clear();
   const float k = std::clamp(static_cast<float>(height) / 480.0f, 1.0f, 1.5f);
-  const float x0 = 14.0f, x1 = x0 + 16.0f;
-  const float y0 = 0.08f * static_cast<float>(height) + 8.0f * k, y1 = 0.34f * static_cast<float>(height);
+  const float x0 = std::max(10.0f, static_cast<float>(width) - 310.0f * k), x1 = x0 + 16.0f;
+  const float footer = 8.0f + 8.0f * k, title = footer + (legend.footer.empty() ? 0.0f : 12.0f * k);
+  const float y0 = title + 8.0f * k, y1 = y0 + 0.14f * static_cast<float>(height);
   char label[96];
   if (legend.band) {
     const float h = (y1 - y0) / 3.0f;
@@ -353,7 +355,7 @@ void Renderer::DrawMapLegend(const MapLegend& legend, int width, int height) {
     for (int i = 0; i < 3; ++i) {
       const float a = y0 + h * static_cast<float>(i) + 2.0f, b = a + h - 4.0f;
       scratch_.insert(scratch_.end(), {x0, a, t[i], x1, a, t[i], x1, b, t[i], x0, a, t[i], x1, b, t[i], x0, b, t[i]});
-      AddText(legend.band_labels[static_cast<size_t>(i)].c_str(), x1 + 6.0f, b - 2.0f, k);
+      AddText(legend.band_labels[static_cast<size_t>(i)].c_str(), x1 + 6.0f, 0.5f * (a + b) + 3.5f * k, k);
     }
   } else {
     scratch_.insert(scratch_.end(), {x0, y0, 0.0f, x1, y0, 0.0f, x1, y1, 1.0f, x0, y0, 0.0f, x1, y1, 1.0f, x0, y1, 1.0f});
@@ -361,8 +363,8 @@ void Renderer::DrawMapLegend(const MapLegend& legend, int width, int height) {
     AddText(label, x1 + 6.0f, y1, k);
     AddText("0", x1 + 6.0f, y0 + 7.0f * k, k);
   }
-  AddText(legend.title.c_str(), x0, y1 + 18.0f * k, k);
-  if (!legend.footer.empty()) AddText(legend.footer.c_str(), x0, y0 - 6.0f * k, k);
+  AddText(legend.title.c_str(), x0, title, k);
+  if (!legend.footer.empty()) AddText(legend.footer.c_str(), x0, footer, k);
   DrawOverlay(width, height, Rgba{0.92f, 0.92f, 0.92f, 1.0f});
 }
 
