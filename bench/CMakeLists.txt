@@ -8,7 +8,7 @@ avt_set_warnings(avt_alloc_counter)
 
 option(AVT_BUILD_BENCH "Build avteleop-bench (PCL and Open3D peers: slow to compile)" ON)
 if(AVT_BUILD_BENCH)
-add_executable(avteleop-bench src/main.cpp src/bench_kinematics.cpp src/bench_controller.cpp src/bench_distance.cpp src/bench_haptics.cpp src/bench_render.cpp src/bench_render_xr.cpp src/bench_registration.cpp src/bench_cell.cpp src/bench_link.cpp src/bench_rsi.cpp src/bench_wakeup.cpp src/bench_record.cpp pcl/pcl_peers.cpp
+add_executable(avteleop-bench src/main.cpp src/bench_kinematics.cpp src/bench_controller.cpp src/bench_distance.cpp src/bench_haptics.cpp src/bench_render.cpp src/bench_render_xr.cpp src/bench_registration.cpp src/bench_cell.cpp src/bench_link.cpp src/bench_rsi.cpp src/bench_wakeup.cpp src/bench_record.cpp src/bench_treatment.cpp pcl/pcl_peers.cpp
   open3d/open3d_peers.cpp)
 # PCL (Debian's libpcl-dev, installed by scripts/setup) for the registration peers: one translation
 # unit includes it (pcl/pcl_peers.cpp); without it the benchmark runs ours alone and says so.

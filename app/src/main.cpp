@@ -517,6 +517,10 @@ int PrintRunSummary(const avt::app::CellRunSummary& summary, const std::string& 
                 avt::treatment::QuantityUnit(summary.treatment_quantity), 100.0 * summary.treatment_band,
                 100.0 * c.within, 100.0 * c.under, 100.0 * c.over, summary.treatment_file.empty() ? "" : "; saved to ",
                 summary.treatment_file.string().c_str());
+    if (c.treated_m2 > 0.0) {
+      std::printf("[avteleop] treatment map: of the %.1f cm2 treated, %.1f %% within the band, %.1f %% under, %.1f %% over\n",
+                  1e4 * c.treated_m2, 100.0 * c.treated_within, 100.0 * c.treated_under, 100.0 * c.treated_over);
+    }
   }
   if (!summary.treatment_error.empty()) {  // the run and its log are whole; the map can be rebuilt from a recording
     std::fprintf(stderr, "[avteleop] error: the treatment map was not saved: %s\n", summary.treatment_error.c_str());
@@ -731,6 +735,7 @@ int Site(Args& args, bool station) {
   options.record_compression = record_compression;
   options.record_attachments = {cell_file};
   if (!scenario_file.empty()) options.record_attachments.push_back(scenario_file);
+  if (cell.treatment.enabled) options.treatment_file = std::filesystem::path(log).replace_extension(".treatment");
   const auto summary = avt::app::RunCellSite(cell, options, site, log);
   return PrintRunSummary(summary, "");
 }

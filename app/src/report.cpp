@@ -316,6 +316,10 @@ ReportSummary WriteReport(const std::filesystem::path& log_file, const std::file
     s.treatment_within = c.within;
     s.treatment_under = c.under;
     s.treatment_over = c.over;
+    s.treatment_treated_m2 = c.treated_m2;
+    s.treatment_treated_within = c.treated_within;
+    s.treatment_treated_under = c.treated_under;
+    s.treatment_treated_over = c.treated_over;
     s.treatment_target = p.target;
     s.treatment_band = p.band;
     s.treatment_quantity = treatment::QuantityName(p.band_quantity);
@@ -351,6 +355,10 @@ ReportSummary WriteReport(const std::filesystem::path& log_file, const std::file
          << "    \"within_pct\": " << Json(100.0 * s.treatment_within) << ",\n"
          << "    \"under_pct\": " << Json(100.0 * s.treatment_under) << ",\n"
          << "    \"over_pct\": " << Json(100.0 * s.treatment_over) << ",\n"
+         << "    \"treated_m2\": " << Json(s.treatment_treated_m2) << ",\n"
+         << "    \"treated_within_pct\": " << Json(100.0 * s.treatment_treated_within) << ",\n"
+         << "    \"treated_under_pct\": " << Json(100.0 * s.treatment_treated_under) << ",\n"
+         << "    \"treated_over_pct\": " << Json(100.0 * s.treatment_treated_over) << ",\n"
          << "    \"max_force_time_ns\": " << Json(s.treatment_max_force_time) << "\n"
          << "  }\n";
   } else {
@@ -377,13 +385,15 @@ ReportSummary WriteReport(const std::filesystem::path& log_file, const std::file
      << "![accelerations](accelerations.png)\n\n![force](force.png)\n\n"
      << (haptic ? "![haptic](haptic.png)\n" : "(No haptic force figure, Fig. 11: the run had no operator at the stylus.)\n");
   if (s.has_treatment) {
-    char line[320];
+    char line[480];
     std::snprintf(line, sizeof line,
                   "\n## Treatment map\n\n%s %.4f m2: treated %.1f %%; %s within %.2f +- %.0f %%: %.1f %%, under %.1f %%, "
-                  "over %.1f %% (docs/TREATMENT.md)\n\n![treatment](treatment.png)\n\n![treatment band](treatment_band.png)\n",
+                  "over %.1f %%. Of the treated %.1f cm2: within %.1f %%, under %.1f %%, over %.1f %% (docs/TREATMENT.md)\n\n"
+                  "![treatment](treatment.png)\n\n![treatment band](treatment_band.png)\n",
                   s.treatment_has_area ? "Area to treat" : "Whole workpiece", s.treatment_area_m2, 100.0 * s.treatment_treated,
                   s.treatment_quantity.c_str(), s.treatment_target, 100.0 * s.treatment_band, 100.0 * s.treatment_within,
-                  100.0 * s.treatment_under, 100.0 * s.treatment_over);
+                  100.0 * s.treatment_under, 100.0 * s.treatment_over, 1e4 * s.treatment_treated_m2,
+                  100.0 * s.treatment_treated_within, 100.0 * s.treatment_treated_under, 100.0 * s.treatment_treated_over);
     md << line;
   }
   return s;

@@ -64,6 +64,7 @@ int BenchLink(const char* self);  // starts `self link-peer` as the station
 int BenchLinkPeer(double seconds);
 int BenchRsi(long cycles);  // KUKA RSI's reply time against the simulated controller
 int BenchWakeup(double seconds);
-int BenchRecord();  // a run recorded as MCAP: size, and the loop with and without  // how late this machine wakes a SCHED_FIFO thread
+int BenchRecord();  // a run recorded as MCAP: size, and the loop with and without
+int BenchTreatment();  // the treatment map: build, Add per period, the GUI's copy, the report's view
 
 }  // namespace avt::bench

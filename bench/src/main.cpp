@@ -19,6 +19,7 @@ int main(int argc, char** argv) {
     return avt::bench::BenchRsi(argc == 3 ? std::atol(argv[2]) : 50000);
   }
   if (argc == 2 && std::strcmp(argv[1], "record") == 0) return avt::bench::BenchRecord();
+  if (argc == 2 && std::strcmp(argv[1], "treatment") == 0) return avt::bench::BenchTreatment();
   if ((argc == 2 || argc == 3) && std::strcmp(argv[1], "wakeup") == 0) {
     return avt::bench::BenchWakeup(argc == 3 ? std::atof(argv[2]) : 60.0);
   }
@@ -26,6 +27,6 @@ int main(int argc, char** argv) {
   if (argc == 3 && std::strcmp(argv[1], "registration") == 0 && std::strcmp(argv[2], "--ours") == 0) {
     return avt::bench::BenchRegistration(false);
   }
-  std::fprintf(stderr, "usage: avteleop-bench kinematics|controller|distance|haptics|render [--xr]|registration [--ours]|cell|link|rsi [CYCLES]|wakeup [SECONDS]|record\n");
+  std::fprintf(stderr, "usage: avteleop-bench kinematics|controller|distance|haptics|render [--xr]|registration [--ours]|cell|link|rsi [CYCLES]|wakeup [SECONDS]|record|treatment\n");
   return 2;
 }

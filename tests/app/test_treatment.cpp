@@ -112,6 +112,28 @@ TEST_CASE("the default automatic run: the map lies under the tool where it press
                          {2, 0.002, 0.5, "the simulated run's map, drawn on the CPU: a micrometre in the run may flip an edge element"});
 }
 
+TEST_CASE("experiment 2's map: the profiling path's band on the door (golden), its coverage in the report") {
+  const auto dir = avt::test::ScratchDir("treatment_experiment2");
+  const auto scenario =
+      config::LoadScenarioConfig(avt::test::SourceDir() / "assets/scenarios/experiment2_profiling_path.toml");
+  const auto cell = config::LoadCellConfig(scenario.cell);
+  app::CellRunOptions run;
+  app::ApplyScenario(scenario, &run);
+  run.treatment_file = dir / "e2.treatment";
+  const auto summary = app::RunCell(cell, run, dir / "e2.csv");
+  REQUIRE(summary.has_treatment);
+  CHECK(!summary.treatment_has_area);  // the teleoperation cell names none: the whole door
+  // the path: 20 cm and ~12.8 cm of strokes under a 29 mm pad, and the discs where it pressed and lifted
+  MESSAGE("experiment 2: " << summary.treatment.treated_m2 * 1e4 << " cm2 treated");
+  CHECK(summary.treatment.treated_m2 > 0.329 * 0.029 * 0.9);
+  CHECK(summary.treatment.treated_m2 < 0.329 * 0.029 + 2 * 3.1416 * 0.0145 * 0.0145 + 0.002);
+  const auto report = app::WriteReport(dir / "e2.csv", dir / "report");
+  REQUIRE(report.has_treatment);
+  CHECK(report.treatment_treated_m2 == doctest::Approx(summary.treatment.treated_m2));
+  avt::test::CheckGolden(render::ReadPng(dir / "report/treatment.png"), kGolden / "treatment_experiment2.png",
+                         {2, 0.002, 0.5, "the simulated run's map, drawn on the CPU: a micrometre in the run may flip an edge element"});
+}
+
 TEST_CASE("a bumped, re-registered door keeps its map on the door, not in the air") {
   const auto scenario = config::LoadScenarioConfig(avt::test::SourceDir() / "assets/scenarios/door_bumped.toml");
   const auto cell = config::LoadCellConfig(scenario.cell);

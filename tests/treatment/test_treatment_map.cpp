@@ -2,6 +2,7 @@
 #include <doctest/doctest.h>
 
 #include <cmath>
+#include <cstring>
 #include <fstream>
 
 #include "avt/base/error.h"
@@ -218,6 +219,10 @@ TEST_CASE("a sample allocates nothing") {
   }
   CHECK(counter.count() == 0u);
   CHECK(treated > 0);
+  // a tool anywhere (a bad pose far away) treats nothing and breaks nothing
+  s.t = 10.0;
+  s.tcp_B = Eigen::Vector3d(1e30, -1e30, 1e25);
+  CHECK(map.Add(s) == 0);
 }
 
 TEST_CASE("saved and loaded: the same map back; a damaged, cut or foreign file is refused, naming it") {
@@ -274,6 +279,15 @@ TEST_CASE("saved and loaded: the same map back; a damaged, cut or foreign file i
   refused(write("flipped.treatment", flipped), "checksum");
   refused(write("csv.treatment", "t,x,y\n1,2,3\n"), "header");
   refused(write("empty.treatment", ""), "header");
+  // a corner far beyond any workpiece, its checksum made right (a fuzz finding: the grid's size
+  // overflowed an int): refused
+  std::string far = bytes;
+  const size_t header = 8 + 4 + 4 + 9 * 8 + 1 + 8 + 8 + 8 + 8;
+  const float huge = 3.2e33f;
+  std::memcpy(&far[header], &huge, 4);
+  const uint64_t sum = avt::treatment::MapChecksum(far.data(), far.size() - 8);
+  std::memcpy(&far[far.size() - 8], &sum, 8);
+  refused(write("far.treatment", far), "beyond 10 km");
   // another workpiece: the loaded map is not this one's
   avt::geometry::Mesh other = Plate();
   other.positions[2].x() = 0.25f;

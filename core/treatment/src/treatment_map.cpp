@@ -82,6 +82,8 @@ void ValidateParams(const TreatmentParams& p, const std::string& source) {
 
 namespace {
 
+constexpr float kMaxCoordinate = 1.0e4f;  // m: a workpiece's coordinates are metres, not kilometres
+
 // FNV-1a, 64 bits: the file's checksum and the workpiece's fingerprint.
 uint64_t Fnv(const void* data, size_t n, uint64_t h = 1469598103934665603ull) {
   const auto* b = static_cast<const uint8_t*>(data);
@@ -109,7 +111,10 @@ std::vector<Eigen::Vector3f> Subdivide(const geometry::Mesh& mesh, double size) 
     const Eigen::Vector3f& b = mesh.positions[tri[1]];
     const Eigen::Vector3f& c = mesh.positions[tri[2]];
     const double longest = std::max({(b - a).norm(), (c - b).norm(), (a - c).norm()});
-    if (!std::isfinite(longest)) throw ConfigError("treatment", "workpiece", "triangle " + std::to_string(t) + " is not finite");
+    const float far = std::max({a.cwiseAbs().maxCoeff(), b.cwiseAbs().maxCoeff(), c.cwiseAbs().maxCoeff()});
+    if (!std::isfinite(longest) || !(far <= kMaxCoordinate)) {
+      throw ConfigError("treatment", "workpiece", "triangle " + std::to_string(t) + " is not finite or beyond 10 km");
+    }
     const double n = std::max(1.0, std::ceil(longest / size - 1e-9));
     if (n * n + static_cast<double>(total) > static_cast<double>(TreatmentMap::kMaxElements)) {
       throw ConfigError("treatment", "treatment.element_size",
@@ -143,6 +148,8 @@ std::vector<Eigen::Vector3f> Subdivide(const geometry::Mesh& mesh, double size) 
 }
 
 }  // namespace
+
+uint64_t MapChecksum(const void* data, size_t size) { return Fnv(data, size); }
 
 TreatmentMap::TreatmentMap(const geometry::Mesh& mesh, const TreatmentParams& params) : params_(params) {
   ValidateParams(params, "treatment");
@@ -222,12 +229,13 @@ void TreatmentMap::Index() {
   grid_origin_ = box.min();
   const Eigen::Vector3f extent = box.max() - box.min();
   grid_cell_ = std::max(static_cast<float>(0.5 * params_.pad_diameter), 1e-4f);
-  for (;;) {  // at most ~4 M cells: a grid cell grows for a huge workpiece
-    for (int i = 0; i < 3; ++i) grid_dims_[static_cast<size_t>(i)] = static_cast<int>(extent[i] / grid_cell_) + 1;
-    const double cells = static_cast<double>(grid_dims_[0]) * grid_dims_[1] * grid_dims_[2];
+  for (;;) {  // at most ~4 M cells: a grid cell grows for a huge workpiece (counted in double: no overflow)
+    double cells = 1.0;
+    for (int i = 0; i < 3; ++i) cells *= std::floor(static_cast<double>(extent[i]) / grid_cell_) + 1.0;
     if (cells <= 4.0e6) break;
     grid_cell_ *= 2.0f;
   }
+  for (int i = 0; i < 3; ++i) grid_dims_[static_cast<size_t>(i)] = static_cast<int>(extent[i] / grid_cell_) + 1;
   const size_t cells = static_cast<size_t>(grid_dims_[0]) * grid_dims_[1] * grid_dims_[2];
   auto cell_of = [&](const Eigen::Vector3f& c) {
     size_t index = 0;
@@ -263,10 +271,12 @@ int TreatmentMap::Add(const ContactSample& s) {
   std::array<int, 3> lo{}, hi{};
   for (int i = 0; i < 3; ++i) {
     const size_t k = static_cast<size_t>(i);
-    lo[k] = static_cast<int>(std::floor((p[i] - margin - grid_origin_[i]) / grid_cell_));
-    hi[k] = static_cast<int>(std::floor((p[i] + margin - grid_origin_[i]) / grid_cell_));
-    lo[k] = std::max(lo[k], 0);
-    hi[k] = std::min(hi[k], grid_dims_[k] - 1);
+    // clamped before the cast: a tool anywhere (a bad pose, 1e30 m away) is only out of the grid
+    const double top = static_cast<double>(grid_dims_[k]);
+    const double a = std::clamp(std::floor((static_cast<double>(p[i]) - margin - grid_origin_[i]) / grid_cell_), -1.0, top);
+    const double b = std::clamp(std::floor((static_cast<double>(p[i]) + margin - grid_origin_[i]) / grid_cell_), -1.0, top);
+    lo[k] = std::max(static_cast<int>(a), 0);
+    hi[k] = std::min(static_cast<int>(b), grid_dims_[k] - 1);
     if (lo[k] > hi[k]) return 0;  // the pad is nowhere near the workpiece
   }
   const float fdt = static_cast<float>(dt), fft = static_cast<float>(s.force_n * dt);
@@ -342,21 +352,30 @@ int TreatmentMap::BandOf(size_t e) const {
 
 Coverage TreatmentMap::ComputeCoverage() const {
   Coverage c;
-  double treated = 0.0, within = 0.0, under = 0.0, over = 0.0;
+  double treated = 0.0, within = 0.0, under = 0.0, over = 0.0, t_within = 0.0, t_under = 0.0, t_over = 0.0;
   for (size_t e = 0; e < size(); ++e) {
     if (!in_area_[e]) continue;
     const double a = area_[e];
     c.area_m2 += a;
     ++c.elements;
-    if (dwell_[e] > 0.0f) treated += a;
     const int band = BandOf(e);
     (band < 0 ? under : band > 0 ? over : within) += a;
+    if (dwell_[e] > 0.0f) {
+      treated += a;
+      (band < 0 ? t_under : band > 0 ? t_over : t_within) += a;
+    }
   }
   if (c.area_m2 > 0.0) {
     c.treated = treated / c.area_m2;
     c.within = within / c.area_m2;
     c.under = under / c.area_m2;
     c.over = over / c.area_m2;
+  }
+  c.treated_m2 = treated;
+  if (treated > 0.0) {
+    c.treated_within = t_within / treated;
+    c.treated_under = t_under / treated;
+    c.treated_over = t_over / treated;
   }
   return c;
 }
@@ -477,8 +496,8 @@ TreatmentMap TreatmentMap::LoadFile(const std::filesystem::path& file) {
   if (sum != Fnv(bytes.data(), bytes.size() - 8)) fail("its checksum does not match (the file was changed or damaged)");
   std::vector<Eigen::Vector3f> corners;
   r.GetArray(&corners, 3 * n);
-  for (const auto& c : corners) {
-    if (!c.allFinite()) fail("an element's corner is not finite");
+  for (const auto& c : corners) {  // a workpiece is metres, not kilometres
+    if (!c.allFinite() || c.cwiseAbs().maxCoeff() > kMaxCoordinate) fail("an element's corner is not finite or beyond 10 km");
   }
   map.SetCorners(std::move(corners));
   r.GetArray(&map.in_area_, n);

@@ -30,6 +30,8 @@ struct ReportSummary {
   double treatment_area_m2 = 0.0, treatment_treated = 0.0, treatment_within = 0.0, treatment_under = 0.0,
          treatment_over = 0.0;
   double treatment_target = 0.0, treatment_band = 0.0, treatment_max_force_time = 0.0;
+  double treatment_treated_m2 = 0.0;  // the treated part, and how it sits against the band
+  double treatment_treated_within = 0.0, treatment_treated_under = 0.0, treatment_treated_over = 0.0;
   std::string treatment_quantity;
   std::filesystem::path treatment_map;  // the file it was read from
 };

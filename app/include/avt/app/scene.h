@@ -48,7 +48,10 @@ class AvScene {
   // legend at the left edge; the first call uploads the map's elements. `visible` false: not drawn.
   void SetTreatment(const treatment::TreatmentMap& map, const TreatmentShading& shading);
   void set_treatment_visible(bool visible) { treatment_visible_ = visible; }
-  size_t treatment_drawn() const { return treatment_mesh_ < 0 ? 0 : renderer_->colored_drawn(treatment_mesh_); }
+  // the map's elements a frame draws (0 while it is hidden)
+  size_t treatment_drawn() const {
+    return treatment_mesh_ < 0 || !treatment_visible_ ? 0 : renderer_->colored_drawn(treatment_mesh_);
+  }
 
   render::Frame MakeFrame(const CellFrameState& state) const;
   const Eigen::Isometry3d& X_BW() const { return X_BW_; }

@@ -62,6 +62,9 @@ struct TreatmentParams {
   double area_depth = 0.02;      // m
 };
 
+// The map file's checksum (FNV-1a, 64 bits) of its bytes before the last 8 (tools, the fuzzer).
+uint64_t MapChecksum(const void* data, size_t size);
+
 // Throws avt::ConfigError naming `source` and the field when a parameter is out of its range.
 void ValidateParams(const TreatmentParams& params, const std::string& source);
 
@@ -81,6 +84,10 @@ struct Coverage {
   // fractions of that area (by area, 0..1)
   double treated = 0.0;   // any treatment at all
   double within = 0.0, under = 0.0, over = 0.0;  // of band_quantity against the target band
+  // the treated part alone: its area, and how it sits against the band (fractions of it, 0..1) —
+  // the uniformity of what was done, where `within` above also counts what was not
+  double treated_m2 = 0.0;
+  double treated_within = 0.0, treated_under = 0.0, treated_over = 0.0;
 };
 
 class TreatmentMap {
