@@ -4,6 +4,7 @@
 // and its report read back: zero validation errors is a check of every test here.
 //
 // Skipped (exit 77, the reason printed) where there is no runtime or no X display.
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
@@ -348,6 +349,39 @@ TEST_CASE("snapshot --xr (EGL, no display): the two eyes as submitted, stereo go
     avt::test::CheckGolden(l, avt::test::TestDataDir() / "xr/golden/cell_left.png", pose);
     avt::test::CheckGolden(r, avt::test::TestDataDir() / "xr/golden/cell_right.png", pose);
   }
+}
+
+TEST_CASE("the treatment map in the headset: both eyes draw it on the door (docs/TREATMENT.md)") {
+  const auto dir = avt::test::ScratchDir("xr_treatment");
+  // the default cell's automatic run up to 45 s, with and without the map, the same head
+  auto shoot = [&](const std::string& name, const std::string& treatment) {
+    const auto left = dir / (name + "_left.png"), right = dir / (name + "_right.png");
+    const Command c = Execute(std::string(AVT_EXECUTABLE) + " snapshot --xr --size 320x320 --points 0 --time 45 --cell " +
+                              (avt::test::SourceDir() / "assets/cells/default.toml").string() + treatment + " --out " +
+                              left.string() + "," + right.string());
+    INFO(c.output);
+    REQUIRE(c.status == 0);
+    return std::make_pair(avt::render::ReadPng(left), avt::render::ReadPng(right));
+  };
+  const auto bare = shoot("bare", "");
+  const auto mapped = shoot("mapped", " --treatment force_time");
+  // the map's colours where the door was bare: the colormap's saturated hues (the bare door is grey)
+  auto coloured = [](const avt::render::Image& im) {
+    int n = 0;
+    for (int y = 0; y < im.height; ++y) {
+      for (int x = 0; x < im.width; ++x) {
+        const uint8_t* p = im.At(x, y);
+        const int hi = std::max({p[0], p[1], p[2]}), lo = std::min({p[0], p[1], p[2]});
+        const bool orange = p[0] > p[1] && p[1] > p[2];  // the robot's own colour
+        n += hi - lo > 90 && !orange;
+      }
+    }
+    return n;
+  };
+  const int left = coloured(mapped.first) - coloured(bare.first), right = coloured(mapped.second) - coloured(bare.second);
+  MESSAGE("the map's pixels in the eyes: left " << left << ", right " << right);
+  CHECK(left > 40);
+  CHECK(right > 40);
 }
 
 TEST_CASE("gui --xr: validated, the window mirrors the left eye; the runtime failing mid-session with the operator engaged") {
