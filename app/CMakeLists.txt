@@ -1,7 +1,7 @@
 # The host application. Its logic lives in avt_app (tested directly); main.cpp is the command line.
 add_library(avt_app STATIC src/assets.cpp src/reach_study.cpp src/cell_run.cpp src/report.cpp
   src/scene.cpp src/snapshot.cpp src/platform.cpp src/platform_glfw.cpp src/gui.cpp src/xr_view.cpp src/scenario_scene.cpp src/replay.cpp
-  src/treatment_run.cpp src/treatment_view.cpp)
+  src/treatment_run.cpp src/treatment_view.cpp src/treatment_finish.cpp)
 add_library(avt::app ALIAS avt_app)
 target_include_directories(avt_app PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(avt_app PUBLIC avt::config avt::kinematics avt::geometry avt::plugin_host avt::control avt::plot avt::safety avt::haptics avt::render avt::vision avt::cell avt::record avt::mcap avt::xr avt::treatment

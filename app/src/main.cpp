@@ -22,7 +22,9 @@
 #include "avt/app/sites.h"
 #endif
 #include "avt/app/snapshot.h"
+#include "avt/app/treatment_finish.h"
 #include "avt/app/treatment_run.h"
+#include "placement.h"
 #include "avt/geometry/mesh.h"
 #include "avt/treatment/treatment_map.h"
 #include "avt/base/error.h"
@@ -47,6 +49,7 @@ commands:
       [--duration S] [--realtime] [--record-clouds DIR] [--record F.mcap]
       [--record-compression zstd|lz4|none] [--allow-faults]
       [--treatment-map F.treatment | --no-treatment-map] [--treatment-from F.treatment]
+      [--finish-treatment F.treatment]
                          the main job on a cell (default: the embedded simulated cell): its
                          plugins in closed loop, in simulated time, logged to DIR/log.csv
                          (default 60 s). With a display and without --headless or a scenario it
@@ -61,7 +64,9 @@ commands:
                          watchdog stopped the robot) or a plugin stopped, unless --allow-faults
                          or the scenario injects faults ([[faults]]). The treatment map
                          (docs/TREATMENT.md) is saved beside the log (LOG.treatment, or
-                         --treatment-map); --treatment-from continues a saved one. (default command)
+                         --treatment-map); --treatment-from continues a saved one;
+                         --finish-treatment F: the automatic mode rasters what F shows
+                         under-treated in the area to treat, continuing F. (default command)
   reach [--cell FILE] [--out DIR]
                          the reach study: can the tool be put perpendicular on every part of the
                          workpiece within the joint limits?
@@ -564,7 +569,7 @@ int Run(Args& args, bool reach_only) {
   double duration = 60.0;
   bool duration_given = false;
   std::string scenario_file, log_file, record_dir, record_file, record_compression = "zstd";
-  std::string treatment_file, treatment_from;
+  std::string treatment_file, treatment_from, finish_file;
   bool no_treatment_file = false;
   bool realtime = false;
   bool headless = false;
@@ -588,6 +593,7 @@ int Run(Args& args, bool reach_only) {
     else if (a == "--treatment-map" && !reach_only) treatment_file = TakeValue(args, a);
     else if (a == "--treatment-from" && !reach_only) treatment_from = TakeValue(args, a);
     else if (a == "--no-treatment-map" && !reach_only) no_treatment_file = true;
+    else if (a == "--finish-treatment" && !reach_only) finish_file = TakeValue(args, a);
     else if (a == "--out") out_dir = TakeValue(args, a);
     else if (a == "--duration" && !reach_only) {
       const std::string value = TakeValue(args, a);
@@ -626,7 +632,21 @@ int Run(Args& args, bool reach_only) {
     }
     std::printf("[avteleop] scenario '%s' (%s)\n", scenario.name.c_str(), scenario_file.c_str());
   }
-  const auto cell = avt::config::LoadCellConfig(cell_file);
+  auto cell = avt::config::LoadCellConfig(cell_file);
+  if (!finish_file.empty()) {  // the automatic mode finishes what the saved map shows under-treated
+    if (!scenario_file.empty()) UsageError("run: --finish-treatment drives the automatic mode: no scenario");
+    if (!treatment_from.empty()) UsageError("run: --finish-treatment continues its own map (no --treatment-from)");
+    const auto mesh = avt::geometry::LoadMesh(cell.workpiece.mesh);
+    avt::treatment::TreatmentMap map(mesh, avt::app::TreatmentParamsOf(cell));
+    map.Load(finish_file);
+    const auto plan = avt::app::PlanFinish(map, mesh, avt::app::ToIsometry(cell.workpiece.X_BO));
+    cell = avt::app::WithFinishPath(cell, plan);
+    treatment_from = finish_file;
+    if (!duration_given) duration = plan.duration_s;
+    std::printf("[avteleop] finishing %s: %.1f cm2 under-treated in the area; %d rows %.1f mm apart, %.2f m at %.1f mm/s "
+                "for %.1f N (~%.0f s)\n", finish_file.c_str(), 1e4 * plan.under_m2, plan.rows, 1e3 * plan.spacing,
+                plan.length_m, 1e3 * plan.speed, plan.force_n, plan.duration_s);
+  }
   if (cell.plugins.empty()) {  // a truncated cell ran the reach study instead, silently
     throw avt::ConfigError(cell_file, "plugins",
                            "the cell has no [plugins.*]: a run needs a robot and a controller plugin "

@@ -10,6 +10,7 @@
 #include "avt/app/cell_run.h"
 #include "avt/app/report.h"
 #include "avt/app/snapshot.h"
+#include "avt/app/treatment_finish.h"
 #include "avt/app/treatment_run.h"
 #include "avt/app/treatment_view.h"
 #include "avt/base/error.h"
@@ -192,6 +193,51 @@ TEST_CASE("a bumped, re-registered door keeps its map on the door, not in the ai
   // press's elements got the second's too
   CHECK(twice > 0.5 * static_cast<double>(treated));
   CHECK(map.MaxValue(treatment::Quantity::kForceTime) > 1.5 * force_time_before);
+}
+
+TEST_CASE("the automatic mode takes the map and finishes what is under-treated") {
+  const auto dir = avt::test::ScratchDir("treatment_finish");
+  auto cell = config::LoadCellConfig(avt::test::SourceDir() / "assets/cells/default.toml");
+  app::CellRunOptions run;
+  run.duration_s = 60.0;
+  run.treatment_file = dir / "first.treatment";
+  const auto first = app::RunCell(cell, run, {});
+  REQUIRE(first.treatment.under > 0.8);  // the outline alone: the rectangle's inside untouched
+
+  const geometry::Mesh mesh = geometry::LoadMesh(cell.workpiece.mesh);
+  treatment::TreatmentMap map(mesh, app::TreatmentParamsOf(cell));
+  map.Load(dir / "first.treatment");
+  const auto plan = app::PlanFinish(map, mesh, Pose(cell.workpiece.X_BO));
+  MESSAGE("finishing: " << plan.rows << " rows " << plan.spacing * 1e3 << " mm apart, " << plan.length_m << " m at "
+                        << plan.speed * 1e3 << " mm/s for " << plan.force_n << " N, ~" << plan.duration_s << " s");
+  CHECK(plan.rows >= 8);
+  CHECK(plan.speed <= 0.05);
+  CHECK(plan.force_n == doctest::Approx(5.9).epsilon(0.1));  // the settled force of the first run
+  // every point of the path 2 mm inside the door (the controller keeps the tool eps_d above it)
+  geometry::MeshDistance door(mesh);
+  door.SetPose(Pose(cell.workpiece.X_BO));
+  for (const auto& q : plan.path_B) {
+    const auto c = door.Query(q);
+    CHECK(c.distance == doctest::Approx(0.002).epsilon(0.1));
+    CHECK(c.side < 0);
+  }
+  app::CellRunOptions finish;
+  finish.duration_s = plan.duration_s;
+  finish.treatment_from = dir / "first.treatment";
+  const auto second = app::RunCell(app::WithFinishPath(cell, plan), finish, {});
+  MESSAGE("the area to treat: within the band " << first.treatment.within * 100 << " % -> " << second.treatment.within * 100
+                                                << " %, under " << first.treatment.under * 100 << " % -> "
+                                                << second.treatment.under * 100 << " %");
+  CHECK(second.min_distance_m > 0.0019);  // the controller's constraint holds on the raster too
+  CHECK(second.treatment.treated > 0.99);
+  CHECK(second.treatment.under < 0.1);
+  CHECK(second.treatment.within > 0.45);
+  // a map with no area to treat cannot be finished: said, naming the field
+  auto whole = cell;
+  whole.treatment.area_B.clear();
+  whole.treatment.area_automatic = false;
+  treatment::TreatmentMap no_area(mesh, app::TreatmentParamsOf(whole));
+  CHECK_THROWS_WITH_AS(app::PlanFinish(no_area, mesh, Pose(cell.workpiece.X_BO)), doctest::Contains("treatment.area"), ConfigError);
 }
 
 TEST_CASE("a saved session continued: the second run's treatment adds to the first's") {
