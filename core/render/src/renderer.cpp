@@ -45,6 +45,17 @@ geometry::Mesh UnitSphere() {
   return m;
 }
 
+// Positions and normals, interleaved (x y z nx ny nz), into `vbo` as attributes 0 and 1 of the
+// bound vertex array.
+void UploadPositionsNormals(unsigned vbo, const std::vector<float>& data) {
+  glBindBuffer(GL_ARRAY_BUFFER, vbo);
+  glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(data.size() * sizeof(float)), data.data(), GL_STATIC_DRAW);
+  glEnableVertexAttribArray(0);
+  glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, 6 * sizeof(float), nullptr);
+  glEnableVertexAttribArray(1);
+  glVertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, 6 * sizeof(float), reinterpret_cast<void*>(3 * sizeof(float)));
+}
+
 void SetMatrix(unsigned program, const char* name, const Eigen::Matrix4f& m) {
   glUniformMatrix4fv(glGetUniformLocation(program, name), 1, GL_FALSE, m.data());
 }
@@ -112,12 +123,7 @@ int Renderer::AddMesh(const geometry::Mesh& mesh) {
   glGenBuffers(1, &g.vbo);
   glGenBuffers(1, &g.ebo);
   glBindVertexArray(g.vao);
-  glBindBuffer(GL_ARRAY_BUFFER, g.vbo);
-  glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(data.size() * sizeof(float)), data.data(), GL_STATIC_DRAW);
-  glEnableVertexAttribArray(0);
-  glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, 6 * sizeof(float), nullptr);
-  glEnableVertexAttribArray(1);
-  glVertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, 6 * sizeof(float), reinterpret_cast<void*>(3 * sizeof(float)));
+  UploadPositionsNormals(g.vbo, data);
   glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, g.ebo);
   glBufferData(GL_ELEMENT_ARRAY_BUFFER, static_cast<GLsizeiptr>(mesh.triangles.size() * 3 * sizeof(uint32_t)),
                mesh.triangles.data(), GL_STATIC_DRAW);
@@ -144,12 +150,7 @@ int Renderer::AddColoredMesh(const std::vector<Eigen::Vector3f>& corners, const 
   glGenBuffers(1, &g.color_vbo);
   glGenBuffers(1, &g.ebo);
   glBindVertexArray(g.vao);
-  glBindBuffer(GL_ARRAY_BUFFER, g.vbo);
-  glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(data.size() * sizeof(float)), data.data(), GL_STATIC_DRAW);
-  glEnableVertexAttribArray(0);
-  glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, 6 * sizeof(float), nullptr);
-  glEnableVertexAttribArray(1);
-  glVertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, 6 * sizeof(float), reinterpret_cast<void*>(3 * sizeof(float)));
+  UploadPositionsNormals(g.vbo, data);
   glBindBuffer(GL_ARRAY_BUFFER, g.color_vbo);
   glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(corners.size() * 3 * sizeof(float)), nullptr, GL_DYNAMIC_DRAW);
   glEnableVertexAttribArray(2);
