@@ -338,9 +338,13 @@ TEST_CASE("snapshot --xr (EGL, no display): the two eyes as submitted, stereo go
   const auto shown = avt::safety::StateColor(static_cast<avt::safety::State>(0));
   CHECK(CountColour(l, shown) > 30);
   CHECK(CountColour(r, shown) > 30);
-  const avt::test::GoldenTolerance pose{2, 0.005, 0.5,
-                                        "Monado's simulated head is recentred on, then drawn a frame later: a pixel's "
-                                        "worth of motion at a few edges (measured: 51 of 65536 pixels between two runs)"};
+  const avt::test::GoldenTolerance pose{2, 0.025, 1.5,
+                                        "Monado's simulated head wobbles (pitch and roll too) with the time since its "
+                                        "device was made; the placement is recentred on the drawn frame's heading and "
+                                        "position only, so the first frame's moment moves the cell and its 50 000 "
+                                        "cloud dots by a pixel (measured 2026-12-20: 0.18-0.94 % of the pixels over 2 "
+                                        "run to run standalone, 1.1-1.3 % in this test, with this build and with the "
+                                        "build before it alike; 51 pixels once before)"};
   if (avt::test::kSanitized) {
     // the head moves between the recentring and the frame drawn; ASan's slowness lets it move
     // further (measured: 2.5 % of the pixels over 2, mean 1.5)
