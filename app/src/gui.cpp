@@ -473,7 +473,7 @@ GuiResult RunGui(Platform& platform, const GuiOptions& o) {
         if (shading_choice < 3) shading.quantity = static_cast<treatment::Quantity>(shading_choice);
         shading_changed = true;
       }
-      const treatment::Coverage cov = map->ComputeCoverage();
+      const treatment::Coverage& cov = scene.treatment_coverage();  // computed when it was last coloured
       const auto& mp = map->params();
       ImGui::Text("%s %.3f m2: treated %.1f %%", map->has_area() ? "area to treat" : "whole workpiece", cov.area_m2,
                   100.0 * cov.treated);

@@ -165,7 +165,8 @@ void AvScene::SetTreatment(const treatment::TreatmentMap& map, const TreatmentSh
   l.band_labels[1] = text;
   std::snprintf(text, sizeof text, "over %.2f", p.target * (1.0 + p.band));
   l.band_labels[2] = text;
-  const treatment::Coverage c = map.ComputeCoverage();
+  treatment_coverage_ = map.ComputeCoverage();
+  const treatment::Coverage& c = treatment_coverage_;
   std::snprintf(text, sizeof text, "%s: treated %.0f%%  within %.0f%%  under %.0f%%  over %.0f%%",
                 map.has_area() ? "area" : "workpiece", 100.0 * c.treated, 100.0 * c.within, 100.0 * c.under, 100.0 * c.over);
   l.footer = text;

@@ -132,10 +132,7 @@ TEST_CASE("a recording replayed in the GUI: the scene at a time, seeking, speed,
 
   // the treatment map, rebuilt from the recording's periods up to the moment shown: at the end,
   // the run's own (its line: "treatment map: whole workpiece 0.5461 m2, 1.2 % treated; ...")
-  const std::string run_out = [&] {
-    std::ifstream f(dir / "run.out");
-    return std::string((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
-  }();
+  const std::string run_out = avt::test::ReadFileText(dir / "run.out");
   const auto run_line = run_out.find("m2, ");
   REQUIRE(run_line != std::string::npos);
   const std::string treated = run_out.substr(run_line + 4, run_out.find(" % treated", run_line) - run_line - 4);

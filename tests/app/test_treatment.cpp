@@ -35,13 +35,6 @@ Eigen::Isometry3d Pose(const config::Placement& p) {
   return X;
 }
 
-std::string ReadText(const std::filesystem::path& file) {
-  std::ifstream f(file);
-  std::stringstream s;
-  s << f.rdbuf();
-  return s.str();
-}
-
 }  // namespace
 
 TEST_CASE("the default automatic run: the map lies under the tool where it pressed, saved beside the log, in the report") {
@@ -101,7 +94,7 @@ TEST_CASE("the default automatic run: the map lies under the tool where it press
   REQUIRE(report.has_treatment);
   CHECK(report.treatment_within == doctest::Approx(summary.treatment.within));
   CHECK(report.treatment_treated == doctest::Approx(summary.treatment.treated));
-  const std::string json = ReadText(dir / "report/summary.json");
+  const std::string json = avt::test::ReadFileText(dir / "report/summary.json");
   CHECK(json.find("\"treatment\": {") != std::string::npos);
   CHECK(json.find("\"within_pct\": ") != std::string::npos);
   CHECK(std::filesystem::exists(dir / "report/treatment_band.png"));
@@ -273,7 +266,7 @@ TEST_CASE("a saved session continued: the second run's treatment adds to the fir
 
 TEST_CASE("a bad [treatment] is refused naming the file, the field and the line") {
   const auto dir = avt::test::ScratchDir("treatment_config");
-  const std::string base = ReadText(avt::test::SourceDir() / "assets/cells/teleoperation.toml");
+  const std::string base = avt::test::ReadFileText(avt::test::SourceDir() / "assets/cells/teleoperation.toml");
   auto refused = [&](const std::string& section, const char* field, const char* why) {
     const auto file = dir / "cell.toml";
     std::string text = base;  // its paths made absolute: the file lives elsewhere

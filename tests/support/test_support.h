@@ -4,6 +4,7 @@
 #include <cstddef>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <memory>
 #include <stdexcept>
 #include <string_view>
@@ -18,6 +19,12 @@ namespace avt::test {
 unsigned Seed();
 
 inline std::filesystem::path SourceDir() { return AVT_SOURCE_DIR; }
+
+// A whole file as bytes (empty when it cannot be read).
+inline std::string ReadFileText(const std::filesystem::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+}
 inline std::filesystem::path TestDataDir() { return AVT_TEST_DATA_DIR; }
 inline std::filesystem::path BinaryDir() { return AVT_BINARY_DIR; }
 

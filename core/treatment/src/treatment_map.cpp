@@ -17,32 +17,26 @@ namespace avt::treatment {
 
 static_assert(std::endian::native == std::endian::little, "the map file is little-endian, as the host must be");
 
-const char* QuantityName(Quantity q) {
-  switch (q) {
-    case Quantity::kForceTime: return "force_time";
-    case Quantity::kDwell: return "dwell";
-    case Quantity::kPasses: return "passes";
-  }
-  return "?";
+namespace {
+
+struct QuantityText {
+  const char *name, *label, *unit;
+};
+// by Quantity
+constexpr QuantityText kQuantityText[kQuantities] = {
+    {"force_time", "force x time", "N s"}, {"dwell", "dwell", "s"}, {"passes", "passes", ""}};
+
+const QuantityText& TextOf(Quantity q) {
+  const int i = static_cast<int>(q);
+  static constexpr QuantityText kUnknown{"?", "?", ""};
+  return i >= 0 && i < kQuantities ? kQuantityText[i] : kUnknown;
 }
 
-const char* QuantityLabel(Quantity q) {
-  switch (q) {
-    case Quantity::kForceTime: return "force x time";
-    case Quantity::kDwell: return "dwell";
-    case Quantity::kPasses: return "passes";
-  }
-  return "?";
-}
+}  // namespace
 
-const char* QuantityUnit(Quantity q) {
-  switch (q) {
-    case Quantity::kForceTime: return "N s";
-    case Quantity::kDwell: return "s";
-    case Quantity::kPasses: return "";
-  }
-  return "";
-}
+const char* QuantityName(Quantity q) { return TextOf(q).name; }
+const char* QuantityLabel(Quantity q) { return TextOf(q).label; }
+const char* QuantityUnit(Quantity q) { return TextOf(q).unit; }
 
 bool ParseQuantity(std::string_view name, Quantity* q) {
   for (int i = 0; i < kQuantities; ++i) {
@@ -273,10 +267,10 @@ int TreatmentMap::Add(const ContactSample& s) {
     const size_t k = static_cast<size_t>(i);
     // clamped before the cast: a tool anywhere (a bad pose, 1e30 m away) is only out of the grid
     const double top = static_cast<double>(grid_dims_[k]);
-    const double a = std::clamp(std::floor((static_cast<double>(p[i]) - margin - grid_origin_[i]) / grid_cell_), -1.0, top);
-    const double b = std::clamp(std::floor((static_cast<double>(p[i]) + margin - grid_origin_[i]) / grid_cell_), -1.0, top);
-    lo[k] = std::max(static_cast<int>(a), 0);
-    hi[k] = std::min(static_cast<int>(b), grid_dims_[k] - 1);
+    const double first = std::clamp(std::floor((static_cast<double>(p[i]) - margin - grid_origin_[i]) / grid_cell_), -1.0, top);
+    const double last = std::clamp(std::floor((static_cast<double>(p[i]) + margin - grid_origin_[i]) / grid_cell_), -1.0, top);
+    lo[k] = std::max(static_cast<int>(first), 0);
+    hi[k] = std::min(static_cast<int>(last), grid_dims_[k] - 1);
     if (lo[k] > hi[k]) return 0;  // the pad is nowhere near the workpiece
   }
   const float fdt = static_cast<float>(dt), fft = static_cast<float>(s.force_n * dt);

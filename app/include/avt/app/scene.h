@@ -48,6 +48,8 @@ class AvScene {
   // legend at the left edge; the first call uploads the map's elements. `visible` false: not drawn.
   void SetTreatment(const treatment::TreatmentMap& map, const TreatmentShading& shading);
   void set_treatment_visible(bool visible) { treatment_visible_ = visible; }
+  // the map's coverage as last coloured (SetTreatment computes it once for the legend)
+  const treatment::Coverage& treatment_coverage() const { return treatment_coverage_; }
   // the map's elements a frame draws (0 while it is hidden)
   size_t treatment_drawn() const {
     return treatment_mesh_ < 0 || !treatment_visible_ ? 0 : renderer_->colored_drawn(treatment_mesh_);
@@ -71,6 +73,7 @@ class AvScene {
   int treatment_mesh_ = -1;
   bool treatment_visible_ = true;
   render::MapLegend treatment_legend_;
+  treatment::Coverage treatment_coverage_;
   std::vector<std::array<float, 3>> treatment_rgb_;
   std::vector<uint8_t> treatment_drawn_;
   std::vector<Eigen::Vector3d> goals_;
