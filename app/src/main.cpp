@@ -94,7 +94,7 @@ commands:
       [--record-compression zstd|lz4|none]
       [--treatment-view force_time|dwell|passes|band|off] [--treatment-map F] [--treatment-from F]
       [--xr [--xr-validation] [--xr-size WxH] [--xr-fail-after N]]
-      [--station [--domain N] [--interface IF] [--peer ADDR]... [--wait S]]
+      [--station [--domain N] [--interface IF] [--peer ADDR]... [--security DIR|off] [--wait S]]
                          the desktop GUI on a cell with a haptic device (default: the
                          teleoperation cell), the simulated cell on the wall clock; the keyboard,
                          mouse or gamepad stand in for the stylus (docs/GUI.md). --xr: the
@@ -114,7 +114,7 @@ commands:
                          a/d, 1/2/3 or the panel). The cell is the one it was recorded on
                          (its file, if on this machine) or --cell. T: s from the recording's start.
   cell [--cell FILE | --scenario FILE] [--duration S] [--wait S] [--domain N]
-       [--interface IF] [--peer ADDR]... [--cloud-mbps M] [--log FILE.csv] [--out DIR]
+       [--interface IF] [--peer ADDR]... [--security DIR|off] [--cloud-mbps M] [--log FILE.csv] [--out DIR]
        [--record F.mcap] [--record-compression zstd|lz4|none]
                          the robot's site alone (headless, on the wall clock): the devices, the
                          controller, the supervisor and vision, taking the operator's commands
@@ -123,13 +123,21 @@ commands:
                          the scenario's, else 60). A scenario gives the cell's side of it (the
                          workpiece's placement, objects, faults); its operator is the station's.
   station --scenario FILE [--duration S] [--wait S] [--domain N] [--interface IF]
-          [--peer ADDR]... [--record F.mcap] [--record-compression zstd|lz4|none]
+          [--peer ADDR]... [--security DIR|off] [--record F.mcap] [--record-compression zstd|lz4|none]
                          the operator's site alone: the scenario's scripted operator at the stylus
                          (the cell's haptic device, if it has one), Eq. (10) from the cell's state,
-                         commands to `avteleop cell` over DDS. --domain, --interface and --peer
-                         override the cell's [link] on both programs. --record: the station's
-                         side as MCAP (each cell status as taken, the stylus, the deadman,
-                         the haptic force).
+                         commands to `avteleop cell` over DDS. --domain, --interface, --peer and
+                         --security override the cell's [link] on both programs. --record: the
+                         station's side as MCAP (each cell status as taken, the stylus, the
+                         deadman, the haptic force).
+  security init DIR [--days N] [--replace]
+  security issue DIR SITE [--role cell|station|viewer] [--days N]
+  security check DIR SITE
+                         DDS Security for the link (docs/DEPLOYMENT.md): init makes a CA, the
+                         governance, and the cell's and the station's identities and permissions
+                         in DIR ([link] security = "DIR"); issue makes (or renews: rotation) one
+                         site's credentials from DIR's CA — a viewer may only read the cell's
+                         state; check verifies a site's files as the link will at start.
   fk [--cell FILE] Q1 .. QN
                          the tool pose p = [x y z roll pitch yaw] (m, rad) at joint values (rad)
   plugins                list the plugin files found (file, id, kind, ABI version)
@@ -297,6 +305,10 @@ int Gui(Args& args, const std::string& cell_default, const std::string& replay_f
     }
     if (station && a == "--peer") {
       site.link.peers.push_back(TakeValue(args, a));
+      continue;
+    }
+    if (station && a == "--security") {
+      site.link.security = TakeValue(args, a);
       continue;
     }
 #endif
@@ -698,6 +710,7 @@ int Site(Args& args, bool station) {
     else if (a == "--interface") site.link.interface = TakeValue(args, a);
     else if (a == "--peer") site.link.peers.push_back(TakeValue(args, a));
     else if (a == "--cloud-mbps" && !station) site.link.cloud_mbps = TakeNumber(args, a, 0.0, 10000.0);
+    else if (a == "--security") site.link.security = TakeValue(args, a);
     else if (a == "--record") record_file = TakeValue(args, a);
     else if (a == "--record-compression") record_compression = TakeCompression(args, a);
     else UsageError(std::string(name) + ": unknown option '" + a + "'");
@@ -758,6 +771,59 @@ int Site(Args& args, bool station) {
   if (cell.treatment.enabled) options.treatment_file = std::filesystem::path(log).replace_extension(".treatment");
   const auto summary = avt::app::RunCellSite(cell, options, site, log);
   return PrintRunSummary(summary, "");
+}
+#endif
+
+#ifdef AVT_HAVE_DDS
+// `avteleop security init|issue|check`
+int Security(Args& args) {
+  if (args.empty()) UsageError("security: init DIR, issue DIR SITE or check DIR SITE");
+  const std::string sub = args.take();
+  if (sub != "init" && sub != "issue" && sub != "check") UsageError("security: unknown subcommand '" + sub + "'");
+  if (args.empty()) UsageError("security " + sub + " needs a folder");
+  const std::filesystem::path dir = args.take();
+  std::string site;
+  if (sub != "init") {
+    if (args.empty()) UsageError("security " + sub + " needs a site (cell, station, or a viewer's name)");
+    site = args.take();
+  }
+  avt::link::CredentialOptions options;
+  bool replace = false;
+  std::string role = site == "cell" || site == "station" ? site : "viewer";
+  while (!args.empty()) {
+    const std::string a = args.take();
+    if (a == "--days" && sub != "check") options.days = static_cast<int>(TakeNumber(args, a, 1.0, 36500.0));
+    else if (a == "--replace" && sub == "init") replace = true;
+    else if (a == "--role" && sub == "issue") role = TakeValue(args, a);
+    else UsageError("security " + sub + ": unknown option '" + a + "'");
+  }
+  if (sub == "check") {
+    const auto files = avt::link::CredentialsIn(dir, site);
+    avt::link::CheckCredentials(files, "");
+    std::printf("[avteleop] security: %s: %s, issued by %s, its permissions and the governance signed by it: valid\n",
+                site.c_str(), avt::link::CertificateSubject(files.certificate).c_str(),
+                avt::link::CertificateSubject(files.ca).c_str());
+    return 0;
+  }
+  if (sub == "init") {
+    avt::link::InitCredentials(dir, options, replace);
+    std::printf("[avteleop] security: a new CA and the cell's and the station's credentials in %s (valid %d days):\n"
+                "  both sites:   %s/ca.pem, %s/governance.p7s\n"
+                "  the cell:     %s/cell/ (identity.pem, identity.key, permissions.p7s)\n"
+                "  the station:  %s/station/\n"
+                "  keep %s/ca.key off the sites (it issues identities). Set [link] security = \"%s\".\n",
+                dir.c_str(), options.days, dir.c_str(), dir.c_str(), dir.c_str(), dir.c_str(), dir.c_str(), dir.c_str());
+    return 0;
+  }
+  avt::link::SecurityRole r;
+  if (role == "cell") r = avt::link::SecurityRole::kCell;
+  else if (role == "station") r = avt::link::SecurityRole::kStation;
+  else if (role == "viewer") r = avt::link::SecurityRole::kViewer;
+  else UsageError("security issue: --role is cell, station or viewer, not '" + role + "'");
+  avt::link::IssueCredentials(dir, site, r, options);
+  std::printf("[avteleop] security: new credentials for '%s' (%s, valid %d days) in %s/%s/\n", site.c_str(), role.c_str(),
+              options.days, dir.c_str(), site.c_str());
+  return 0;
 }
 #endif
 
@@ -985,8 +1051,9 @@ int main(int argc, char** argv) {
 #ifdef AVT_HAVE_DDS
     if (command == "cell") return Site(args, false);
     if (command == "station") return Site(args, true);
+    if (command == "security") return Security(args);
 #else
-    if (command == "cell" || command == "station") {
+    if (command == "cell" || command == "station" || command == "security") {
       std::fprintf(stderr, "[avteleop] %s: this build has no DDS link (Cyclone DDS: cyclonedds-dev, cyclonedds-tools)\n",
                    command.c_str());
       return 1;

@@ -30,19 +30,8 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-link::DdsLinkOptions LinkOptions(const config::CellConfig& cell, const LinkOverrides& o, double deadline_s) {
-  link::DdsLinkOptions l;
-  l.domain = o.domain >= 0 ? o.domain : cell.link.domain;
-  l.interface = o.interface.empty() ? cell.link.interface : o.interface;
-  l.peers = o.peers.empty() ? cell.link.peers : o.peers;
-  l.deadline_s = deadline_s;
-  l.source = cell.source.string();
-  l.cloud_bits_per_s = (o.cloud_mbps >= 0.0 ? o.cloud_mbps : cell.link.cloud_mbps) * 1e6;
-  return l;
-}
-
 std::string Where(const link::DdsLinkOptions& l) {
-  return "domain " + std::to_string(l.domain) + ", interface " + l.interface;
+  return "domain " + std::to_string(l.domain) + ", interface " + l.interface + (l.security ? ", secured" : ", NOT secured");
 }
 
 // Waits for the other site's writer; false when a stop signal came. Throws std::runtime_error
@@ -74,9 +63,42 @@ bool WaitForPeer(const link::DdsLink& link, const SiteRunOptions& site, const ch
 
 }  // namespace
 
+link::DdsLinkOptions SiteLinkOptions(const config::CellConfig& cell, const LinkOverrides& o, link::Role role) {
+  link::DdsLinkOptions l;
+  l.domain = o.domain >= 0 ? o.domain : cell.link.domain;
+  l.interface = o.interface.empty() ? cell.link.interface : o.interface;
+  l.peers = o.peers.empty() ? cell.link.peers : o.peers;
+  l.deadline_s = cell.link.timeout;
+  l.source = cell.source.string();
+  l.cloud_bits_per_s = (o.cloud_mbps >= 0.0 ? o.cloud_mbps : cell.link.cloud_mbps) * 1e6;
+  const bool off = o.security.empty() ? cell.link.security_off : o.security == "off";
+  const std::filesystem::path dir =
+      o.security.empty() || o.security == "off" ? cell.link.security : std::filesystem::path(o.security);
+  if (!off && !dir.empty()) {
+    l.security = link::CredentialsIn(dir, role == link::Role::kCell ? "cell" : "station");
+  } else if (!off && l.interface != "lo") {
+    throw ConfigError(l.source, "link.security",
+                      "the link on interface '" + l.interface + "' leaves this machine and is not secured: anyone who "
+                      "reaches that network could command the robot. Make credentials (`avteleop security init DIR`) "
+                      "and set [link] security = \"DIR\" (or --security DIR), or say security = \"off\" (--security "
+                      "off) to run it open (docs/DEPLOYMENT.md)", cell.link.line);
+  }
+  return l;
+}
+
+std::string PlainLinkWarning(const link::DdsLinkOptions& l) {
+  if (l.security) return {};
+  return "[avteleop] !!! WARNING: THE LINK IS NOT SECURED (interface " + l.interface + ", domain " +
+         std::to_string(l.domain) + ") !!!\n"
+         "[avteleop] !!! any program that reaches this network can publish the operator's command and move the robot,\n"
+         "[avteleop] !!! and reads every joint and force in clear. A one-machine demo only: for two machines run\n"
+         "[avteleop] !!! `avteleop security init DIR` and set [link] security = \"DIR\" (docs/DEPLOYMENT.md).\n";
+}
+
 CellRunSummary RunCellSite(const config::CellConfig& cell, CellRunOptions options, const SiteRunOptions& site,
                            const std::filesystem::path& log_file) {
-  const link::DdsLinkOptions lo = LinkOptions(cell, site.link, cell.link.timeout);
+  const link::DdsLinkOptions lo = SiteLinkOptions(cell, site.link, link::Role::kCell);
+  std::fputs(PlainLinkWarning(lo).c_str(), stderr);
   auto joint_names = [&] {
     const auto chain = kinematics::Chain::FromUrdfFile(cell.robot.urdf, cell.robot.base_link, cell.robot.tip_link,
                                                         cell.robot.joints);
@@ -167,11 +189,11 @@ CellRunSummary RunCellSite(const config::CellConfig& cell, CellRunOptions option
   std::printf("[avteleop] cell: commands' delay (station's wall clock to here): p50 %.2f ms, p99 %.2f ms, max %.2f ms "
               "over %zu\n", delay.p50_s * 1e3, delay.p99_s * 1e3, delay.max_s * 1e3, delay.samples);
   std::printf("[avteleop] cell: link: %llu statuses sent, %llu commands taken, %llu rejected (%s), %llu out of order, "
-              "%llu DDS deadlines missed, %llu station session(s)\n",
+              "%llu DDS deadlines missed, %llu station session(s), %llu participant(s) refused by DDS Security\n",
               static_cast<unsigned long long>(s.sent), static_cast<unsigned long long>(s.received),
               static_cast<unsigned long long>(s.rejected), dds.last_rejection() ? dds.last_rejection() : "none",
               static_cast<unsigned long long>(s.out_of_order), static_cast<unsigned long long>(s.deadlines_missed),
-              static_cast<unsigned long long>(s.peer_sessions));
+              static_cast<unsigned long long>(s.peer_sessions), static_cast<unsigned long long>(s.refused));
   return summary;
 }
 
@@ -179,7 +201,8 @@ StationRunSummary RunStation(const config::CellConfig& cell, const config::Opera
                              const SiteRunOptions& site, LiveOperator* live,
                              const std::function<void(const CellFrameState&)>& on_period, CloudExchange* cloud_out) {
   StationRunSummary summary;
-  const link::DdsLinkOptions lo = LinkOptions(cell, site.link, cell.link.timeout);
+  const link::DdsLinkOptions lo = SiteLinkOptions(cell, site.link, link::Role::kStation);
+  std::fputs(PlainLinkWarning(lo).c_str(), stderr);
   const plugin_host::PluginRegistry registry;
   plugin_host::CellRuntime runtime(cell, registry, plugin_host::StderrLogSink, nullptr, plugin_host::Site::kOperator,
                                    /*paced=*/true);

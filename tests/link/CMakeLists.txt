@@ -9,6 +9,16 @@ if(TARGET avt_link)
   target_link_libraries(test_link_peer PRIVATE avt::link)
   avt_set_warnings(test_link_peer)
   add_dependencies(test_link test_link_peer)
+  # the security tests' intruders (tests/app/test_link_security.cpp): a participant publishing
+  # operator commands with no, foreign or too few credentials, and the access control plugin of
+  # a DDS that ignores its own permissions
+  add_executable(link_intruder link_intruder.cpp)
+  target_link_libraries(link_intruder PRIVATE avt::link CycloneDDS::ddsc)
+  target_include_directories(link_intruder PRIVATE ${PROJECT_SOURCE_DIR}/core/link/src ${PROJECT_BINARY_DIR}/core/link)
+  avt_set_warnings(link_intruder)
+  add_library(rogue_access_control MODULE rogue_access_control.c)
+  target_link_libraries(rogue_access_control PRIVATE CycloneDDS::ddsc ${CMAKE_DL_LIBS})
+  set_target_properties(rogue_access_control PROPERTIES PREFIX "lib" LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
 endif()
 
 # avt-wire: delay, jitter, reordering and loss between two network namespaces, in user space

@@ -130,6 +130,14 @@ CellConfig LoadCellConfig(const std::filesystem::path& file) {
     if (!(l.timeout >= 0.002 && l.timeout <= 1.0)) link->Fail("timeout", "must be in [0.002, 1] s");
     l.cloud_mbps = link->GetDouble("cloud_mbps", l.cloud_mbps);
     if (!(l.cloud_mbps >= 0.0 && l.cloud_mbps <= 10000.0)) link->Fail("cloud_mbps", "must be in [0, 10000] Mbit/s");
+    const std::string security = link->GetString("security", "");
+    if (security == "off") {
+      l.security_off = true;
+    } else if (!security.empty()) {
+      l.security = link->RequirePath("security");
+    } else if (link->Has("security")) {
+      link->Fail("security", "is a folder of credentials (avteleop security init DIR) or \"off\"");
+    }
   }
   if (auto vision = root.OptionalTable("vision")) {
     VisionConfig& v = cell.vision;

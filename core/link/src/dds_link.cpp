@@ -10,6 +10,8 @@
 #include <semaphore>
 #include <thread>
 
+#include <dlfcn.h>
+
 #include <dds/dds.h>
 
 #include "avt/base/error.h"
@@ -57,6 +59,117 @@ struct Qos {
   dds_qos_t* q = dds_create_qos();
   ~Qos() { dds_delete_qos(q); }
 };
+
+// What Cyclone DDS logs (errors, warnings), kept for the links to read: DDS Security says there
+// which participant it refused and why. One sink per process (Cyclone has one); what is not a
+// refusal is printed to stderr as Cyclone's own sink would.
+struct DdsLog {
+  std::mutex mutex;
+  std::vector<std::string> messages;  // the newest, at most kKeep
+  uint64_t total = 0;                 // messages ever kept (the index after the newest)
+  static constexpr size_t kKeep = 512;
+};
+
+DdsLog& TheLog() {
+  static DdsLog log;
+  return log;
+}
+
+// A message of DDS Security refusing a remote participant or endpoint.
+bool IsRefusal(const std::string& m) {
+  static const char* const kinds[] = {
+      "handshake failed", "Begin handshake", "Process handshake failed", "is not allowed", "does not allow remote",
+      "Could not authenticate", "Could not get remote participant", "not authenticated", "unauthenticated participant",
+      "validate_remote", "certificate", "Certificate", "permission", "Permission"};
+  for (const char* k : kinds) {
+    if (m.find(k) != std::string::npos) return true;
+  }
+  return false;
+}
+
+void LogSink(void*, const dds_log_data_t* d) {
+  std::string m(d->message, d->size);
+  while (!m.empty() && (m.back() == '\n' || m.back() == '\r')) m.pop_back();
+  DdsLog& log = TheLog();
+  if (std::getenv("AVT_DDS_LOG")) std::fprintf(stderr, "[dds %u] %s\n", d->priority, m.c_str());
+  if (IsRefusal(m)) {
+    std::lock_guard<std::mutex> lock(log.mutex);
+    if (log.messages.size() >= DdsLog::kKeep) log.messages.erase(log.messages.begin());
+    log.messages.push_back(m);
+    ++log.total;
+    return;
+  }
+  std::fprintf(stderr, "[avteleop] dds: %s\n", m.c_str());
+}
+
+void InstallLogSink() {
+  static std::once_flag once;
+  std::call_once(once, [] { dds_set_log_sink(&LogSink, nullptr); });
+}
+
+// The participant GUID prefix a refusal names ("1a2b3c4d:5e6f7081:92a3b4c5:1c1" -> the first
+// three words), or "" when it names none
+std::string RefusedPrefix(const std::string& m, const std::string& own) {
+  size_t at = 0;
+  while (at < m.size()) {
+    size_t b = m.find_first_of("0123456789abcdef", at);
+    if (b == std::string::npos) break;
+    size_t e = b;
+    int colons = 0;
+    while (e < m.size() && (std::isxdigit(static_cast<unsigned char>(m[e])) || m[e] == ':')) {
+      colons += m[e] == ':';
+      ++e;
+    }
+    if (colons == 3) {
+      const std::string guid = m.substr(b, e - b);
+      const std::string prefix = guid.substr(0, guid.rfind(':'));
+      if (prefix != own) return prefix;
+    }
+    at = e + 1;
+  }
+  return {};
+}
+
+// Where this process's Cyclone DDS keeps the DDS Security plugins (Debian: a folder beside the
+// library, named after its package)
+std::string SecurityPluginDir() {
+  Dl_info info{};
+  if (dladdr(reinterpret_cast<void*>(&dds_create_participant), &info) != 0 && info.dli_fname) {
+    const std::string lib = info.dli_fname;
+    const std::string dir = lib.substr(0, lib.rfind('/'));
+    for (const char* sub : {"/libddsc0debian", ""}) {
+      const std::string d = dir + sub;
+      if (FILE* f = std::fopen((d + "/libdds_security_auth.so").c_str(), "rb")) {
+        std::fclose(f);
+        return d;
+      }
+    }
+    return dir + "/libddsc0debian";
+  }
+  return "/usr/lib/x86_64-linux-gnu/libddsc0debian";
+}
+
+// The participant's DDS Security: the builtin plugins and this site's files, as QoS properties
+// (per participant: two links in one process may have two identities)
+void SecurityQos(dds_qos_t* q, const SecurityFiles& f) {
+  const std::string dir = SecurityPluginDir();
+  const auto uri = [](const std::filesystem::path& p) { return "file:" + std::filesystem::absolute(p).string(); };
+  dds_qset_prop(q, "dds.sec.auth.library.path", (dir + "/libdds_security_auth.so").c_str());
+  dds_qset_prop(q, "dds.sec.auth.library.init", "init_authentication");
+  dds_qset_prop(q, "dds.sec.auth.library.finalize", "finalize_authentication");
+  dds_qset_prop(q, "dds.sec.auth.identity_ca", uri(f.ca).c_str());
+  dds_qset_prop(q, "dds.sec.auth.identity_certificate", uri(f.certificate).c_str());
+  dds_qset_prop(q, "dds.sec.auth.private_key", uri(f.private_key).c_str());
+  dds_qset_prop(q, "dds.sec.access.library.path", (dir + "/libdds_security_ac.so").c_str());
+  dds_qset_prop(q, "dds.sec.access.library.init", "init_access_control");
+  dds_qset_prop(q, "dds.sec.access.library.finalize", "finalize_access_control");
+  dds_qset_prop(q, "dds.sec.access.permissions_ca", uri(f.ca).c_str());
+  dds_qset_prop(q, "dds.sec.access.governance", uri(f.governance).c_str());
+  dds_qset_prop(q, "dds.sec.access.permissions", uri(f.permissions).c_str());
+  dds_qset_prop(q, "dds.sec.crypto.library.path", (dir + "/libdds_security_crypto.so").c_str());
+  dds_qset_prop(q, "dds.sec.crypto.library.init", "init_crypto");
+  dds_qset_prop(q, "dds.sec.crypto.library.finalize", "finalize_crypto");
+}
 
 // what is superseded every period: best effort, the newest only
 void Periodic(dds_qos_t* q, double deadline_s) {
@@ -130,6 +243,10 @@ struct DdsLink::Impl {
   uint32_t last_aborts = 0, last_resets = 0, last_reregisters = 0;
   uint64_t last_workpiece_version = UINT64_MAX;
   std::atomic<const char*> last_rejection{nullptr};
+  std::string guid_prefix, guid_words;
+  // DDS Security's refusals read so far, and the participants reported (each once)
+  uint64_t log_read = 0;
+  std::vector<std::string> refused;
 
   // the sender's messages, their strings and sequences pointing at storage of their own
   std::vector<std::string> names;
@@ -202,10 +319,44 @@ DdsLink::DdsLink(Role role, const DdsLinkOptions& options) : role_(role), impl_(
                       "DDS cannot start on interface '" + options.interface + "' (domain " + std::to_string(options.domain) +
                           "): " + dds_strretcode(domain) + " — is the interface up? (ip link)");
   }
-  m.participant = dds_create_participant(static_cast<dds_domainid_t>(options.domain), nullptr, nullptr);
+  InstallLogSink();
+  Qos participant_qos;
+  uint64_t log_from = 0;
+  if (options.security) {
+    CheckCredentials(*options.security, src);  // says which file and which check
+    SecurityQos(participant_qos.q, *options.security);
+    secured_ = true;
+    std::lock_guard<std::mutex> lock(TheLog().mutex);
+    log_from = TheLog().total;
+  }
+  m.participant = dds_create_participant(static_cast<dds_domainid_t>(options.domain), participant_qos.q, nullptr);
   if (m.participant < 0) {
-    throw ConfigError(src, "link.interface",
-                      "DDS cannot create a participant on '" + options.interface + "': " + dds_strretcode(m.participant));
+    std::string why;
+    {
+      DdsLog& log = TheLog();
+      std::lock_guard<std::mutex> lock(log.mutex);
+      for (uint64_t i = std::max(log_from, log.total - std::min<uint64_t>(log.total, DdsLog::kKeep)); i < log.total; ++i) {
+        why += "; " + log.messages[static_cast<size_t>(i - (log.total - log.messages.size()))];
+      }
+    }
+    throw ConfigError(src, options.security ? "link.security" : "link.interface",
+                      "DDS cannot create a participant on '" + options.interface + "': " + dds_strretcode(m.participant) + why);
+  }
+  {
+    dds_guid_t guid;
+    if (dds_get_guid(m.participant, &guid) == DDS_RETCODE_OK) {
+      char hex[32];
+      for (int i = 0; i < 12; ++i) std::snprintf(hex + 2 * i, 3, "%02x", guid.v[i]);
+      m.guid_prefix = hex;
+      // as Cyclone's messages write it: three 32-bit words in hex
+      char words[40];
+      std::snprintf(words, sizeof words, "%x:%x:%x", (guid.v[0] << 24) | (guid.v[1] << 16) | (guid.v[2] << 8) | guid.v[3],
+                    (guid.v[4] << 24) | (guid.v[5] << 16) | (guid.v[6] << 8) | guid.v[7],
+                    (guid.v[8] << 24) | (guid.v[9] << 16) | (guid.v[10] << 8) | guid.v[11]);
+      m.guid_words = words;
+    }
+    std::lock_guard<std::mutex> lock(TheLog().mutex);
+    m.log_read = TheLog().total;
   }
   const auto topic = [&](const dds_topic_descriptor_t* desc, const char* name) {
     const dds_entity_t t = dds_create_topic(m.participant, desc, this->topic(name).c_str(), nullptr, nullptr);
@@ -353,6 +504,7 @@ DdsLink::DdsLink(Role role, const DdsLinkOptions& options) : role_(role), impl_(
     dds_attach_t triggered[4];
     while (!s.quit.load(std::memory_order_acquire)) {
       dds_waitset_wait(s.waitset, triggered, 4, DDS_MSECS(100));
+      if (secured_) ReportRefusals();
       while (s.cloud_reader && dds_take(s.cloud_reader, chunk_samples, info, 1, 1) > 0) {
         if (!info[0].valid_data) continue;
         const auto& p = chunk.points;
@@ -481,6 +633,33 @@ DdsLink::DdsLink(Role role, const DdsLinkOptions& options) : role_(role), impl_(
     avteleop_msgs_msg_dds__CloudChunk__free(&chunk, DDS_FREE_CONTENTS);
   });
 }
+
+void DdsLink::ReportRefusals() {
+  Impl& m = *impl_;
+  std::vector<std::string> fresh;
+  {
+    DdsLog& log = TheLog();
+    std::lock_guard<std::mutex> lock(log.mutex);
+    const uint64_t oldest = log.total - log.messages.size();
+    for (uint64_t i = std::max(m.log_read, oldest); i < log.total; ++i) fresh.push_back(log.messages[static_cast<size_t>(i - oldest)]);
+    m.log_read = log.total;
+  }
+  for (const std::string& message : fresh) {
+    std::string who = RefusedPrefix(message, m.guid_words);
+    if (who.empty()) continue;  // about this participant itself, or naming none
+    if (std::find(m.refused.begin(), m.refused.end(), who) != m.refused.end()) continue;
+    if (m.refused.size() < 1024) m.refused.push_back(who);
+    stats_.refused.fetch_add(1, std::memory_order_relaxed);
+    const std::string line = "DDS Security refused participant " + who + ": " + message;
+    if (m.options.on_refusal) {
+      m.options.on_refusal(line);
+    } else {
+      std::fprintf(stderr, "[avteleop] %s: %s\n", role_ == Role::kCell ? "cell" : "station", line.c_str());
+    }
+  }
+}
+
+std::string DdsLink::guid_prefix() const { return impl_->guid_prefix; }
 
 DdsLink::~DdsLink() {
   Impl& m = *impl_;
@@ -641,6 +820,7 @@ DdsLinkStats DdsLink::stats() const {
   s.dropped = stats_.dropped.load();
   s.deadlines_missed = stats_.deadlines_missed.load();
   s.peer_sessions = stats_.peer_sessions.load();
+  s.refused = stats_.refused.load();
   s.peers_matched = stats_.peers_matched.load();
   return s;
 }

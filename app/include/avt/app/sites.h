@@ -22,7 +22,17 @@ struct LinkOverrides {
   std::string interface;   // empty: the cell's
   std::vector<std::string> peers;  // empty: the cell's
   double cloud_mbps = -1.0;        // < 0: the cell's
+  std::string security;            // a credentials folder, or "off"; empty: the cell's [link] security
 };
+
+// The DDS link's options of a site from the cell's [link] and the command line's overrides: the
+// site's credentials in [link] security's folder (cell/ or station/), or a plain link — on "lo"
+// only unless security is "off" said explicitly. Throws avt::ConfigError naming the file and
+// field; CheckCredentials' errors name the credential's file.
+link::DdsLinkOptions SiteLinkOptions(const config::CellConfig& cell, const LinkOverrides& overrides, link::Role role);
+
+// The warning a plain link prints at start, loud (several lines, stderr); empty when secured.
+std::string PlainLinkWarning(const link::DdsLinkOptions& options);
 
 struct SiteRunOptions {
   double duration_s = 60.0;  // s of wall time once the other site is there

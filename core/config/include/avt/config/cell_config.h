@@ -118,6 +118,12 @@ struct LinkConfig {
   double timeout = 0.05;
   // Mbit/s the cameras' cloud may take on the link (decimated to fit; the state goes first)
   double cloud_mbps = 16.0;
+  // DDS Security: the folder `avteleop security init` made (relative: to this file); each site
+  // takes its own credentials there (cell/, station/). "off" (`security_off`): a plain link, said
+  // explicitly. Neither: plain on "lo" (a one-machine demo, warned at start), refused on any
+  // other interface.
+  std::filesystem::path security;
+  bool security_off = false;
   int line = 0;
 };
 

@@ -60,6 +60,9 @@ class Table {
   bool GetBool(std::string_view key, bool fallback) const;
   std::array<double, 3> GetVec3(std::string_view key, std::array<double, 3> fallback) const;
 
+  // A string value as a path: relative ones against the file's folder, normalised, no NUL; it
+  // need not exist (yet).
+  std::filesystem::path RequirePath(std::string_view key) const;
   // A path value, resolved relative to the folder of the file it was written in; it must exist.
   std::filesystem::path RequireExistingPath(std::string_view key) const;
   // The same for a folder.
@@ -89,8 +92,6 @@ class Table {
   const toml::node* Find(std::string_view key) const;  // marks the key read
   const toml::node& Require(std::string_view key) const;
   std::string KeyPath(std::string_view key) const;
-  // A string value as a path: relative ones against the file's folder, normalised, no NUL.
-  std::filesystem::path RequirePath(std::string_view key) const;
 
   const Document* doc_;
   const toml::table* table_;

@@ -38,11 +38,14 @@
 
 #include <atomic>
 #include <cstdint>
+#include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "avt/cell/link.h"
+#include "avt/link/security.h"
 
 namespace avt::link {
 
@@ -68,6 +71,14 @@ struct DdsLinkOptions {
   std::string source;
   // The cameras' cloud: at most this many bits per second on the wire ([link] cloud_mbps).
   double cloud_bits_per_s = 16e6;
+  // DDS Security (security.h, docs/DEPLOYMENT.md): this participant's credentials, checked
+  // before DDS starts (CheckCredentials: a refusal names the file and the check). None: a plain
+  // link, on which anyone who reaches the network can publish the operator's command.
+  std::optional<SecurityFiles> security;
+  // Where a participant DDS Security refused is reported, once per participant (not
+  // authenticated, a certificate of another CA, an endpoint its permissions do not allow): the
+  // link's receiver thread calls it; unset: printed to stderr.
+  std::function<void(const std::string&)> on_refusal;
 };
 
 // One-way delays of the stream this site reads, from the sender's wall clock (the message's
@@ -88,6 +99,7 @@ struct DdsLinkStats {
   uint64_t deadlines_missed = 0; // the DDS deadline of the stream this site reads
   uint64_t peer_sessions = 0;    // the other site's runs seen (a restart makes it 2)
   int peers_matched = 0;         // writers of the stream this site reads, now
+  uint64_t refused = 0;          // participants DDS Security refused (each counted once)
 };
 
 class DdsLink final : public cell::Link {
@@ -134,15 +146,20 @@ class DdsLink final : public cell::Link {
   Role role() const { return role_; }
   // The DDS topic name of a stream ("joint_states" -> "rt/avteleop/joint_states").
   std::string topic(const char* name) const;
+  bool secured() const { return secured_; }
+  // This participant's GUID prefix (12 bytes as 24 hex digits): what its RTPS messages carry.
+  std::string guid_prefix() const;
 
  private:
   struct Impl;
+  void ReportRefusals();  // the receiver thread
   struct AtomicStats {
     std::atomic<uint64_t> sent{0}, received{0}, rejected{0}, out_of_order{0}, dropped{0}, deadlines_missed{0},
-        peer_sessions{0};
+        peer_sessions{0}, refused{0};
     std::atomic<int> peers_matched{0};
   };
   Role role_;
+  bool secured_ = false;
   uint64_t session_;
   AtomicStats stats_;
   std::atomic<uint64_t> peer_session_{0};
