@@ -51,7 +51,11 @@ std::string DomainConfig(const DdsLinkOptions& o) {
     for (const auto& p : peers) xml += "<Peer address=\"" + p + "\"/>";
     xml += "</Peers>";
   }
-  xml += "</Discovery></Domain></CycloneDDS>";
+  xml += "</Discovery>";
+  // a secured link traces discovery (to the link's sink, not a file): it says which remote
+  // endpoints DDS Security refused
+  if (o.security) xml += "<Tracing><Category>discovery</Category><OutputFile>/dev/null</OutputFile></Tracing>";
+  xml += "</Domain></CycloneDDS>";
   return xml;
 }
 
@@ -60,14 +64,26 @@ struct Qos {
   ~Qos() { dds_delete_qos(q); }
 };
 
-// What Cyclone DDS logs (errors, warnings), kept for the links to read: DDS Security says there
-// which participant it refused and why. One sink per process (Cyclone has one); what is not a
-// refusal is printed to stderr as Cyclone's own sink would.
+// What DDS Security refused, from what Cyclone DDS logs: its warnings (an authentication that
+// failed names the certificate's subject) and, on a secured link, its discovery trace (a remote
+// endpoint "not allowed by security": a participant without credentials, or a writer or reader
+// its permissions do not grant). One sink per process (Cyclone has one); the links read it.
+// Other warnings and errors are printed to stderr as Cyclone's own sink would.
+struct Refusal {
+  std::string who;       // the participant: its GUID prefix ("1a2b3c4d:5e6f7081:92a3b4c5"), or its certificate's subject
+  std::string local;     // the local endpoint's GUID prefix where the line names one ("" for handshakes)
+  std::string what;      // why, in words
+};
+
 struct DdsLog {
   std::mutex mutex;
-  std::vector<std::string> messages;  // the newest, at most kKeep
-  uint64_t total = 0;                 // messages ever kept (the index after the newest)
-  static constexpr size_t kKeep = 512;
+  std::vector<Refusal> refusals;  // the newest, at most kKeep
+  uint64_t total = 0;             // refusals ever kept (the index after the newest)
+  std::vector<std::string> errors;  // the newest warnings and errors (a participant that DDS refused to create says why there)
+  uint64_t errors_total = 0;
+  // remote endpoints' topics, from the discovery trace (the refusal line names only the GUID)
+  std::vector<std::pair<std::string, std::string>> topics;
+  static constexpr size_t kKeep = 256;
 };
 
 DdsLog& TheLog() {
@@ -75,44 +91,18 @@ DdsLog& TheLog() {
   return log;
 }
 
-// A message of DDS Security refusing a remote participant or endpoint.
-bool IsRefusal(const std::string& m) {
-  static const char* const kinds[] = {
-      "handshake failed", "Begin handshake", "Process handshake failed", "is not allowed", "does not allow remote",
-      "Could not authenticate", "Could not get remote participant", "not authenticated", "unauthenticated participant",
-      "validate_remote", "certificate", "Certificate", "permission", "Permission"};
-  for (const char* k : kinds) {
-    if (m.find(k) != std::string::npos) return true;
-  }
-  return false;
+template <typename T>
+void KeepNewest(std::vector<T>* v, T item) {
+  if (v->size() >= DdsLog::kKeep) v->erase(v->begin());
+  v->push_back(std::move(item));
 }
 
-void LogSink(void*, const dds_log_data_t* d) {
-  std::string m(d->message, d->size);
-  while (!m.empty() && (m.back() == '\n' || m.back() == '\r')) m.pop_back();
-  DdsLog& log = TheLog();
-  if (std::getenv("AVT_DDS_LOG")) std::fprintf(stderr, "[dds %u] %s\n", d->priority, m.c_str());
-  if (IsRefusal(m)) {
-    std::lock_guard<std::mutex> lock(log.mutex);
-    if (log.messages.size() >= DdsLog::kKeep) log.messages.erase(log.messages.begin());
-    log.messages.push_back(m);
-    ++log.total;
-    return;
-  }
-  std::fprintf(stderr, "[avteleop] dds: %s\n", m.c_str());
-}
-
-void InstallLogSink() {
-  static std::once_flag once;
-  std::call_once(once, [] { dds_set_log_sink(&LogSink, nullptr); });
-}
-
-// The participant GUID prefix a refusal names ("1a2b3c4d:5e6f7081:92a3b4c5:1c1" -> the first
-// three words), or "" when it names none
-std::string RefusedPrefix(const std::string& m, const std::string& own) {
+// The GUIDs a line names ("1a2b3c4d:5e6f7081:92a3b4c5:1c1"), in order
+std::vector<std::string> Guids(const std::string& m) {
+  std::vector<std::string> out;
   size_t at = 0;
   while (at < m.size()) {
-    size_t b = m.find_first_of("0123456789abcdef", at);
+    const size_t b = m.find_first_of("0123456789abcdef", at);
     if (b == std::string::npos) break;
     size_t e = b;
     int colons = 0;
@@ -120,14 +110,99 @@ std::string RefusedPrefix(const std::string& m, const std::string& own) {
       colons += m[e] == ':';
       ++e;
     }
-    if (colons == 3) {
-      const std::string guid = m.substr(b, e - b);
-      const std::string prefix = guid.substr(0, guid.rfind(':'));
-      if (prefix != own) return prefix;
-    }
+    if (colons == 3 && (b == 0 || !std::isalnum(static_cast<unsigned char>(m[b - 1])))) out.push_back(m.substr(b, e - b));
     at = e + 1;
   }
-  return {};
+  return out;
+}
+
+std::string PrefixOf(const std::string& guid) { return guid.substr(0, guid.rfind(':')); }
+
+std::string Trimmed(std::string m) {
+  while (!m.empty() && (m.back() == '\n' || m.back() == '\r')) m.pop_back();
+  return m;
+}
+
+// the trace (discovery, on secured links only)
+void TraceSink(void*, const dds_log_data_t* d) {
+  const std::string m = Trimmed(std::string(d->message, d->size));
+  DdsLog& log = TheLog();
+  if (m.find("SEDP ST0 ") != std::string::npos && m.find(" NEW ") != std::string::npos) {
+    // "SEDP ST0 GUID ... writer unnamed: (default).TOPIC/TYPE ... NEW": remember the endpoint's topic
+    const auto guids = Guids(m);
+    const size_t t = m.find("topic_name=\"");
+    if (guids.empty() || t == std::string::npos) return;
+    const size_t e = m.find('"', t + 12);
+    std::lock_guard<std::mutex> lock(log.mutex);
+    KeepNewest(&log.topics, std::make_pair(guids[0], m.substr(t + 12, e - t - 12)));
+    return;
+  }
+  if (m.find("not allowed") == std::string::npos) return;
+  const auto guids = Guids(m);
+  Refusal r;
+  if (m.find("Non secure remote") != std::string::npos && !guids.empty()) {
+    r.who = PrefixOf(guids[0]);
+    r.what = "it has no DDS Security credentials (an unauthenticated participant): none of its endpoints is matched";
+    if (guids.size() > 1) r.local = PrefixOf(guids[1]);
+  } else if (m.find("not allowed by security") != std::string::npos && guids.size() >= 2) {
+    // "connect_proxy_writer_with_reader (pwr REMOTE) with (rd LOCAL)" or "connect_writer_with_proxy_reader (wr LOCAL) with (prd REMOTE)"
+    const bool remote_writer = m.find("(pwr ") != std::string::npos;
+    const std::string& remote = remote_writer ? guids[0] : guids[1];
+    r.who = PrefixOf(remote);
+    r.local = PrefixOf(remote_writer ? guids[1] : guids[0]);
+    std::string topic = "a topic";
+    {
+      std::lock_guard<std::mutex> lock(log.mutex);
+      for (auto it = log.topics.rbegin(); it != log.topics.rend(); ++it) {
+        if (it->first == remote) {
+          topic = it->second;
+          break;
+        }
+      }
+    }
+    r.what = std::string("its permissions do not allow it to ") + (remote_writer ? "publish " : "subscribe to ") + topic +
+             " (its " + (remote_writer ? "writer" : "reader") + " is not matched)";
+  } else {
+    return;
+  }
+  std::lock_guard<std::mutex> lock(log.mutex);
+  KeepNewest(&log.refusals, std::move(r));
+  ++log.total;
+}
+
+void LogSink(void*, const dds_log_data_t* d) {
+  const std::string m = Trimmed(std::string(d->message, d->size));
+  DdsLog& log = TheLog();
+  if (std::getenv("AVT_DDS_LOG")) std::fprintf(stderr, "[dds %u] %s\n", d->priority, m.c_str());
+  if (m.find("handshake") != std::string::npos && m.find("failed") != std::string::npos) {
+    // "Begin handshake reply failed: Certificate not valid: error: ...; subject: /O=avteleop/CN=station(code: 200)"
+    Refusal r;
+    const size_t s = m.find("subject: ");
+    r.who = s == std::string::npos ? "a participant" : "with the certificate " + m.substr(s + 9, m.find("(code", s) - s - 9);
+    const size_t colon = m.find(": ");
+    r.what = "its authentication failed: " + (colon == std::string::npos ? m : m.substr(colon + 2, s == std::string::npos
+                                                                                                        ? std::string::npos
+                                                                                                        : s - colon - 2));
+    while (!r.what.empty() && (r.what.back() == ';' || r.what.back() == ' ')) r.what.pop_back();
+    std::lock_guard<std::mutex> lock(log.mutex);
+    KeepNewest(&log.refusals, std::move(r));
+    ++log.total;
+    return;
+  }
+  {
+    std::lock_guard<std::mutex> lock(log.mutex);
+    KeepNewest(&log.errors, m);
+    ++log.errors_total;
+  }
+  std::fprintf(stderr, "[avteleop] dds: %s\n", m.c_str());
+}
+
+void InstallLogSinks() {
+  static std::once_flag once;
+  std::call_once(once, [] {
+    dds_set_log_sink(&LogSink, nullptr);
+    dds_set_trace_sink(&TraceSink, nullptr);
+  });
 }
 
 // Where this process's Cyclone DDS keeps the DDS Security plugins (Debian: a folder beside the
@@ -319,7 +394,7 @@ DdsLink::DdsLink(Role role, const DdsLinkOptions& options) : role_(role), impl_(
                       "DDS cannot start on interface '" + options.interface + "' (domain " + std::to_string(options.domain) +
                           "): " + dds_strretcode(domain) + " — is the interface up? (ip link)");
   }
-  InstallLogSink();
+  InstallLogSinks();
   Qos participant_qos;
   uint64_t log_from = 0;
   if (options.security) {
@@ -327,7 +402,7 @@ DdsLink::DdsLink(Role role, const DdsLinkOptions& options) : role_(role), impl_(
     SecurityQos(participant_qos.q, *options.security);
     secured_ = true;
     std::lock_guard<std::mutex> lock(TheLog().mutex);
-    log_from = TheLog().total;
+    log_from = TheLog().errors_total;
   }
   m.participant = dds_create_participant(static_cast<dds_domainid_t>(options.domain), participant_qos.q, nullptr);
   if (m.participant < 0) {
@@ -335,8 +410,9 @@ DdsLink::DdsLink(Role role, const DdsLinkOptions& options) : role_(role), impl_(
     {
       DdsLog& log = TheLog();
       std::lock_guard<std::mutex> lock(log.mutex);
-      for (uint64_t i = std::max(log_from, log.total - std::min<uint64_t>(log.total, DdsLog::kKeep)); i < log.total; ++i) {
-        why += "; " + log.messages[static_cast<size_t>(i - (log.total - log.messages.size()))];
+      const uint64_t oldest = log.errors_total - log.errors.size();
+      for (uint64_t i = std::max(log_from, oldest); i < log.errors_total; ++i) {
+        why += "; " + log.errors[static_cast<size_t>(i - oldest)];
       }
     }
     throw ConfigError(src, options.security ? "link.security" : "link.interface",
@@ -636,21 +712,24 @@ DdsLink::DdsLink(Role role, const DdsLinkOptions& options) : role_(role), impl_(
 
 void DdsLink::ReportRefusals() {
   Impl& m = *impl_;
-  std::vector<std::string> fresh;
+  std::vector<Refusal> fresh;
   {
     DdsLog& log = TheLog();
     std::lock_guard<std::mutex> lock(log.mutex);
-    const uint64_t oldest = log.total - log.messages.size();
-    for (uint64_t i = std::max(m.log_read, oldest); i < log.total; ++i) fresh.push_back(log.messages[static_cast<size_t>(i - oldest)]);
+    const uint64_t oldest = log.total - log.refusals.size();
+    for (uint64_t i = std::max(m.log_read, oldest); i < log.total; ++i) fresh.push_back(log.refusals[static_cast<size_t>(i - oldest)]);
     m.log_read = log.total;
   }
-  for (const std::string& message : fresh) {
-    std::string who = RefusedPrefix(message, m.guid_words);
-    if (who.empty()) continue;  // about this participant itself, or naming none
-    if (std::find(m.refused.begin(), m.refused.end(), who) != m.refused.end()) continue;
-    if (m.refused.size() < 1024) m.refused.push_back(who);
-    stats_.refused.fetch_add(1, std::memory_order_relaxed);
-    const std::string line = "DDS Security refused participant " + who + ": " + message;
+  for (const Refusal& r : fresh) {
+    if (r.who == m.guid_words) continue;                         // about this participant itself
+    if (!r.local.empty() && r.local != m.guid_words) continue;  // another link of this process refused it
+    const std::string key = r.who + "|" + r.what;
+    if (std::find(m.refused.begin(), m.refused.end(), key) != m.refused.end()) continue;
+    const bool seen = std::any_of(m.refused.begin(), m.refused.end(),
+                                  [&](const std::string& k) { return k.compare(0, r.who.size() + 1, r.who + "|") == 0; });
+    if (m.refused.size() < 1024) m.refused.push_back(key);
+    if (!seen) stats_.refused.fetch_add(1, std::memory_order_relaxed);
+    const std::string line = "DDS Security refused participant " + r.who + ": " + r.what;
     if (m.options.on_refusal) {
       m.options.on_refusal(line);
     } else {
