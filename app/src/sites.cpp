@@ -109,7 +109,8 @@ CellRunSummary RunCellSite(const config::CellConfig& cell, CellRunOptions option
   link::DdsLinkOptions with_names = lo;
   with_names.joint_names = joint_names();
   link::DdsLink dds(link::Role::kCell, with_names);
-  std::printf("[avteleop] cell: the robot's site on DDS (%s); topics rt/avteleop/*\n", Where(lo).c_str());
+  std::printf("[avteleop] cell: the robot's site on DDS (%s); topics rt/avteleop/*; participant %s\n", Where(lo).c_str(),
+              dds.guid_prefix().c_str());
   options.remote = &dds;
   options.realtime = true;
   options.link_timeout_s = cell.link.timeout;
@@ -222,7 +223,8 @@ StationRunSummary RunStation(const config::CellConfig& cell, const config::Opera
   }
   link::DdsLink dds(link::Role::kStation, lo);
   cell::OperatorSite op(cell.teleop, &runtime, live ? nullptr : script, live, std::move(wall), &dds, &faults);
-  std::printf("[avteleop] station: the operator's site on DDS (%s), %s\n", Where(lo).c_str(),
+  std::printf("[avteleop] station: the operator's site on DDS (%s; participant %s), %s\n", Where(lo).c_str(),
+              dds.guid_prefix().c_str(),
               runtime.has_haptic() ? "the cell's haptic device at the stylus" : "an ideal stylus (no haptic device)");
   if (!WaitForPeer(dds, site, "robot cell", "avteleop cell", Where(lo))) {  // a stop signal
     summary.stopped_by_signal = static_cast<int>(*site.stop_signal);

@@ -10,6 +10,10 @@ if(TARGET avt_link)
   add_dependencies(test_sites avteleop avt-wire)
   # two real-time programs on 2 cores: alone, so neither they nor the wall-clock GUI tests starve
   set_tests_properties(test_sites PROPERTIES RUN_SERIAL TRUE)
+  # the link secured (DDS Security) against three intruders, in network namespaces, a capture
+  avt_add_test(test_link_security SOURCES test_link_security.cpp DEPS avt::base)
+  add_dependencies(test_link_security avteleop link_intruder rogue_access_control)
+  set_tests_properties(test_link_security PROPERTIES RUN_SERIAL TRUE)
 endif()
 
 # the robot site on the KUKA RSI and Net F/T drivers against avteleop-sim: real-time, alone

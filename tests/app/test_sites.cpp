@@ -83,13 +83,14 @@ std::unique_ptr<Process> StartWire(const Namespaces& ns, double delay, double ji
 std::vector<std::string> CellSite(const Namespaces& ns, const std::string& scenario, double duration,
                                   const std::filesystem::path& log) {
   return ns.In(ns.cell(), {Bin("avteleop"), "cell", "--scenario", scenario, "--duration", std::to_string(duration),
-                           "--wait", "20", "--interface", "vc", "--domain", "7", "--log", log.string()});
+                           "--wait", "20", "--interface", "vc", "--domain", "7", "--security", "off", "--log", log.string()});
 }
 
 std::vector<std::string> StationSite(const Namespaces& ns, const std::string& scenario, double duration,
                                      const std::filesystem::path& record = {}) {
   std::vector<std::string> args = {Bin("avteleop"), "station", "--scenario", scenario, "--duration",
-                                   std::to_string(duration), "--wait", "20", "--interface", "vs", "--domain", "7"};
+                                   std::to_string(duration), "--wait", "20", "--interface", "vs", "--domain", "7",
+                                   "--security", "off"};
   if (!record.empty()) args.insert(args.end(), {"--record", record.string()});
   return ns.In(ns.station(), args);
 }

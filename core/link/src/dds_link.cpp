@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstring>
+#include <map>
 #include <mutex>
 #include <random>
 #include <semaphore>
@@ -205,6 +206,49 @@ void InstallLogSinks() {
   });
 }
 
+// The DDS domains this process's links made, counted: the last link on a domain deletes it, so
+// that none of Cyclone's threads (which encrypt with OpenSSL on a secured link) outlives the links
+// into the process's exit, where OpenSSL has been cleaned up.
+class DomainRef {
+ public:
+  DomainRef() = default;
+  DomainRef(const DomainRef&) = delete;
+  DomainRef& operator=(const DomainRef&) = delete;
+  // Takes the domain `id` (made with `xml` when this process has none yet); the DDS return code
+  dds_return_t Acquire(int id, const std::string& xml) {
+    std::lock_guard<std::mutex> lock(Mutex());
+    auto& [entity, users] = Table()[id];
+    if (users == 0) {
+      const dds_entity_t d = dds_create_domain(static_cast<dds_domainid_t>(id), xml.c_str());
+      if (d < 0 && d != DDS_RETCODE_PRECONDITION_NOT_MET) return d;
+      entity = d > 0 ? d : 0;  // made elsewhere in this process (not by a link): not ours to delete
+    }
+    ++users;
+    id_ = id;
+    return DDS_RETCODE_OK;
+  }
+  ~DomainRef() {
+    if (id_ < 0) return;
+    std::lock_guard<std::mutex> lock(Mutex());
+    auto& [entity, users] = Table()[id_];
+    if (--users == 0 && entity > 0) {
+      dds_delete(entity);
+      entity = 0;
+    }
+  }
+
+ private:
+  static std::mutex& Mutex() {
+    static std::mutex m;
+    return m;
+  }
+  static std::map<int, std::pair<dds_entity_t, int>>& Table() {
+    static std::map<int, std::pair<dds_entity_t, int>> t;
+    return t;
+  }
+  int id_ = -1;
+};
+
 // Where this process's Cyclone DDS keeps the DDS Security plugins (Debian: a folder beside the
 // library, named after its package)
 std::string SecurityPluginDir() {
@@ -294,6 +338,7 @@ double StampSeconds(const builtin_interfaces_msg_dds__Time_& t) {
 }  // namespace
 
 struct DdsLink::Impl {
+  DomainRef domain;  // first: released last, after every entity of this link is deleted
   DdsLinkOptions options;
   dds_entity_t participant = 0;
   dds_entity_t command_writer = 0, command_reader = 0;
@@ -388,13 +433,13 @@ DdsLink::DdsLink(Role role, const DdsLinkOptions& options) : role_(role), impl_(
 
   // the domain with this site's network settings (a second link in the same process shares it)
   const std::string xml = DomainConfig(options);
-  const dds_entity_t domain = dds_create_domain(static_cast<dds_domainid_t>(options.domain), xml.c_str());
-  if (domain < 0 && domain != DDS_RETCODE_PRECONDITION_NOT_MET) {
+  InstallLogSinks();
+  const dds_return_t domain = m.domain.Acquire(options.domain, xml);
+  if (domain < 0) {
     throw ConfigError(src, "link.interface",
                       "DDS cannot start on interface '" + options.interface + "' (domain " + std::to_string(options.domain) +
                           "): " + dds_strretcode(domain) + " — is the interface up? (ip link)");
   }
-  InstallLogSinks();
   Qos participant_qos;
   uint64_t log_from = 0;
   if (options.security) {
