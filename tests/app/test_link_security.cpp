@@ -376,7 +376,9 @@ TEST_CASE("link security: an idle robot stays still under intruders, and nothing
   const std::string command = FindDoubles(plain_messages, stylus, 3, 1e-6);
   CHECK_MESSAGE(!joints.empty(), "security off: the joint values are on the wire in clear");
   CHECK_MESSAGE(!command.empty(), "security off: the operator's command is on the wire in clear");
-  CHECK(Contains(plain_messages, "rt/avteleop/operator_command"));
+  // the topics' types are named only in discovery (the permissions documents the handshake
+  // carries, signed not secret, name the topics)
+  CHECK(Contains(plain_messages, "avteleop_msgs::msg::dds_::OperatorCommand_"));
   CHECK(Contains(plain_messages, "base_link"));
   CHECK(Contains(plain_messages, "a1"));
   // on: none of it
@@ -384,7 +386,8 @@ TEST_CASE("link security: an idle robot stays still under intruders, and nothing
   if (!command.empty()) CHECK_FALSE(Contains(secured_messages, command));
   CHECK(FindDoubles(secured_messages, q0, 6, 1e-6).empty());
   CHECK(FindDoubles(secured_messages, stylus, 3, 1e-6).empty());
-  CHECK_FALSE(Contains(secured_messages, "rt/avteleop"));
+  CHECK_FALSE(Contains(secured_messages, "avteleop_msgs::msg::dds_::"));
+  CHECK_FALSE(Contains(secured_messages, "sensor_msgs::msg::dds_::JointState_"));
   CHECK_FALSE(Contains(secured_messages, "base_link"));
 }
 

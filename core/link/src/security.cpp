@@ -16,6 +16,7 @@
 #include <openssl/evp.h>
 #include <openssl/pem.h>
 #include <openssl/pkcs7.h>
+#include <openssl/rand.h>
 #include <openssl/x509.h>
 #include <openssl/x509v3.h>
 
@@ -434,9 +435,15 @@ void InitCredentials(const fs::path& dir, const CredentialOptions& o, bool repla
   if (ec) throw ConfigError(dir.string(), "security", "cannot make the directory: " + ec.message());
   const Ptr<EVP_PKEY> ca_key = NewKey(dir);
   const std::time_t now = std::time(nullptr);
-  // the CA's name carries when it was made: two CAs of two cells are told apart in messages
-  const Ptr<X509> ca = NewCertificate(ca_key.get(), {{"O", "avteleop"}, {"CN", "avteleop CA " + IsoTime(now) + "Z"}},
-                                      nullptr, ca_key.get(), o.ca_days, true, dir);
+  // the CA's name carries when it was made and a random tag: two CAs are told apart in messages
+  // (and by OpenSSL, which looks an issuer up by its name)
+  unsigned char tag[4];
+  if (RAND_bytes(tag, sizeof tag) != 1) Fail(dir, "no random bytes");
+  char tag_hex[9];
+  std::snprintf(tag_hex, sizeof tag_hex, "%02x%02x%02x%02x", tag[0], tag[1], tag[2], tag[3]);
+  const Ptr<X509> ca = NewCertificate(ca_key.get(),
+                                      {{"O", "avteleop"}, {"CN", "avteleop CA " + IsoTime(now) + "Z " + tag_hex}}, nullptr,
+                                      ca_key.get(), o.ca_days, true, dir);
   WriteFile(dir / "ca.key", PemOf(ca_key.get()), fs::perms::owner_read | fs::perms::owner_write);
   WriteFile(dir / "ca.pem", PemOf(ca.get()), fs::perms::owner_read | fs::perms::owner_write | fs::perms::group_read |
                                                  fs::perms::others_read);
