@@ -14,6 +14,13 @@ if(TARGET avt_link)
   avt_add_test(test_link_security SOURCES test_link_security.cpp DEPS avt::base)
   add_dependencies(test_link_security avteleop link_intruder rogue_access_control)
   set_tests_properties(test_link_security PROPERTIES RUN_SERIAL TRUE)
+  # an independent DDS (Fast DDS, ROS 2's default) reads the cell and drives it
+  avt_add_test(test_fastdds SOURCES test_fastdds.cpp DEPS avt::base)
+  add_dependencies(test_fastdds avteleop)
+  if(TARGET fastdds_peer)
+    add_dependencies(test_fastdds fastdds_peer)
+  endif()
+  set_tests_properties(test_fastdds PROPERTIES RUN_SERIAL TRUE)
 endif()
 
 # the robot site on the KUKA RSI and Net F/T drivers against avteleop-sim: real-time, alone

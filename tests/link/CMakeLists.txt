@@ -19,6 +19,16 @@ if(TARGET avt_link)
   add_library(rogue_access_control MODULE rogue_access_control.c)
   target_link_libraries(rogue_access_control PRIVATE CycloneDDS::ddsc ${CMAKE_DL_LIBS})
   set_target_properties(rogue_access_control PROPERTIES PREFIX "lib" LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
+  # the independent peer: eProsima Fast DDS (ROS 2's default middleware), our topics read and
+  # written with its own CDR code (tests/app/test_fastdds.cpp)
+  find_package(fastrtps 2.9 QUIET)
+  if(fastrtps_FOUND)
+    add_executable(fastdds_peer fastdds_peer.cpp)
+    target_link_libraries(fastdds_peer PRIVATE fastrtps)
+    avt_set_warnings(fastdds_peer)
+  else()
+    message(STATUS "avteleop: Fast DDS (libfastrtps-dev) not found: no interop test with it")
+  endif()
 endif()
 
 # avt-wire: delay, jitter, reordering and loss between two network namespaces, in user space
