@@ -61,7 +61,7 @@ int BenchRenderXr();  // render --xr
 int BenchRegistration(bool peers);  // peers: PCL's and Open3D's ICP too (minutes)
 int BenchCell();
 int BenchLink(const char* self);  // starts `self link-peer` as the station
-int BenchLinkPeer(double seconds);
+int BenchLinkPeer(double seconds, const char* credentials);
 int BenchRsi(long cycles);  // KUKA RSI's reply time against the simulated controller
 int BenchWakeup(double seconds);
 int BenchRecord();  // a run recorded as MCAP: size, and the loop with and without

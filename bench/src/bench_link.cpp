@@ -15,7 +15,10 @@
 //   3. the cameras' cloud: a synthetic 60 000-point cloud at 30 Hz under the default 16 Mbit/s
 //      budget for 12 s beside the status at 500 Hz: what reaches the station (Mbit/s, points a
 //      cloud) and the statuses' delay meanwhile;
-//   4. ddsperf ping/pong (size 12 B) on the same interface: its round trip, halved.
+//   4. the transport of 1. again with DDS Security on (credentials made for the run by
+//      link::InitCredentials: authenticated, access-controlled, every submessage and payload
+//      AES-GCM encrypted), beside 1.: what security adds;
+//   5. ddsperf ping/pong (size 12 B) on the same interface: its round trip, halved.
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -23,6 +26,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <filesystem>
 #include <string>
 #include <thread>
 #include <vector>
@@ -62,12 +66,14 @@ void Print(const char* what, const Stats& s) {
 constexpr int kDomain = 77;
 
 #ifdef AVT_HAVE_DDS
-link::DdsLinkOptions Options() {
+// `credentials`: a folder of link::InitCredentials (empty: a plain link)
+link::DdsLinkOptions Options(const std::string& credentials, link::Role role) {
   link::DdsLinkOptions o;
   o.domain = kDomain;
   o.interface = "lo";
   o.source = "avteleop-bench link";
   o.joint_names = {"a1", "a2", "a3", "a4", "a5", "a6"};
+  if (!credentials.empty()) o.security = link::CredentialsIn(credentials, role == link::Role::kCell ? "cell" : "station");
   return o;
 }
 #endif
@@ -76,9 +82,9 @@ link::DdsLinkOptions Options() {
 
 // The station: commands at 1 kHz for `seconds`, the cell's statuses' delays measured; prints them
 // as one line for the cell to read.
-int BenchLinkPeer(double seconds) {
+int BenchLinkPeer(double seconds, const char* credentials) {
 #ifdef AVT_HAVE_DDS
-  link::DdsLink station(link::Role::kStation, Options());
+  link::DdsLink station(link::Role::kStation, Options(credentials ? credentials : "", link::Role::kStation));
   const double start = Now();
   while (!station.peer_present() && Now() - start < 10.0) std::this_thread::sleep_for(std::chrono::milliseconds(1));
   std::vector<double> delays;
@@ -117,6 +123,7 @@ int BenchLinkPeer(double seconds) {
   return 0;
 #else
   (void)seconds;
+  (void)credentials;
   return 2;
 #endif
 }
@@ -128,9 +135,20 @@ int BenchLink(const char* self) {
   return 2;
 #else
   std::printf("avteleop-bench link: the DDS link between two processes on loopback (interface lo, domain %d)\n", kDomain);
-  for (int phase = 0; phase < 3; ++phase) {
+  // the secured phase's credentials, made for this run
+  char folder[] = "/tmp/avteleop-bench-link-XXXXXX";
+  if (!mkdtemp(folder)) {
+    std::printf("cannot make a temporary folder for the credentials\n");
+    return 1;
+  }
+  const std::string credentials = std::string(folder) + "/credentials";
+  link::InitCredentials(credentials, link::CredentialOptions{});
+  Stats plain_arrivals, plain_back;
+  for (int phase = 0; phase < 4; ++phase) {
     const double seconds = phase == 1 ? 30.0 : 12.0;
-    const std::string command = std::string(self) + " link-peer " + std::to_string(seconds + 1.0);
+    const bool secured = phase == 3;
+    const std::string command = std::string(self) + " link-peer " + std::to_string(seconds + 1.0) +
+                                (secured ? " " + credentials : std::string());
     FILE* peer = popen(command.c_str(), "r");
     if (!peer) {
       std::printf("cannot start the station process: %s\n", command.c_str());
@@ -138,7 +156,7 @@ int BenchLink(const char* self) {
     }
     std::vector<double> delays, arrivals;
     {
-      link::DdsLink cell(link::Role::kCell, Options());
+      link::DdsLink cell(link::Role::kCell, Options(secured ? credentials : "", link::Role::kCell));
       const double start = Now();
       while (!cell.peer_present() && Now() - start < 10.0) std::this_thread::sleep_for(std::chrono::milliseconds(1));
       if (!cell.peer_present()) {
@@ -152,7 +170,7 @@ int BenchLink(const char* self) {
       uint64_t k = 0;
       const double t0 = Now();
       double next = t0;
-      const double period = phase == 0 ? 0.001 : (phase == 1 ? 0.01 : 0.002);
+      const double period = phase == 0 || phase == 3 ? 0.001 : (phase == 1 ? 0.01 : 0.002);
       std::atomic<bool> cloud_quit{false};
       std::thread cloud_thread;
       if (phase == 2) {  // a cloud of 60 000 points on a 1 m x 0.6 m patch at 30 Hz
@@ -173,7 +191,7 @@ int BenchLink(const char* self) {
         });
       }
       while (Now() - t0 < seconds) {
-        if (phase == 0 || phase == 2) {
+        if (phase != 1) {
           const double now = Now();
           if (now >= next) {
             f.sequence = ++k;
@@ -212,9 +230,22 @@ int BenchLink(const char* self) {
     pclose(peer);
     if (phase == 0) {
       std::printf("transport (both directions at 1 kHz, 12 s, the receiver polling every 0.1 ms):\n");
-      Print("station -> cell, taken by the link's thread", Summarise(arrivals));
+      plain_arrivals = Summarise(arrivals);
+      plain_back = back;
+      Print("station -> cell, taken by the link's thread", plain_arrivals);
       Print("station -> cell, taken by the polling loop", Summarise(delays));
       Print("cell -> station, taken by the polling loop", back);
+    } else if (phase == 3) {
+      std::printf("the same with DDS Security on (PKI-DH, access control, AES-GCM on every submessage and payload):\n");
+      const Stats secured_arrivals = Summarise(arrivals);
+      Print("station -> cell, taken by the link's thread", secured_arrivals);
+      Print("station -> cell, taken by the polling loop", Summarise(delays));
+      Print("cell -> station, taken by the polling loop", back);
+      std::printf("  %-44s p50 %+7.1f us   p99 %+7.1f us (station -> cell, the link's thread; cell -> station: p50 "
+                  "%+.1f us, p99 %+.1f us)\n",
+                  "security adds", (secured_arrivals.p50 - plain_arrivals.p50) * 1e6,
+                  (secured_arrivals.p99 - plain_arrivals.p99) * 1e6, (back.p50 - plain_back.p50) * 1e6,
+                  (back.p99 - plain_back.p99) * 1e6);
     } else if (phase == 1) {
       std::printf("stylus -> robot command (stylus at 1 kHz, the cell's loop at 100 Hz, 30 s):\n");
       Print("age of the command a period writes", Summarise(delays));
@@ -227,6 +258,8 @@ int BenchLink(const char* self) {
       Print("cell -> station status meanwhile", back);
     }
   }
+
+  std::filesystem::remove_all(folder);
 
   // ddsperf on the same interface, in the same run
   const char* uri =

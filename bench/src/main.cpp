@@ -23,7 +23,9 @@ int main(int argc, char** argv) {
   if ((argc == 2 || argc == 3) && std::strcmp(argv[1], "wakeup") == 0) {
     return avt::bench::BenchWakeup(argc == 3 ? std::atof(argv[2]) : 60.0);
   }
-  if (argc == 3 && std::strcmp(argv[1], "link-peer") == 0) return avt::bench::BenchLinkPeer(std::atof(argv[2]));
+  if ((argc == 3 || argc == 4) && std::strcmp(argv[1], "link-peer") == 0) {
+    return avt::bench::BenchLinkPeer(std::atof(argv[2]), argc == 4 ? argv[3] : nullptr);
+  }
   if (argc == 3 && std::strcmp(argv[1], "registration") == 0 && std::strcmp(argv[2], "--ours") == 0) {
     return avt::bench::BenchRegistration(false);
   }
