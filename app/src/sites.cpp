@@ -75,6 +75,10 @@ link::DdsLinkOptions SiteLinkOptions(const config::CellConfig& cell, const LinkO
   const std::filesystem::path dir =
       o.security.empty() || o.security == "off" ? cell.link.security : std::filesystem::path(o.security);
   if (!off && !dir.empty()) {
+    if (l.domain > 230) {  // Cyclone DDS's access control reads domain ids up to 230
+      throw ConfigError(l.source, "link.domain", "is " + std::to_string(l.domain) + ": a secured link's domain is 0..230",
+                        cell.link.line);
+    }
     l.security = link::CredentialsIn(dir, role == link::Role::kCell ? "cell" : "station");
   } else if (!off && l.interface != "lo") {
     throw ConfigError(l.source, "link.security",
