@@ -1,6 +1,6 @@
 if(TARGET avt_link)
   find_package(CycloneDDS 0.10 QUIET)
-  avt_add_test(test_link SOURCES test_dds_link.cpp test_wire.cpp DEPS avt::link CycloneDDS::ddsc)
+  avt_add_test(test_link SOURCES test_dds_link.cpp test_wire.cpp test_security.cpp DEPS avt::link CycloneDDS::ddsc)
   # the wire conversions are private to avt::link: the test reads them from the source and the
   # generated types' headers from the build
   target_include_directories(test_link PRIVATE ${PROJECT_SOURCE_DIR}/core/link/src ${PROJECT_BINARY_DIR}/core/link)

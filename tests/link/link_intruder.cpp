@@ -65,7 +65,8 @@ int main(int argc, char** argv) {
                           "\"/></Interfaces><AllowMulticast>false</AllowMulticast></General><Discovery>"
                           "<ParticipantIndex>auto</ParticipantIndex><MaxAutoParticipantIndex>32</MaxAutoParticipantIndex>"
                           "<Peers><Peer address=\"" + peer + "\"/></Peers></Discovery></Domain></CycloneDDS>";
-  if (dds_create_domain(static_cast<dds_domainid_t>(domain), xml.c_str()) < 0) {
+  const dds_entity_t dds_domain = dds_create_domain(static_cast<dds_domainid_t>(domain), xml.c_str());
+  if (dds_domain < 0) {
     std::fprintf(stderr, "link_intruder: no domain on %s\n", interface.c_str());
     return 1;
   }
@@ -149,5 +150,6 @@ int main(int argc, char** argv) {
   }
   std::printf("link_intruder: wrote %llu commands in %.1f s\n", static_cast<unsigned long long>(written), duration);
   dds_delete(participant);
+  dds_delete(dds_domain);  // no DDS thread left encrypting into the exit, where OpenSSL is gone
   return 0;
 }

@@ -1,6 +1,6 @@
 // The station of test_dds_link.cpp's cross-process test, a program of its own:
-//   test_link_peer DOMAIN
-// sends operator commands on loopback for at most 8 s, echoing into stylus.z the d of the last
+//   test_link_peer DOMAIN [CREDENTIALS]
+// (CREDENTIALS: a folder of `avteleop security init`, the station's identity in it) sends operator commands on loopback for at most 8 s, echoing into stylus.z the d of the last
 // cell status it received, and ends when the cell sends d = 123 (its last word). Exit 0.
 #include <chrono>
 #include <cstdlib>
@@ -9,11 +9,12 @@
 #include "avt/link/dds_link.h"
 
 int main(int argc, char** argv) {
-  if (argc != 2) return 2;
+  if (argc != 2 && argc != 3) return 2;
   avt::link::DdsLinkOptions o;
   o.domain = std::atoi(argv[1]);
   o.interface = "lo";
   o.source = "test_link_peer";
+  if (argc == 3) o.security = avt::link::CredentialsIn(argv[2], "station");
   avt::link::DdsLink station(avt::link::Role::kStation, o);
   const auto t0 = std::chrono::steady_clock::now();
   const auto since = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };

@@ -174,7 +174,6 @@ void TraceSink(void*, const dds_log_data_t* d) {
 void LogSink(void*, const dds_log_data_t* d) {
   const std::string m = Trimmed(std::string(d->message, d->size));
   DdsLog& log = TheLog();
-  if (std::getenv("AVT_DDS_LOG")) std::fprintf(stderr, "[dds %u] %s\n", d->priority, m.c_str());
   if (m.find("handshake") != std::string::npos && m.find("failed") != std::string::npos) {
     // "Begin handshake reply failed: Certificate not valid: error: ...; subject: /O=avteleop/CN=station(code: 200)"
     Refusal r;
@@ -269,7 +268,8 @@ std::string SecurityPluginDir() {
 }
 
 // The participant's DDS Security: the builtin plugins and this site's files, as QoS properties
-// (per participant: two links in one process may have two identities)
+// (not the domain's XML). One identity per process and domain: Cyclone DDS 0.10 checks a second
+// participant's topics against the first's permissions (tests/link/test_security.cpp)
 void SecurityQos(dds_qos_t* q, const SecurityFiles& f) {
   const std::string dir = SecurityPluginDir();
   const auto uri = [](const std::filesystem::path& p) { return "file:" + std::filesystem::absolute(p).string(); };

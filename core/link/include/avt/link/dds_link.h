@@ -73,7 +73,8 @@ struct DdsLinkOptions {
   double cloud_bits_per_s = 16e6;
   // DDS Security (security.h, docs/DEPLOYMENT.md): this participant's credentials, checked
   // before DDS starts (CheckCredentials: a refusal names the file and the check). None: a plain
-  // link, on which anyone who reaches the network can publish the operator's command.
+  // link, on which anyone who reaches the network can publish the operator's command. One
+  // identity per process and domain (Cyclone DDS 0.10).
   std::optional<SecurityFiles> security;
   // Where a participant DDS Security refused is reported, once per participant (not
   // authenticated, a certificate of another CA, an endpoint its permissions do not allow): the
