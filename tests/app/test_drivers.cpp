@@ -104,8 +104,12 @@ void Experiment1(double cycle) {
   // A stall of this PC past the cell's silence window is a fault the cell must stop on, and does;
   // it says nothing of the drivers. Seen in CI (2026-12-20): the RSI thread's slowest answer 95 ms,
   // the robot-state watchdog at 27 s, on an idle machine. The evidence is the plugin's own slowest
-  // answer (from the kernel's arrival stamp): past the window, the run is repeated once.
-  const double window_ms = kSilenceCycles * cycle * 1e3;
+  // answer (from the kernel's arrival stamp): past the window, the run is repeated once. The
+  // window is the shorter of the plugin's silence (10 cycles) and the cell's robot-state watchdog
+  // (watchdog_periods 5 x the robot plugin's period, 10 ms in the shipped cell: 50 ms): at 12 ms
+  // the watchdog comes first — CI, 2026-12-20: a 70 ms stall ("slowest 70.076 ms") at 88.4 s,
+  // "watchdog: robot_state stale", not repeated while the window was the silence's 120 ms.
+  const double window_ms = std::min(kSilenceCycles * cycle, 5.0 * 0.010) * 1e3;
   std::smatch slowest;
   if (run.host_status == 3 && std::regex_search(run.host, slowest, std::regex(R"(slowest ([0-9.]+) ms)")) &&
       std::stod(slowest[1].str()) > window_ms) {

@@ -58,8 +58,7 @@ std::string OpenSslReason() {
 std::string ReadAll(const fs::path& file, const std::string& check) {
   std::ifstream in(file, std::ios::binary);
   if (!in) {
-    throw ConfigError(file.string(), check, std::error_code(errno, std::generic_category()).message() +
-                                                (fs::exists(file) ? " (not readable)" : " (no such file)"));
+    throw ConfigError(file.string(), check, std::error_code(errno, std::generic_category()).message());
   }
   std::ostringstream s;
   s << in.rdbuf();
