@@ -49,34 +49,12 @@ std::vector<JointState> ReadPeer(const std::filesystem::path& file) {
   return out;
 }
 
-}  // namespace
-
-TEST_CASE("Fast DDS: a ROS 2-style peer reads the cell's joint states and its command moves the robot") {
-  if (!std::filesystem::exists(Bin("fastdds_peer"))) {
-    MESSAGE("skipped: built without Fast DDS (libfastrtps-dev)");
-    return;
-  }
-  const auto dir = avt::test::ScratchDir("fastdds_interop");
-  const std::string domain = std::to_string(100 + getpid() % 50);
-  const std::string cell_file = (avt::test::SourceDir() / "assets/cells/teleoperation.toml").string();
-  Process cell({Bin("avteleop"), "cell", "--cell", cell_file, "--duration", "8", "--wait", "20", "--domain", domain, "--log",
-                (dir / "cell.csv").string()},
-               dir / "cell.out");
-  Process peer({Bin("fastdds_peer"), "--domain", domain, "--for", "10", "--move", "0.03", "--out",
-                (dir / "peer.csv").string()},
-               dir / "peer.out");
-  const int peer_status = peer.Wait(40.0);
-  const int cell_status = cell.Wait(30.0);
-  INFO("cell:\n" << cell.Output() << "\npeer:\n" << peer.Output());
-  REQUIRE(peer_status == 0);
-  REQUIRE(cell_status == 0);
-  const auto states = ReadPeer(dir / "peer.csv");
-  const auto rows = avt::test::ReadCsvLog(dir / "cell.csv");
+// What the peer decoded against the cell's log: the URDF's joint names, frame base_link, joint
+// values the cell logged — each within the span of the log's rows around it (the log holds every
+// 5th period of 2 ms; a joint state taken in a period between two rows during a brisk transient
+// can lie outside their span: at most 1 % are let be) — in a run of >= 100 consecutive ones.
+void CheckJointStates(const std::vector<JointState>& states, const std::vector<avt::test::CsvRow>& rows) {
   REQUIRE(rows.size() > 100);
-  // what the peer decoded: the URDF's joint names, frame base_link, and joint values the cell
-  // logged — each within the span of the log's rows around it (the log has every 5th period of
-  // 2 ms; a joint state taken in a period between two rows during a brisk transient can lie
-  // outside their span: at most 1 % are let be)
   const char* const columns[] = {"q1", "q2", "q3", "q4", "q5", "q6"};
   const auto in_log = [&](const JointState& j) {
     for (size_t r = 0; r + 3 < rows.size(); ++r) {
@@ -115,6 +93,31 @@ TEST_CASE("Fast DDS: a ROS 2-style peer reads the cell's joint states and its co
   CHECK(longest >= 100);
   CHECK(matching >= states.size() * 99 / 100);
   CHECK(moving_matched);  // and while the robot moved, not only at rest
+}
+
+}  // namespace
+
+TEST_CASE("Fast DDS: a ROS 2-style peer reads the cell's joint states and its command moves the robot") {
+  if (!std::filesystem::exists(Bin("fastdds_peer"))) {
+    MESSAGE("skipped: built without Fast DDS (libfastrtps-dev)");
+    return;
+  }
+  const auto dir = avt::test::ScratchDir("fastdds_interop");
+  const std::string domain = std::to_string(100 + getpid() % 50);
+  const std::string cell_file = (avt::test::SourceDir() / "assets/cells/teleoperation.toml").string();
+  Process cell({Bin("avteleop"), "cell", "--cell", cell_file, "--duration", "8", "--wait", "20", "--domain", domain, "--log",
+                (dir / "cell.csv").string()},
+               dir / "cell.out");
+  Process peer({Bin("fastdds_peer"), "--domain", domain, "--for", "10", "--move", "0.03", "--out",
+                (dir / "peer.csv").string()},
+               dir / "peer.out");
+  const int peer_status = peer.Wait(40.0);
+  const int cell_status = cell.Wait(30.0);
+  INFO("cell:\n" << cell.Output() << "\npeer:\n" << peer.Output());
+  REQUIRE(peer_status == 0);
+  REQUIRE(cell_status == 0);
+  const auto rows = avt::test::ReadCsvLog(dir / "cell.csv");
+  CheckJointStates(ReadPeer(dir / "peer.csv"), rows);
   // the peer's command moved the robot: engaged, the tool 3 cm along x from where it was anchored
   bool engaged = false;
   for (const auto& r : rows) engaged = engaged || r["indicator"] == "engaged";
@@ -127,4 +130,40 @@ TEST_CASE("Fast DDS: a ROS 2-style peer reads the cell's joint states and its co
   CHECK(std::fabs(dy) < 0.003);
   CHECK(std::fabs(dz) < 0.003);
   CHECK(cell.Output().find("1 station session(s)") != std::string::npos);
+}
+
+TEST_CASE("Fast DDS with DDS Security: a viewer's credentials read the secured cell; the command is denied it") {
+  if (!std::filesystem::exists(Bin("fastdds_peer"))) {
+    MESSAGE("skipped: built without Fast DDS (libfastrtps-dev)");
+    return;
+  }
+  // Fast DDS's own security plugins (PKI-DH, Access-Permissions, AES-GCM-GMAC) with the files
+  // `avteleop security issue DIR viewer --role viewer` made: what a secured ROS 2 node holds
+  const auto dir = avt::test::ScratchDir("fastdds_secured");
+  const auto credentials = dir / "credentials";
+  const std::string q = " >" + (dir / "security.out").string() + " 2>&1";
+  REQUIRE(Shell(Bin("avteleop") + " security init " + credentials.string() + q) == 0);
+  REQUIRE(Shell(Bin("avteleop") + " security issue " + credentials.string() + " viewer --role viewer" + q) == 0);
+  const std::string domain = std::to_string(150 + getpid() % 50);
+  const std::string scenario = Scenario("experiment1_three_points");
+  Process cell({Bin("avteleop"), "cell", "--scenario", scenario, "--duration", "8", "--wait", "20", "--domain", domain,
+                "--security", credentials.string(), "--log", (dir / "cell.csv").string()},
+               dir / "cell.out");
+  Process station({Bin("avteleop"), "station", "--scenario", scenario, "--duration", "8", "--wait", "20", "--domain", domain,
+                   "--security", credentials.string()},
+                  dir / "station.out");
+  Process peer({Bin("fastdds_peer"), "--domain", domain, "--for", "9", "--move", "0.03", "--out", (dir / "peer.csv").string(),
+                "--credentials", credentials.string(), "viewer"},
+               dir / "peer.out");
+  const int peer_status = peer.Wait(40.0);
+  const int cell_status = cell.Wait(30.0);
+  const int station_status = station.Wait(30.0);
+  INFO("cell:\n" << cell.Output() << "\npeer:\n" << peer.Output());
+  REQUIRE(peer_status == 0);
+  REQUIRE(cell_status == 0);
+  REQUIRE(station_status == 0);
+  CheckJointStates(ReadPeer(dir / "peer.csv"), avt::test::ReadCsvLog(dir / "cell.csv"));
+  // its own access control refused it the command's writer; the cell heard one station
+  CHECK(peer.Output().find("no writer of rt/avteleop/operator_command: refused") != std::string::npos);
+  CHECK(cell.Output().find("1 station session(s), 0 participant(s) refused") != std::string::npos);
 }

@@ -3,7 +3,7 @@
 // it uses, the types named as ROS 2 names them. It shows that a ROS 2 node — `ros2 topic echo`,
 // RViz, Foxglove's ROS 2 bridge — reads the cell, and that a command from another DDS reaches it.
 //
-//   fastdds_peer --domain N --for S --out FILE.csv [--move DX]
+//   fastdds_peer --domain N --for S --out FILE.csv [--move DX] [--credentials DIR SITE]
 //
 // Subscribes to rt/avteleop/joint_states (sensor_msgs::msg::dds_::JointState_) and
 // rt/avteleop/tool_pose (geometry_msgs::msg::dds_::PoseStamped_); writes every joint state it
@@ -11,7 +11,10 @@
 // rt/avteleop/operator_command (avteleop_msgs::msg::dds_::OperatorCommand_) at 500 Hz: the
 // stylus at the tool as the tool pose says, the deadman released for 1 s, then pressed, the
 // stylus moved DX along x over 2 s and held there. Loopback only (UDPv4 on 127.0.0.1; Cyclone's
-// unicast discovery ports as initial peers). Exit 0 when it decoded at least one joint state.
+// unicast discovery ports as initial peers). --credentials: Fast DDS's own DDS Security (its
+// builtin PKI-DH, Access-Permissions and AES-GCM-GMAC plugins) with SITE's files in a folder of
+// `avteleop security init` — a viewer's, say: what a secured ROS 2 node (SROS2) would hold.
+// Exit 0 when it decoded at least one joint state.
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -227,17 +230,21 @@ int main(int argc, char** argv) {
   int domain = 0;
   double duration = 10.0, move = 0.0;
   bool station = false;
-  std::string out = "fastdds_peer.csv";
+  std::string out = "fastdds_peer.csv", credentials, site;
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string a = argv[i];
-    if (a == "--domain") domain = std::atoi(argv[i + 1]);
+    if (a == "--credentials" && i + 2 < argc) {
+      credentials = argv[i + 1];
+      site = argv[i + 2];
+      ++i;
+    } else if (a == "--domain") domain = std::atoi(argv[i + 1]);
     else if (a == "--for") duration = std::atof(argv[i + 1]);
     else if (a == "--out") out = argv[i + 1];
     else if (a == "--move") {
       move = std::atof(argv[i + 1]);
       station = true;
     } else {
-      std::fprintf(stderr, "usage: fastdds_peer --domain N --for S --out FILE.csv [--move DX]\n");
+      std::fprintf(stderr, "usage: fastdds_peer --domain N --for S --out FILE.csv [--move DX] [--credentials DIR SITE]\n");
       return 2;
     }
   }
@@ -258,6 +265,19 @@ int main(int argc, char** argv) {
     eprosima::fastrtps::rtps::IPLocator::setIPv4(peer, 127, 0, 0, 1);
     peer.port = static_cast<uint32_t>(7410 + 250 * domain + 2 * i);
     pq.wire_protocol().builtin.initialPeersList.push_back(peer);
+  }
+  if (!credentials.empty()) {
+    const auto file = [&](const std::string& f) { return "file://" + credentials + "/" + f; };  // Fast DDS: file://PATH
+    auto& p = pq.properties().properties();
+    p.emplace_back("dds.sec.auth.plugin", "builtin.PKI-DH");
+    p.emplace_back("dds.sec.auth.builtin.PKI-DH.identity_ca", file("ca.pem"));
+    p.emplace_back("dds.sec.auth.builtin.PKI-DH.identity_certificate", file(site + "/identity.pem"));
+    p.emplace_back("dds.sec.auth.builtin.PKI-DH.private_key", file(site + "/identity.key"));
+    p.emplace_back("dds.sec.access.plugin", "builtin.Access-Permissions");
+    p.emplace_back("dds.sec.access.builtin.Access-Permissions.permissions_ca", file("ca.pem"));
+    p.emplace_back("dds.sec.access.builtin.Access-Permissions.governance", file("governance.p7s"));
+    p.emplace_back("dds.sec.access.builtin.Access-Permissions.permissions", file(site + "/permissions.p7s"));
+    p.emplace_back("dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC");
   }
   DomainParticipant* participant = DomainParticipantFactory::get_instance()->create_participant(domain, pq);
   if (!participant) {
@@ -291,6 +311,8 @@ int main(int argc, char** argv) {
     wq.history().depth = 1;
     wq.deadline().period = eprosima::fastrtps::Duration_t(0.05);  // what the cell requests ([link] timeout)
     writer = publisher->create_datawriter(commands, wq);
+    // with a viewer's credentials Fast DDS's own access control refuses it the writer
+    if (!writer) std::printf("fastdds_peer: no writer of rt/avteleop/operator_command: refused\n");
   }
   std::random_device random;
   const uint64_t session = (static_cast<uint64_t>(random()) << 32) | random() | 1;
