@@ -441,6 +441,10 @@ GuiResult RunGui(Platform& platform, const GuiOptions& o) {
       ImGui::Text("deadman [space] %s   zoom [+/-] %.2f   speed [1/2/3] %.0f %%", live.deadman.load() ? "held" : "open",
                   zoom, 100.0 * speed);
       if (!o.record_file.empty()) ImGui::TextDisabled("recording to %s", o.record_file.string().c_str());
+      if (!o.link_note.empty()) {
+        ImGui::TextColored(o.link_secured ? ImVec4(0.2f, 0.75f, 0.3f, 1.0f) : ImVec4(0.9f, 0.1f, 0.1f, 1.0f), "%s",
+                           o.link_note.c_str());
+      }
     }
     ImGui::Separator();
     ImGui::Text(replay ? "devices (rates; as recorded, none runs)" : "devices (rates)");

@@ -388,6 +388,12 @@ int Gui(Args& args, const std::string& cell_default, const std::string& replay_f
                                                                     "teleoperation.toml"
                                                               : o.cell);
     if (!o.log.empty()) UsageError("gui --station: the log is the cell's (avteleop cell --log)");
+    {  // the link's options now, so that a bad [link] is said before the window opens; the panel says if it is secured
+      const auto lo = avt::app::SiteLinkOptions(*station_cell, site.link, avt::link::Role::kStation);
+      o.link_secured = lo.security.has_value();
+      o.link_note = lo.security ? "link: secured (DDS Security, " + avt::link::CertificateSubject(lo.security->certificate) + ")"
+                                : "link: NOT SECURED - anyone on this network can command the robot";
+    }
     site.duration_s = o.duration > 0.0 ? o.duration + 1.0 : 86400.0;
     site.stop_signal = &g_stop_signal;
     o.backend = [&](avt::app::LiveOperator* live, const std::function<void(const avt::app::CellFrameState&)>& on_period,

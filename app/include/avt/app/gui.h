@@ -47,6 +47,9 @@ struct GuiOptions {
   // its timeline instead of the operator's controls; space pauses, a / d seek 5 s, 1 / 2 / 3 set
   // the speed to 1, 0.5, 0.25.
   ReplayControl* replay = nullptr;
+  // The station's link, said in the panel (green when secured, red when not): "" for none
+  std::string link_note;
+  bool link_secured = false;
   // non-empty: the session recorded as MCAP (the GUI's default: avteleop-out/sessions/, `--no-record`
   // turns it off), the cell's file attached
   std::filesystem::path record_file;
