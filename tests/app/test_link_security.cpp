@@ -379,8 +379,7 @@ TEST_CASE("link security: an idle robot stays still under intruders, and nothing
   // the topics' types are named only in discovery (the permissions documents the handshake
   // carries, signed not secret, name the topics)
   CHECK(Contains(plain_messages, "avteleop_msgs::msg::dds_::OperatorCommand_"));
-  CHECK(Contains(plain_messages, "base_link"));
-  CHECK(Contains(plain_messages, "a1"));
+  CHECK(Contains(plain_messages, "base_link"));  // (the joint names travel only to a joint_states reader: none here)
   // on: none of it
   if (!joints.empty()) CHECK_FALSE(Contains(secured_messages, joints));
   if (!command.empty()) CHECK_FALSE(Contains(secured_messages, command));

@@ -772,9 +772,25 @@ void DdsLink::ReportRefusals() {
     if (std::find(m.refused.begin(), m.refused.end(), key) != m.refused.end()) continue;
     const bool seen = std::any_of(m.refused.begin(), m.refused.end(),
                                   [&](const std::string& k) { return k.compare(0, r.who.size() + 1, r.who + "|") == 0; });
-    if (m.refused.size() < 1024) m.refused.push_back(key);
-    if (!seen) stats_.refused.fetch_add(1, std::memory_order_relaxed);
-    const std::string line = "DDS Security refused participant " + r.who + ": " + r.what;
+    // a flood of participants (each a new GUID) is reported and counted up to a bound, then said once
+    constexpr size_t kReported = 256;
+    if (!seen && m.refused.size() < kReported) stats_.refused.fetch_add(1, std::memory_order_relaxed);
+    if (m.refused.size() >= kReported) {
+      if (m.refused.size() == kReported) {
+        m.refused.push_back("|");  // the marker: said
+        const std::string line = "DDS Security refused more participants than are listed: no more are reported or counted";
+        if (m.options.on_refusal) m.options.on_refusal(line);
+        else std::fprintf(stderr, "[avteleop] %s: %s\n", role_ == Role::kCell ? "cell" : "station", line.c_str());
+      }
+      continue;
+    }
+    m.refused.push_back(key);
+    // what a remote participant chose (its certificate's subject, its topic's name) is printed
+    // only as printable ASCII: no terminal escape reaches the operator's console
+    std::string line = "DDS Security refused participant " + r.who + ": " + r.what;
+    for (char& c : line) {
+      if (static_cast<unsigned char>(c) < 0x20 || static_cast<unsigned char>(c) > 0x7e) c = '?';
+    }
     if (m.options.on_refusal) {
       m.options.on_refusal(line);
     } else {
