@@ -75,10 +75,6 @@ link::DdsLinkOptions SiteLinkOptions(const config::CellConfig& cell, const LinkO
   const std::filesystem::path dir =
       o.security.empty() || o.security == "off" ? cell.link.security : std::filesystem::path(o.security);
   if (!off && !dir.empty()) {
-    if (l.domain > 230) {  // Cyclone DDS's access control reads domain ids up to 230
-      throw ConfigError(l.source, "link.domain", "is " + std::to_string(l.domain) + ": a secured link's domain is 0..230",
-                        cell.link.line);
-    }
     l.security = link::CredentialsIn(dir, role == link::Role::kCell ? "cell" : "station");
   } else if (!off && l.interface != "lo") {
     throw ConfigError(l.source, "link.security",
@@ -305,14 +301,14 @@ StationRunSummary RunStation(const config::CellConfig& cell, const config::Opera
     runtime.BeginStep();
     const double t = now = runtime.time_s();
     // a restarted cell: its state starts over; anchor again on it
-    const uint64_t session = dds.peer_session();
-    if (session != last_session) {
+    const uint64_t cell_session = dds.peer_session();
+    if (cell_session != last_session) {
       if (last_session != 0) {
         ++summary.cell_restarts;
         op.Resync();
         journal.Message(t, AVT_LOG_WARNING, "station", "the robot cell restarted: ", "anchoring again on its state");
       }
-      last_session = session;
+      last_session = cell_session;
     }
     op.Step(t);
     runtime.EndStep();

@@ -411,7 +411,7 @@ TEST_CASE("link security: a site with bad credentials is refused, naming the fil
     fs::remove(d / "cell/identity.key");
     const auto [status, out] = cell_with(d);
     CHECK(status == 1);
-    CHECK(out.find((d / "cell/identity.key").string() + ": private key: No such file or directory") != std::string::npos);
+    CHECK(out.find((d / "cell/identity.key").string() + ": private key: a credential file that does not exist") != std::string::npos);
   }
   {
     const fs::path d = copy("foreign_ca");

@@ -25,6 +25,7 @@
 
 #include <dds/dds.h>
 
+#include "avt/link/dds_link.h"
 #include "avteleop_msgs.h"
 #include "wire.h"
 
@@ -72,30 +73,18 @@ int main(int argc, char** argv) {
   }
   dds_qos_t* qos = dds_create_qos();
   if (!plain) {
-    namespace fs = std::filesystem;
-    const auto uri = [](const fs::path& p) { return "file:" + fs::absolute(p).string(); };
-    const std::string plugins = "/usr/lib/x86_64-linux-gnu/libddsc0debian";
-    dds_qset_prop(qos, "dds.sec.auth.library.path", (plugins + "/libdds_security_auth.so").c_str());
-    dds_qset_prop(qos, "dds.sec.auth.library.init", "init_authentication");
-    dds_qset_prop(qos, "dds.sec.auth.library.finalize", "finalize_authentication");
-    dds_qset_prop(qos, "dds.sec.auth.identity_ca", uri(fs::path(dir) / "ca.pem").c_str());
-    dds_qset_prop(qos, "dds.sec.auth.identity_certificate", uri(fs::path(dir) / site / "identity.pem").c_str());
-    dds_qset_prop(qos, "dds.sec.auth.private_key", uri(fs::path(dir) / site / "identity.key").c_str());
-    if (rogue.empty()) {
-      dds_qset_prop(qos, "dds.sec.access.library.path", (plugins + "/libdds_security_ac.so").c_str());
-      dds_qset_prop(qos, "dds.sec.access.library.init", "init_access_control");
-      dds_qset_prop(qos, "dds.sec.access.library.finalize", "finalize_access_control");
-    } else {
-      dds_qset_prop(qos, "dds.sec.access.library.path", fs::absolute(rogue).c_str());
-      dds_qset_prop(qos, "dds.sec.access.library.init", "init_rogue_access_control");
-      dds_qset_prop(qos, "dds.sec.access.library.finalize", "finalize_rogue_access_control");
+    // the link's own properties for these files; a rogue swaps the access control library, and
+    // tells it where the builtin one it wraps is
+    for (const auto& [name, value] : avt::link::SecurityProperties(avt::link::CredentialsIn(dir, site))) {
+      std::string v = value;
+      if (!rogue.empty() && name == "dds.sec.access.library.path") {
+        setenv("AVT_BUILTIN_ACCESS_CONTROL", value.c_str(), 1);
+        v = std::filesystem::absolute(rogue).string();
+      }
+      if (!rogue.empty() && name == "dds.sec.access.library.init") v = "init_rogue_access_control";
+      if (!rogue.empty() && name == "dds.sec.access.library.finalize") v = "finalize_rogue_access_control";
+      dds_qset_prop(qos, name.c_str(), v.c_str());
     }
-    dds_qset_prop(qos, "dds.sec.access.permissions_ca", uri(fs::path(dir) / "ca.pem").c_str());
-    dds_qset_prop(qos, "dds.sec.access.governance", uri(fs::path(dir) / "governance.p7s").c_str());
-    dds_qset_prop(qos, "dds.sec.access.permissions", uri(fs::path(dir) / site / "permissions.p7s").c_str());
-    dds_qset_prop(qos, "dds.sec.crypto.library.path", (plugins + "/libdds_security_crypto.so").c_str());
-    dds_qset_prop(qos, "dds.sec.crypto.library.init", "init_crypto");
-    dds_qset_prop(qos, "dds.sec.crypto.library.finalize", "finalize_crypto");
   }
   const dds_entity_t participant = dds_create_participant(static_cast<dds_domainid_t>(domain), qos, nullptr);
   dds_delete_qos(qos);

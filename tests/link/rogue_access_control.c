@@ -5,6 +5,7 @@
  * (the permissions the peer's CA-signed document grants) is what keeps it out. A test tool. */
 #include <dlfcn.h>
 #include <stdio.h>
+#include <stdlib.h>
 
 #include "dds/security/dds_security_api.h"
 
@@ -27,7 +28,9 @@ static DDS_Security_boolean allow_topic(dds_security_access_control* i, const DD
 }
 
 int init_rogue_access_control(const char* argument, void** context, struct ddsi_domaingv* gv) {
-  builtin = dlopen("/usr/lib/x86_64-linux-gnu/libddsc0debian/libdds_security_ac.so", RTLD_NOW | RTLD_LOCAL);
+  /* the builtin plugin's path: the intruder says it (the link's own SecurityProperties) */
+  const char* path = getenv("AVT_BUILTIN_ACCESS_CONTROL");
+  builtin = dlopen(path ? path : "/usr/lib/x86_64-linux-gnu/libddsc0debian/libdds_security_ac.so", RTLD_NOW | RTLD_LOCAL);
   if (!builtin) {
     fprintf(stderr, "rogue access control: %s\n", dlerror());
     return -1;

@@ -86,7 +86,11 @@ TEST_CASE("security: each broken credential is refused naming the file and the c
   f.permissions = ours / "station/permissions.p7s";  // a grant for another subject
   CHECK(Refusal(f).find("has no grant for the certificate's subject CN=cell,O=avteleop") != std::string::npos);
   f = link::CredentialsIn(ours, "nobody");  // not there
-  CHECK(Refusal(f).find("nobody/identity.pem: identity certificate: No such file or directory") != std::string::npos);
+  CHECK(Refusal(f).find("nobody/identity.pem: identity certificate: a credential file that does not exist") !=
+        std::string::npos);
+  f = link::CredentialsIn(ours, "cell");
+  f.private_key = "/dev/zero";  // outside input's guard: no reader sees a device
+  CHECK(Refusal(f).find("/dev/zero: private key: expected a credential file, found a character device") != std::string::npos);
   // expired: a site issued for -1 days
   const fs::path expired = Credentials() / "expired";
   fs::remove_all(expired);

@@ -1,6 +1,8 @@
 #include "avt/base/input_file.h"
 
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <memory>
 #include <system_error>
 
@@ -52,7 +54,7 @@ uint64_t CheckInputFile(const std::filesystem::path& file, const InputKind& kind
 std::string ReadInputFile(const std::filesystem::path& file, const InputKind& kind, const std::string& key) {
   const uint64_t size = CheckInputFile(file, kind, key);
   std::unique_ptr<std::FILE, int (*)(std::FILE*)> in(std::fopen(file.c_str(), "rb"), &std::fclose);
-  if (!in) throw ConfigError(file.string(), key, "cannot open the file");
+  if (!in) throw ConfigError(file.string(), key, std::string("cannot open the file: ") + std::strerror(errno));
   std::string text;
   text.reserve(static_cast<size_t>(size));
   char buffer[65536];

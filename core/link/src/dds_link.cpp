@@ -9,6 +9,7 @@
 #include <mutex>
 #include <random>
 #include <semaphore>
+#include <set>
 #include <thread>
 
 #include <dlfcn.h>
@@ -16,6 +17,7 @@
 #include <dds/dds.h>
 
 #include "avt/base/error.h"
+#include "avt/base/input_file.h"
 #include "avt/base/spsc_ring.h"
 #include "ros2_msgs.h"
 #include "wire.h"
@@ -267,29 +269,6 @@ std::string SecurityPluginDir() {
   return "/usr/lib/x86_64-linux-gnu/libddsc0debian";
 }
 
-// The participant's DDS Security: the builtin plugins and this site's files, as QoS properties
-// (not the domain's XML). One identity per process and domain: Cyclone DDS 0.10 checks a second
-// participant's topics against the first's permissions (tests/link/test_security.cpp)
-void SecurityQos(dds_qos_t* q, const SecurityFiles& f) {
-  const std::string dir = SecurityPluginDir();
-  const auto uri = [](const std::filesystem::path& p) { return "file:" + std::filesystem::absolute(p).string(); };
-  dds_qset_prop(q, "dds.sec.auth.library.path", (dir + "/libdds_security_auth.so").c_str());
-  dds_qset_prop(q, "dds.sec.auth.library.init", "init_authentication");
-  dds_qset_prop(q, "dds.sec.auth.library.finalize", "finalize_authentication");
-  dds_qset_prop(q, "dds.sec.auth.identity_ca", uri(f.ca).c_str());
-  dds_qset_prop(q, "dds.sec.auth.identity_certificate", uri(f.certificate).c_str());
-  dds_qset_prop(q, "dds.sec.auth.private_key", uri(f.private_key).c_str());
-  dds_qset_prop(q, "dds.sec.access.library.path", (dir + "/libdds_security_ac.so").c_str());
-  dds_qset_prop(q, "dds.sec.access.library.init", "init_access_control");
-  dds_qset_prop(q, "dds.sec.access.library.finalize", "finalize_access_control");
-  dds_qset_prop(q, "dds.sec.access.permissions_ca", uri(f.ca).c_str());
-  dds_qset_prop(q, "dds.sec.access.governance", uri(f.governance).c_str());
-  dds_qset_prop(q, "dds.sec.access.permissions", uri(f.permissions).c_str());
-  dds_qset_prop(q, "dds.sec.crypto.library.path", (dir + "/libdds_security_crypto.so").c_str());
-  dds_qset_prop(q, "dds.sec.crypto.library.init", "init_crypto");
-  dds_qset_prop(q, "dds.sec.crypto.library.finalize", "finalize_crypto");
-}
-
 // what is superseded every period: best effort, the newest only
 void Periodic(dds_qos_t* q, double deadline_s) {
   dds_qset_reliability(q, DDS_RELIABILITY_BEST_EFFORT, 0);
@@ -364,9 +343,10 @@ struct DdsLink::Impl {
   uint64_t last_workpiece_version = UINT64_MAX;
   std::atomic<const char*> last_rejection{nullptr};
   std::string guid_prefix, guid_words;
-  // DDS Security's refusals read so far, and the participants reported (each once)
+  // DDS Security's refusals read so far; the participants refused and what was said of them
   uint64_t log_read = 0;
-  std::vector<std::string> refused;
+  std::set<std::string> refused_participants, refusals_said;
+  bool flood_said = false;
 
   // the sender's messages, their strings and sequences pointing at storage of their own
   std::vector<std::string> names;
@@ -405,6 +385,26 @@ struct DdsLink::Impl {
   }
 };
 
+std::vector<std::pair<std::string, std::string>> SecurityProperties(const SecurityFiles& f) {
+  const std::string dir = SecurityPluginDir();
+  const auto uri = [](const std::filesystem::path& p) { return "file:" + std::filesystem::absolute(p).string(); };
+  return {{"dds.sec.auth.library.path", dir + "/libdds_security_auth.so"},
+          {"dds.sec.auth.library.init", "init_authentication"},
+          {"dds.sec.auth.library.finalize", "finalize_authentication"},
+          {"dds.sec.auth.identity_ca", uri(f.ca)},
+          {"dds.sec.auth.identity_certificate", uri(f.certificate)},
+          {"dds.sec.auth.private_key", uri(f.private_key)},
+          {"dds.sec.access.library.path", dir + "/libdds_security_ac.so"},
+          {"dds.sec.access.library.init", "init_access_control"},
+          {"dds.sec.access.library.finalize", "finalize_access_control"},
+          {"dds.sec.access.permissions_ca", uri(f.ca)},
+          {"dds.sec.access.governance", uri(f.governance)},
+          {"dds.sec.access.permissions", uri(f.permissions)},
+          {"dds.sec.crypto.library.path", dir + "/libdds_security_crypto.so"},
+          {"dds.sec.crypto.library.init", "init_crypto"},
+          {"dds.sec.crypto.library.finalize", "finalize_crypto"}};
+}
+
 DdsLink::DdsLink(Role role, const DdsLinkOptions& options) : role_(role), impl_(std::make_unique<Impl>()) {
   Impl& m = *impl_;
   m.options = options;
@@ -420,6 +420,9 @@ DdsLink::DdsLink(Role role, const DdsLinkOptions& options) : role_(role), impl_(
   }
   if (options.joint_names.size() > static_cast<size_t>(wire::kMaxJoints)) {
     throw ConfigError(src, "robot", "the link carries at most 7 joints");
+  }
+  if (options.security && options.domain > 230) {  // Cyclone DDS's access control reads domain ids up to 230
+    throw ConfigError(src, "link.domain", "is " + std::to_string(options.domain) + ": a secured link's domain is 0..230");
   }
   if (!(options.deadline_s >= 0.0) || !std::isfinite(options.deadline_s)) {
     throw ConfigError(src, "link", "the deadline must be a finite time >= 0");
@@ -444,8 +447,9 @@ DdsLink::DdsLink(Role role, const DdsLinkOptions& options) : role_(role), impl_(
   uint64_t log_from = 0;
   if (options.security) {
     CheckCredentials(*options.security, src);  // says which file and which check
-    SecurityQos(participant_qos.q, *options.security);
-    secured_ = true;
+    for (const auto& [name, value] : SecurityProperties(*options.security)) {
+      dds_qset_prop(participant_qos.q, name.c_str(), value.c_str());
+    }
     std::lock_guard<std::mutex> lock(TheLog().mutex);
     log_from = TheLog().errors_total;
   }
@@ -625,7 +629,7 @@ DdsLink::DdsLink(Role role, const DdsLinkOptions& options) : role_(role), impl_(
     dds_attach_t triggered[4];
     while (!s.quit.load(std::memory_order_acquire)) {
       dds_waitset_wait(s.waitset, triggered, 4, DDS_MSECS(100));
-      if (secured_) ReportRefusals();
+      if (s.options.security) ReportRefusals();
       while (s.cloud_reader && dds_take(s.cloud_reader, chunk_samples, info, 1, 1) > 0) {
         if (!info[0].valid_data) continue;
         const auto& p = chunk.points;
@@ -765,41 +769,37 @@ void DdsLink::ReportRefusals() {
     for (uint64_t i = std::max(m.log_read, oldest); i < log.total; ++i) fresh.push_back(log.refusals[static_cast<size_t>(i - oldest)]);
     m.log_read = log.total;
   }
-  for (const Refusal& r : fresh) {
-    if (r.who == m.guid_words) continue;                         // about this participant itself
-    if (!r.local.empty() && r.local != m.guid_words) continue;  // another link of this process refused it
-    const std::string key = r.who + "|" + r.what;
-    if (std::find(m.refused.begin(), m.refused.end(), key) != m.refused.end()) continue;
-    const bool seen = std::any_of(m.refused.begin(), m.refused.end(),
-                                  [&](const std::string& k) { return k.compare(0, r.who.size() + 1, r.who + "|") == 0; });
-    // a flood of participants (each a new GUID) is reported and counted up to a bound, then said once
-    constexpr size_t kReported = 256;
-    if (!seen && m.refused.size() < kReported) stats_.refused.fetch_add(1, std::memory_order_relaxed);
-    if (m.refused.size() >= kReported) {
-      if (m.refused.size() == kReported) {
-        m.refused.push_back("|");  // the marker: said
-        const std::string line = "DDS Security refused more participants than are listed: no more are reported or counted";
-        if (m.options.on_refusal) m.options.on_refusal(line);
-        else std::fprintf(stderr, "[avteleop] %s: %s\n", role_ == Role::kCell ? "cell" : "station", line.c_str());
-      }
-      continue;
-    }
-    m.refused.push_back(key);
-    // what a remote participant chose (its certificate's subject, its topic's name) is printed
-    // only as printable ASCII: no terminal escape reaches the operator's console
-    std::string line = "DDS Security refused participant " + r.who + ": " + r.what;
-    for (char& c : line) {
-      if (static_cast<unsigned char>(c) < 0x20 || static_cast<unsigned char>(c) > 0x7e) c = '?';
-    }
+  const auto say = [&](const std::string& line) {
     if (m.options.on_refusal) {
       m.options.on_refusal(line);
     } else {
       std::fprintf(stderr, "[avteleop] %s: %s\n", role_ == Role::kCell ? "cell" : "station", line.c_str());
     }
+  };
+  // a flood of participants (each a new GUID) is reported and counted up to a bound, then said once
+  constexpr size_t kParticipants = 256;
+  for (const Refusal& r : fresh) {
+    if (r.who == m.guid_words) continue;                         // about this participant itself
+    if (!r.local.empty() && r.local != m.guid_words) continue;  // another link of this process refused it
+    if (!m.refused_participants.count(r.who)) {
+      if (m.refused_participants.size() >= kParticipants) {
+        if (!m.flood_said) say("DDS Security refused more participants than are listed: no more are reported or counted");
+        m.flood_said = true;
+        continue;
+      }
+      m.refused_participants.insert(r.who);
+      stats_.refused.fetch_add(1, std::memory_order_relaxed);
+    }
+    if (!m.refusals_said.insert(r.who + "|" + r.what).second) continue;  // said already
+    // what a remote participant chose (its certificate's subject, its topic's name) is shown as an
+    // excerpt: no control character (a terminal escape) reaches the operator's console
+    say(Excerpt("DDS Security refused participant " + r.who + ": " + r.what, 400));
   }
 }
 
 std::string DdsLink::guid_prefix() const { return impl_->guid_prefix; }
+
+bool DdsLink::secured() const { return impl_->options.security.has_value(); }
 
 DdsLink::~DdsLink() {
   Impl& m = *impl_;

@@ -21,6 +21,7 @@
 #include <openssl/x509v3.h>
 
 #include "avt/base/error.h"
+#include "avt/base/input_file.h"
 
 namespace avt::link {
 
@@ -55,22 +56,15 @@ std::string OpenSslReason() {
   return out.empty() ? "no reason given" : out;
 }
 
-std::string ReadAll(const fs::path& file, const std::string& check) {
-  std::ifstream in(file, std::ios::binary);
-  if (!in) {
-    throw ConfigError(file.string(), check, std::error_code(errno, std::generic_category()).message());
-  }
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+// certificates, keys and signed documents are a few KiB: the cap of any outside input's guard
+constexpr InputKind kCredentialInput{"a credential file", uint64_t{1} << 20};
 
 Ptr<BIO> MemoryOf(const std::string& text) {
   return Ptr<BIO>(BIO_new_mem_buf(text.data(), static_cast<int>(text.size())));
 }
 
 Ptr<X509> LoadCertificate(const fs::path& file, const char* what) {
-  const std::string text = ReadAll(file, what);
+  const std::string text = ReadInputFile(file, kCredentialInput, what);
   Ptr<BIO> bio = MemoryOf(text);
   Ptr<X509> x(PEM_read_bio_X509(bio.get(), nullptr, nullptr, nullptr));
   if (!x) throw ConfigError(file.string(), what, "not a PEM certificate: " + OpenSslReason());
@@ -78,7 +72,7 @@ Ptr<X509> LoadCertificate(const fs::path& file, const char* what) {
 }
 
 Ptr<EVP_PKEY> LoadKey(const fs::path& file, const char* what) {
-  const std::string text = ReadAll(file, what);
+  const std::string text = ReadInputFile(file, kCredentialInput, what);
   Ptr<BIO> bio = MemoryOf(text);
   Ptr<EVP_PKEY> k(PEM_read_bio_PrivateKey(bio.get(), nullptr, nullptr, nullptr));
   if (!k) throw ConfigError(file.string(), what, "not an unencrypted PEM private key: " + OpenSslReason());
@@ -159,7 +153,7 @@ std::string Element(const std::string& xml, const std::string& tag, size_t from,
 
 // The signed document's content, verified against the CA (throws naming the file)
 std::string VerifySigned(const fs::path& file, X509* ca, const char* what) {
-  const std::string text = ReadAll(file, what);
+  const std::string text = ReadInputFile(file, kCredentialInput, what);
   Ptr<BIO> bio = MemoryOf(text);
   BIO* content = nullptr;
   Ptr<PKCS7> p7(SMIME_read_PKCS7(bio.get(), &content));

@@ -42,6 +42,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "avt/cell/link.h"
@@ -103,6 +104,11 @@ struct DdsLinkStats {
   uint64_t refused = 0;          // participants DDS Security refused (each counted once)
 };
 
+// The QoS properties ("dds.sec.*") that give a Cyclone DDS participant these credentials with
+// the builtin plugins of this machine's Cyclone DDS (found beside its library): what DdsLink sets
+// when `DdsLinkOptions::security` is there.
+std::vector<std::pair<std::string, std::string>> SecurityProperties(const SecurityFiles& files);
+
 class DdsLink final : public cell::Link {
  public:
   // Creates the participant, the topics, readers and writers, and starts the link's threads.
@@ -147,7 +153,7 @@ class DdsLink final : public cell::Link {
   Role role() const { return role_; }
   // The DDS topic name of a stream ("joint_states" -> "rt/avteleop/joint_states").
   std::string topic(const char* name) const;
-  bool secured() const { return secured_; }
+  bool secured() const;
   // This participant's GUID prefix (12 bytes as 24 hex digits): what its RTPS messages carry.
   std::string guid_prefix() const;
 
@@ -160,7 +166,6 @@ class DdsLink final : public cell::Link {
     std::atomic<int> peers_matched{0};
   };
   Role role_;
-  bool secured_ = false;
   uint64_t session_;
   AtomicStats stats_;
   std::atomic<uint64_t> peer_session_{0};
