@@ -207,6 +207,7 @@ GuiResult RunGui(Platform& platform, const GuiOptions& o) {
   result.platform = platform.Describe();
   const std::string gl = reinterpret_cast<const char*>(glGetString(GL_RENDERER));
   render::Renderer renderer(gl.find("llvmpipe") != std::string::npos || gl.find("softpipe") != std::string::npos);
+  SetCloudDrawing(&renderer, o.cloud_path, o.cloud_stride);
   AvScene scene(cell, &renderer);
   // without cameras the cloud is sampled from the scene (docs/GUI.md)
   if (o.cloud_points > 0 && !has_vision) scene.SimulateCloud(scene.X_BW(), scene.X_BW(), o.cloud_points);
@@ -231,6 +232,7 @@ GuiResult RunGui(Platform& platform, const GuiOptions& o) {
       if (!platform.XrBinding(&ho.graphics, &why)) throw std::runtime_error(why);
       headset = std::make_unique<xr::Headset>(ho);
       presenter = std::make_unique<XrPresenter>(headset.get(), &renderer, scene.WorkpieceCentre());
+      SetCloudDrawing(&renderer, o.cloud_path, o.cloud_stride);  // what the operator asked, over the headset's
       if (o.xr_fail_after_frames >= 0) headset->FailAfterFrames(o.xr_fail_after_frames);
       char text[256];
       std::snprintf(text, sizeof text, "the headset: %s on %s, %dx%d per eye, %s colour, %s", headset->system().c_str(),
@@ -459,7 +461,8 @@ GuiResult RunGui(Platform& platform, const GuiOptions& o) {
     } else {
       ImGui::BulletText("control periods logged: %.0f /s (100 nominal)", static_cast<double>(period_count) / elapsed);
     }
-    ImGui::BulletText("render: %.0f FPS (%d cloud stride)", result.frames / elapsed, renderer.cloud_stride());
+    ImGui::BulletText("render: %.0f FPS (cloud: %s, stride %d)", result.frames / elapsed,
+                      render::CloudPathName(renderer.cloud_path()), renderer.cloud_stride());
     if (has_vision) ImGui::BulletText("cameras' cloud: %zu points (%d clouds)", camera_cloud_points, camera_clouds);
     ImGui::Separator();
     Plot("d", history.d, "mm");

@@ -81,6 +81,7 @@ commands:
                          everything up to its last valid chunk, indexed, with its summary
   snapshot [--scenario FILE | --cell FILE] [--time T] --out FILE.png [--size WxH]
            [--view NAME] [--zoom Z] [--color depth|height|distance] [--points N] [--no-legend]
+           [--cloud-path splat|points] [--cloud-stride K]
            [--treatment force_time|dwell|passes|band] [--xr [--xr-validation] --out LEFT.png,RIGHT.png]
                          the AV scene at simulated time T (default 0), rendered offscreen through
                          EGL: no display or X server needed. Views: operator, front, side, top, door.
@@ -89,8 +90,12 @@ commands:
                          headset's two eyes as submitted to the OpenXR runtime (XR_RUNTIME_JSON;
                          --size per eye, default the runtime's), docs/XR.md. --treatment: the
                          treatment map of the run up to T on the workpiece (docs/TREATMENT.md).
+                         --cloud-path: every point splatted on the CPU (software GL's default) or
+                         GL points (a GPU's; on software GL decimated to ~70 000 unless
+                         --cloud-stride K says every K-th), docs/RENDERING.md.
   gui [--cell FILE] [--duration S] [--inject T:KEY[:up],...] [--screenshot F.png]
-      [--screenshot-at T] [--points N] [--size WxH] [--log FILE.csv] [--record F.mcap | --no-record]
+      [--screenshot-at T] [--points N] [--cloud-path splat|points] [--cloud-stride K] [--size WxH]
+      [--log FILE.csv] [--record F.mcap | --no-record]
       [--record-compression zstd|lz4|none]
       [--treatment-view force_time|dwell|passes|band|off] [--treatment-map F] [--treatment-from F]
       [--xr [--xr-validation] [--xr-size WxH] [--xr-fail-after N]]
@@ -174,6 +179,13 @@ std::string TakeCompression(Args& args, const std::string& option) {
   return v;
 }
 
+// --cloud-path: how the cloud is drawn (docs/RENDERING.md)
+std::string TakeCloudPath(Args& args, const std::string& command) {
+  const std::string v = TakeValue(args, "--cloud-path");
+  if (v != "splat" && v != "points") UsageError(command + ": --cloud-path is splat or points, not '" + v + "'");
+  return v;
+}
+
 double TakeNumber(Args& args, const std::string& option, double lo, double hi) {
   const std::string value = TakeValue(args, option);
   char* end = nullptr;
@@ -197,6 +209,8 @@ int Snapshot(Args& args) {
     else if (a == "--view") o.view = TakeValue(args, a);
     else if (a == "--zoom") o.zoom = TakeNumber(args, a, 0.1, 100.0);
     else if (a == "--points") o.cloud_points = static_cast<size_t>(TakeNumber(args, a, 0.0, 5e6));
+    else if (a == "--cloud-path") o.cloud_path = TakeCloudPath(args, "snapshot");
+    else if (a == "--cloud-stride") o.cloud_stride = static_cast<int>(TakeNumber(args, a, 1.0, 1e6));
     else if (a == "--no-legend") o.legend = false;
     else if (a == "--treatment") o.treatment = TakeValue(args, a);
     else if (a == "--xr") o.xr = true;
@@ -236,8 +250,9 @@ int Snapshot(Args& args) {
                 out.c_str(), o.right_png.c_str());
     return r.xr_errors ? 1 : 0;
   }
-  std::printf("[avteleop] snapshot at %.3f s (%s view, %dx%d) rendered by %s: %s\n", r.time, o.view.c_str(), o.width,
-              o.height, r.renderer.c_str(), out.c_str());
+  std::printf("[avteleop] snapshot at %.3f s (%s view, %dx%d) rendered by %s, the %s cloud of %zu points: %s\n", r.time,
+              o.view.c_str(), o.width, o.height, r.renderer.c_str(), r.camera_cloud ? "cameras'" : "sampled",
+              r.cloud_points, out.c_str());
   return 0;
 }
 
@@ -331,6 +346,8 @@ int Gui(Args& args, const std::string& cell_default, const std::string& replay_f
     } else if (a == "--screenshot") o.screenshot = TakeValue(args, a);
     else if (a == "--screenshot-at") o.screenshot_at = TakeNumber(args, a, 0.0, 36000.0);
     else if (a == "--points") o.cloud_points = static_cast<size_t>(TakeNumber(args, a, 0.0, 5e6));
+    else if (a == "--cloud-path") o.cloud_path = TakeCloudPath(args, "gui");
+    else if (a == "--cloud-stride") o.cloud_stride = static_cast<int>(TakeNumber(args, a, 1.0, 1e6));
     else if (a == "--log") o.log = TakeValue(args, a);
     else if (a == "--treatment-view") o.treatment_view = TakeValue(args, a);
     else if (a == "--treatment-map" && replay_file.empty()) o.treatment_file = TakeValue(args, a);

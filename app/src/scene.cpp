@@ -2,6 +2,8 @@
 
 #include <cstdio>
 #include <random>
+#include <stdexcept>
+#include <string>
 
 #include "avt/base/error.h"
 #include "avt/geometry/mesh.h"
@@ -9,6 +11,17 @@
 #include "placement.h"
 
 namespace avt::app {
+
+void SetCloudDrawing(render::Renderer* renderer, const std::string& path, int stride) {
+  if (path == "points") {
+    renderer->set_cloud_path(render::CloudPath::kPoints);
+  } else if (path == "splat") {
+    renderer->set_cloud_path(render::CloudPath::kSplat);
+  } else if (!path.empty()) {
+    throw std::invalid_argument("the cloud's path is points or splat, not '" + path + "'");
+  }
+  if (stride > 0) renderer->set_cloud_stride(stride);
+}
 
 namespace {
 

@@ -51,11 +51,19 @@ SnapshotResult Snapshot(const SnapshotOptions& o, const std::filesystem::path& p
   }
   std::optional<treatment::TreatmentMap> map;
   if (!o.treatment.empty()) map.emplace(geometry::LoadMesh(cell.workpiece.mesh), TreatmentParamsOf(cell));
+  // a vision cell: the cameras' cloud as the GUI shows it (the last before T), not a sampled one
+  const bool cameras = cell.vision.line > 0 && o.cloud_points > 0;
+  cell::CloudExchange camera_cloud;
+  std::vector<render::CloudPoint> shown_cloud;
   if (o.time > 0.0) {
     CellRunOptions run;
     ApplyScenario(scenario, &run);
     run.duration_s = o.time;
-    run.on_period = [&](const CellFrameState& s) { state = s; };
+    run.on_period = [&](const CellFrameState& s) {
+      state = s;
+      if (cameras && camera_cloud.Take()) shown_cloud = camera_cloud.Read();
+    };
+    if (cameras) run.cloud_out = &camera_cloud;
     if (map) run.treatment = &*map;
     X_BW_vision = RunCell(cell, run, {}).X_BW_vision;
     have_vision_pose = true;
@@ -64,6 +72,7 @@ SnapshotResult Snapshot(const SnapshotOptions& o, const std::filesystem::path& p
   const std::string& name = context.renderer();
   const bool software = name.find("llvmpipe") != std::string::npos || name.find("softpipe") != std::string::npos;
   render::Renderer renderer(software);
+  SetCloudDrawing(&renderer, o.cloud_path, o.cloud_stride);
   AvScene scene(cell, &renderer);
   if (have_vision_pose) scene.SetWorkpiecePose(X_BW_vision);  // the model where vision put it
   if (scenario.has_operator) {
@@ -79,7 +88,11 @@ SnapshotResult Snapshot(const SnapshotOptions& o, const std::filesystem::path& p
       actual.translation() += Eigen::Vector3d(m.offset_xyz[0], m.offset_xyz[1], m.offset_xyz[2]);
       actual.linear() = actual.linear() * kinematics::RotationFromRpy({m.offset_rpy[0], m.offset_rpy[1], m.offset_rpy[2]});
     }
-    scene.SimulateCloud(actual, model, o.cloud_points);
+    if (!cameras) scene.SimulateCloud(actual, model, o.cloud_points);
+  }
+  if (cameras) {  // (a vision thread's last cloud may come after the last period: taken here)
+    if (camera_cloud.Take()) shown_cloud = camera_cloud.Read();
+    renderer.SetCloud(shown_cloud);
   }
   if (map) scene.SetTreatment(*map, shading);
   render::Camera camera = render::Camera::Named(o.view, scene.WorkpieceCentre());
@@ -103,6 +116,7 @@ SnapshotResult Snapshot(const SnapshotOptions& o, const std::filesystem::path& p
     ho.validation = o.xr_validation;
     xr::Headset headset(ho);
     XrPresenter presenter(&headset, &renderer, scene.WorkpieceCentre());
+    SetCloudDrawing(&renderer, o.cloud_path, o.cloud_stride);
     presenter.SetZoom(o.zoom);
     std::array<render::Image, 2> eyes;
     const auto panel = StatusPanel(state, o.zoom, false);
@@ -134,6 +148,8 @@ SnapshotResult Snapshot(const SnapshotOptions& o, const std::filesystem::path& p
     render::WritePng(target.Read(), png);
   }
   r.renderer = name;
+  r.cloud_points = cameras ? shown_cloud.size() : (o.cloud_points > 0 ? renderer.cloud_size() : 0);
+  r.camera_cloud = cameras;
   r.treatment_drawn = scene.treatment_drawn();
   r.time = state.t;
   r.indicator = state.indicator;

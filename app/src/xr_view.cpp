@@ -37,6 +37,9 @@ std::vector<render::PanelLine> StatusPanel(const CellFrameState& s, double zoom,
 XrPresenter::XrPresenter(xr::Headset* headset, render::Renderer* renderer, const Eigen::Vector3d& anchor_B)
     : headset_(headset), renderer_(renderer) {
   placement_.anchor_B = anchor_B;
+  // the headset's eyes keep the GL points, decimated to their budget: two views of every point a
+  // frame at 90 Hz is beyond the splat on 2 cores (docs/XR.md); `--cloud-path` after this overrides
+  renderer_->set_cloud_path(render::CloudPath::kPoints);
   renderer_->set_max_software_points(kMaxSoftwarePointsPerEye);
 }
 

@@ -54,39 +54,62 @@ int BenchRender() {
 
   render::Frame no_cloud = frame;
   no_cloud.show_cloud = false;
-  const double scene_ms = FrameMs(renderer, no_cloud, camera, target, 20, nullptr);
-  std::printf("%-52s %7.1f ms/frame  %6.1f FPS\n", "scene without the cloud", scene_ms, 1000.0 / scene_ms);
+  auto row = [](const char* name, double ms) { std::printf("%-60s %7.1f ms/frame  %6.1f FPS\n", name, ms, 1000.0 / ms); };
+  row("scene without the cloud", FrameMs(renderer, no_cloud, camera, target, 20, nullptr));
+  char name[128];
+  // the default path of this GL with every point, beside the GL points (decimated and not)
+  std::snprintf(name, sizeof name, "every point, default path (%s)", render::CloudPathName(renderer.cloud_path()));
+  row(name, FrameMs(renderer, frame, camera, target, 30, nullptr));
+  std::snprintf(name, sizeof name, "every point, default path (%s) + one camera updated per frame",
+                render::CloudPathName(renderer.cloud_path()));
+  row(name, FrameMs(renderer, frame, camera, target, 30, &one_camera));
+  {
+    render::Frame big = frame;
+    big.point_size = 3.0f;
+    row("every point, splat, 3 px points", FrameMs(renderer, big, camera, target, 20, nullptr));
+  }
+  const render::CloudPath default_path = renderer.cloud_path();
+  renderer.set_cloud_path(render::CloudPath::kPoints);
   renderer.set_cloud_stride(1);
-  const double full_ms = FrameMs(renderer, frame, camera, target, 5, nullptr);
-  std::printf("%-52s %7.1f ms/frame  %6.1f FPS\n", "every point drawn (stride 1)", full_ms, 1000.0 / full_ms);
+  row("every point, GL points (stride 1)", FrameMs(renderer, frame, camera, target, 5, nullptr));
   for (int stride : {4, 8, 16}) {
     renderer.set_cloud_stride(stride);
-    const double ms = FrameMs(renderer, frame, camera, target, 20, nullptr);
-    char name[96];
-    std::snprintf(name, sizeof name, "decimated for display, stride %d (%zu points)", stride, points / static_cast<size_t>(stride));
-    std::printf("%-52s %7.1f ms/frame  %6.1f FPS\n", name, ms, 1000.0 / ms);
+    std::snprintf(name, sizeof name, "GL points decimated, stride %d (%zu points)", stride, points / static_cast<size_t>(stride));
+    row(name, FrameMs(renderer, frame, camera, target, 20, nullptr));
   }
+  renderer.set_cloud_path(default_path);
   {
-    render::Renderer contiguous(software);
-    app::AvScene s2(cell, &contiguous);
-    s2.SimulateCloud(s2.X_BW(), s2.X_BW(), points / 8);
-    contiguous.set_cloud_stride(1);
-    const render::Frame f2 = s2.MakeFrame(state);
-    const double ms = FrameMs(contiguous, f2, camera, target, 20, nullptr);
-    std::printf("%-52s %7.1f ms/frame  %6.1f FPS\n", "142 k points in a contiguous buffer", ms, 1000.0 / ms);
-    render::Frame f3 = f2;
-    f3.point_size = 1.0f;
-    const double ms1 = FrameMs(contiguous, f3, camera, target, 20, nullptr);
-    std::printf("%-52s %7.1f ms/frame  %6.1f FPS\n", "142 k points contiguous, 1 px", ms1, 1000.0 / ms1);
+    render::Renderer one_thread(software);  // the splat on one core, for scale
+    app::AvScene s1(cell, &one_thread);
+    s1.SimulateCloud(s1.X_BW(), s1.X_BW(), points);
+    one_thread.set_cloud_path(render::CloudPath::kSplat);
+    one_thread.set_splat_threads(1);
+    row("every point, splat on one thread", FrameMs(one_thread, s1.MakeFrame(state), camera, target, 20, nullptr));
   }
-  render::Renderer automatic(software);  // the default: the stride the renderer picks for this GL
+  for (int threads : {1, 2}) {  // the CPU part alone: projection, z-buffer, merge
+    render::CloudSplat splat(threads);
+    render::SplatView v;
+    const render::RenderView rv = render::ViewOf(camera, 1280.0 / 720.0);
+    v.view_projection = rv.projection * rv.view;
+    v.eye_B = rv.eye_B;
+    v.width = 1280;
+    v.height = 720;
+    const std::vector<render::CloudPoint>& cloud = renderer.cloud();
+    splat.Splat(cloud.data(), cloud.size(), v);
+    const auto t0 = std::chrono::steady_clock::now();
+    for (int k = 0; k < 30; ++k) splat.Splat(cloud.data(), cloud.size(), v);
+    const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count() / 30;
+    std::snprintf(name, sizeof name, "  the splat alone on the CPU, %d thread(s)", threads);
+    row(name, ms);
+  }
+  render::Renderer automatic(software);  // the points path as it decimates itself on software GL
+  automatic.set_cloud_path(render::CloudPath::kPoints);
   app::AvScene s3(cell, &automatic);
   s3.SimulateCloud(s3.X_BW(), s3.X_BW(), points);
   const render::Frame f3 = s3.MakeFrame(state);
   const double update_ms = FrameMs(automatic, f3, camera, target, 30, &one_camera);
-  char name[96];
-  std::snprintf(name, sizeof name, "default (stride %d) + one camera uploaded per frame", automatic.cloud_stride());
-  std::printf("%-52s %7.1f ms/frame  %6.1f FPS\n", name, update_ms, 1000.0 / update_ms);
+  std::snprintf(name, sizeof name, "GL points, own stride (%d) + one camera updated per frame", automatic.cloud_stride());
+  row(name, update_ms);
   return 0;
 }
 

@@ -93,6 +93,34 @@ TEST_CASE("goldens: the cell at fixed poses, the cloud of a misplaced door, the 
   avt::test::CheckGolden(Shot(zoomed, "zoomed"), kGolden / "experiment1_t20_zoom.png", simulated);
 }
 
+TEST_CASE("golden: the full cloud, every one of the four cameras' 1.1 M points, splatted as GL's points draw them") {
+  app::SnapshotOptions o;
+  o.width = 640;
+  o.height = 360;
+  o.cloud_points = 3 * 640 * 480 + 512 * 424;  // the paper's three Kinect v1 and one v2: 1 138 688
+  const render::Image splat = Shot(o, "full_cloud_splat");  // software GL's default: the splat
+  o.cloud_path = "points";
+  o.cloud_stride = 1;
+  const render::Image points = Shot(o, "full_cloud_points");  // llvmpipe's own GL points, every one
+  o.cloud_stride = 0;
+  const render::Image decimated = Shot(o, "full_cloud_decimated");  // the GL points path's own budget
+  // the splat against GL: the same pixels but where a sampled point lies on the door's mesh at its
+  // depth (1 mm noise): the 24-bit depth of either side decides (measured at 1280x720: 433 of
+  // 921 600 pixels over 2, 0.05 %)
+  const render::ImageDifference d = render::Compare(splat, points, 2);
+  MESSAGE("splat vs GL points: " << d.pixels_over << " pixels over 2, mean " << d.mean << ", max " << d.max);
+  CHECK(d.same_size);
+  CHECK(d.pixels_over <= 640 * 360 / 500);  // 0.2 %
+  CHECK(d.mean < 0.2);
+  // what decimation hid: the door and the table under the cloud, not the background grey between
+  // its points (the splat covers more of the picture than every 17th point does)
+  const render::ImageDifference hidden = render::Compare(decimated, splat, 8);
+  MESSAGE("decimated vs every point: " << hidden.pixels_over << " pixels over 8");
+  CHECK(hidden.pixels_over > 640 * 360 / 20);
+  avt::test::CheckGolden(splat, kGolden / "full_cloud_splat.png",
+                         {2, 0.002, 0.1, "a seeded cloud at the home pose; room for the door's z-fighting points"});
+}
+
 TEST_CASE("avteleop snapshot renders with no display and no X server") {
   const auto dir = avt::test::ScratchDir("snapshot_cli");
   const std::string command = std::string("env -u DISPLAY -u WAYLAND_DISPLAY ") + AVT_EXECUTABLE +

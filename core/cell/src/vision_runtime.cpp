@@ -250,12 +250,23 @@ void VisionRuntime::Process(const Job& job) {
       intrusion.largest_cluster = group.largest_cluster;
       intrusion.centre = group.centre;
     }
-    if (cloud_out_ || cloud_record_) {  // what the operator sees: the checked cloud, with its distance to the model
+    if (cloud_out_ || cloud_record_) {  // the checked cloud, with its distance to the model
       const auto& cloud = vision_->cloud();
       const auto& d = vision_->distances();
       for (size_t i = 0; i < cloud.size(); ++i) {
         merged_.push_back({static_cast<float>(cloud[i].x()), static_cast<float>(cloud[i].y()),
                            static_cast<float>(cloud[i].z()), d[i]});
+      }
+    }
+    if (cloud_out_ && config_.display_stride > 0) {  // what the operator sees: each camera's pixels
+      for (size_t i : all_cameras_) {
+        if (!job.depth[i] || job.stamp[i] != job.stamp[first]) continue;
+        if (shown_by_camera_.size() <= i) shown_by_camera_.resize(i + 1);
+        full_.clear();
+        vision_->FullCloud({{job.depth[i], intrinsics_[i], X_BC_[i]}}, config_.display_stride, &full_);
+        auto& part = shown_by_camera_[i];
+        part.clear();
+        for (const auto& q : full_) part.push_back({q[0], q[1], q[2], q[3]});
       }
     }
   }
@@ -280,7 +291,12 @@ void VisionRuntime::Process(const Job& job) {
   intrusion_now_.store(intrusion.detected);
   if (cloud_out_) {
     auto& out = cloud_out_->WriteBuffer();
-    out.assign(merged_.begin(), merged_.end());
+    if (config_.display_stride > 0) {  // every camera's latest frame, fused
+      out.clear();
+      for (const auto& part : shown_by_camera_) out.insert(out.end(), part.begin(), part.end());
+    } else {
+      out.assign(merged_.begin(), merged_.end());
+    }
     cloud_out_->Publish();
   }
   if (cloud_record_) {

@@ -154,6 +154,10 @@ CellConfig LoadCellConfig(const std::filesystem::path& file) {
     if (!(v.intrusion_points >= 1)) vision->Fail("intrusion_points", "must be >= 1");
     v.cloud_stride = static_cast<int>(vision->GetInt("cloud_stride", v.cloud_stride));
     if (!(v.cloud_stride >= 1 && v.cloud_stride <= 16)) vision->Fail("cloud_stride", "must be in [1, 16] px");
+    v.display_stride = static_cast<int>(vision->GetInt("display_stride", v.display_stride));
+    if (!(v.display_stride >= 0 && v.display_stride <= 16)) {
+      vision->Fail("display_stride", "must be in [0, 16] px (0: the check's voxels)");
+    }
     v.intrusion_stop = vision->GetBool("intrusion_stop", v.intrusion_stop);
     v.intrusion_clear_s = vision->GetDouble("intrusion_clear_s", v.intrusion_clear_s);
     if (!(v.intrusion_clear_s >= 0.0 && v.intrusion_clear_s <= 60.0)) vision->Fail("intrusion_clear_s", "must be in [0, 60] s");

@@ -62,11 +62,15 @@ void SetMatrix(unsigned program, const char* name, const Eigen::Matrix4f& m) {
 
 }  // namespace
 
-Renderer::Renderer(bool software) : software_(software) {
+const char* CloudPathName(CloudPath path) { return path == CloudPath::kSplat ? "splat" : "points"; }
+
+Renderer::Renderer(bool software) : software_(software), path_(software ? CloudPath::kSplat : CloudPath::kPoints) {
   mesh_program_ = detail::LinkProgram("mesh.vert", shaders::k_mesh_vert, "mesh.frag", shaders::k_mesh_frag);
   points_program_ = detail::LinkProgram("points.vert", shaders::k_points_vert, "points.frag", WithColormap(shaders::k_points_frag));
   overlay_program_ =
       detail::LinkProgram("overlay.vert", shaders::k_overlay_vert, "overlay.frag", WithColormap(shaders::k_overlay_frag));
+  splat_program_ = detail::LinkProgram("splat.vert", shaders::k_splat_vert, "splat.frag", WithColormap(shaders::k_splat_frag));
+  glGenVertexArrays(1, &splat_vao_);
   sphere_ = AddMesh(UnitSphere());
   glGenVertexArrays(1, &cloud_vao_);
   glGenBuffers(1, &cloud_vbo_);
@@ -104,8 +108,10 @@ Renderer::~Renderer() {
   }
   const unsigned buffers[] = {cloud_vbo_, lines_vbo_, overlay_vbo_};
   glDeleteBuffers(3, buffers);
-  const unsigned arrays[] = {cloud_vao_, lines_vao_, overlay_vao_};
-  glDeleteVertexArrays(3, arrays);
+  const unsigned arrays[] = {cloud_vao_, lines_vao_, overlay_vao_, splat_vao_};
+  glDeleteVertexArrays(4, arrays);
+  if (splat_texture_ != 0) glDeleteTextures(1, &splat_texture_);
+  glDeleteProgram(splat_program_);
   glDeleteProgram(mesh_program_);
   glDeleteProgram(points_program_);
   glDeleteProgram(overlay_program_);
@@ -183,39 +189,99 @@ void Renderer::SetColoredMesh(int mesh, const std::vector<std::array<float, 3>>&
                index_scratch_.data(), GL_DYNAMIC_DRAW);
   glBindVertexArray(0);
   g.indices = static_cast<int>(index_scratch_.size());
-  uploaded_bytes_ += scratch_.size() * sizeof(float) + index_scratch_.size() * sizeof(uint32_t);
 }
 
 void Renderer::SetCloud(const std::vector<CloudPoint>& points) {
-  glBindBuffer(GL_ARRAY_BUFFER, cloud_vbo_);
-  const size_t bytes = points.size() * sizeof(CloudPoint);
-  if (points.size() > cloud_capacity_) {
-    glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(bytes), points.data(), GL_DYNAMIC_DRAW);
-    cloud_capacity_ = points.size();
-    glBindVertexArray(cloud_vao_);
-    glEnableVertexAttribArray(0);
-    glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, sizeof(CloudPoint), nullptr);
-    glEnableVertexAttribArray(1);
-    glVertexAttribPointer(1, 1, GL_FLOAT, GL_FALSE, sizeof(CloudPoint), reinterpret_cast<void*>(3 * sizeof(float)));
-    glBindVertexArray(0);
-  } else if (!points.empty()) {
-    glBufferSubData(GL_ARRAY_BUFFER, 0, static_cast<GLsizeiptr>(bytes), points.data());
-  }
-  cloud_size_ = points.size();
-  uploaded_bytes_ += bytes;
+  cloud_.assign(points.begin(), points.end());
+  dirty_first_ = 0;
+  dirty_end_ = cloud_.size();
 }
 
 void Renderer::UpdateCloud(size_t first, const CloudPoint* points, size_t n) {
-  if (first + n > cloud_size_) throw std::out_of_range("UpdateCloud: points beyond the cloud set by SetCloud");
-  glBindBuffer(GL_ARRAY_BUFFER, cloud_vbo_);
-  glBufferSubData(GL_ARRAY_BUFFER, static_cast<GLintptr>(first * sizeof(CloudPoint)),
-                  static_cast<GLsizeiptr>(n * sizeof(CloudPoint)), points);
-  uploaded_bytes_ += n * sizeof(CloudPoint);
+  if (first > cloud_.size() || n > cloud_.size() - first) {
+    throw std::out_of_range("UpdateCloud: points beyond the cloud set by SetCloud");
+  }
+  std::copy(points, points + n, cloud_.begin() + static_cast<std::ptrdiff_t>(first));
+  if (dirty_first_ == dirty_end_) {
+    dirty_first_ = first;
+    dirty_end_ = first + n;
+  } else {
+    dirty_first_ = std::min(dirty_first_, first);
+    dirty_end_ = std::max(dirty_end_, first + n);
+  }
 }
 
 int Renderer::cloud_stride() const {
-  if (fixed_stride_ || !software_) return fixed_stride_ ? stride_ : 1;
-  return static_cast<int>((cloud_size_ + max_software_points_ - 1) / max_software_points_);
+  if (fixed_stride_) return stride_;
+  if (!software_ || path_ == CloudPath::kSplat) return 1;
+  return static_cast<int>((cloud_.size() + max_software_points_ - 1) / max_software_points_);
+}
+
+void Renderer::DrawCloudPoints(const Frame& frame, const Eigen::Matrix4f& vp, const Eigen::Vector3f& eye) {
+  glBindVertexArray(cloud_vao_);
+  glBindBuffer(GL_ARRAY_BUFFER, cloud_vbo_);
+  if (cloud_.size() > cloud_capacity_) {  // grow: the whole cloud
+    glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(cloud_.size() * sizeof(CloudPoint)), cloud_.data(),
+                 GL_DYNAMIC_DRAW);
+    cloud_capacity_ = cloud_.size();
+    uploaded_bytes_ += cloud_.size() * sizeof(CloudPoint);
+    glEnableVertexAttribArray(0);
+    glEnableVertexAttribArray(1);
+  } else if (dirty_end_ > dirty_first_) {  // only what changed since the buffer was last written
+    glBufferSubData(GL_ARRAY_BUFFER, static_cast<GLintptr>(dirty_first_ * sizeof(CloudPoint)),
+                    static_cast<GLsizeiptr>((dirty_end_ - dirty_first_) * sizeof(CloudPoint)), cloud_.data() + dirty_first_);
+    uploaded_bytes_ += (dirty_end_ - dirty_first_) * sizeof(CloudPoint);
+  }
+  dirty_first_ = dirty_end_ = 0;
+  const int stride = cloud_stride();
+  glEnable(GL_PROGRAM_POINT_SIZE);
+  glUseProgram(points_program_);
+  SetMatrix(points_program_, "u_view_projection", vp);
+  glUniform3f(glGetUniformLocation(points_program_, "u_eye_B"), eye.x(), eye.y(), eye.z());
+  glUniform1i(glGetUniformLocation(points_program_, "u_mode"), static_cast<int>(frame.coloring));
+  glUniform2f(glGetUniformLocation(points_program_, "u_range"), frame.range[0], frame.range[1]);
+  glUniform1f(glGetUniformLocation(points_program_, "u_point_size"), frame.point_size);
+  // decimated by the attributes' stride: every stride-th point
+  const GLsizei step = static_cast<GLsizei>(stride * sizeof(CloudPoint));
+  glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, step, nullptr);
+  glVertexAttribPointer(1, 1, GL_FLOAT, GL_FALSE, step, reinterpret_cast<void*>(3 * sizeof(float)));
+  glDrawArrays(GL_POINTS, 0, static_cast<GLsizei>(cloud_.size() / static_cast<size_t>(stride)));
+}
+
+void Renderer::DrawCloudSplat(const Frame& frame, const Eigen::Matrix4f& vp, const Eigen::Vector3f& eye, int width,
+                              int height) {
+  if (width <= 0 || height <= 0) return;
+  if (!splat_) splat_ = std::make_unique<CloudSplat>(splat_threads_);
+  SplatView v;
+  v.view_projection = vp;
+  v.eye_B = eye;
+  v.coloring = frame.coloring;
+  v.range_min = frame.range[0];
+  v.range_max = frame.range[1];
+  v.point_size = frame.point_size;
+  v.width = width;
+  v.height = height;
+  const std::vector<uint32_t>& words = splat_->Splat(cloud_.data(), cloud_.size(), v, static_cast<size_t>(cloud_stride()));
+  glActiveTexture(GL_TEXTURE0);
+  if (splat_texture_ == 0) glGenTextures(1, &splat_texture_);
+  glBindTexture(GL_TEXTURE_2D, splat_texture_);
+  glPixelStorei(GL_UNPACK_ALIGNMENT, 4);
+  if (width != splat_width_ || height != splat_height_) {
+    glTexImage2D(GL_TEXTURE_2D, 0, GL_R32UI, width, height, 0, GL_RED_INTEGER, GL_UNSIGNED_INT, words.data());
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAX_LEVEL, 0);
+    splat_width_ = width;
+    splat_height_ = height;
+  } else {
+    glTexSubImage2D(GL_TEXTURE_2D, 0, 0, 0, width, height, GL_RED_INTEGER, GL_UNSIGNED_INT, words.data());
+  }
+  uploaded_bytes_ += words.size() * sizeof(uint32_t);
+  glUseProgram(splat_program_);
+  glUniform1i(glGetUniformLocation(splat_program_, "u_splat"), 0);
+  glBindVertexArray(splat_vao_);
+  glDrawArrays(GL_TRIANGLES, 0, 3);
+  glBindTexture(GL_TEXTURE_2D, 0);
 }
 
 RenderView ViewOf(const Camera& camera, double aspect) {
@@ -236,6 +302,7 @@ void Renderer::Render(const Frame& frame, const Camera& camera, int width, int h
 }
 
 void Renderer::Render(const Frame& frame, const RenderView& view, int width, int height) {
+  uploaded_bytes_ = 0;
   glViewport(0, 0, width, height);
   glClearColor(frame.background[0], frame.background[1], frame.background[2], 1.0f);
   glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
@@ -301,27 +368,16 @@ void Renderer::Render(const Frame& frame, const RenderView& view, int width, int
       glDrawArrays(GL_LINE_STRIP, 0, static_cast<GLsizei>(path.size()));
     }
   }
-  // the cloud, decimated by drawing every stride-th point through the attribute stride
-  if (frame.show_cloud && cloud_size_ > 0) {
-    const int stride = cloud_stride();
-    glEnable(GL_PROGRAM_POINT_SIZE);
-    glUseProgram(points_program_);
-    SetMatrix(points_program_, "u_view_projection", vp);
-    glUniform3f(glGetUniformLocation(points_program_, "u_eye_B"), eye.x(), eye.y(), eye.z());
-    glUniform1i(glGetUniformLocation(points_program_, "u_mode"), static_cast<int>(frame.coloring));
-    glUniform2f(glGetUniformLocation(points_program_, "u_range"), frame.range[0], frame.range[1]);
-    glUniform1f(glGetUniformLocation(points_program_, "u_point_size"), frame.point_size);
-    glBindVertexArray(cloud_vao_);
-    glBindBuffer(GL_ARRAY_BUFFER, cloud_vbo_);
-    const GLsizei step = static_cast<GLsizei>(stride * sizeof(CloudPoint));
-    glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, step, nullptr);
-    glVertexAttribPointer(1, 1, GL_FLOAT, GL_FALSE, step, reinterpret_cast<void*>(3 * sizeof(float)));
-    glDrawArrays(GL_POINTS, 0, static_cast<GLsizei>(cloud_size_ / static_cast<size_t>(stride)));
+  if (frame.show_cloud && !cloud_.empty()) {
+    if (path_ == CloudPath::kSplat) {
+      DrawCloudSplat(frame, vp, eye, width, height);
+    } else {
+      DrawCloudPoints(frame, vp, eye);
+    }
   }
   if (frame.legend && frame.show_cloud) DrawLegend(frame, width, height);
   if (frame.legend && frame.map_legend.show) DrawMapLegend(frame.map_legend, width, height);
   glBindVertexArray(0);
-  uploaded_bytes_ = 0;
 }
 
 void Renderer::DrawLegend(const Frame& frame, int width, int height) {

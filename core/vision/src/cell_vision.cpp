@@ -1,6 +1,8 @@
 #include "avt/vision/cell_vision.h"
 
 #include <algorithm>
+#include <cmath>
+#include <limits>
 
 #include "avt/vision/cloud.h"
 
@@ -73,9 +75,38 @@ FitCheck CellVision::CheckFit(const std::vector<DepthView>& views) {
 const Intrusion& CellVision::CheckIntrusion(const std::vector<DepthView>& views) {
   scratch_.clear();
   for (const DepthView& v : views) BackProject(v.depth, v.k, v.X_BC, params_.cloud_stride, &scratch_);
-  cloud_ = VoxelDownsample(scratch_, params_.cloud_voxel);
+  grid_.Build(scratch_, params_.cloud_voxel);
+  cloud_ = grid_.means();
   intrusion_ = DetectIntrusion(cloud_, model_, params_.intrusion, &distances_);
   return intrusion_;
+}
+
+void CellVision::FullCloud(const std::vector<DepthView>& views, int stride, std::vector<std::array<float, 4>>* out) const {
+  if (stride < 1) stride = 1;
+  float distance = std::numeric_limits<float>::quiet_NaN();  // none found yet (the colormap's low end)
+  uint64_t last_key = ~uint64_t{0};
+  for (const DepthView& v : views) {
+    const CameraIntrinsics& k = v.k;
+    const Eigen::Matrix3d R = v.X_BC.linear();
+    const Eigen::Vector3d t = v.X_BC.translation();
+    const double ifx = 1.0 / k.fx, ify = 1.0 / k.fy;
+    for (int y = 0; y < k.height; y += stride) {
+      const float* row = v.depth + static_cast<size_t>(y) * static_cast<size_t>(k.width);
+      const double ry = (y - k.cy) * ify;
+      for (int x = 0; x < k.width; x += stride) {
+        const double z = row[x];
+        if (!(z > 0.0) || !std::isfinite(z)) continue;
+        const Eigen::Vector3d p = R * Eigen::Vector3d((x - k.cx) * ifx * z, ry * z, z) + t;
+        const uint64_t key = grid_.Key(p);
+        if (key != last_key) {  // neighbouring pixels mostly share a voxel: one search a voxel run
+          const int cell = grid_.Find(key);
+          if (cell >= 0) distance = distances_[static_cast<size_t>(cell)];
+          last_key = key;
+        }
+        out->push_back({static_cast<float>(p.x()), static_cast<float>(p.y()), static_cast<float>(p.z()), distance});
+      }
+    }
+  }
 }
 
 }  // namespace avt::vision

@@ -28,6 +28,8 @@ struct GuiOptions {
   std::filesystem::path screenshot; // written at the end (or at screenshot_at)
   double screenshot_at = -1.0;      // s; < 0: at the end
   size_t cloud_points = 200000;
+  std::string cloud_path;           // "", points, splat: SetCloudDrawing (the headset keeps its own)
+  int cloud_stride = 0;             // 0: the renderer's own
   std::filesystem::path log;        // the run's log (empty: none)
   // Runs the cell side instead of RunCell on the GUI's cell thread: the station of a two-program
   // run (`avteleop gui --station`: RunStation, the robot's site over DDS). It drives the stylus

@@ -27,6 +27,12 @@
 
 namespace avt::app {
 
+// How the cloud is drawn, as the operator asked (`--cloud-path`, `--cloud-stride`): path "" keeps
+// the renderer's default (every point splatted on software GL, GL points on a GPU), "points" or
+// "splat"; stride 0 keeps its own (1, or on the points path on software GL its budget's).
+// Throws std::invalid_argument naming a path it does not know.
+void SetCloudDrawing(render::Renderer* renderer, const std::string& path, int stride);
+
 class AvScene {
  public:
   // Loads the meshes into `renderer` (its GL context current). Throws ConfigError naming files.

@@ -18,6 +18,8 @@ struct SnapshotOptions {
   double zoom = 1.0;
   render::CloudColoring coloring = render::CloudColoring::kDistanceToModel;
   size_t cloud_points = 200000;    // 0: no cloud
+  std::string cloud_path;          // "", points, splat: SetCloudDrawing
+  int cloud_stride = 0;            // 0: the renderer's own
   bool legend = true;
   // The treatment map of the run up to `time` on the workpiece (docs/TREATMENT.md): "" none, or
   // force_time, dwell, passes, band (the target band's three colours)
@@ -38,6 +40,8 @@ struct SnapshotResult {
   std::string xr_runtime, xr_system;  // with xr: the runtime and headset that rendered
   int eye_width = 0, eye_height = 0, xr_frames = 0, xr_errors = 0;
   size_t treatment_drawn = 0;  // the map's elements drawn (with `treatment`)
+  size_t cloud_points = 0;     // the cloud's points (drawn as the cloud path draws them)
+  bool camera_cloud = false;   // the cameras' (a vision cell's), not one sampled from the scene
 };
 
 // "force_time" / "dwell" / "passes" / "band" as a shading; false for anything else.

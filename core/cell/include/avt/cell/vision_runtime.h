@@ -15,6 +15,8 @@
 // is work, no polling); a set that arrives while the thread is still busy is dropped and counted.
 #pragma once
 
+#include <array>
+
 #include <atomic>
 #include <memory>
 #include <semaphore>
@@ -146,7 +148,10 @@ class VisionRuntime {
   std::vector<JointSample> history_;
   size_t history_next_ = 0;
   // the vision thread's (or Update's): the merged cloud of the intrusion checks of one set
-  std::vector<render::CloudPoint> merged_;
+  std::vector<render::CloudPoint> merged_;       // the checks' voxels (the recording's cloud)
+  // what the operator sees ([vision] display_stride): each camera's latest frame, by camera
+  std::vector<std::vector<render::CloudPoint>> shown_by_camera_;
+  std::vector<std::array<float, 4>> full_;       // one camera's, before the copy
   // the hand-over to the vision thread
   bool threaded_ = false;
   Job job_;

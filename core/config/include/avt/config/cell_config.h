@@ -92,6 +92,9 @@ struct VisionConfig {
   double explained_distance = 0.025;  // m
   int intrusion_points = 40;
   int cloud_stride = 2;            // pixels: every stride-th row and column goes into the check
+  // pixels: every stride-th row and column of every camera is the cloud the operator sees, each
+  // point coloured by the check's distance of its voxel; 0: the check's voxels themselves
+  int display_stride = 1;
   bool intrusion_stop = false;     // a detected intrusion also stops the robot (held until clear)
   double intrusion_clear_s = 1.0;  // s without an intrusion before the stop may be re-armed
   int line = 0;

@@ -5,13 +5,16 @@
 // output: it draws into whatever framebuffer is bound (a window's, an OffscreenTarget's, a
 // headset's swapchain image).
 //
-// The cloud lives in one persistent GPU buffer: SetCloud() grows it only when the cloud does,
-// UpdateCloud() uploads only the points that changed. On a software renderer (llvmpipe) vertex
-// work dominates, so the cloud is drawn decimated (every `stride`-th point) for display.
+// The cloud is kept on the CPU and drawn one of two ways (CloudPath). On a GPU as GL points from
+// one persistent buffer, which grows only when the cloud does and takes only the points that
+// changed. On a software renderer (llvmpipe), where a point's vertex work costs ~0.3 µs, every
+// point is splatted into the view on the CPU (CloudSplat) and resolved in one full-screen pass
+// against the meshes' depth; the GL points path stays, decimated to every `stride`-th point.
 #pragma once
 
 #include <array>
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -19,6 +22,7 @@
 
 #include "avt/geometry/mesh.h"
 #include "avt/render/camera.h"
+#include "avt/render/cloud_splat.h"
 #include "avt/render/colormap.h"
 #include "avt/render/image.h"
 
@@ -33,6 +37,13 @@ struct CloudPoint {
   float x, y, z;    // m, B
   float distance;   // m to the modelled surfaces (for CloudColoring::kDistanceToModel)
 };
+
+// How the cloud is drawn (Renderer::set_cloud_path).
+enum class CloudPath {
+  kPoints,  // GL_POINTS from the GPU buffer, every cloud_stride()-th point
+  kSplat,   // every point splatted on the CPU (CloudSplat), one full-screen pass
+};
+const char* CloudPathName(CloudPath path);  // "points", "splat"
 
 struct MeshInstance {
   int mesh = -1;  // a handle from AddMesh
@@ -103,7 +114,8 @@ struct PanelLine {
 class Renderer {
  public:
   // Needs a current GL 3.3 core context; compiles the shaders (throws std::runtime_error with the
-  // compiler's log). software: decimate the cloud for display (see cloud_stride()).
+  // compiler's log). software: the cloud splatted on the CPU by default (cloud_path()), its GL
+  // points decimated (cloud_stride()).
   explicit Renderer(bool software);
   ~Renderer();
   Renderer(const Renderer&) = delete;
@@ -116,17 +128,25 @@ class Renderer {
   // index list of the drawn triangles.
   void SetColoredMesh(int mesh, const std::vector<std::array<float, 3>>& rgb, const std::vector<uint8_t>& drawn);
   size_t colored_drawn(int mesh) const { return static_cast<size_t>(colored_[static_cast<size_t>(mesh)].indices / 3); }
-  // The whole cloud (allocates GPU memory only when it grows).
+  // The whole cloud (kept on the CPU; the GPU buffer, when the points path draws, grows only
+  // when the cloud does).
   void SetCloud(const std::vector<CloudPoint>& points);
-  // Points [first, first + n) changed (one camera's part of the fused cloud).
+  // Points [first, first + n) changed (one camera's part of the fused cloud): only they are
+  // uploaded by the next render on the points path.
   void UpdateCloud(size_t first, const CloudPoint* points, size_t n);
-  size_t cloud_size() const { return cloud_size_; }
-  // Every stride-th point is drawn; 1 on a GPU. Default on software GL: the smallest stride that
-  // keeps the drawn cloud under max_software_points.
+  size_t cloud_size() const { return cloud_.size(); }
+  const std::vector<CloudPoint>& cloud() const { return cloud_; }
+  // The default: kSplat on software GL, kPoints on a GPU.
+  void set_cloud_path(CloudPath path) { path_ = path; }
+  // The splat's threads (0: the hardware's, at most 4); before the splat path's first render.
+  void set_splat_threads(int threads) { splat_threads_ = threads; }
+  CloudPath cloud_path() const { return path_; }
+  // Every stride-th point is drawn (either path). Default: 1, but on the points path on software
+  // GL the smallest stride that keeps the drawn cloud under max_software_points.
   void set_cloud_stride(int stride) { stride_ = stride < 1 ? 1 : stride; fixed_stride_ = true; }
   int cloud_stride() const;
-  // The software budget (points drawn per render) when no stride is fixed: a headset draws every
-  // frame twice, at up to 90 Hz, so it asks for less (app::XrPresenter).
+  // The software budget of the points path (points drawn per render) when no stride is fixed: a
+  // headset draws every frame twice, at up to 90 Hz, so it asks for less (app::XrPresenter).
   void set_max_software_points(size_t points) { max_software_points_ = points < 1 ? 1 : points; }
   static constexpr size_t kMaxSoftwarePoints = 70000;  // ~30 FPS at 1280x720 on llvmpipe, 2 cores (docs/BENCHMARKS.md)
 
@@ -135,7 +155,8 @@ class Renderer {
   // Clears the bound framebuffer to `background` (alpha kept: the headset blends the panel) and
   // writes the lines top to bottom from the top-left corner.
   void DrawPanel(const std::vector<PanelLine>& lines, int width, int height, const Rgba& background);
-  // Bytes uploaded to the GPU by the last SetCloud/UpdateCloud calls since the previous Render.
+  // Bytes of the cloud uploaded to the GPU by the last Render: the changed points (points path) or
+  // the splatted view (splat path: 4 bytes a pixel).
   size_t uploaded_bytes() const { return uploaded_bytes_; }
 
  private:
@@ -152,18 +173,28 @@ class Renderer {
   void DrawMapLegend(const MapLegend& legend, int width, int height);
   void AddText(const char* text, float x, float y_top, float scale);
   void DrawOverlay(int width, int height, const Rgba& text_color);
+  void DrawCloudPoints(const Frame& frame, const Eigen::Matrix4f& view_projection, const Eigen::Vector3f& eye_B);
+  void DrawCloudSplat(const Frame& frame, const Eigen::Matrix4f& view_projection, const Eigen::Vector3f& eye_B,
+                      int width, int height);
 
   bool software_;
+  CloudPath path_;
   bool fixed_stride_ = false;
   int stride_ = 1;
   size_t max_software_points_ = kMaxSoftwarePoints;
-  unsigned mesh_program_ = 0, points_program_ = 0, overlay_program_ = 0;
+  unsigned mesh_program_ = 0, points_program_ = 0, overlay_program_ = 0, splat_program_ = 0;
   std::vector<GpuMesh> meshes_;
   std::vector<GpuColored> colored_;
   std::vector<uint32_t> index_scratch_;
   int sphere_ = -1;
+  std::vector<CloudPoint> cloud_;
+  size_t dirty_first_ = 0, dirty_end_ = 0;  // the points the GPU buffer lacks
   unsigned cloud_vao_ = 0, cloud_vbo_ = 0;
-  size_t cloud_size_ = 0, cloud_capacity_ = 0, uploaded_bytes_ = 0;
+  size_t cloud_capacity_ = 0, uploaded_bytes_ = 0;
+  std::unique_ptr<CloudSplat> splat_;  // made on the splat path's first render
+  int splat_threads_ = 0;
+  unsigned splat_texture_ = 0, splat_vao_ = 0;
+  int splat_width_ = 0, splat_height_ = 0;
   unsigned lines_vao_ = 0, lines_vbo_ = 0;
   unsigned overlay_vao_ = 0, overlay_vbo_ = 0;
   std::vector<float> scratch_;

@@ -8,6 +8,8 @@
 // periods in simulated time; see docs/VISION.md for what that means on the wall clock).
 #pragma once
 
+#include <array>
+
 #include <vector>
 
 #include <Eigen/Geometry>
@@ -16,6 +18,7 @@
 #include "avt/geometry/mesh_distance.h"
 #include "avt/vision/depth_camera.h"
 #include "avt/vision/non_modelled.h"
+#include "avt/vision/cloud.h"
 #include "avt/vision/registration.h"
 
 namespace avt::vision {
@@ -77,6 +80,11 @@ class CellVision {
   const std::vector<Eigen::Vector3d>& cloud() const { return cloud_; }
   const std::vector<float>& distances() const { return distances_; }
   const Intrusion& intrusion() const { return intrusion_; }
+  // What the operator sees at full resolution: every `stride`-th pixel of `views` (those the last
+  // CheckIntrusion took) appended as x, y, z in B and the distance to the model of the check's
+  // voxel the point falls in — where the check had no point in that voxel (a sliver its
+  // stride skipped), the previous point's of the scan: its neighbour in the image.
+  void FullCloud(const std::vector<DepthView>& views, int stride, std::vector<std::array<float, 4>>* out) const;
 
  private:
   CellVisionParams params_;
@@ -87,6 +95,7 @@ class CellVision {
   ModelDistance model_;
   int workpiece_object_ = -1;
   std::vector<Eigen::Vector3d> scratch_, cloud_;
+  VoxelGrid grid_;  // the last check's voxels (cloud_ are their means)
   std::vector<float> distances_;
   Intrusion intrusion_;
 };
