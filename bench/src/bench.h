@@ -60,6 +60,8 @@ int BenchRender();
 int BenchRenderXr();  // render --xr
 int BenchRegistration(bool peers);  // peers: PCL's and Open3D's ICP too (minutes)
 int BenchCell();
+// camera_hz 0: the cell's own; display_stride < 0: the cell's ([vision] display_stride)
+int BenchCellVision(double seconds, double camera_hz, int display_stride);
 int BenchLink(const char* self);  // starts `self link-peer` as the station
 int BenchLinkPeer(double seconds, const char* credentials);
 int BenchRsi(long cycles);  // KUKA RSI's reply time against the simulated controller

@@ -50,7 +50,9 @@ int BenchRender() {
   const render::Frame frame = scene.MakeFrame(state);
   const render::Camera camera = render::Camera::Named("operator", scene.WorkpieceCentre());
   render::OffscreenTarget target(1280, 720);
-  std::vector<render::CloudPoint> one_camera(307200, render::CloudPoint{0.5f, 0.0f, 0.3f, 0.0f});
+  // a camera's new frame: 307 200 points of the scene (the cloud's last 307 200, written over the
+  // first three cameras' parts in turn: the same surfaces, shifted among the cameras)
+  std::vector<render::CloudPoint> one_camera(renderer.cloud().end() - 307200, renderer.cloud().end());
 
   render::Frame no_cloud = frame;
   no_cloud.show_cloud = false;

@@ -109,12 +109,19 @@ void Experiment1(double cycle) {
   // (watchdog_periods 5 x the robot plugin's period, 10 ms in the shipped cell: 50 ms): at 12 ms
   // the watchdog comes first — CI, 2026-12-20: a 70 ms stall ("slowest 70.076 ms") at 88.4 s,
   // "watchdog: robot_state stale", not repeated while the window was the silence's 120 ms.
+  // The telegrams' own gap counts too (their kernel arrival stamps): ctest, 2026-12-21, 4 ms: the
+  // slowest answer 9.6 ms, the loop at most 10.6 ms late, yet "robot_state stale" at 37.8 s — the
+  // simulator's sender (a process on the same two cores) had gone quiet, not the driver.
   const double window_ms = std::min(kSilenceCycles * cycle, 5.0 * 0.010) * 1e3;
-  std::smatch slowest;
-  if (run.host_status == 3 && std::regex_search(run.host, slowest, std::regex(R"(slowest ([0-9.]+) ms)")) &&
-      std::stod(slowest[1].str()) > window_ms) {
-    MESSAGE("this PC stalled: the RSI thread's slowest answer " << slowest[1].str() << " ms, past the " << window_ms
-                                                               << " ms silence window; the run is repeated once");
+  std::smatch slowest, gap;
+  const bool stalled_here = std::regex_search(run.host, slowest, std::regex(R"(slowest ([0-9.]+) ms)")) &&
+                            std::stod(slowest[1].str()) > window_ms;
+  const bool stalled_sender = std::regex_search(run.host, gap, std::regex(R"(longest gap ([0-9.]+) ms)")) &&
+                              std::stod(gap[1].str()) > window_ms;
+  if (run.host_status == 3 && (stalled_here || stalled_sender)) {
+    MESSAGE("this PC stalled: the RSI thread's slowest answer " << slowest[1].str() << " ms, the longest gap between "
+            "telegrams " << (gap.size() > 1 ? gap[1].str() : "?") << " ms, the window " << window_ms
+            << " ms; the run is repeated once");
     run = Run(dir, cell, scenario, 95.0, sim);
   }
   INFO("host:\n" << run.host << "\nsimulators:\n" << run.sim);

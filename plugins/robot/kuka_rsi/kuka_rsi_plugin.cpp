@@ -137,9 +137,9 @@ class KukaRsi final : public avt::sdk::RobotPlugin {
     const auto s = client_.stats();
     char message[400];
     std::snprintf(message, sizeof message,
-                  "RSI: %llu telegrams, %llu answers (%llu late, slowest %.3f ms), %llu rejected (last: %s), "
-                  "%llu duplicates, %llu out of order, %llu from another sender, %llu cycles missed, %llu sessions",
-                  static_cast<unsigned long long>(s.telegrams), static_cast<unsigned long long>(s.answers),
+                  "RSI: %llu telegrams (longest gap %.3f ms), %llu answers (%llu late, slowest %.3f ms), %llu rejected "
+                  "(last: %s), %llu duplicates, %llu out of order, %llu from another sender, %llu cycles missed, %llu sessions",
+                  static_cast<unsigned long long>(s.telegrams), s.max_gap_s * 1e3, static_cast<unsigned long long>(s.answers),
                   static_cast<unsigned long long>(s.late_answers), s.max_reply_s * 1e3,
                   static_cast<unsigned long long>(s.rejected), avt::kuka::ToString(s.last_error),
                   static_cast<unsigned long long>(s.duplicates), static_cast<unsigned long long>(s.out_of_order),

@@ -123,6 +123,8 @@ TEST_CASE("the robot follows the commands, never faster than the step limit") {
   CHECK(s.q[0] == doctest::Approx(5.0 * M_PI / 180.0).epsilon(1e-3));
   CHECK(pair.client.stats().answers > 500);
   CHECK(pair.client.stats().rejected == 0);
+  // the longest gap between two telegrams: at least a cycle (4 ms, the stamps' jitter aside)
+  CHECK(pair.client.stats().max_gap_s > 0.003);
 }
 
 TEST_CASE("a controller that goes silent is a fault within two cycles; the next telegram starts a new session") {

@@ -93,6 +93,7 @@ RsiStats RsiClient::stats() const {
   s.step_limited = step_limited_.load();
   s.resynced = resynced_.load();
   s.max_reply_s = max_reply_s_.load();
+  s.max_gap_s = max_gap_s_.load();
   s.last_error = static_cast<TelegramError>(last_error_.load());
   for (size_t i = 0; i < s.rejected_by.size(); ++i) s.rejected_by[i] = rejected_by_[i].load();
   RsiState state;
@@ -186,6 +187,10 @@ bool RsiClient::ServeOne(double wait_s) {
   const bool new_session =
       !in_session_ || (have && t_in - last_arrival_wall_s_.load(std::memory_order_relaxed) >
                                    std::max(config_.rsi_timeout, config_.silence_cycles) * config_.cycle_s);
+  if (!new_session && have) {
+    const double gap = t_in - last_arrival_wall_s_.load(std::memory_order_relaxed);
+    if (gap > max_gap_s_.load(std::memory_order_relaxed)) max_gap_s_.store(gap, std::memory_order_relaxed);
+  }
   if (!new_session) {
     if (t.ipoc == last_ipoc_) {
       Count(duplicates_);

@@ -98,6 +98,9 @@ struct RsiStats {
   uint64_t step_limited = 0;  // cycles in which max_step_deg held the correction back
   uint64_t resynced = 0;      // answers re-prepared from the controller's setpoint (a lost answer)
   double max_reply_s = 0.0;
+  // the longest time between two telegrams of a session (kernel arrival stamps): the robot's
+  // (or, in a test, its simulator's, or this machine's network stack's) silence, not this thread's
+  double max_gap_s = 0.0;
   TelegramError last_error = TelegramError::kNone;
   std::array<uint64_t, 16> rejected_by{};
 };
@@ -199,7 +202,7 @@ class RsiClient {
 
   std::atomic<uint64_t> telegrams_{0}, answers_{0}, late_{0}, rejected_{0}, duplicates_{0}, out_of_order_{0},
       foreign_{0}, missed_{0}, step_limited_{0}, resynced_{0};
-  std::atomic<double> max_reply_s_{0.0};
+  std::atomic<double> max_reply_s_{0.0}, max_gap_s_{0.0};
   std::atomic<uint8_t> last_error_{0};
   std::array<std::atomic<uint64_t>, 16> rejected_by_{};
   std::array<std::atomic<uint64_t>, kHistogramBins> histogram_{};
