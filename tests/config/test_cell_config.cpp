@@ -70,6 +70,10 @@ TEST_CASE("broken cell configs name the key") {
   e = LoadError(Replace(text, "home = [0.0, -1.5707963,", "home = [-1.5707963,"));
   CHECK(e.field() == "robot.home");
   CHECK(e.reason() == "has 5 values for 6 joints");
+  e = LoadError(text + "\n[vision]\ndisplay_stride = 17\n");
+  CHECK(e.field() == "vision.display_stride");
+  e = LoadError(text + "\n[vision]\ndisplay_stride = -1\n");
+  CHECK(e.field() == "vision.display_stride");
 }
 
 TEST_CASE("[packages]: each name a folder, relative to the cell file; a missing one named") {

@@ -7,6 +7,7 @@
 
 #include "avt/kinematics/chain.h"
 #include "avt/kinematics/visuals.h"
+#include "avt/vision/cell_vision.h"
 #include "avt/vision/non_modelled.h"
 #include "test_support.h"
 #include "vision_scene.h"
@@ -21,6 +22,7 @@ struct Cell {
   std::unique_ptr<render::DepthRenderer> v2;
   std::vector<render::DepthRenderer::Instance> modelled;  // what the model also has
   vision::ModelDistance model;
+  std::vector<std::pair<geometry::Mesh, Eigen::Isometry3d>> others;  // the model but the door: links, table
   int arm = -1;
   Eigen::Isometry3d X_BC = vision::LookAt(Eigen::Vector3d(1.6, 0.9, 1.3), Eigen::Vector3d(0.45, 0.0, 0.35));
 
@@ -37,6 +39,7 @@ struct Cell {
       const geometry::Mesh mesh = geometry::LoadMesh(visuals[i].mesh);
       modelled.push_back({v2->AddMesh(mesh), X_BV[i]});
       model.Add(mesh, X_BV[i]);
+      others.emplace_back(mesh, X_BV[i]);
     }
     const Eigen::Isometry3d door = test::DoorNominal();
     modelled.push_back({v2->AddMesh(s.door), door});
@@ -45,12 +48,21 @@ struct Cell {
                                                    Eigen::Isometry3d(Eigen::Translation3d(0.55, 0.0, 0.18)));
     modelled.push_back({v2->AddMesh(table), Eigen::Isometry3d::Identity()});
     model.Add(table);
+    others.emplace_back(table, Eigen::Isometry3d::Identity());
     arm = v2->AddMesh(geometry::MakeCylinder(Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(0.55, 0, 0), 0.045));
   }
 
   // One noisy frame; the arm (a forearm, 55 cm) reaching in from beyond the door's far side to
   // `reach` m past the workspace's edge (< 0: not in view).
   vision::Intrusion Frame(double reach, std::mt19937& rng) {
+    std::vector<float> depth;
+    Render(reach, rng, &depth);
+    std::vector<Eigen::Vector3d> cloud;
+    vision::BackProject(depth, k2, X_BC, 2, &cloud);
+    return vision::DetectIntrusion(vision::VoxelDownsample(cloud, 0.01), model, {});
+  }
+
+  void Render(double reach, std::mt19937& rng, std::vector<float>* depth) {
     auto scene = modelled;
     if (reach > -1.0) {
       Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
@@ -58,12 +70,8 @@ struct Cell {
       X.translation() = Eigen::Vector3d(1.1 - reach + 0.55, 0.1, 0.45);
       scene.push_back({arm, X});
     }
-    std::vector<float> depth;
-    v2->Render(scene, X_BC, &depth);
-    vision::ApplyDepthNoise(k2, vision::DepthNoise{}, rng, &depth);
-    std::vector<Eigen::Vector3d> cloud;
-    vision::BackProject(depth, k2, X_BC, 2, &cloud);
-    return vision::DetectIntrusion(vision::VoxelDownsample(cloud, 0.01), model, {});
+    v2->Render(scene, X_BC, depth);
+    vision::ApplyDepthNoise(k2, vision::DepthNoise{}, rng, depth);
   }
 };
 
@@ -104,4 +112,38 @@ TEST_CASE("no false alarm: 60 s of noisy frames of the modelled cell alone") {
   MESSAGE("300 frames (" << s << " s): " << alarms << " alarms; largest unexplained cluster " << worst
                          << " points (threshold 40), at most " << unexplained << " unexplained points in a frame");
   CHECK(alarms == 0);
+}
+
+TEST_CASE("the operator's full cloud: every valid pixel, coloured by the distance of the check's voxel it falls in") {
+  Cell cell;
+  std::mt19937 rng(avt::test::Seed() + 9);
+  vision::CellVision vision(vision::CellVisionParams{}, cell.s.door, test::DoorNominal());
+  for (const auto& [mesh, X_B] : cell.others) vision.AddModelled(mesh, X_B);
+  std::vector<float> depth;
+  cell.Render(0.3, rng, &depth);  // the arm 30 cm into the workspace
+  const std::vector<vision::DepthView> views{{depth.data(), cell.k2, cell.X_BC}};
+  REQUIRE(vision.CheckIntrusion(views).detected);
+  std::vector<std::array<float, 4>> full, half;
+  vision.FullCloud(views, 1, &full);
+  vision.FullCloud(views, 2, &half);
+  // every valid pixel once (the check took every 2nd row and column, then 1 cm voxels)
+  std::vector<Eigen::Vector3d> pixels, even;
+  vision::BackProject(depth, cell.k2, cell.X_BC, 1, &pixels);
+  vision::BackProject(depth, cell.k2, cell.X_BC, 2, &even);
+  REQUIRE(full.size() == pixels.size());
+  CHECK(half.size() == even.size());
+  CHECK(full.size() > 4 * vision.cloud().size());  // 4.6 here
+  size_t near = 0, far = 0;
+  for (size_t i = 0; i < full.size(); ++i) {
+    CHECK(std::abs(full[i][0] - pixels[i].x()) < 1e-5);  // the pixel's own point, in B
+    const double truth = cell.model.Distance(pixels[i].cast<double>());
+    // the voxel's distance is its mean's: within about half a voxel's diagonal of the point's own
+    // (not at the model's edges, where a voxel holds points of two surfaces)
+    if (std::abs(full[i][3] - truth) <= 0.009) ++near;
+    if (full[i][3] > 0.05) ++far;  // the arm: beyond the colormap's top
+  }
+  MESSAGE(full.size() << " pixels, " << vision.cloud().size() << " voxels in the check; " << near
+                      << " within 9 mm of their own distance to the model, " << far << " beyond 5 cm (the arm)");
+  CHECK(near >= full.size() * 97 / 100);  // 98.1 % here
+  CHECK(far > 500);
 }
