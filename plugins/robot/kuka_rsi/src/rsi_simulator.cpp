@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <thread>
 
 namespace avt::kuka {
 
@@ -55,6 +56,15 @@ void RsiSimulator::Step(const double* setpoint_deg, const double* setpoint_rate)
       }
     }
   }
+}
+
+bool RsiSimulator::Status(RsiSimStatus* status) const {
+  for (int attempt = 0; attempt < 1000; ++attempt) {  // a preempted writer: ~1 ms of yields at most
+    if (status_.Read(status)) return true;
+    if (status_.writes() == 0 && attempt > 0) return false;  // never written (not a write in progress)
+    std::this_thread::yield();
+  }
+  return false;
 }
 
 std::string RsiSimulator::Run(const std::atomic<bool>& stop) {

@@ -68,7 +68,10 @@ class RsiSimulator {
   bool Open(const RsiSimConfig& config, std::string* error);
   // Runs the cycles until *stop, the duration, or (exit_on_stop) RSI's stop. Returns why it ended.
   std::string Run(const std::atomic<bool>& stop);
-  bool Status(RsiSimStatus* status) const { return status_.Read(status); }
+  // The state after the last cycle; false before the first. Waits out a write in progress: the
+  // simulator's thread may be preempted in one (by the PC's RSI thread at a higher priority: a
+  // CI run, 2026-12-21, read no status 0.5 s into a run with a single try). [any thread]
+  bool Status(RsiSimStatus* status) const;
   uint16_t local_port() const { return socket_.local_port(); }
   // Called each cycle with the joints (degrees) after the step (the Net F/T simulator's robot).
   void OnCycle(std::function<void(const double* q_deg, double time_s)> fn) { on_cycle_ = std::move(fn); }
