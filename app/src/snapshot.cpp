@@ -148,7 +148,7 @@ SnapshotResult Snapshot(const SnapshotOptions& o, const std::filesystem::path& p
     render::WritePng(target.Read(), png);
   }
   r.renderer = name;
-  r.cloud_points = cameras ? shown_cloud.size() : (o.cloud_points > 0 ? renderer.cloud_size() : 0);
+  r.cloud_points = renderer.cloud_size();  // (no SetCloud without a cloud: 0)
   r.camera_cloud = cameras;
   r.treatment_drawn = scene.treatment_drawn();
   r.time = state.t;

@@ -262,11 +262,8 @@ void VisionRuntime::Process(const Job& job) {
       for (size_t i : all_cameras_) {
         if (!job.depth[i] || job.stamp[i] != job.stamp[first]) continue;
         if (shown_by_camera_.size() <= i) shown_by_camera_.resize(i + 1);
-        full_.clear();
-        vision_->FullCloud({{job.depth[i], intrinsics_[i], X_BC_[i]}}, config_.display_stride, &full_);
-        auto& part = shown_by_camera_[i];
-        part.clear();
-        for (const auto& q : full_) part.push_back({q[0], q[1], q[2], q[3]});
+        shown_by_camera_[i].clear();
+        vision_->FullCloud({{job.depth[i], intrinsics_[i], X_BC_[i]}}, config_.display_stride, &shown_by_camera_[i]);
       }
     }
   }
@@ -293,7 +290,9 @@ void VisionRuntime::Process(const Job& job) {
     auto& out = cloud_out_->WriteBuffer();
     if (config_.display_stride > 0) {  // every camera's latest frame, fused
       out.clear();
-      for (const auto& part : shown_by_camera_) out.insert(out.end(), part.begin(), part.end());
+      for (const auto& part : shown_by_camera_) {
+        for (const auto& q : part) out.push_back({q[0], q[1], q[2], q[3]});
+      }
     } else {
       out.assign(merged_.begin(), merged_.end());
     }

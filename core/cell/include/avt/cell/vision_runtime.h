@@ -150,8 +150,8 @@ class VisionRuntime {
   // the vision thread's (or Update's): the merged cloud of the intrusion checks of one set
   std::vector<render::CloudPoint> merged_;       // the checks' voxels (the recording's cloud)
   // what the operator sees ([vision] display_stride): each camera's latest frame, by camera
-  std::vector<std::vector<render::CloudPoint>> shown_by_camera_;
-  std::vector<std::array<float, 4>> full_;       // one camera's, before the copy
+  // (x, y, z, distance: CellVision::FullCloud's; made CloudPoints once, when published)
+  std::vector<std::vector<std::array<float, 4>>> shown_by_camera_;
   // the hand-over to the vision thread
   bool threaded_ = false;
   Job job_;

@@ -56,7 +56,6 @@ class CloudSplat {
   // rows bottom to top (GL's window order). Valid until the next call.
   const std::vector<uint32_t>& Splat(const CloudPoint* points, size_t n, const SplatView& view, size_t stride = 1);
 
-  int threads() const { return parts_; }
   // The packed word's parts, as the resolve shader reads them.
   static double Depth(uint32_t word) { return static_cast<double>(word >> 8) / 16777215.0; }
   static int ColormapIndex(uint32_t word) { return static_cast<int>(word & 0xFFu); }
