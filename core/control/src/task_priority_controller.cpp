@@ -9,6 +9,7 @@
 #include <type_traits>
 
 #include "avt/base/error.h"
+#include "avt/base/trig.h"
 
 namespace avt::control {
 
@@ -54,8 +55,49 @@ double BrakingSpeed(double distance, double a, double Ts) {
 }
 
 
+// The inverse of a symmetric positive definite M x M matrix (M = 2, 3) in closed form, when each
+// of its eigenvalues is at least `min_eigenvalue`; false (and nothing written) when that cannot
+// be shown. The test is a lower bound on the smallest eigenvalue from the determinant and the
+// trace: for 2 x 2, l_min = det / l_max >= det / tr; for 3 x 3, l_min = det / (l_2 l_3) >= det /
+// (tr / 2)^2. Where it holds, InverseWeight gives 1 / l for every eigenvalue l, so this inverse is
+// the weighted one the eigen decomposition would give, at a fraction of its cost.
+template <int M>
+bool InverseIfConditioned(const Eigen::Matrix<double, M, M>& G, double min_eigenvalue,
+                          Eigen::Matrix<double, M, M>* inverse) {
+  if constexpr (M == 2) {
+    const double det = G(0, 0) * G(1, 1) - G(0, 1) * G(1, 0);
+    const double tr = G(0, 0) + G(1, 1);
+    if (!(det >= min_eigenvalue * tr) || !(det > 0.0)) return false;
+    const double inv = 1.0 / det;
+    *inverse << G(1, 1) * inv, -G(0, 1) * inv, -G(1, 0) * inv, G(0, 0) * inv;
+    return true;
+  } else {
+    static_assert(M == 3);
+    const double c00 = G(1, 1) * G(2, 2) - G(1, 2) * G(2, 1);
+    const double c01 = G(1, 2) * G(2, 0) - G(1, 0) * G(2, 2);
+    const double c02 = G(1, 0) * G(2, 1) - G(1, 1) * G(2, 0);
+    const double det = G(0, 0) * c00 + G(0, 1) * c01 + G(0, 2) * c02;
+    const double tr = G(0, 0) + G(1, 1) + G(2, 2);
+    if (!(4.0 * det >= min_eigenvalue * tr * tr) || !(det > 0.0)) return false;
+    const double inv = 1.0 / det;
+    const double c11 = G(0, 0) * G(2, 2) - G(0, 2) * G(2, 0);
+    const double c12 = G(0, 1) * G(2, 0) - G(0, 0) * G(2, 1);
+    const double c22 = G(0, 0) * G(1, 1) - G(0, 1) * G(1, 0);
+    // G is symmetric: so is its inverse
+    *inverse << c00 * inv, c01 * inv, c02 * inv,
+                c01 * inv, c11 * inv, c12 * inv,
+                c02 * inv, c12 * inv, c22 * inv;
+    return true;
+  }
+}
+
 // One priority level on fixed-size matrices: x += (A P)^+ (b - A x); P = P (I - (A P)^+ (A P)),
 // where P is the null-space projector of the levels above (N_i of Eq. (6)).
+//
+// Two shortcuts, each exact in exact arithmetic: the first level has P = I (A P = A); and while
+// every level so far was solved without damping (each eigenvalue of A P (A P)^T at least eps^2),
+// P is a true orthogonal projector, P^2 = P = P^T, so P (A P)^+ = P P A^T G^-1 = (A P)^+ and the
+// product P (A P)^+ is skipped. A damped level ends the second shortcut for the levels below it.
 template <int N>
 struct PriorityStack {
   static constexpr int kMax = N == Eigen::Dynamic ? kMaxJoints : N;
@@ -63,31 +105,69 @@ struct PriorityStack {
   using Mat = Eigen::Matrix<double, N, N, 0, kMax, kMax>;
   Vec x;
   Mat P;
+  bool identity = true;   // P = I: no level yet
+  bool projector = true;  // P is an orthogonal projector: no level so far was damped
   explicit PriorityStack(int n) : x(Vec::Zero(n)), P(Mat::Identity(n, n)) {}
+
+  // What a level leaves for the projector's update: P -= P (A P)^+ (A P).
+  template <int M>
+  struct Update {
+    Eigen::Matrix<double, M, N, M == 1 ? Eigen::RowMajor : Eigen::ColMajor, M, kMax> AN;
+    Eigen::Matrix<double, N, M, 0, kMax, M> AN_pinv;
+    bool undamped = true;
+  };
+
+  // One level's solution, x += (A P)^+ (b - A x), without the projector's update: the last level
+  // of a stack, and a look-ahead that may be thrown away, need no new P.
+  template <int M, typename DerivedA, typename DerivedB>
+  Update<M> Solve(const Eigen::MatrixBase<DerivedA>& A_in, const Eigen::MatrixBase<DerivedB>& b, double eps,
+                  double lambda) {
+    using Row = Eigen::Matrix<double, M, N, M == 1 ? Eigen::RowMajor : Eigen::ColMajor, M, kMax>;
+    const Row A = A_in;
+    Update<M> u;
+    if (identity) {
+      u.AN = A;
+    } else {
+      u.AN.noalias() = A * P;
+    }
+    if constexpr (M == 1) {
+      const double s2 = u.AN.squaredNorm();
+      u.undamped = s2 >= eps * eps;
+      u.AN_pinv = u.AN.transpose() * InverseWeight(s2, eps, lambda);
+    } else {
+      const Eigen::Matrix<double, M, M> G = u.AN * u.AN.transpose();
+      Eigen::Matrix<double, M, M> inner;
+      u.undamped = InverseIfConditioned<M>(G, eps * eps, &inner);
+      if (!u.undamped) {
+        Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, M, M>> eigen;
+        eigen.computeDirect(G);
+        Eigen::Matrix<double, M, 1> w;
+        for (int i = 0; i < M; ++i) w[i] = InverseWeight(eigen.eigenvalues()[i], eps, lambda);
+        inner = eigen.eigenvectors() * w.asDiagonal() * eigen.eigenvectors().transpose();
+      }
+      u.AN_pinv.noalias() = u.AN.transpose() * inner;
+    }
+    const Eigen::Matrix<double, M, 1> residual = b - A * x;
+    x.noalias() += u.AN_pinv * residual;
+    return u;
+  }
+
+  template <int M>
+  void Project(const Update<M>& u) {
+    if (projector) {
+      P.noalias() -= u.AN_pinv * u.AN;
+    } else {
+      const Eigen::Matrix<double, N, M, 0, kMax, M> P_pinv = P * u.AN_pinv;
+      P.noalias() -= P_pinv * u.AN;
+    }
+    identity = false;
+    projector = projector && u.undamped;
+  }
 
   template <int M, typename DerivedA, typename DerivedB>
   void Level(const Eigen::MatrixBase<DerivedA>& A_in, const Eigen::MatrixBase<DerivedB>& b, double eps,
              double lambda) {
-    using Row = Eigen::Matrix<double, M, N, M == 1 ? Eigen::RowMajor : Eigen::ColMajor, M, kMax>;
-    using Pinv = Eigen::Matrix<double, N, M, 0, kMax, M>;
-    const Row A = A_in;
-    const Row AN = A * P;
-    Pinv AN_pinv;
-    if constexpr (M == 1) {
-      AN_pinv = AN.transpose() * InverseWeight(AN.squaredNorm(), eps, lambda);
-    } else {
-      const Eigen::Matrix<double, M, M> G = AN * AN.transpose();
-      Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, M, M>> eigen;
-      eigen.computeDirect(G);
-      Eigen::Matrix<double, M, 1> w;
-      for (int i = 0; i < M; ++i) w[i] = InverseWeight(eigen.eigenvalues()[i], eps, lambda);
-      const Eigen::Matrix<double, M, M> inner = eigen.eigenvectors() * w.asDiagonal() * eigen.eigenvectors().transpose();
-      AN_pinv.noalias() = AN.transpose() * inner;
-    }
-    const Eigen::Matrix<double, M, 1> residual = b - A * x;
-    x.noalias() += AN_pinv * residual;
-    const Pinv P_pinv = P * AN_pinv;
-    P.noalias() -= P_pinv * AN;
+    Project<M>(Solve<M>(A_in, b, eps, lambda));
   }
 };
 
@@ -100,6 +180,8 @@ void TaskPriorityController::SolveStack(const StackInputs& s, const ControllerIn
   const bool robust = P.mode == Mode::kRobust;
   LevelTerms& t = *s.terms;
   const auto& J_v = *s.J_v;
+  // the yaw and null-space levels use the projector Level 3 leaves; Table 1 ends with Level 3
+  const bool levels_below_3 = robust && (P.hold_yaw || P.damp_null_space);
   PriorityStack<N> stack(n_);
   stack.template Level<2>(t.A1, t.b1, P.pinv_epsilon, s.lambda);  // LC20-LC21
   out->x_level[0] = stack.x;
@@ -109,12 +191,13 @@ void TaskPriorityController::SolveStack(const StackInputs& s, const ControllerIn
   if (s.reaching_law && !t.approach_active) {
     // fix (g), one period ahead: would levels 1 and 3 push phi_d above zero by the next period?
     PriorityStack<N> free = stack;
-    free.template Level<3>(t.A3, t.b3, P.pinv_epsilon, s.lambda);
+    const auto level3 = free.template Solve<3>(t.A3, t.b3, P.pinv_epsilon, s.lambda);
     const double phi_dot = s.n_Jv_qdot + P.K2 * s.n.dot(J_v * free.x + s.bias.template head<3>());
     t.approach_active = t.phi_d + s.Ts * phi_dot > 0.0;
     if (!t.approach_active) {  // level 2 stays inactive: that is the solution of levels 1-3
       out->x_level[1] = stack.x;
       stack = free;
+      if (levels_below_3) stack.template Project<3>(level3);
       level3_done = true;
     }
   }
@@ -131,7 +214,8 @@ void TaskPriorityController::SolveStack(const StackInputs& s, const ControllerIn
   if (!level3_done) {
     if (t.approach_active) stack.template Level<1>(t.A2, Eigen::Matrix<double, 1, 1>(t.b2), P.pinv_epsilon, s.lambda);
     out->x_level[1] = stack.x;
-    stack.template Level<3>(t.A3, t.b3, P.pinv_epsilon, s.lambda);
+    const auto level3 = stack.template Solve<3>(t.A3, t.b3, P.pinv_epsilon, s.lambda);
+    if (levels_below_3) stack.template Project<3>(level3);
   }
   out->x_level[2] = stack.x;
   if (robust && P.hold_yaw) {  // fix (c)
@@ -190,11 +274,13 @@ TaskPriorityController::TaskPriorityController(const kinematics::Chain& chain, c
   upper_ = chain.upper_limits();
   velocity_limits_ = chain.velocity_limits();
   accel_limits_.resize(n_);
+  brake_distance_.resize(n_);
   mid_.resize(n_);
   for (int i = 0; i < n_; ++i) {
     const double a = p.acceleration_limits[static_cast<size_t>(i)];
     require(a >= 0, "acceleration_limits", "must be >= 0");
     accel_limits_[i] = a > 0 ? a : 2.0 * velocity_limits_[i];
+    brake_distance_[i] = velocity_limits_[i] * velocity_limits_[i] / (2.0 * accel_limits_[i]) + velocity_limits_[i] * p.Ts;
     mid_[i] = std::isfinite(lower_[i]) ? 0.5 * (lower_[i] + upper_[i]) : 0.0;
   }
   q_c_ = JointVector::Zero(n_);
@@ -202,12 +288,17 @@ TaskPriorityController::TaskPriorityController(const kinematics::Chain& chain, c
 }
 
 Eigen::Vector2d TaskPriorityController::OrientationOfVector(const Eigen::Vector3d& n, double yaw) {
+  return OrientationOfVector(n, std::cos(yaw), std::sin(yaw));
+}
+
+Eigen::Vector2d TaskPriorityController::OrientationOfVector(const Eigen::Vector3d& n, double c, double s) {
   // tool z in B is Rz(yaw) (sin(b) cos(a), -sin(a), cos(b) cos(a)) for R = Rz Ry(b) Rx(a)
-  const double c = std::cos(yaw), s = std::sin(yaw);
   const Eigen::Vector3d m(c * n.x() + s * n.y(), -s * n.x() + c * n.y(), n.z());  // Rz(-yaw) n
   const double side = m.z() >= 0.0 ? 1.0 : -1.0;  // picks cos(pitch) >= 0
-  const double roll = std::atan2(-m.y(), side * std::hypot(m.x(), m.z()));
-  const double pitch = std::atan2(side * m.x(), side * m.z());
+  // n is a unit normal (Step checks it; the other callers pass normals): no over- or underflow
+  // for hypot to guard
+  const double roll = Atan2(-m.y(), side * std::sqrt(m.x() * m.x() + m.z() * m.z()));
+  const double pitch = Atan2(side * m.x(), side * m.z());
   return {roll, pitch};
 }
 
@@ -269,8 +360,12 @@ void TaskPriorityController::ApplyLimitsAndIntegrate(JointVector x, ControllerOu
     if (!params_.enforce_limits) continue;
     const auto k = static_cast<size_t>(i);
     const double a = accel_limits_[i];
-    const double v_hi = std::min(velocity_limits_[i], BrakingSpeed(upper_[i] - q_c_[i], a, Ts));
-    const double v_lo = std::max(-velocity_limits_[i], -BrakingSpeed(q_c_[i] - lower_[i], a, Ts));
+    // farther than brake_distance_ from a limit the braking speed exceeds the velocity limit
+    // (BrakingSpeed(d) > v  <=>  d > v^2 / (2a) + v Ts): the square root only near a limit
+    const double v = velocity_limits_[i];
+    const double to_upper = upper_[i] - q_c_[i], to_lower = q_c_[i] - lower_[i];
+    const double v_hi = to_upper > brake_distance_[i] ? v : std::min(v, BrakingSpeed(to_upper, a, Ts));
+    const double v_lo = to_lower > brake_distance_[i] ? -v : std::max(-v, -BrakingSpeed(to_lower, a, Ts));
     x_hi[k] = std::min(a, (v_hi - q_dot_c_[i]) / Ts);
     x_lo[k] = std::max(-a, (v_lo - q_dot_c_[i]) / Ts);
     if (x_lo[k] > x_hi[k]) {  // cannot reach the allowed band in one period: brake as hard as allowed
@@ -364,7 +459,7 @@ bool TaskPriorityController::Step(const ControllerInput& in, ControllerOutput* o
   const kinematics::Vector6 bias = jdot ? kin_.J_dot_q_dot : kinematics::Vector6::Zero();
 
   // LC2: the roll/pitch reference from n, at the current yaw
-  const Eigen::Vector2d o_ref_raw = OrientationOfVector(in.n, kin_.p[5]);
+  const Eigen::Vector2d o_ref_raw = OrientationOfVector(in.n, kin_.cos_yaw, kin_.sin_yaw);
 
   // LC6-LC9: reference derivatives
   if (robust && P.filter_orientation_reference) {

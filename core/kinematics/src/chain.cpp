@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 
+#include "avt/base/trig.h"
 #include "avt/kinematics/rpy.h"
 
 namespace avt::kinematics {
@@ -13,18 +14,37 @@ namespace {
 
 bool AllFinite(const JointVector& v) { return v.allFinite(); }
 
-// R * Rot(axis, q): a rotation about a coordinate axis of R's own frame only mixes two columns.
-void RotateAboutJointAxis(const Joint& joint, double q, Eigen::Matrix3d* R) {
+// A 3-vector of plain doubles for the bias recursion: its cross products and sums compile to
+// straight-line scalar code where Eigen's 3-vector expressions left loops and temporaries
+// (callgrind: the recursion took ~1100 instructions a period for 6 joints with Eigen::Vector3d)
+struct V3 {
+  double x, y, z;
+  static V3 Of(const double* p) { return {p[0], p[1], p[2]}; }
+  V3 operator+(const V3& o) const { return {x + o.x, y + o.y, z + o.z}; }
+  V3 operator-(const V3& o) const { return {x - o.x, y - o.y, z - o.z}; }
+  V3 operator*(double s) const { return {x * s, y * s, z * s}; }
+};
+V3 Cross(const V3& a, const V3& b) { return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x}; }
+
+// R * Rot(axis, q), with s, c = sin q, cos q: a rotation about a coordinate axis of R's own frame
+// only mixes two columns.
+void RotateAboutJointAxis(const Joint& joint, double q, double s, double c, Eigen::Matrix3d* R) {
   if (joint.axis_index >= 0) {
-    const double angle = joint.axis_sign * q;
-    const double c = std::cos(angle), s = std::sin(angle);
-    const int a = (joint.axis_index + 1) % 3, b = (joint.axis_index + 2) % 3;
+    s *= joint.axis_sign;  // sin(sign q) = sign sin(q), cos(sign q) = cos(q)
+    static constexpr int kNext[3] = {1, 2, 0}, kAfter[3] = {2, 0, 1};
+    const int a = kNext[joint.axis_index], b = kAfter[joint.axis_index];
     const Eigen::Vector3d col_a = R->col(a);
     R->col(a) = c * col_a + s * R->col(b);
     R->col(b) = c * R->col(b) - s * col_a;
   } else {
     *R = *R * Eigen::AngleAxisd(q, joint.axis_J).toRotationMatrix();
   }
+}
+
+void RotateAboutJointAxis(const Joint& joint, double q, Eigen::Matrix3d* R) {
+  double s = 0.0, c = 1.0;
+  SinCos(q, &s, &c);
+  RotateAboutJointAxis(joint, q, s, c, R);
 }
 
 }  // namespace
@@ -72,20 +92,29 @@ bool Chain::WithinPositionLimits(const JointVector& q, double tolerance) const {
   return true;
 }
 
+template <int N>
 void Chain::ComputeFrames(const JointVector& q, Frames* f) const {
+  const int n = N > 0 ? N : num_joints_;
+  // every joint's sine and cosine in one pass (a prismatic joint's are not used)
+  std::array<double, kMaxJoints> sin_q, cos_q;
+  SinCosMany(q.data(), n, sin_q.data(), cos_q.data());
   Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
   Eigen::Vector3d p = Eigen::Vector3d::Zero();
-  for (int i = 0; i < num_joints_; ++i) {
-    const Joint& j = joint(i);
+  for (int i = 0; i < n; ++i) {
+    const Joint& j = joints_[static_cast<size_t>(i)];
     const auto k = static_cast<size_t>(i);
     p += R * j.X_PJ.translation();
-    R = R * j.X_PJ.linear();
+    if (!j.origin_rotation_identity) R = R * j.X_PJ.linear();
     f->origin[k] = p;
-    f->axis[k] = R * j.axis_J;
+    if (j.axis_index >= 0) {
+      f->axis[k] = j.axis_sign * R.col(j.axis_index);
+    } else {
+      f->axis[k] = R * j.axis_J;
+    }
     if (j.type == JointType::kPrismatic) {
       p += f->axis[k] * q[i];
     } else {
-      RotateAboutJointAxis(j, q[i], &R);
+      RotateAboutJointAxis(j, q[i], sin_q[k], cos_q[k], &R);
     }
   }
   f->p_BT = p + R * X_LT_.translation();
@@ -95,7 +124,7 @@ void Chain::ComputeFrames(const JointVector& q, Frames* f) const {
 Eigen::Isometry3d Chain::ForwardKinematics(const JointVector& q) const {
   assert(q.size() == num_joints_);
   Frames f;
-  ComputeFrames(q, &f);
+  ComputeFrames<0>(q, &f);
   Eigen::Isometry3d X = Eigen::Isometry3d::Identity();
   X.linear() = f.R_BT;
   X.translation() = f.p_BT;
@@ -118,14 +147,22 @@ void Chain::LinkPoses(const JointVector& q, std::array<Eigen::Isometry3d, kMaxJo
   }
 }
 
+template <int N>
 void Chain::FillJacobian(const Frames& f, Jacobian* J) const {
-  J->resize(6, num_joints_);
-  for (int i = 0; i < num_joints_; ++i) {
+  const int n = N > 0 ? N : num_joints_;
+  J->resize(6, n);
+  double* col = J->data();  // column-major: column i is [v_i; w_i]
+  for (int i = 0; i < n; ++i, col += 6) {
     const auto k = static_cast<size_t>(i);
+    const Eigen::Vector3d& z = f.axis[k];
     if (joint(i).type == JointType::kPrismatic) {
-      J->col(i) << f.axis[k], Eigen::Vector3d::Zero();
+      col[0] = z.x(), col[1] = z.y(), col[2] = z.z(), col[3] = col[4] = col[5] = 0.0;
     } else {
-      J->col(i) << f.axis[k].cross(f.p_BT - f.origin[k]), f.axis[k];
+      const Eigen::Vector3d r = f.p_BT - f.origin[k];
+      col[0] = z.y() * r.z() - z.z() * r.y();
+      col[1] = z.z() * r.x() - z.x() * r.z();
+      col[2] = z.x() * r.y() - z.y() * r.x();
+      col[3] = z.x(), col[4] = z.y(), col[5] = z.z();
     }
   }
 }
@@ -134,8 +171,8 @@ Status Chain::GeometricJacobian(const JointVector& q, Eigen::Isometry3d* X_BT, J
   if (q.size() != num_joints_) return Status::kWrongSize;
   if (!AllFinite(q)) return Status::kNotFinite;
   Frames f;
-  ComputeFrames(q, &f);
-  FillJacobian(f, J);
+  ComputeFrames<0>(q, &f);
+  FillJacobian<0>(f, J);
   X_BT->setIdentity();
   X_BT->linear() = f.R_BT;
   X_BT->translation() = f.p_BT;
@@ -146,69 +183,87 @@ Status Chain::GeometricBias(const JointVector& q, const JointVector& q_dot, Vect
   if (q.size() != num_joints_ || q_dot.size() != num_joints_) return Status::kWrongSize;
   if (!AllFinite(q) || !AllFinite(q_dot)) return Status::kNotFinite;
   Frames f;
-  ComputeFrames(q, &f);
-  FillBias(f, q_dot, bias);
+  ComputeFrames<0>(q, &f);
+  Jacobian J;
+  FillJacobian<0>(f, &J);
+  FillBias<0>(f, J, q_dot, bias);
   return Status::kOk;
 }
 
-void Chain::FillBias(const Frames& f, const JointVector& q_dot, Vector6* bias) const {
-  const auto& o = f.origin;
-  const auto& z = f.axis;
-  const Eigen::Vector3d& p_T = f.p_BT;
-
-  // Tip velocity first: every column derivative needs it.
-  Eigen::Vector3d v_T = Eigen::Vector3d::Zero();
-  for (int i = 0; i < num_joints_; ++i) {
-    const auto k = static_cast<size_t>(i);
-    v_T += (joint(i).type == JointType::kPrismatic ? z[k] : Eigen::Vector3d(z[k].cross(p_T - o[k]))) *
-           q_dot[i];
-  }
+template <int N>
+void Chain::FillBias(const Frames& f, const Jacobian& J, const JointVector& q_dot, Vector6* bias) const {
+  const int n = N > 0 ? N : num_joints_;
+  // Tip velocity first: every column derivative needs it (the geometric Jacobian's linear rows).
+  V3 v_T{0.0, 0.0, 0.0};
+  for (int i = 0; i < n; ++i) v_T = v_T + V3::Of(J.col(i).data()) * q_dot[i];
+  const V3 p_T = V3::Of(f.p_BT.data());
 
   // Recursion along the chain: w is the angular velocity of the body that carries joint i's
   // axis, v_o the velocity of joint i's origin o_i.
-  Eigen::Vector3d w = Eigen::Vector3d::Zero();
-  Eigen::Vector3d v_o = Eigen::Vector3d::Zero();
-  Eigen::Vector3d a_lin = Eigen::Vector3d::Zero();
-  Eigen::Vector3d a_ang = Eigen::Vector3d::Zero();
-  for (int i = 0; i < num_joints_; ++i) {
+  V3 w{0.0, 0.0, 0.0}, v_o{0.0, 0.0, 0.0}, a_lin{0.0, 0.0, 0.0}, a_ang{0.0, 0.0, 0.0};
+  V3 o_prev{0.0, 0.0, 0.0};
+  for (int i = 0; i < n; ++i) {
     const auto k = static_cast<size_t>(i);
+    const V3 o = V3::Of(f.origin[k].data()), z = V3::Of(f.axis[k].data());
+    const double qd = q_dot[i];
     if (i > 0) {
-      const auto kp = k - 1;
-      v_o += w.cross(o[k] - o[kp]);
-      if (joint(i - 1).type == JointType::kPrismatic) v_o += z[kp] * q_dot[i - 1];
+      v_o = v_o + Cross(w, o - o_prev);
+      if (joint(i - 1).type == JointType::kPrismatic) v_o = v_o + V3::Of(f.axis[k - 1].data()) * q_dot[i - 1];
     }
-    const Eigen::Vector3d z_dot = w.cross(z[k]);
+    const V3 z_dot = Cross(w, z);
     if (joint(i).type == JointType::kPrismatic) {
-      a_lin += z_dot * q_dot[i];
+      a_lin = a_lin + z_dot * qd;
     } else {
-      a_lin += (z_dot.cross(p_T - o[k]) + z[k].cross(v_T - v_o)) * q_dot[i];
-      a_ang += z_dot * q_dot[i];
-      w += z[k] * q_dot[i];
+      a_lin = a_lin + (Cross(z_dot, p_T - o) + Cross(z, v_T - v_o)) * qd;
+      a_ang = a_ang + z_dot * qd;
+      w = w + z * qd;
     }
+    o_prev = o;
   }
-  *bias << a_lin, a_ang;
+  *bias << a_lin.x, a_lin.y, a_lin.z, a_ang.x, a_ang.y, a_ang.z;
 }
 
 Status Chain::Evaluate(const JointVector& q, const JointVector& q_dot, KinematicState* s,
                        double min_cos_pitch) const {
   if (q.size() != num_joints_ || q_dot.size() != num_joints_) return Status::kWrongSize;
   if (!AllFinite(q) || !AllFinite(q_dot)) return Status::kNotFinite;
+  switch (num_joints_) {
+    case 6: return EvaluateN<6>(q, q_dot, s, min_cos_pitch);
+    case 7: return EvaluateN<7>(q, q_dot, s, min_cos_pitch);
+    default: return EvaluateN<0>(q, q_dot, s, min_cos_pitch);
+  }
+}
+
+template <int N>
+Status Chain::EvaluateN(const JointVector& q, const JointVector& q_dot, KinematicState* s,
+                        double min_cos_pitch) const {
   Frames f;
-  ComputeFrames(q, &f);
-  FillJacobian(f, &s->J_geometric);
+  ComputeFrames<N>(q, &f);
+  FillJacobian<N>(f, &s->J_geometric);
   Vector6 bias_geometric;
-  FillBias(f, q_dot, &bias_geometric);
+  FillBias<N>(f, s->J_geometric, q_dot, &bias_geometric);
   s->X_BT.setIdentity();
   s->X_BT.linear() = f.R_BT;
   s->X_BT.translation() = f.p_BT;
 
-  s->p.head<3>() = f.p_BT;
-  s->p.tail<3>() = RpyFromRotation(f.R_BT);
-  // cos/sin of pitch and yaw straight from R (pitch in [-pi/2, pi/2]: cos >= 0): no trigonometry
+  // Eq. (1): roll, pitch, yaw of R = Rz(yaw) Ry(pitch) Rx(roll), as RpyFromRotation, with the
+  // cosine of pitch (>= 0 on the branch |pitch| <= pi/2) computed once for the angle, the test
+  // and E^-1 below. R's columns are unit vectors: no over- or underflow for hypot to guard.
   const Eigen::Matrix3d& R = f.R_BT;
-  const double cb = std::hypot(R(0, 0), R(1, 0));
+  const double cb = std::sqrt(R(0, 0) * R(0, 0) + R(1, 0) * R(1, 0));
+  s->p.head<3>() = f.p_BT;
+  if (cb > 1e-9) {
+    s->p.tail<3>() << Atan2(R(2, 1), R(2, 2)), Atan2(-R(2, 0), cb), Atan2(R(1, 0), R(0, 0));
+    s->cos_yaw = R(0, 0) / cb;
+    s->sin_yaw = R(1, 0) / cb;
+  } else {
+    s->p.tail<3>() = RpyFromRotation(R);
+    s->cos_yaw = std::cos(s->p[5]);
+    s->sin_yaw = std::sin(s->p[5]);
+  }
+  // cos/sin of pitch and yaw straight from R: no trigonometry
   if (cb < min_cos_pitch) return Status::kRepresentationSingular;
-  const double sb = -R(2, 0), cg = R(0, 0) / cb, sg = R(1, 0) / cb;
+  const double sb = -R(2, 0), cg = s->cos_yaw, sg = s->sin_yaw;
 
   // Eq. (2): the angular rows map through E^-1, since w = E(rpy) rpy_dot. E^-1 in closed form.
   Eigen::Matrix3d E_inv;

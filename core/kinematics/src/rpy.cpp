@@ -12,8 +12,10 @@ Eigen::Matrix3d RotationFromRpy(const Eigen::Vector3d& rpy) {
 }
 
 Eigen::Vector3d RpyFromRotation(const Eigen::Matrix3d& R) {
-  const double pitch = std::atan2(-R(2, 0), std::hypot(R(0, 0), R(1, 0)));
-  const double cp = std::cos(pitch);
+  // cos(pitch) >= 0 on this branch, and R's first column is a unit vector: cos(pitch) is the
+  // length of its x-y part
+  const double cp = std::sqrt(R(0, 0) * R(0, 0) + R(1, 0) * R(1, 0));
+  const double pitch = std::atan2(-R(2, 0), cp);
   if (cp > 1e-9) {
     return {std::atan2(R(2, 1), R(2, 2)), pitch, std::atan2(R(1, 0), R(0, 0))};
   }

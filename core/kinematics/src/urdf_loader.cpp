@@ -143,6 +143,7 @@ class UrdfChainBuilder {
       Joint j;
       j.name = uj.name;
       j.X_PJ = X_pending * X_origin;
+      j.origin_rotation_identity = j.X_PJ.linear() == Eigen::Matrix3d::Identity();
       X_pending = Eigen::Isometry3d::Identity();
       Eigen::Vector3d axis(uj.axis.x, uj.axis.y, uj.axis.z);
       if (!axis.allFinite() || axis.norm() < 1e-9) throw fail(field, "axis is zero or not finite");

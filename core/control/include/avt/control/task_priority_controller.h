@@ -186,6 +186,8 @@ class TaskPriorityController {
   // Eq. (1) orientation of a vector (Table 1, LC2): the roll and pitch that turn the tool z-axis
   // onto n at the given yaw, on the branch with |pitch| <= pi/2 (the one PoseVector reports).
   static Eigen::Vector2d OrientationOfVector(const Eigen::Vector3d& n, double yaw);
+  // The same from the cosine and sine of the yaw (the kinematics has them without trigonometry).
+  static Eigen::Vector2d OrientationOfVector(const Eigen::Vector3d& n, double cos_yaw, double sin_yaw);
 
  private:
   bool Hold(HoldReason reason, ControllerOutput* out);
@@ -209,6 +211,7 @@ class TaskPriorityController {
   ControllerParams params_;
   int n_ = 0;
   JointVector accel_limits_, lower_, upper_, velocity_limits_, mid_;
+  JointVector brake_distance_;  // rad: nearer a position limit than this, the braking speed binds
   kinematics::KinematicState kin_;
 
   // the integrator of Table 1 (LC25-26)

@@ -52,6 +52,9 @@ struct Joint {
   // 0, 1, 2 when axis_J is +-x, +-y, +-z (the common case, which has a cheaper rotation); -1 else
   int8_t axis_index = -1;
   double axis_sign = 1.0;
+  // X_PJ's rotation is exactly the identity (rpy="0 0 0", most industrial URDFs): the kinematics
+  // skips its product
+  bool origin_rotation_identity = false;
 };
 
 // Everything the controller needs from the kinematics in one pass (Eqs. (1)-(3)).
@@ -62,6 +65,7 @@ struct KinematicState {
   Jacobian J;                           // Eq. (2): d p / d q (analytic)
   Vector6 p_dot = Vector6::Zero();      // Eq. (2): J q_dot
   Vector6 J_dot_q_dot = Vector6::Zero();  // Eq. (3): the bias so that p_ddot = J q_ddot + this
+  double cos_yaw = 1.0, sin_yaw = 0.0;    // of p[5], read from X_BT's rotation (no trigonometry)
 };
 
 class Chain {
@@ -120,9 +124,17 @@ class Chain {
 
   struct Frames;
   // Computes the joint origins o_i and axes z_i in B, and X_BT: the one pass every function shares.
+  // N > 0: the chain has exactly N joints (the loops unrolled: 6 and 7); N = 0: num_joints_.
+  template <int N>
   void ComputeFrames(const JointVector& q, Frames* frames) const;
+  template <int N>
   void FillJacobian(const Frames& frames, Jacobian* J) const;
-  void FillBias(const Frames& frames, const JointVector& q_dot, Vector6* bias) const;
+  // needs the geometric Jacobian of the same frames (its linear rows give the tip's velocity)
+  template <int N>
+  void FillBias(const Frames& frames, const Jacobian& J, const JointVector& q_dot, Vector6* bias) const;
+  template <int N>
+  Status EvaluateN(const JointVector& q, const JointVector& q_dot, KinematicState* state,
+                   double min_cos_pitch) const;
 
   std::array<Joint, kMaxJoints> joints_{};
   int num_joints_ = 0;
