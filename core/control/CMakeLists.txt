@@ -1,4 +1,6 @@
 avt_add_module(control
   SOURCES src/task_priority_controller.cpp src/automatic_mode.cpp
   PUBLIC_DEPS avt::base avt::kinematics)
+# The control period's code at -O3: 7 960 instructions a step where -O2 gave 9 230 (callgrind,
+# docs/BENCHMARKS.md); the rest of the project stays at the build type's level
 set_source_files_properties(src/task_priority_controller.cpp PROPERTIES COMPILE_OPTIONS "-O3")
