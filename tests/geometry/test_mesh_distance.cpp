@@ -1,6 +1,7 @@
 // {d, n} from the mesh: exact against brute force, and against the door's analytic surface.
 #include <doctest/doctest.h>
 
+#include <limits>
 #include <random>
 
 #include "avt/geometry/door_panel.h"
@@ -41,6 +42,33 @@ TEST_CASE("the hierarchy gives exactly the brute-force answer on the door, place
     CHECK(std::abs(fast.distance - slow.distance) < 1e-12);
     CHECK((fast.point - slow.point).norm() < 1e-9);
   }
+}
+
+TEST_CASE("DistanceBelow: the brute-force distance where it is under the bound, the bound elsewhere") {
+  const auto mesh = avt::geometry::DoorPanel().MakeMesh();
+  MeshDistance distance(mesh);
+  std::mt19937 rng(avt::test::Seed());
+  std::uniform_real_distribution<double> u(-0.6, 0.6), v(-0.45, 0.45), h(-0.1, 0.3), bound(0.0, 0.2);
+  int32_t hint = -1;
+  int below = 0, at_bound = 0;
+  for (int trial = 0; trial < 500; ++trial) {
+    const Eigen::Vector3d p(u(rng), v(rng), h(rng));
+    const double b = trial % 5 == 0 ? std::numeric_limits<double>::infinity() : bound(rng);
+    const int32_t hint_before = hint;
+    const double d = distance.DistanceBelow(p, b, trial % 2 ? &hint : nullptr);
+    const auto slow = distance.BruteForce(p);
+    if (slow.distance < b) {
+      ++below;
+      CHECK(std::abs(d - slow.distance) < 1e-12);
+      if (trial % 2) CHECK(hint == slow.triangle);
+    } else {
+      ++at_bound;
+      CHECK(d == b);
+      if (trial % 2) CHECK(hint == hint_before);  // nothing within the bound: the hint is kept
+    }
+  }
+  CHECK(below > 100);  // both cases seen
+  CHECK(at_bound > 100);
 }
 
 TEST_CASE("{d, n} against the analytic door: the mesh is within its chord error") {

@@ -94,6 +94,26 @@ TEST_CASE("an arm entering the workspace raises the intrusion warning; none befo
   CHECK(first <= 0.10);  // within 10 cm of entering
 }
 
+TEST_CASE("the model distance with hints and bounds (the check's) is the plain one, point for point") {
+  Cell cell;
+  std::mt19937 rng(avt::test::Seed() + 2);
+  std::vector<float> depth;
+  cell.Render(0.2, rng, &depth);  // the arm in view too: points far from every modelled surface
+  std::vector<Eigen::Vector3d> cloud;
+  vision::BackProject(depth, cell.k2, cell.X_BC, 2, &cloud);
+  const auto voxels = vision::VoxelDownsample(cloud, 0.01);
+  REQUIRE(voxels.size() > 1000);
+  std::vector<int32_t> hints(static_cast<size_t>(cell.model.num_objects()), -1);
+  double worst = 0.0, farthest = 0.0;
+  for (const auto& p : voxels) {
+    const double plain = cell.model.Distance(p);
+    worst = std::max(worst, std::abs(cell.model.Distance(p, hints.data()) - plain));
+    farthest = std::max(farthest, plain);
+  }
+  CHECK(worst < 1e-12);
+  CHECK(farthest > 0.05);  // the arm's points are among them
+}
+
 TEST_CASE("no false alarm: 60 s of noisy frames of the modelled cell alone") {
   Cell cell;
   std::mt19937 rng(avt::test::Seed() + 8);  // 9 at the default seed

@@ -135,20 +135,17 @@ ClosestPoint MeshDistance::Finish(ClosestPoint local, const Eigen::Vector3d& p_l
   return local;
 }
 
-ClosestPoint MeshDistance::Query(const Eigen::Vector3d& p_B, int32_t hint) const {
-  const Eigen::Vector3d p = X_WB_ * p_B;
-  ClosestPoint best;
-  double best_d2 = std::numeric_limits<double>::infinity();
-  if (nodes_.empty()) return best;
-  if (hint >= 0 && static_cast<size_t>(hint) < triangles_.size()) TestTriangle(hint, p, &best, &best_d2);
+void MeshDistance::Search(const Eigen::Vector3d& p, int32_t hint, ClosestPoint* best, double* best_d2) const {
+  if (nodes_.empty()) return;
+  if (hint >= 0 && static_cast<size_t>(hint) < triangles_.size()) TestTriangle(hint, p, best, best_d2);
   std::array<int32_t, kMaxDepth + 2> stack;
   int top = 0;
   stack[static_cast<size_t>(top++)] = 0;
   while (top > 0) {
     const Node& node = nodes_[static_cast<size_t>(stack[static_cast<size_t>(--top)])];
-    if (BoxDistance2(node.box, p) > best_d2) continue;
+    if (BoxDistance2(node.box, p) > *best_d2) continue;
     if (node.left < 0) {
-      for (int32_t i = node.first; i < node.first + node.count; ++i) TestTriangle(order_[static_cast<size_t>(i)], p, &best, &best_d2);
+      for (int32_t i = node.first; i < node.first + node.count; ++i) TestTriangle(order_[static_cast<size_t>(i)], p, best, best_d2);
       continue;
     }
     // visit the nearer child first: push it last
@@ -156,10 +153,28 @@ ClosestPoint MeshDistance::Query(const Eigen::Vector3d& p_B, int32_t hint) const
     const double dr = BoxDistance2(nodes_[static_cast<size_t>(node.right)].box, p);
     const bool left_first = dl <= dr;
     const int32_t near = left_first ? node.left : node.right, far = left_first ? node.right : node.left;
-    if ((left_first ? dr : dl) <= best_d2) stack[static_cast<size_t>(top++)] = far;
-    if ((left_first ? dl : dr) <= best_d2) stack[static_cast<size_t>(top++)] = near;
+    if ((left_first ? dr : dl) <= *best_d2) stack[static_cast<size_t>(top++)] = far;
+    if ((left_first ? dl : dr) <= *best_d2) stack[static_cast<size_t>(top++)] = near;
   }
+}
+
+ClosestPoint MeshDistance::Query(const Eigen::Vector3d& p_B, int32_t hint) const {
+  const Eigen::Vector3d p = X_WB_ * p_B;
+  ClosestPoint best;
+  double best_d2 = std::numeric_limits<double>::infinity();
+  if (nodes_.empty()) return best;
+  Search(p, hint, &best, &best_d2);
   return Finish(best, p);
+}
+
+double MeshDistance::DistanceBelow(const Eigen::Vector3d& p_B, double bound, int32_t* hint) const {
+  const Eigen::Vector3d p = X_WB_ * p_B;
+  ClosestPoint best;
+  double best_d2 = bound * bound;  // only a triangle strictly nearer than the bound is taken
+  Search(p, hint ? *hint : -1, &best, &best_d2);
+  if (best.triangle < 0) return bound;
+  if (hint) *hint = best.triangle;
+  return std::sqrt(best_d2);
 }
 
 ClosestPoint MeshDistance::BruteForce(const Eigen::Vector3d& p_B) const {

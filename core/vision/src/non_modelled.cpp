@@ -39,6 +39,16 @@ double ModelDistance::Distance(const Eigen::Vector3d& p) const {
   return best;
 }
 
+double ModelDistance::Distance(const Eigen::Vector3d& p, int32_t* hints) const {
+  double best = std::numeric_limits<double>::infinity();
+  for (size_t i = 0; i < objects_.size(); ++i) {
+    if (boxes_[i].exteriorDistance(p) >= best) continue;  // cannot be nearer
+    // only a surface nearer than the nearest so far is sought: the others prune this search
+    best = objects_[i]->DistanceBelow(p, best, &hints[i]);
+  }
+  return best;
+}
+
 Intrusion DetectIntrusion(const std::vector<Eigen::Vector3d>& cloud_B, const ModelDistance& model,
                           const IntrusionParams& p, std::vector<float>* distances) {
   Intrusion out;
@@ -49,9 +59,10 @@ Intrusion DetectIntrusion(const std::vector<Eigen::Vector3d>& cloud_B, const Mod
     return (static_cast<uint64_t>(x & 0x1FFFFF) << 42) | (static_cast<uint64_t>(y & 0x1FFFFF) << 21) |
            static_cast<uint64_t>(z & 0x1FFFFF);
   };
+  std::vector<int32_t> hints(static_cast<size_t>(model.num_objects()), -1);
   for (size_t i = 0; i < cloud_B.size(); ++i) {
     const Eigen::Vector3d& x = cloud_B[i];
-    const double d = model.Distance(x);
+    const double d = model.Distance(x, hints.data());
     if (distances) (*distances)[i] = static_cast<float>(d);
     if (d <= p.explained) continue;
     ++out.unexplained;

@@ -46,6 +46,12 @@ class MeshDistance {
   // on the surface (d == 0), n is minus the surface normal. [rt]
   void Measure(const Eigen::Vector3d& p_B, double* d, Eigen::Vector3d* n, int32_t* hint = nullptr) const;
 
+  // min(bound, the distance from p_B to the surface), without the point and normal: the nearest
+  // triangle is sought only strictly inside the bound, so a caller that already knows a nearer
+  // surface (another object) prunes this one's search. `hint` as Query's, set to the nearest
+  // triangle when one lies within the bound. Allocates nothing. [rt]
+  double DistanceBelow(const Eigen::Vector3d& p_B, double bound, int32_t* hint = nullptr) const;
+
   // The same answer by checking every triangle (for tests and benchmarks).
   ClosestPoint BruteForce(const Eigen::Vector3d& p_B) const;
 
@@ -60,6 +66,8 @@ class MeshDistance {
   };
   int32_t Build(int32_t first, int32_t count, int depth);
   void TestTriangle(int32_t t, const Eigen::Vector3d& p, ClosestPoint* best, double* best_d2) const;
+  // the nearest-first traversal in W, from a hint and an initial bound best_d2
+  void Search(const Eigen::Vector3d& p_W, int32_t hint, ClosestPoint* best, double* best_d2) const;
   ClosestPoint Finish(ClosestPoint local, const Eigen::Vector3d& p_local) const;
 
   std::vector<Eigen::Vector3d> vertices_, normals_;
