@@ -3,4 +3,6 @@ avt_add_module(kinematics
   PUBLIC_DEPS avt::base Eigen3::Eigen
   PRIVATE_DEPS avt::third_party::urdfdom)
 # Chain::Evaluate runs every control period: -O3 as the controller (core/control/CMakeLists.txt)
-set_source_files_properties(src/chain.cpp PROPERTIES COMPILE_OPTIONS "-O3")
+if(AVT_OPTIMIZE_HOT_PATHS)
+  set_source_files_properties(src/chain.cpp PROPERTIES COMPILE_OPTIONS "-O3")
+endif()
