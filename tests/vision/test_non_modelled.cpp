@@ -1,11 +1,15 @@
 // Non-modelled data: a Kinect v2 (the paper's fourth camera) sees the cell; the model is the
 // robot at its joint state, the door and the table. An arm entering the workspace raises the
 // intrusion warning; the modelled scene alone, frame after noisy frame, never does.
+#include <algorithm>
 #include <chrono>
+#include <limits>
+#include <memory>
 
 #include <doctest/doctest.h>
 
 #include "avt/kinematics/chain.h"
+#include "avt/geometry/mesh_distance.h"
 #include "avt/kinematics/visuals.h"
 #include "avt/vision/cell_vision.h"
 #include "avt/vision/non_modelled.h"
@@ -24,6 +28,18 @@ struct Cell {
   vision::ModelDistance model;
   std::vector<std::pair<geometry::Mesh, Eigen::Isometry3d>> others;  // the model but the door: links, table
   int arm = -1;
+  // the model's distance by its definition, for reference: every object's exact nearest point,
+  // no bounding boxes, hints or bounds
+  std::vector<std::unique_ptr<geometry::MeshDistance>> reference;
+  void Reference(const geometry::Mesh& mesh, const Eigen::Isometry3d& X_B) {
+    reference.push_back(std::make_unique<geometry::MeshDistance>(mesh));
+    reference.back()->SetPose(X_B);
+  }
+  double Truth(const Eigen::Vector3d& p) const {
+    double d = std::numeric_limits<double>::infinity();
+    for (const auto& object : reference) d = std::min(d, object->Query(p).distance);
+    return d;
+  }
   Eigen::Isometry3d X_BC = vision::LookAt(Eigen::Vector3d(1.6, 0.9, 1.3), Eigen::Vector3d(0.45, 0.0, 0.35));
 
   Cell() {
@@ -49,6 +65,8 @@ struct Cell {
     modelled.push_back({v2->AddMesh(table), Eigen::Isometry3d::Identity()});
     model.Add(table);
     others.emplace_back(table, Eigen::Isometry3d::Identity());
+    for (const auto& [mesh, X_B] : others) Reference(mesh, X_B);
+    Reference(s.door, door);
     arm = v2->AddMesh(geometry::MakeCylinder(Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(0.55, 0, 0), 0.045));
   }
 
@@ -94,7 +112,7 @@ TEST_CASE("an arm entering the workspace raises the intrusion warning; none befo
   CHECK(first <= 0.10);  // within 10 cm of entering
 }
 
-TEST_CASE("the model distance with hints and bounds (the check's) is the plain one, point for point") {
+TEST_CASE("the model distance with hints and bounds (the check's) is every object's nearest point, point for point") {
   Cell cell;
   std::mt19937 rng(avt::test::Seed() + 2);
   std::vector<float> depth;
@@ -106,7 +124,7 @@ TEST_CASE("the model distance with hints and bounds (the check's) is the plain o
   std::vector<int32_t> hints(static_cast<size_t>(cell.model.num_objects()), -1);
   double worst = 0.0, farthest = 0.0;
   for (const auto& p : voxels) {
-    const double plain = cell.model.Distance(p);
+    const double plain = cell.Truth(p);
     worst = std::max(worst, std::abs(cell.model.Distance(p, hints.data()) - plain));
     farthest = std::max(farthest, plain);
   }
@@ -156,7 +174,7 @@ TEST_CASE("the operator's full cloud: every valid pixel, coloured by the distanc
   size_t near = 0, far = 0;
   for (size_t i = 0; i < full.size(); ++i) {
     CHECK(std::abs(full[i][0] - pixels[i].x()) < 1e-5);  // the pixel's own point, in B
-    const double truth = cell.model.Distance(pixels[i].cast<double>());
+    const double truth = cell.Truth(pixels[i].cast<double>());
     // the voxel's distance is its mean's: within about half a voxel's diagonal of the point's own
     // (not at the model's edges, where a voxel holds points of two surfaces)
     if (std::abs(full[i][3] - truth) <= 0.009) ++near;

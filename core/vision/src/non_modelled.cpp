@@ -30,15 +30,6 @@ void ModelDistance::SetPose(int object, const Eigen::Isometry3d& X_B) {
   boxes_[static_cast<size_t>(object)] = BoundsIn(meshes_[static_cast<size_t>(object)], X_B);
 }
 
-double ModelDistance::Distance(const Eigen::Vector3d& p) const {
-  double best = std::numeric_limits<double>::infinity();
-  for (size_t i = 0; i < objects_.size(); ++i) {
-    if (boxes_[i].exteriorDistance(p) >= best) continue;  // cannot be nearer
-    best = std::min(best, objects_[i]->Query(p).distance);
-  }
-  return best;
-}
-
 double ModelDistance::Distance(const Eigen::Vector3d& p, int32_t* hints) const {
   double best = std::numeric_limits<double>::infinity();
   for (size_t i = 0; i < objects_.size(); ++i) {

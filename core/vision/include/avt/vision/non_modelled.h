@@ -35,13 +35,11 @@ class ModelDistance {
   // A modelled object: its mesh (copied into a query structure) and a handle to move it.
   int Add(const geometry::Mesh& mesh, const Eigen::Isometry3d& X_B = Eigen::Isometry3d::Identity());
   void SetPose(int object, const Eigen::Isometry3d& X_B);
-  // The distance of p (B) to the nearest modelled surface (m).
-  double Distance(const Eigen::Vector3d& p) const;
-  // The same with a triangle hint per object (num_objects() of them, -1 for none), each set to
-  // that object's nearest triangle when it was queried: for points in scan order (a camera's
-  // pixels, their voxels in insertion order) the previous point's triangle makes the first bound
-  // tight; and each object's search is bounded by the nearest surface found so far. The distance
-  // is the same, exact either way.
+  // The distance of p (B) to the nearest modelled surface (m), exact. `hints`: a triangle per
+  // object (num_objects() of them, -1 for none), each set to that object's nearest triangle when
+  // it was searched: for points in scan order (a camera's pixels, their voxels in insertion
+  // order) the previous point's triangle makes the first bound tight. Each object's search is
+  // bounded by the nearest surface found so far on the others.
   double Distance(const Eigen::Vector3d& p, int32_t* hints) const;
   int num_objects() const { return static_cast<int>(objects_.size()); }
 
