@@ -28,7 +28,12 @@ int BenchRegistration(bool with_peers) {
   const Case cases[] = {{{0.02, -0.01, 0.015}, {0.0, 0.0, 3.0 * deg}},
                         {{-0.03, 0.02, -0.01}, {2.0 * deg, 0.0, -5.0 * deg}},
                         {{0.01, 0.03, 0.02}, {0.0, 3.0 * deg, 4.0 * deg}},
-                        {{0.0, 0.0, 0.02}, {3.0 * deg, 0.0, 0.0}}};
+                        {{0.0, 0.0, 0.02}, {3.0 * deg, 0.0, 0.0}},
+                        // the wide basin: up to 10 cm and 15 deg, no coarse alignment
+                        {{0.07, -0.07, 0.0}, {0.0, 0.0, 15.0 * deg}},
+                        {{-0.06, 0.05, 0.06}, {10.0 * deg, 0.0, -11.0 * deg}},
+                        {{-0.1, 0.0, 0.03}, {0.0, 3.0 * deg, -15.0 * deg}},
+                        {{0.0, 0.08, 0.02}, {-3.0 * deg, 2.0 * deg, 14.0 * deg}}};
   const auto t_setup = std::chrono::steady_clock::now();
   vision::WorkpieceRegistration registration(s.door);
   std::printf("the model's hierarchy and boundary (%zu segments), once per workpiece: %.1f ms\n", registration.boundary_segments(),

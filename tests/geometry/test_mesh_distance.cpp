@@ -71,6 +71,72 @@ TEST_CASE("DistanceBelow: the brute-force distance where it is under the bound, 
   CHECK(at_bound > 100);
 }
 
+TEST_CASE("QueryBelow: Query's answer (point, normal, triangle) within the bound, none beyond it") {
+  const auto mesh = avt::geometry::DoorPanel().MakeMesh();
+  MeshDistance distance(mesh);
+  Eigen::Isometry3d X_BW = Eigen::Isometry3d::Identity();
+  X_BW.linear() = Eigen::AngleAxisd(0.3, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
+  X_BW.translation() = Eigen::Vector3d(0.2, -0.1, 0.4);
+  distance.SetPose(X_BW);
+  std::mt19937 rng(avt::test::Seed());
+  std::uniform_real_distribution<double> u(-0.6, 0.6), v(-0.45, 0.45), h(-0.1, 0.3), bound(0.0, 0.15);
+  int32_t hint = -1;
+  int below = 0, beyond = 0;
+  for (int trial = 0; trial < 500; ++trial) {
+    const Eigen::Vector3d p = X_BW * Eigen::Vector3d(u(rng), v(rng), h(rng));
+    const double b = bound(rng);
+    const auto c = distance.QueryBelow(p, b, trial % 2 ? hint : -1);
+    const auto slow = distance.BruteForce(p);
+    if (slow.distance < b) {
+      ++below;
+      REQUIRE(c.triangle == slow.triangle);
+      CHECK(std::abs(c.distance - slow.distance) < 1e-12);
+      CHECK((c.point - slow.point).norm() < 1e-9);
+      CHECK((c.normal - slow.normal).norm() < 1e-9);
+      CHECK(c.side == slow.side);
+      hint = c.triangle;
+    } else {
+      ++beyond;
+      CHECK(c.triangle == -1);
+      CHECK(c.distance == b);
+    }
+  }
+  CHECK(below > 100);
+  CHECK(beyond > 100);
+}
+
+TEST_CASE("OnTriangle: the nearest point of that triangle alone; Query's answer on the nearest one") {
+  const auto mesh = avt::geometry::DoorPanel().MakeMesh();
+  MeshDistance distance(mesh);
+  Eigen::Isometry3d X_BW = Eigen::Isometry3d::Identity();
+  X_BW.translation() = Eigen::Vector3d(0.5, 0.0, 0.27);
+  distance.SetPose(X_BW);
+  std::mt19937 rng(avt::test::Seed());
+  std::uniform_real_distribution<double> u(-0.5, 0.5), v(-0.35, 0.35), h(-0.02, 0.05);
+  std::uniform_int_distribution<int32_t> any(0, static_cast<int32_t>(distance.num_triangles()) - 1);
+  for (int trial = 0; trial < 300; ++trial) {
+    const Eigen::Vector3d p = X_BW * Eigen::Vector3d(u(rng), v(rng), h(rng));
+    const auto nearest = distance.Query(p);
+    const auto same = distance.OnTriangle(p, nearest.triangle);
+    CHECK(same.triangle == nearest.triangle);
+    CHECK(std::abs(same.distance - nearest.distance) < 1e-12);
+    CHECK((same.point - nearest.point).norm() < 1e-12);
+    CHECK((same.normal - nearest.normal).norm() < 1e-12);
+    // another triangle: its own nearest point, never nearer than the surface's
+    const int32_t t = any(rng);
+    const auto other = distance.OnTriangle(p, t);
+    const auto& tri = mesh.triangles[static_cast<size_t>(t)];
+    const Eigen::Vector3d expected =
+        X_BW * ClosestPointOnTriangle(X_BW.inverse() * p, mesh.positions[tri[0]].cast<double>(),
+                                      mesh.positions[tri[1]].cast<double>(), mesh.positions[tri[2]].cast<double>());
+    CHECK(other.triangle == t);
+    CHECK((other.point - expected).norm() < 1e-12);
+    CHECK(other.distance >= nearest.distance);
+  }
+  CHECK(distance.OnTriangle(Eigen::Vector3d::Zero(), -1).triangle == -1);
+  CHECK(distance.OnTriangle(Eigen::Vector3d::Zero(), static_cast<int32_t>(distance.num_triangles())).triangle == -1);
+}
+
 TEST_CASE("{d, n} against the analytic door: the mesh is within its chord error") {
   const avt::geometry::DoorPanel door;
   MeshDistance distance(door.MakeMesh());
@@ -108,6 +174,11 @@ TEST_CASE("queries allocate nothing") {
   Eigen::Vector3d n;
   int32_t hint = -1;
   avt::test::AllocationCounter counter;
-  for (int i = 0; i < 100; ++i) distance.Measure({0.001 * i, 0.0, 0.05}, &d, &n, &hint);
+  double sum = 0.0;
+  for (int i = 0; i < 100; ++i) {
+    distance.Measure({0.001 * i, 0.0, 0.05}, &d, &n, &hint);
+    sum += distance.QueryBelow({0.001 * i, 0.0, 0.05}, 0.02, hint).distance + distance.OnTriangle({0.0, 0.001 * i, 0.01}, hint).distance;
+  }
   CHECK(counter.count() == 0);
+  CHECK(sum > 0.0);
 }

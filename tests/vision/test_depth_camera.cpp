@@ -1,4 +1,6 @@
 #include <cmath>
+#include <random>
+#include <vector>
 
 #include <doctest/doctest.h>
 
@@ -48,4 +50,16 @@ TEST_CASE("the Kinect v1 noise: axial sigma grows with depth as measured, out-of
   std::vector<float> far(static_cast<size_t>(k.width) * k.height, 5.0f);
   vision::ApplyDepthNoise(k, {}, rng, &far);
   for (float d : far) REQUIRE(d == 0.0f);
+}
+
+TEST_CASE("FloorToInt is std::floor: negatives, integers, signed zeros, the neighbours of integers") {
+  std::vector<double> values = {0.0, -0.0, 1.0, -1.0, 0.5, -0.5, 1e-300, -1e-300, 123456789.0, -123456789.0, 4e15, -4e15};
+  for (const double v : {3.0, -3.0, 1e6, -1e6}) {
+    values.push_back(std::nextafter(v, 0.0));
+    values.push_back(std::nextafter(v, 2.0 * v));
+  }
+  std::mt19937 rng(avt::test::Seed());
+  std::uniform_real_distribution<double> u(-400.0, 400.0);
+  for (int i = 0; i < 10000; ++i) values.push_back(u(rng));
+  for (const double v : values) CHECK(avt::vision::FloorToInt(v) == static_cast<int64_t>(std::floor(v)));
 }

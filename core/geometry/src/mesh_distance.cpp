@@ -11,14 +11,18 @@ namespace {
 constexpr int kLeafSize = 4;
 constexpr int kMaxDepth = 60;  // the traversal stack holds one sibling per level
 
-double BoxDistance2(const Eigen::AlignedBox3d& box, const Eigen::Vector3d& p) {
+inline __attribute__((always_inline)) double BoxDistance2(const Eigen::AlignedBox3d& box, const Eigen::Vector3d& p) {
   return (p - p.cwiseMax(box.min()).cwiseMin(box.max())).squaredNorm();
 }
 
 }  // namespace
 
-Eigen::Vector3d ClosestPointOnTriangle(const Eigen::Vector3d& p, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
-                                       const Eigen::Vector3d& c, Eigen::Vector3d* bary) {
+namespace {
+
+// ClosestPointOnTriangle's body, inlined into the search's per-triangle test
+inline __attribute__((always_inline)) Eigen::Vector3d ClosestOnTriangle(const Eigen::Vector3d& p, const Eigen::Vector3d& a,
+                                                                        const Eigen::Vector3d& b, const Eigen::Vector3d& c,
+                                                                        Eigen::Vector3d* bary) {
   // the Voronoi regions of the vertices, edges and face, tested in turn
   const Eigen::Vector3d ab = b - a, ac = c - a, ap = p - a;
   const double d1 = ab.dot(ap), d2 = ac.dot(ap);
@@ -53,6 +57,13 @@ Eigen::Vector3d ClosestPointOnTriangle(const Eigen::Vector3d& p, const Eigen::Ve
   return out(1 - v - w, v, w);
 }
 
+}  // namespace
+
+Eigen::Vector3d ClosestPointOnTriangle(const Eigen::Vector3d& p, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                                       const Eigen::Vector3d& c, Eigen::Vector3d* bary) {
+  return ClosestOnTriangle(p, a, b, c, bary);
+}
+
 MeshDistance::MeshDistance(const Mesh& mesh) {
   vertices_.reserve(mesh.positions.size());
   for (const auto& v : mesh.positions) vertices_.push_back(v.cast<double>());
@@ -69,6 +80,19 @@ MeshDistance::MeshDistance(const Mesh& mesh) {
   for (size_t i = 0; i < order_.size(); ++i) order_[i] = static_cast<int32_t>(i);
   nodes_.reserve(2 * triangles_.size() / kLeafSize + 2);
   if (!triangles_.empty()) Build(0, static_cast<int32_t>(triangles_.size()), 1);
+  packed_.reserve(order_.size());
+  for (const int32_t t : order_) {
+    const auto& tri = triangles_[static_cast<size_t>(t)];
+    Packed q;
+    q.a = vertices_[tri[0]];
+    q.b = vertices_[tri[1]];
+    q.c = vertices_[tri[2]];
+    q.box.extend(q.a);
+    q.box.extend(q.b);
+    q.box.extend(q.c);
+    q.index = t;
+    packed_.push_back(q);
+  }
 }
 
 int32_t MeshDistance::Build(int32_t first, int32_t count, int depth) {
@@ -111,17 +135,29 @@ void MeshDistance::SetPose(const Eigen::Isometry3d& X_BW) {
 
 void MeshDistance::TestTriangle(int32_t t, const Eigen::Vector3d& p, ClosestPoint* best, double* best_d2) const {
   const auto& tri = triangles_[static_cast<size_t>(t)];
+  Packed q;
+  q.a = vertices_[tri[0]];
+  q.b = vertices_[tri[1]];
+  q.c = vertices_[tri[2]];
+  q.index = t;
+  TestPacked(q, p, best, best_d2);
+}
+
+inline __attribute__((always_inline)) void MeshDistance::TestPacked(const Packed& t, const Eigen::Vector3d& p, ClosestPoint* best, double* best_d2) const {
   Eigen::Vector3d bary;
-  const Eigen::Vector3d c = ClosestPointOnTriangle(p, vertices_[tri[0]], vertices_[tri[1]], vertices_[tri[2]], &bary);
+  const Eigen::Vector3d c = ClosestOnTriangle(p, t.a, t.b, t.c, &bary);
   const double d2 = (c - p).squaredNorm();
   // ties (a point equidistant from two triangles) go to the lower index: the same as brute force
-  if (d2 < *best_d2 || (d2 == *best_d2 && t < best->triangle)) {
+  if (d2 < *best_d2 || (d2 == *best_d2 && t.index < best->triangle)) {
     *best_d2 = d2;
     best->point = c;
-    best->triangle = t;
-    best->normal = normals_.empty()
-                       ? face_normals_[static_cast<size_t>(t)]
-                       : Eigen::Vector3d(bary[0] * normals_[tri[0]] + bary[1] * normals_[tri[1]] + bary[2] * normals_[tri[2]]);
+    best->triangle = t.index;
+    if (normals_.empty()) {
+      best->normal = face_normals_[static_cast<size_t>(t.index)];
+    } else {
+      const auto& tri = triangles_[static_cast<size_t>(t.index)];
+      best->normal = bary[0] * normals_[tri[0]] + bary[1] * normals_[tri[1]] + bary[2] * normals_[tri[2]];
+    }
   }
 }
 
@@ -138,14 +174,27 @@ ClosestPoint MeshDistance::Finish(ClosestPoint local, const Eigen::Vector3d& p_l
 void MeshDistance::Search(const Eigen::Vector3d& p, int32_t hint, ClosestPoint* best, double* best_d2) const {
   if (nodes_.empty()) return;
   if (hint >= 0 && static_cast<size_t>(hint) < triangles_.size()) TestTriangle(hint, p, best, best_d2);
-  std::array<int32_t, kMaxDepth + 2> stack;
+  // each entry keeps its box's distance, computed when it was pushed: popped, it is pruned against
+  // the bound as it stands then
+  struct Entry {
+    int32_t node;
+    double d2;
+  };
+  std::array<Entry, kMaxDepth + 2> stack;
   int top = 0;
-  stack[static_cast<size_t>(top++)] = 0;
+  stack[static_cast<size_t>(top++)] = {0, BoxDistance2(nodes_[0].box, p)};
   while (top > 0) {
-    const Node& node = nodes_[static_cast<size_t>(stack[static_cast<size_t>(--top)])];
-    if (BoxDistance2(node.box, p) > *best_d2) continue;
+    const Entry entry = stack[static_cast<size_t>(--top)];
+    if (entry.d2 > *best_d2) continue;
+    const Node& node = nodes_[static_cast<size_t>(entry.node)];
     if (node.left < 0) {
-      for (int32_t i = node.first; i < node.first + node.count; ++i) TestTriangle(order_[static_cast<size_t>(i)], p, best, best_d2);
+      for (int32_t i = node.first; i < node.first + node.count; ++i) {
+        const Packed& t = packed_[static_cast<size_t>(i)];
+        // the hint was tested first (again: the same distance, not taken); a triangle whose box
+        // lies beyond the bound cannot be nearer (the same test as a node's)
+        if (t.index == hint || BoxDistance2(t.box, p) > *best_d2) continue;
+        TestPacked(t, p, best, best_d2);
+      }
       continue;
     }
     // visit the nearer child first: push it last
@@ -153,8 +202,9 @@ void MeshDistance::Search(const Eigen::Vector3d& p, int32_t hint, ClosestPoint* 
     const double dr = BoxDistance2(nodes_[static_cast<size_t>(node.right)].box, p);
     const bool left_first = dl <= dr;
     const int32_t near = left_first ? node.left : node.right, far = left_first ? node.right : node.left;
-    if ((left_first ? dr : dl) <= *best_d2) stack[static_cast<size_t>(top++)] = far;
-    if ((left_first ? dl : dr) <= *best_d2) stack[static_cast<size_t>(top++)] = near;
+    const double d_near = left_first ? dl : dr, d_far = left_first ? dr : dl;
+    if (d_far <= *best_d2) stack[static_cast<size_t>(top++)] = {far, d_far};
+    if (d_near <= *best_d2) stack[static_cast<size_t>(top++)] = {near, d_near};
   }
 }
 
@@ -164,6 +214,27 @@ ClosestPoint MeshDistance::Query(const Eigen::Vector3d& p_B, int32_t hint) const
   double best_d2 = std::numeric_limits<double>::infinity();
   if (nodes_.empty()) return best;
   Search(p, hint, &best, &best_d2);
+  return Finish(best, p);
+}
+
+ClosestPoint MeshDistance::QueryBelow(const Eigen::Vector3d& p_B, double bound, int32_t hint) const {
+  const Eigen::Vector3d p = X_WB_ * p_B;
+  ClosestPoint best;
+  double best_d2 = bound * bound;
+  Search(p, hint, &best, &best_d2);
+  if (best.triangle < 0) {
+    best.distance = bound;
+    return best;
+  }
+  return Finish(best, p);
+}
+
+ClosestPoint MeshDistance::OnTriangle(const Eigen::Vector3d& p_B, int32_t t) const {
+  ClosestPoint best;
+  if (t < 0 || static_cast<size_t>(t) >= triangles_.size()) return best;
+  const Eigen::Vector3d p = X_WB_ * p_B;
+  double best_d2 = std::numeric_limits<double>::infinity();
+  TestTriangle(t, p, &best, &best_d2);
   return Finish(best, p);
 }
 

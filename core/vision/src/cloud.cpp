@@ -17,8 +17,7 @@ void BackProject(const float* depth, const CameraIntrinsics& k, const Eigen::Iso
 }
 
 uint64_t VoxelGrid::Key(const Eigen::Vector3d& p) const {
-  const auto ix = static_cast<int64_t>(std::floor(p.x() * inv_)), iy = static_cast<int64_t>(std::floor(p.y() * inv_)),
-             iz = static_cast<int64_t>(std::floor(p.z() * inv_));
+  const int64_t ix = FloorToInt(p.x() * inv_), iy = FloorToInt(p.y() * inv_), iz = FloorToInt(p.z() * inv_);
   return (static_cast<uint64_t>(ix & 0x1FFFFF) << 42) | (static_cast<uint64_t>(iy & 0x1FFFFF) << 21) |
          static_cast<uint64_t>(iz & 0x1FFFFF);
 }
@@ -45,8 +44,17 @@ void VoxelGrid::Build(const std::vector<Eigen::Vector3d>& points, double size) {
   counts_.clear();
   means_.reserve(points.size() / 2 + 1);
   counts_.reserve(points.size() / 2 + 1);
+  // clouds come in scan order: neighbouring points share a voxel, so the last voxel is tried first
+  uint64_t last_key = kNone;
+  uint32_t last_cell = 0;
   for (const auto& p : points) {
     const uint64_t key = Key(p);
+    if (key == last_key) {
+      means_[last_cell] += p;
+      ++counts_[last_cell];
+      continue;
+    }
+    last_key = key;
     size_t h = static_cast<size_t>((key * 0x9E3779B97F4A7C15ull) >> 17) & (capacity - 1);
     while (keys_[h] != kNone && keys_[h] != key) h = (h + 1) & (capacity - 1);
     if (keys_[h] == kNone) {
@@ -58,6 +66,7 @@ void VoxelGrid::Build(const std::vector<Eigen::Vector3d>& points, double size) {
       means_[cell_of_[h]] += p;
       ++counts_[cell_of_[h]];
     }
+    last_cell = cell_of_[h];
   }
   for (size_t i = 0; i < means_.size(); ++i) means_[i] /= static_cast<double>(counts_[i]);
 }

@@ -40,8 +40,7 @@ struct Accumulator {
 };
 
 uint64_t CellKey(const Eigen::Vector3d& p, double cell) {
-  const auto ix = static_cast<int64_t>(std::floor(p.x() / cell)), iy = static_cast<int64_t>(std::floor(p.y() / cell)),
-             iz = static_cast<int64_t>(std::floor(p.z() / cell));
+  const int64_t ix = FloorToInt(p.x() / cell), iy = FloorToInt(p.y() / cell), iz = FloorToInt(p.z() / cell);
   return (static_cast<uint64_t>(ix & 0x1FFFFF) << 42) | (static_cast<uint64_t>(iy & 0x1FFFFF) << 21) |
          static_cast<uint64_t>(iz & 0x1FFFFF);
 }
@@ -127,75 +126,106 @@ int32_t WorkpieceRegistration::NearestSegment(const Eigen::Vector3d& p, Eigen::V
   return best;
 }
 
+void WorkpieceRegistration::ScanRows(const DepthView& v, const Eigen::Isometry3d& X_WB, const Eigen::AlignedBox3d& box,
+                                     int y0, int y1, bool with_points, Band* band) const {
+  const Eigen::Isometry3d X_WC = X_WB * v.X_BC;
+  const Eigen::Matrix3d R = X_WC.linear();
+  const Eigen::Vector3d eye = X_WC.translation();
+  const int w = v.k.width, h = v.k.height;
+  const int stride = std::max(1, params_.pixel_stride);
+  const double ifx = 1.0 / v.k.fx, ify = 1.0 / v.k.fy;
+  auto valid = [](float z) { return z > 0.0f && std::isfinite(z); };
+  for (int y = y0; y < y1; ++y) {
+    const float* row = v.depth + static_cast<size_t>(y) * w;
+    const double ry = (y - v.k.cy) * ify;
+    for (int x = 0; x < w; ++x) {
+      const float z = row[x];
+      if (!valid(z)) continue;
+      const Eigen::Vector3d ray((x - v.k.cx) * ifx, ry, 1.0);
+      const Eigen::Vector3d p = R * (ray * static_cast<double>(z)) + eye;
+      if (!box.contains(p)) continue;
+      if (with_points && y % stride == 0 && x % stride == 0) band->points.push_back(p);
+      // Silhouette candidates, along each image axis from this pixel: the first valid pixel within
+      // kMaxGap + 1 that is deeper by the jump than this one and than the surface continued at
+      // its slope (the background), or none at all (nothing within range). Depth cameras leave a
+      // band of invalid pixels at a depth edge (the simulated Kinect one on each side, where the
+      // local normal is lost): the edge lies between this pixel and the first one beyond the
+      // band. The ICP keeps the pairs whose background lies behind the model's surface plane.
+      static constexpr int kDx[4] = {1, -1, 0, 0}, kDy[4] = {0, 0, 1, -1};
+      constexpr int kMaxGap = 3;
+      auto inside = [&](int px, int py) { return px >= 0 && py >= 0 && px < w && py < h; };
+      auto depth_at = [&](int px, int py) { return v.depth[static_cast<size_t>(py) * w + px]; };
+      const float jump = static_cast<float>(params_.silhouette_jump);
+      for (int j = 0; j < 4; ++j) {
+        if (!inside(x + kDx[j], y + kDy[j])) continue;
+        const float z1 = depth_at(x + kDx[j], y + kDy[j]);
+        if (valid(z1) && z1 < z + jump) continue;  // the common case: the surface goes on
+        int step = 1;
+        while (step <= kMaxGap + 1 && inside(x + step * kDx[j], y + step * kDy[j]) &&
+               !valid(depth_at(x + step * kDx[j], y + step * kDy[j])))
+          ++step;
+        const int bx = x + step * kDx[j], by = y + step * kDy[j];
+        double range_b = std::numeric_limits<double>::infinity();
+        int ray_step = step;
+        if (step > kMaxGap + 1) {
+          ray_step = 1;  // no return beyond: the edge is next to this pixel
+        } else {
+          if (!inside(bx, by)) continue;  // the image's border, not an edge
+          const float zb = depth_at(bx, by);
+          const int px = x - kDx[j], py = y - kDy[j];
+          const float zp = inside(px, py) ? depth_at(px, py) : 0.0f;
+          if (zb < z + jump || (valid(zp) && zb < z + static_cast<float>(step) * (z - zp) + jump)) continue;
+          range_b = Eigen::Vector3d((bx - v.k.cx) * ifx, (by - v.k.cy) * ify, 1.0).norm() * zb;
+        }
+        // the ray the edge is measured against: midway along the image axis to the background
+        // pixel, expressed as that pixel's ray; the ICP takes the midpoint with this pixel's
+        const Eigen::Vector3d ray_b =
+            R * Eigen::Vector3d((x + ray_step * kDx[j] - v.k.cx) * ifx, (y + ray_step * kDy[j] - v.k.cy) * ify, 1.0);
+        band->pairs.push_back({p, eye, ray_b / ray_b.norm(), range_b});
+      }
+    }
+  }
+}
+
 void WorkpieceRegistration::Prepare(const std::vector<DepthView>& views, const Eigen::Isometry3d& X_BW, bool with_points) {
   // crop to the model's bounds in its own frame, widened by the misplacement expected
   Eigen::AlignedBox3d box = bounds_;
   box.min() -= Eigen::Vector3d::Constant(params_.max_offset);
   box.max() += Eigen::Vector3d::Constant(params_.max_offset);
   const Eigen::Isometry3d X_WB = X_BW.inverse();
-  cropped_.clear();
-  pairs_.clear();
-  const int stride = std::max(1, params_.pixel_stride);
+  // Bands of kBandRows rows of every view, band b on thread b % threads, each into its own lists,
+  // joined in band order: the same points and pairs in the same order as one thread's scan
+  constexpr int kBandRows = 32;
+  struct Job {
+    const DepthView* view;
+    int y0, y1;
+  };
+  std::vector<Job> jobs;
   for (const DepthView& v : views) {
     if (v.depth == nullptr) continue;
-    const Eigen::Isometry3d X_WC = X_WB * v.X_BC;
-    const Eigen::Matrix3d R = X_WC.linear();
-    const Eigen::Vector3d eye = X_WC.translation();
-    const int w = v.k.width, h = v.k.height;
-    const double ifx = 1.0 / v.k.fx, ify = 1.0 / v.k.fy;
-    auto valid = [](float z) { return z > 0.0f && std::isfinite(z); };
-    for (int y = 0; y < h; ++y) {
-      const float* row = v.depth + static_cast<size_t>(y) * w;
-      const double ry = (y - v.k.cy) * ify;
-      for (int x = 0; x < w; ++x) {
-        const float z = row[x];
-        if (!valid(z)) continue;
-        const Eigen::Vector3d ray((x - v.k.cx) * ifx, ry, 1.0);
-        const Eigen::Vector3d p = R * (ray * static_cast<double>(z)) + eye;
-        if (!box.contains(p)) continue;
-        if (with_points && y % stride == 0 && x % stride == 0) cropped_.push_back(p);
-        // Silhouette candidates, along each image axis from this pixel: the first valid pixel within
-        // kMaxGap + 1 that is deeper by the jump than this one and than the surface continued at
-        // its slope (the background), or none at all (nothing within range). Depth cameras leave a
-        // band of invalid pixels at a depth edge (the simulated Kinect one on each side, where the
-        // local normal is lost): the edge lies between this pixel and the first one beyond the
-        // band. The ICP keeps the pairs whose background lies behind the model's surface plane.
-        static constexpr int kDx[4] = {1, -1, 0, 0}, kDy[4] = {0, 0, 1, -1};
-        constexpr int kMaxGap = 3;
-        auto inside = [&](int px, int py) { return px >= 0 && py >= 0 && px < w && py < h; };
-        auto depth_at = [&](int px, int py) { return v.depth[static_cast<size_t>(py) * w + px]; };
-        const float jump = static_cast<float>(params_.silhouette_jump);
-        for (int j = 0; j < 4; ++j) {
-          if (!inside(x + kDx[j], y + kDy[j])) continue;
-          const float z1 = depth_at(x + kDx[j], y + kDy[j]);
-          if (valid(z1) && z1 < z + jump) continue;  // the common case: the surface goes on
-          int step = 1;
-          while (step <= kMaxGap + 1 && inside(x + step * kDx[j], y + step * kDy[j]) &&
-                 !valid(depth_at(x + step * kDx[j], y + step * kDy[j])))
-            ++step;
-          const int bx = x + step * kDx[j], by = y + step * kDy[j];
-          double range_b = std::numeric_limits<double>::infinity();
-          int ray_step = step;
-          if (step > kMaxGap + 1) {
-            ray_step = 1;  // no return beyond: the edge is next to this pixel
-          } else {
-            if (!inside(bx, by)) continue;  // the image's border, not an edge
-            const float zb = depth_at(bx, by);
-            const int px = x - kDx[j], py = y - kDy[j];
-            const float zp = inside(px, py) ? depth_at(px, py) : 0.0f;
-            if (zb < z + jump || (valid(zp) && zb < z + static_cast<float>(step) * (z - zp) + jump)) continue;
-            range_b = Eigen::Vector3d((bx - v.k.cx) * ifx, (by - v.k.cy) * ify, 1.0).norm() * zb;
-          }
-          // the ray the edge is measured against: midway along the image axis to the background
-          // pixel, expressed as that pixel's ray; the ICP takes the midpoint with this pixel's
-          const Eigen::Vector3d ray_b =
-              R * Eigen::Vector3d((x + ray_step * kDx[j] - v.k.cx) * ifx, (y + ray_step * kDy[j] - v.k.cy) * ify, 1.0);
-          pairs_.push_back({p, eye, ray_b / ray_b.norm(), range_b});
-        }
-      }
-    }
+    for (int y = 0; y < v.k.height; y += kBandRows) jobs.push_back({&v, y, std::min(v.k.height, y + kBandRows)});
   }
-  points_ = VoxelDownsample(cropped_, params_.voxel);
+  if (bands_.size() < jobs.size()) bands_.resize(jobs.size());
+  const int threads = std::max(1, std::min(params_.threads, static_cast<int>(jobs.size())));
+  auto work = [&](int k) {
+    for (size_t j = static_cast<size_t>(k); j < jobs.size(); j += static_cast<size_t>(threads)) {
+      bands_[j].points.clear();
+      bands_[j].pairs.clear();
+      ScanRows(*jobs[j].view, X_WB, box, jobs[j].y0, jobs[j].y1, with_points, &bands_[j]);
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int k = 1; k < threads; ++k) pool.emplace_back(work, k);
+  work(0);
+  for (auto& t : pool) t.join();
+  cropped_.clear();
+  pairs_.clear();
+  for (size_t j = 0; j < jobs.size(); ++j) {
+    cropped_.insert(cropped_.end(), bands_[j].points.begin(), bands_[j].points.end());
+    pairs_.insert(pairs_.end(), bands_[j].pairs.begin(), bands_[j].pairs.end());
+  }
+  voxels_.Build(cropped_, params_.voxel);  // its tables kept between calls (fresh pages cost ~5 ms here)
+  points_.assign(voxels_.means().begin(), voxels_.means().end());
   if (points_.size() > params_.max_points) {
     const size_t every = (points_.size() + params_.max_points - 1) / params_.max_points;
     size_t kept = 0;
@@ -205,12 +235,12 @@ void WorkpieceRegistration::Prepare(const std::vector<DepthView>& views, const E
 }
 
 bool WorkpieceRegistration::Silhouette(const SilhouettePair& s, const Eigen::Isometry3d& T, double surface_gate,
-                                       double gate, int32_t* hint, Eigen::Vector3d* m, Eigen::Vector3d* outward,
-                                       double* r) const {
+                                       double gate, bool reuse, int32_t* hint, Eigen::Vector3d* m,
+                                       Eigen::Vector3d* outward, double* r) const {
   const Eigen::Vector3d q = T * s.point;
-  const geometry::ClosestPoint c = surface_.Query(q, *hint);
+  const geometry::ClosestPoint c = reuse ? surface_.OnTriangle(q, *hint) : surface_.QueryBelow(q, surface_gate, *hint);
+  if (c.triangle < 0 || c.distance > surface_gate) return false;  // this pixel does not see the workpiece
   *hint = c.triangle;
-  if (c.distance > surface_gate) return false;  // this pixel does not see the workpiece
   // both rays onto the surface's plane at the workpiece pixel: the edge lies between them
   const Eigen::Vector3d eye = T * s.eye, ray_a = q - eye, ray_b = T.linear() * s.ray;
   const Eigen::Vector3d& n = c.normal;
@@ -243,7 +273,8 @@ EdgeFit WorkpieceRegistration::CheckEdges(const std::vector<DepthView>& views, c
   for (size_t i = 0; i < pairs_.size(); ++i) {
     Eigen::Vector3d m, o;
     double r;
-    if (Silhouette(pairs_[i], Eigen::Isometry3d::Identity(), 2.0 * params_.final_scale, cell_, &pair_hints_[i], &m, &o, &r))
+    if (Silhouette(pairs_[i], Eigen::Isometry3d::Identity(), 2.0 * params_.final_scale, cell_, false, &pair_hints_[i], &m,
+                   &o, &r))
       residuals.push_back({o, r});
   }
   fit.pairs = residuals.size();
@@ -328,6 +359,15 @@ RegistrationResult WorkpieceRegistration::Register(const std::vector<DepthView>&
   size_t edge_points = 0;
   Matrix6 last_H = Matrix6::Zero();
   std::vector<Accumulator> acc(static_cast<size_t>(threads));
+  // Fine iterations reuse a point's (or pair's) triangle while the estimate moved less than
+  // kReuse since its last search (one exact point-to-triangle test instead of a search): where
+  // the nearest triangle did change, that iteration's correspondence is a neighbour's plane, off
+  // by the surface's curvature over a millimetre. Every point is searched again in the first
+  // fine iteration and in the one after a small step, and only such a full iteration converges:
+  // the result is the fixed point of the exact correspondences.
+  constexpr double kReuse = 0.001;  // m
+  bool full = true;
+  pair_moved_at_.assign(pairs_.size(), 0.0f);
   for (int it = 0; it < p.max_iterations; ++it) {
     std::fill(acc.begin(), acc.end(), Accumulator{});
     // coarse to fine: while the kernel is wide, a fifth of the points (in a fixed pattern) is enough
@@ -343,10 +383,17 @@ RegistrationResult WorkpieceRegistration::Register(const std::vector<DepthView>&
       for (size_t i = static_cast<size_t>(k); i < points_.size(); i += step) {
         if (last_distance_[i] - (moved - moved_at_[i]) > gate) continue;  // still beyond the gate
         const Eigen::Vector3d q = T * points_[i];
-        const geometry::ClosestPoint c = surface_.Query(q, hints_[i]);
-        hints_[i] = c.triangle;
-        last_distance_[i] = static_cast<float>(c.distance);
-        moved_at_[i] = static_cast<float>(moved);
+        geometry::ClosestPoint c;
+        if (!full && hints_[i] >= 0 && moved - moved_at_[i] < kReuse) {
+          c = surface_.OnTriangle(q, hints_[i]);
+        } else {
+          // only a surface within the gate is of use: the search prunes beyond it
+          c = surface_.QueryBelow(q, gate, hints_[i]);
+          last_distance_[i] = static_cast<float>(c.distance);
+          moved_at_[i] = static_cast<float>(moved);
+          if (c.triangle < 0) continue;  // at least `gate` away
+          hints_[i] = c.triangle;
+        }
         if (c.distance > gate) continue;  // not the workpiece (or not yet)
         const Eigen::Vector3d& n = c.normal;
         const Eigen::Vector3d e = q - c.point;
@@ -377,7 +424,9 @@ RegistrationResult WorkpieceRegistration::Register(const std::vector<DepthView>&
       for (size_t i = static_cast<size_t>(k); i < pairs_.size(); i += static_cast<size_t>(threads)) {
         Eigen::Vector3d m, o;
         double r;
-        if (!Silhouette(pairs_[i], T, gate, gate, &pair_hints_[i], &m, &o, &r)) continue;
+        const bool reuse = !full && pair_hints_[i] >= 0 && moved - pair_moved_at_[i] < kReuse;
+        if (!reuse) pair_moved_at_[i] = static_cast<float>(moved);
+        if (!Silhouette(pairs_[i], T, gate, gate, reuse, &pair_hints_[i], &m, &o, &r)) continue;
         Vector6 J;
         J.head<3>() = m.cross(o) / length_;
         J.tail<3>() = o;
@@ -420,11 +469,16 @@ RegistrationResult WorkpieceRegistration::Register(const std::vector<DepthView>&
     edge_points = total.edge;
     result.rms_residual = std::sqrt(total.r2 / static_cast<double>(total.inliers));
     const bool small = xi.head<3>().norm() < 4e-5 && xi.tail<3>().norm() < 2e-5;  // 20 um, 0.0023 deg
-    if (!coarse && scale <= p.final_scale * 1.0001 && small) {
+    if (!coarse && full && scale <= p.final_scale * 1.0001 && small) {
       result.converged = true;
       break;
     }
-    scale = std::max(p.final_scale, 0.8 * scale);
+    // the kernel narrows once a step moves the points less than its scale: while the estimate still
+    // travels (steps at their bound, the part centimetres and degrees away) the wide kernel keeps
+    // the distant correspondences that pull it in
+    const double motion = xi.tail<3>().norm() + xi.head<3>().norm() * reach;
+    if (motion < scale) scale = std::max(p.final_scale, 0.8 * scale);
+    full = coarse || small;
   }
   // the points, moved by T, lie on the model placed at X_BW_start: the real model pose is X_BW_start T^-1
   result.X_BW = X_BW_start * T.inverse();

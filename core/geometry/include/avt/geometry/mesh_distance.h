@@ -42,6 +42,16 @@ class MeshDistance {
   // result), or -1. Allocates nothing. [rt]
   ClosestPoint Query(const Eigen::Vector3d& p_B, int32_t hint = -1) const;
 
+  // Query's answer where the surface lies strictly nearer than `bound`, else triangle = -1 and
+  // distance = bound (the point is at least that far): the search prunes everything beyond the
+  // bound, so a far point costs little. Allocates nothing. [rt]
+  ClosestPoint QueryBelow(const Eigen::Vector3d& p_B, double bound, int32_t hint = -1) const;
+
+  // The nearest point of triangle t alone (t: a `triangle` this mesh returned): for callers that
+  // know the nearest triangle cannot have changed, or accept that it may have (an iteration that
+  // reuses last iteration's correspondences). Allocates nothing. [rt]
+  ClosestPoint OnTriangle(const Eigen::Vector3d& p_B, int32_t t) const;
+
   // The paper's {d, n}: distance and unit vector from p_B towards the nearest point. When p_B is
   // on the surface (d == 0), n is minus the surface normal. [rt]
   void Measure(const Eigen::Vector3d& p_B, double* d, Eigen::Vector3d* n, int32_t* hint = nullptr) const;
@@ -64,8 +74,17 @@ class MeshDistance {
     int32_t left = -1, right = -1;  // children, or -1 for a leaf
     int32_t first = 0, count = 0;   // leaf: range in order_
   };
+  // A leaf's triangle, stored in leaf order: its vertices (the same doubles as vertices_, so
+  // every distance is bit-for-bit the brute force's), its box (a triangle farther than the bound
+  // is skipped before the exact test) and its index
+  struct Packed {
+    Eigen::AlignedBox3d box;
+    Eigen::Vector3d a, b, c;
+    int32_t index = 0;
+  };
   int32_t Build(int32_t first, int32_t count, int depth);
   void TestTriangle(int32_t t, const Eigen::Vector3d& p, ClosestPoint* best, double* best_d2) const;
+  void TestPacked(const Packed& t, const Eigen::Vector3d& p, ClosestPoint* best, double* best_d2) const;
   // the nearest-first traversal in W, from a hint and an initial bound best_d2
   void Search(const Eigen::Vector3d& p_W, int32_t hint, ClosestPoint* best, double* best_d2) const;
   ClosestPoint Finish(ClosestPoint local, const Eigen::Vector3d& p_local) const;
@@ -74,6 +93,7 @@ class MeshDistance {
   std::vector<std::array<uint32_t, 3>> triangles_;
   std::vector<Eigen::Vector3d> face_normals_;
   std::vector<int32_t> order_;  // triangle indices, grouped by leaf
+  std::vector<Packed> packed_;  // the triangles in order_'s order
   std::vector<Node> nodes_;
   int depth_ = 0;
   Eigen::Isometry3d X_BW_ = Eigen::Isometry3d::Identity();

@@ -19,6 +19,13 @@ inline void BackProject(const std::vector<float>& depth, const CameraIntrinsics&
   BackProject(depth.data(), k, X_BC, stride, points_B);
 }
 
+// floor(v) as an integer, for |v| < 2^62: the same value as static_cast<int64_t>(std::floor(v)) without
+// the library call that std::floor is on the x86-64 baseline (no SSE4.1 rounding instruction)
+inline int64_t FloorToInt(double v) {
+  const auto i = static_cast<int64_t>(v);  // toward zero
+  return i - static_cast<int64_t>(static_cast<double>(i) > v);
+}
+
 // The occupied voxels of `size` (m) of a cloud, each the mean of its points, in first-seen order
 // (deterministic), and found again by position: which cell a point of another cloud falls in.
 class VoxelGrid {

@@ -35,6 +35,7 @@
 
 #include "avt/geometry/mesh.h"
 #include "avt/geometry/mesh_distance.h"
+#include "avt/vision/cloud.h"
 #include "avt/vision/depth_camera.h"
 
 namespace avt::vision {
@@ -105,14 +106,23 @@ class WorkpieceRegistration {
   struct Segment {          // a boundary edge of the model: a, b and the outward in-plane direction
     Eigen::Vector3d a, b, outward;
   };
-  // points (with_points) and silhouette candidates of `views` in the model's frame at X_BW
+  struct Band {  // one band of rows of one view: its points and silhouette candidates
+    std::vector<Eigen::Vector3d> points;
+    std::vector<SilhouettePair> pairs;
+  };
+  // points (with_points) and silhouette candidates of `views` in the model's frame at X_BW, on
+  // params_.threads threads
   void Prepare(const std::vector<DepthView>& views, const Eigen::Isometry3d& X_BW, bool with_points);
+  // rows [y0, y1) of view v (X_WB: the model frame from B; box: the crop in the model frame)
+  void ScanRows(const DepthView& v, const Eigen::Isometry3d& X_WB, const Eigen::AlignedBox3d& box, int y0, int y1,
+                bool with_points, Band* band) const;
   // The silhouette residual of pair s with the points moved by T: the pair's edge midpoint m, the
   // outward direction o of the model's nearest boundary edge, r = the midpoint's signed distance
   // beyond it; false when its workpiece pixel lies farther than surface_gate from the model's
   // surface, or the midpoint farther than `gate` from the model's edge.
-  bool Silhouette(const SilhouettePair& s, const Eigen::Isometry3d& T, double surface_gate, double gate, int32_t* hint,
-                  Eigen::Vector3d* m, Eigen::Vector3d* outward, double* r) const;
+  // `reuse`: the workpiece pixel's nearest point on *hint alone (MeshDistance::OnTriangle).
+  bool Silhouette(const SilhouettePair& s, const Eigen::Isometry3d& T, double surface_gate, double gate, bool reuse,
+                  int32_t* hint, Eigen::Vector3d* m, Eigen::Vector3d* outward, double* r) const;
   // the nearest boundary segment to p within one grid cell, or -1
   int32_t NearestSegment(const Eigen::Vector3d& p, Eigen::Vector3d* closest) const;
 
@@ -127,8 +137,10 @@ class WorkpieceRegistration {
   Eigen::Isometry3d X_BW_start_ = Eigen::Isometry3d::Identity();
   std::vector<Eigen::Vector3d> cropped_, points_;
   std::vector<SilhouettePair> pairs_;
+  std::vector<Band> bands_;
+  VoxelGrid voxels_;
   std::vector<int32_t> hints_, pair_hints_;
-  std::vector<float> last_distance_, moved_at_;
+  std::vector<float> last_distance_, moved_at_, pair_moved_at_;
 };
 
 }  // namespace avt::vision
