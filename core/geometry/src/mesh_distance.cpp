@@ -174,19 +174,12 @@ ClosestPoint MeshDistance::Finish(ClosestPoint local, const Eigen::Vector3d& p_l
 void MeshDistance::Search(const Eigen::Vector3d& p, int32_t hint, ClosestPoint* best, double* best_d2) const {
   if (nodes_.empty()) return;
   if (hint >= 0 && static_cast<size_t>(hint) < triangles_.size()) TestTriangle(hint, p, best, best_d2);
-  // each entry keeps its box's distance, computed when it was pushed: popped, it is pruned against
-  // the bound as it stands then
-  struct Entry {
-    int32_t node;
-    double d2;
-  };
-  std::array<Entry, kMaxDepth + 2> stack;
+  std::array<int32_t, kMaxDepth + 2> stack;
   int top = 0;
-  stack[static_cast<size_t>(top++)] = {0, BoxDistance2(nodes_[0].box, p)};
+  stack[static_cast<size_t>(top++)] = 0;
   while (top > 0) {
-    const Entry entry = stack[static_cast<size_t>(--top)];
-    if (entry.d2 > *best_d2) continue;
-    const Node& node = nodes_[static_cast<size_t>(entry.node)];
+    const Node& node = nodes_[static_cast<size_t>(stack[static_cast<size_t>(--top)])];
+    if (BoxDistance2(node.box, p) > *best_d2) continue;
     if (node.left < 0) {
       for (int32_t i = node.first; i < node.first + node.count; ++i) {
         const Packed& t = packed_[static_cast<size_t>(i)];
@@ -203,8 +196,8 @@ void MeshDistance::Search(const Eigen::Vector3d& p, int32_t hint, ClosestPoint* 
     const bool left_first = dl <= dr;
     const int32_t near = left_first ? node.left : node.right, far = left_first ? node.right : node.left;
     const double d_near = left_first ? dl : dr, d_far = left_first ? dr : dl;
-    if (d_far <= *best_d2) stack[static_cast<size_t>(top++)] = {far, d_far};
-    if (d_near <= *best_d2) stack[static_cast<size_t>(top++)] = {near, d_near};
+    if (d_far <= *best_d2) stack[static_cast<size_t>(top++)] = far;
+    if (d_near <= *best_d2) stack[static_cast<size_t>(top++)] = near;
   }
 }
 

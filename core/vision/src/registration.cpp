@@ -137,12 +137,13 @@ void WorkpieceRegistration::ScanRows(const DepthView& v, const Eigen::Isometry3d
   auto valid = [](float z) { return z > 0.0f && std::isfinite(z); };
   for (int y = y0; y < y1; ++y) {
     const float* row = v.depth + static_cast<size_t>(y) * w;
-    const double ry = (y - v.k.cy) * ify;
+    // the pixel's ray in the model frame, R ((x - cx) / fx, (y - cy) / fy, 1), is linear in x
+    const Eigen::Vector3d row_ray = R * Eigen::Vector3d(-v.k.cx * ifx, (y - v.k.cy) * ify, 1.0);
+    const Eigen::Vector3d ray_dx = R.col(0) * ifx;
     for (int x = 0; x < w; ++x) {
       const float z = row[x];
       if (!valid(z)) continue;
-      const Eigen::Vector3d ray((x - v.k.cx) * ifx, ry, 1.0);
-      const Eigen::Vector3d p = R * (ray * static_cast<double>(z)) + eye;
+      const Eigen::Vector3d p = eye + static_cast<double>(z) * (row_ray + static_cast<double>(x) * ray_dx);
       if (!box.contains(p)) continue;
       if (with_points && y % stride == 0 && x % stride == 0) band->points.push_back(p);
       // Silhouette candidates, along each image axis from this pixel: the first valid pixel within
