@@ -44,17 +44,8 @@ void VoxelGrid::Build(const std::vector<Eigen::Vector3d>& points, double size) {
   counts_.clear();
   means_.reserve(points.size() / 2 + 1);
   counts_.reserve(points.size() / 2 + 1);
-  // clouds come in scan order: neighbouring points share a voxel, so the last voxel is tried first
-  uint64_t last_key = kNone;
-  uint32_t last_cell = 0;
   for (const auto& p : points) {
     const uint64_t key = Key(p);
-    if (key == last_key) {
-      means_[last_cell] += p;
-      ++counts_[last_cell];
-      continue;
-    }
-    last_key = key;
     size_t h = static_cast<size_t>((key * 0x9E3779B97F4A7C15ull) >> 17) & (capacity - 1);
     while (keys_[h] != kNone && keys_[h] != key) h = (h + 1) & (capacity - 1);
     if (keys_[h] == kNone) {
@@ -66,7 +57,6 @@ void VoxelGrid::Build(const std::vector<Eigen::Vector3d>& points, double size) {
       means_[cell_of_[h]] += p;
       ++counts_[cell_of_[h]];
     }
-    last_cell = cell_of_[h];
   }
   for (size_t i = 0; i < means_.size(); ++i) means_[i] /= static_cast<double>(counts_[i]);
 }
