@@ -1,5 +1,6 @@
 // Workpiece registration from the views of three simulated Kinect v1 (Kinect noise, an arm and
-// clutter in view), the door misplaced by up to 3 cm and 5 deg: time and error, ours and PCL's ICP
+// clutter in view), the door misplaced by up to 3 cm and 5 deg, and by 8-10 cm and 14-15 deg (the
+// wide basin, about the vertical): time and error, ours and PCL's ICP
 // and point-to-plane ICP and Open3D's point-to-plane ICP side by side on the same surface points
 // (ours after its crop, pixel stride and voxel grid, so that the comparison is about the
 // registration itself; the peers' target is the model's surface sampled every 2 mm; they get no

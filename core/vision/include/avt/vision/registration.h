@@ -17,7 +17,9 @@
 //    geometry::MeshDistance, not a sampled copy of the model) plus the silhouette residual (the
 //    midpoint's signed in-plane distance to the model's boundary), Gauss-Newton on SE(3) with
 //    Cauchy weights whose scale anneals from initial_scale (the coarse stage: it tolerates
-//    centimetres of misplacement) to final_scale (the sensor's noise), and a gate at two scales
+//    centimetres of misplacement) to final_scale (the sensor's noise), narrowing only after a step
+//    that moved the points less than the scale (so a part 10 cm / 15 deg off is pulled in while the
+//    kernel is still wide), and a gate at two scales
 //    (the arm, the clutter, the table). Correspondences run on `threads` threads.
 //
 // The result carries the RMS point-to-plane residual of the inliers, the inlier fraction, the
