@@ -76,12 +76,13 @@ MeshDistance::MeshDistance(const Mesh& mesh) {
     triangles_.push_back(t);
     face_normals_.push_back(n.normalized());
   }
-  order_.resize(triangles_.size());
-  for (size_t i = 0; i < order_.size(); ++i) order_[i] = static_cast<int32_t>(i);
+  // the triangle indices, grouped by leaf as the hierarchy is built; then the triangles in that order
+  std::vector<int32_t> order(triangles_.size());
+  for (size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int32_t>(i);
   nodes_.reserve(2 * triangles_.size() / kLeafSize + 2);
-  if (!triangles_.empty()) Build(0, static_cast<int32_t>(triangles_.size()), 1);
-  packed_.reserve(order_.size());
-  for (const int32_t t : order_) {
+  if (!triangles_.empty()) Build(&order, 0, static_cast<int32_t>(triangles_.size()), 1);
+  packed_.reserve(order.size());
+  for (const int32_t t : order) {
     const auto& tri = triangles_[static_cast<size_t>(t)];
     Packed q;
     q.a = vertices_[tri[0]];
@@ -95,13 +96,13 @@ MeshDistance::MeshDistance(const Mesh& mesh) {
   }
 }
 
-int32_t MeshDistance::Build(int32_t first, int32_t count, int depth) {
+int32_t MeshDistance::Build(std::vector<int32_t>* order, int32_t first, int32_t count, int depth) {
   depth_ = std::max(depth_, depth);
   const auto index = static_cast<int32_t>(nodes_.size());
   nodes_.emplace_back();
   Eigen::AlignedBox3d box, centroids;
   for (int32_t i = first; i < first + count; ++i) {
-    const auto& t = triangles_[static_cast<size_t>(order_[static_cast<size_t>(i)])];
+    const auto& t = triangles_[static_cast<size_t>((*order)[static_cast<size_t>(i)])];
     for (uint32_t v : t) box.extend(vertices_[v]);
     centroids.extend((vertices_[t[0]] + vertices_[t[1]] + vertices_[t[2]]) / 3.0);
   }
@@ -119,10 +120,10 @@ int32_t MeshDistance::Build(int32_t first, int32_t count, int depth) {
     const auto& tri = triangles_[static_cast<size_t>(t)];
     return vertices_[tri[0]][axis] + vertices_[tri[1]][axis] + vertices_[tri[2]][axis];
   };
-  std::nth_element(order_.begin() + first, order_.begin() + first + half, order_.begin() + first + count,
+  std::nth_element(order->begin() + first, order->begin() + first + half, order->begin() + first + count,
                    [&](int32_t a, int32_t b) { return centroid(a) < centroid(b) || (centroid(a) == centroid(b) && a < b); });
-  const int32_t left = Build(first, half, depth + 1);
-  const int32_t right = Build(first + half, count - half, depth + 1);
+  const int32_t left = Build(order, first, half, depth + 1);
+  const int32_t right = Build(order, first + half, count - half, depth + 1);
   nodes_[static_cast<size_t>(index)].left = left;
   nodes_[static_cast<size_t>(index)].right = right;
   return index;
@@ -135,27 +136,25 @@ void MeshDistance::SetPose(const Eigen::Isometry3d& X_BW) {
 
 void MeshDistance::TestTriangle(int32_t t, const Eigen::Vector3d& p, ClosestPoint* best, double* best_d2) const {
   const auto& tri = triangles_[static_cast<size_t>(t)];
-  Packed q;
-  q.a = vertices_[tri[0]];
-  q.b = vertices_[tri[1]];
-  q.c = vertices_[tri[2]];
-  q.index = t;
-  TestPacked(q, p, best, best_d2);
+  TestTriangle(vertices_[tri[0]], vertices_[tri[1]], vertices_[tri[2]], t, p, best, best_d2);
 }
 
-inline __attribute__((always_inline)) void MeshDistance::TestPacked(const Packed& t, const Eigen::Vector3d& p, ClosestPoint* best, double* best_d2) const {
+inline __attribute__((always_inline)) void MeshDistance::TestTriangle(const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                                                                      const Eigen::Vector3d& c, int32_t t,
+                                                                      const Eigen::Vector3d& p, ClosestPoint* best,
+                                                                      double* best_d2) const {
   Eigen::Vector3d bary;
-  const Eigen::Vector3d c = ClosestOnTriangle(p, t.a, t.b, t.c, &bary);
-  const double d2 = (c - p).squaredNorm();
+  const Eigen::Vector3d q = ClosestOnTriangle(p, a, b, c, &bary);
+  const double d2 = (q - p).squaredNorm();
   // ties (a point equidistant from two triangles) go to the lower index: the same as brute force
-  if (d2 < *best_d2 || (d2 == *best_d2 && t.index < best->triangle)) {
+  if (d2 < *best_d2 || (d2 == *best_d2 && t < best->triangle)) {
     *best_d2 = d2;
-    best->point = c;
-    best->triangle = t.index;
+    best->point = q;
+    best->triangle = t;
     if (normals_.empty()) {
-      best->normal = face_normals_[static_cast<size_t>(t.index)];
+      best->normal = face_normals_[static_cast<size_t>(t)];
     } else {
-      const auto& tri = triangles_[static_cast<size_t>(t.index)];
+      const auto& tri = triangles_[static_cast<size_t>(t)];
       best->normal = bary[0] * normals_[tri[0]] + bary[1] * normals_[tri[1]] + bary[2] * normals_[tri[2]];
     }
   }
@@ -186,7 +185,7 @@ void MeshDistance::Search(const Eigen::Vector3d& p, int32_t hint, ClosestPoint* 
         // the hint was tested first (again: the same distance, not taken); a triangle whose box
         // lies beyond the bound cannot be nearer (the same test as a node's)
         if (t.index == hint || BoxDistance2(t.box, p) > *best_d2) continue;
-        TestPacked(t, p, best, best_d2);
+        TestTriangle(t.a, t.b, t.c, t.index, p, best, best_d2);
       }
       continue;
     }

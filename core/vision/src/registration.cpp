@@ -225,8 +225,7 @@ void WorkpieceRegistration::Prepare(const std::vector<DepthView>& views, const E
     cropped_.insert(cropped_.end(), bands_[j].points.begin(), bands_[j].points.end());
     pairs_.insert(pairs_.end(), bands_[j].pairs.begin(), bands_[j].pairs.end());
   }
-  voxels_.Build(cropped_, params_.voxel);  // its tables kept between calls (fresh pages cost ~5 ms here)
-  points_.assign(voxels_.means().begin(), voxels_.means().end());
+  points_ = VoxelDownsample(cropped_, params_.voxel);
   if (points_.size() > params_.max_points) {
     const size_t every = (points_.size() + params_.max_points - 1) / params_.max_points;
     size_t kept = 0;
@@ -379,13 +378,15 @@ RegistrationResult WorkpieceRegistration::Register(const std::vector<DepthView>&
     // the neighbour lies behind the surface needs the surface's plane where it really is
     const bool fine_silhouette = silhouette && !coarse;
     auto cauchy = [scale](double d) { return 1.0 / (1.0 + (d / scale) * (d / scale)); };
+    // a correspondence last searched when the estimate had moved `searched_at`
+    auto reusable = [&](int32_t hint, float searched_at) { return !full && hint >= 0 && moved - searched_at < kReuse; };
     auto work = [&](int k) {
       Accumulator& a = acc[static_cast<size_t>(k)];
       for (size_t i = static_cast<size_t>(k); i < points_.size(); i += step) {
         if (last_distance_[i] - (moved - moved_at_[i]) > gate) continue;  // still beyond the gate
         const Eigen::Vector3d q = T * points_[i];
         geometry::ClosestPoint c;
-        if (!full && hints_[i] >= 0 && moved - moved_at_[i] < kReuse) {
+        if (reusable(hints_[i], moved_at_[i])) {
           c = surface_.OnTriangle(q, hints_[i]);
         } else {
           // only a surface within the gate is of use: the search prunes beyond it
@@ -425,7 +426,7 @@ RegistrationResult WorkpieceRegistration::Register(const std::vector<DepthView>&
       for (size_t i = static_cast<size_t>(k); i < pairs_.size(); i += static_cast<size_t>(threads)) {
         Eigen::Vector3d m, o;
         double r;
-        const bool reuse = !full && pair_hints_[i] >= 0 && moved - pair_moved_at_[i] < kReuse;
+        const bool reuse = reusable(pair_hints_[i], pair_moved_at_[i]);
         if (!reuse) pair_moved_at_[i] = static_cast<float>(moved);
         if (!Silhouette(pairs_[i], T, gate, gate, reuse, &pair_hints_[i], &m, &o, &r)) continue;
         Vector6 J;

@@ -72,7 +72,7 @@ class MeshDistance {
   struct Node {
     Eigen::AlignedBox3d box;
     int32_t left = -1, right = -1;  // children, or -1 for a leaf
-    int32_t first = 0, count = 0;   // leaf: range in order_
+    int32_t first = 0, count = 0;   // leaf: range in packed_
   };
   // A leaf's triangle, stored in leaf order: its vertices (the same doubles as vertices_, so
   // every distance is bit-for-bit the brute force's), its box (a triangle farther than the bound
@@ -82,9 +82,12 @@ class MeshDistance {
     Eigen::Vector3d a, b, c;
     int32_t index = 0;
   };
-  int32_t Build(int32_t first, int32_t count, int depth);
+  // the hierarchy over order[first, first + count), which it groups by leaf
+  int32_t Build(std::vector<int32_t>* order, int32_t first, int32_t count, int depth);
+  // triangle t (its vertices a, b, c) against the best so far
   void TestTriangle(int32_t t, const Eigen::Vector3d& p, ClosestPoint* best, double* best_d2) const;
-  void TestPacked(const Packed& t, const Eigen::Vector3d& p, ClosestPoint* best, double* best_d2) const;
+  void TestTriangle(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c, int32_t t,
+                    const Eigen::Vector3d& p, ClosestPoint* best, double* best_d2) const;
   // the nearest-first traversal in W, from a hint and an initial bound best_d2
   void Search(const Eigen::Vector3d& p_W, int32_t hint, ClosestPoint* best, double* best_d2) const;
   ClosestPoint Finish(ClosestPoint local, const Eigen::Vector3d& p_local) const;
@@ -92,8 +95,7 @@ class MeshDistance {
   std::vector<Eigen::Vector3d> vertices_, normals_;
   std::vector<std::array<uint32_t, 3>> triangles_;
   std::vector<Eigen::Vector3d> face_normals_;
-  std::vector<int32_t> order_;  // triangle indices, grouped by leaf
-  std::vector<Packed> packed_;  // the triangles in order_'s order
+  std::vector<Packed> packed_;  // the triangles, grouped by leaf
   std::vector<Node> nodes_;
   int depth_ = 0;
   Eigen::Isometry3d X_BW_ = Eigen::Isometry3d::Identity();

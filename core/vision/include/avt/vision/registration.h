@@ -37,7 +37,6 @@
 
 #include "avt/geometry/mesh.h"
 #include "avt/geometry/mesh_distance.h"
-#include "avt/vision/cloud.h"
 #include "avt/vision/depth_camera.h"
 
 namespace avt::vision {
@@ -140,7 +139,6 @@ class WorkpieceRegistration {
   std::vector<Eigen::Vector3d> cropped_, points_;
   std::vector<SilhouettePair> pairs_;
   std::vector<Band> bands_;
-  VoxelGrid voxels_;
   std::vector<int32_t> hints_, pair_hints_;
   std::vector<float> last_distance_, moved_at_, pair_moved_at_;
 };
