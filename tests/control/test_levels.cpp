@@ -162,3 +162,136 @@ TEST_CASE("each level alone: with the others satisfied it drives its own error")
     CHECK(along_n == doctest::Approx(-params.u2 / params.K2).epsilon(1e-6));
   }
 }
+
+namespace {
+
+// Eqs. (5)-(6) with the damped pseudoinverse of fix (e), written densely: an SVD of every A_i N_i,
+// each singular value s kept as 1 / s at or above eps, and below it damped with lambda^2 =
+// lambda_max^2 (1 - (s / eps)^2) or, with lambda_max = 0 (paper_exact), dropped.
+Eigen::MatrixXd DampedPinv(const Eigen::MatrixXd& A, double eps, double lambda_max) {
+  Eigen::JacobiSVD<Eigen::MatrixXd> svd(A, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  Eigen::MatrixXd pinv = Eigen::MatrixXd::Zero(A.cols(), A.rows());
+  for (int i = 0; i < svd.singularValues().size(); ++i) {
+    const double s = svd.singularValues()[i];
+    double lambda2 = 0.0;
+    if (s < eps) {
+      if (lambda_max <= 0.0) continue;
+      lambda2 = lambda_max * lambda_max * (1.0 - s * s / (eps * eps));
+    }
+    pinv += svd.matrixV().col(i) * (s / (s * s + lambda2)) * svd.matrixU().col(i).transpose();
+  }
+  return pinv;
+}
+
+struct DenseStack {
+  Eigen::VectorXd x;
+  Eigen::MatrixXd P;
+  double eps, lambda;
+  DenseStack(int n, double eps_in, double lambda_in)
+      : x(Eigen::VectorXd::Zero(n)), P(Eigen::MatrixXd::Identity(n, n)), eps(eps_in), lambda(lambda_in) {}
+  void Level(const Eigen::MatrixXd& A, const Eigen::VectorXd& b) {
+    const Eigen::MatrixXd AP = A * P;
+    const Eigen::MatrixXd pinv = DampedPinv(AP, eps, lambda);
+    x += pinv * (b - A * x);
+    P -= P * pinv * AP;
+  }
+};
+
+// The stack of one period recomputed from the terms the controller reports, the levels in Table 1's
+// order and, in the robust mode, the yaw level and the null-space damping below them.
+void CheckStackAgainstDense(const TaskPriorityController& controller, const ControllerInput& in,
+                            const ControllerOutput& out, double* worst) {
+  const auto& p = controller.params();
+  const bool robust = p.mode == Mode::kRobust;
+  const auto& t = out.terms;
+  const int n = static_cast<int>(in.q.size());
+  DenseStack stack(n, p.pinv_epsilon, robust ? p.pinv_damping : 0.0);
+  stack.Level(t.A1, t.b1);
+  const Eigen::VectorXd x1 = stack.x;
+  stack.Level(t.A2, Eigen::VectorXd::Constant(1, t.b2));  // A2 = 0 when Level 2 is inactive
+  const Eigen::VectorXd x2 = stack.x;
+  stack.Level(t.A3, t.b3);
+  const Eigen::VectorXd x3 = stack.x;
+  if (robust) {
+    stack.Level(t.A4, Eigen::VectorXd::Constant(1, t.b4));  // A4 = 0 without hold_yaw
+    Eigen::VectorXd b = -p.null_space_damping * in.q_dot;
+    if (n > 6) {
+      // towards mid-range; a joint without limits (continuous) towards 0
+      const JointVector lo = controller.chain().lower_limits(), hi = controller.chain().upper_limits();
+      for (int i = 0; i < n; ++i) {
+        const double mid = std::isfinite(lo[i]) ? 0.5 * (lo[i] + hi[i]) : 0.0;
+        b[i] += p.null_space_centering * (mid - in.q[i]);
+      }
+    }
+    stack.x += stack.P * (b - stack.x);
+  }
+  const double scale = 1.0 + stack.x.norm();
+  for (const double difference : {(out.x_level[0] - x1).norm(), (out.x_level[1] - x2).norm(),
+                                  (out.x_level[2] - x3).norm(), (out.q_ddot_c - stack.x).norm()}) {
+    // a NaN counts as the worst difference (std::max would pass it over)
+    *worst = std::isfinite(difference) ? std::max(*worst, difference / scale) : INFINITY;
+  }
+}
+
+}  // namespace
+
+TEST_CASE("both modes, 6 and 7 joints, near singularities: the stack is the damped recursion of Eqs. (5)-(6)") {
+  const auto kr6 = avt::test::Kr6Chain();
+  const auto arm7 = avt::kinematics::Chain::FromUrdfFile(
+      avt::test::TestDataDir() / "kinematics/data/seven_dof.urdf", "world", "tool", 7);
+  std::mt19937 rng(avt::test::Seed());
+  std::normal_distribution<double> g;
+  std::uniform_real_distribution<double> distance(0.0005, 0.03);
+  for (const Mode mode : {Mode::kRobust, Mode::kPaperExact}) {
+    for (const auto* chain : {&kr6, &arm7}) {
+      // the KR6 at its working pose and with its wrist stretched (q5 = 0: the singular wrist,
+      // where the damping acts); the 7-joint arm at a bent pose
+      const int n = chain->num_joints();
+      std::vector<JointVector> poses;
+      if (n == 6) {
+        poses.push_back(Home());
+        JointVector wrist = Home();
+        wrist[4] = 0.0;
+        poses.push_back(wrist);
+      } else {
+        JointVector q(7);
+        q << 0.2, 0.5, 0.1, 1.2, -0.3, 1.4, 0.2;
+        poses.push_back(q);
+      }
+      for (const JointVector& pose : poses) {
+        CAPTURE(n);
+        CAPTURE(static_cast<int>(mode));
+        CAPTURE(pose.transpose());
+        ControllerParams params;
+        params.mode = mode;
+        params.enforce_limits = false;  // the limits layer rescales x; this compares the stack alone
+        TaskPriorityController controller(*chain, params);
+        controller.Reset(pose, JointVector::Zero(n));
+        double worst = 0.0;
+        int active = 0, steps = 0;
+        for (int k = 0; k < 400; ++k) {
+          JointVector q = pose, q_dot(n);
+          for (int i = 0; i < n; ++i) {
+            q[i] += 0.03 * g(rng);
+            q_dot[i] = 0.1 * g(rng);
+          }
+          const auto X = chain->ForwardKinematics(q);
+          const Eigen::Vector3d p_ref = X.translation() + 0.01 * Eigen::Vector3d(g(rng), g(rng), g(rng));
+          const Eigen::Vector3d normal = X.linear().col(2) + 0.05 * Eigen::Vector3d(g(rng), g(rng), g(rng));
+          ControllerInput in = Input(q, q_dot, p_ref, distance(rng), normal, 0.01 * k);
+          ControllerOutput out;
+          if (!controller.Step(in, &out)) continue;  // a pitch singularity: the hold is tested elsewhere
+          ++steps;
+          active += out.terms.approach_active ? 1 : 0;
+          CheckStackAgainstDense(controller, in, out, &worst);
+        }
+        CHECK(steps > 300);
+        CHECK(active > 50);           // Level 2 active in part of the periods ...
+        CHECK(active < steps - 50);   // ... and inactive in part
+        CHECK(worst < 1e-9);
+        MESSAGE("mode ", static_cast<int>(mode), ", ", n, " joints: worst relative difference ", worst, ", Level 2 active in ",
+                active, " of ", steps);
+      }
+    }
+  }
+}
