@@ -91,6 +91,19 @@ bool InverseIfConditioned(const Eigen::Matrix<double, M, M>& G, double min_eigen
   }
 }
 
+// The rows of T: two unit vectors that with n / |n| form an orthonormal basis (the branch-free
+// construction of Duff et al., "Building an Orthonormal Basis, Revisited", JCGT 6(1), 2017).
+Eigen::Matrix<double, 2, 3> PlaneBasis(const Eigen::Vector3d& n) {
+  const Eigen::Vector3d u = n.normalized();
+  const double sign = std::copysign(1.0, u.z());
+  const double a = -1.0 / (sign + u.z());
+  const double b = u.x() * u.y() * a;
+  Eigen::Matrix<double, 2, 3> T;
+  T << 1.0 + sign * u.x() * u.x() * a, sign * b, -sign * u.x(),
+       b, sign + u.y() * u.y() * a, -u.y();
+  return T;
+}
+
 // One priority level on fixed-size matrices: x += (A P)^+ (b - A x); P = P (I - (A P)^+ (A P)),
 // where P is the null-space projector of the levels above (N_i of Eq. (6)).
 //
@@ -212,10 +225,28 @@ void TaskPriorityController::SolveStack(const StackInputs& s, const ControllerIn
 
   // LC22-LC24: levels 2 and 3 (an inactive level 2 has A2 = 0 and changes nothing)
   if (!level3_done) {
-    if (t.approach_active) stack.template Level<1>(t.A2, Eigen::Matrix<double, 1, 1>(t.b2), P.pinv_epsilon, s.lambda);
+    bool level2_exact = false;
+    if (t.approach_active) {
+      const auto level2 = stack.template Solve<1>(t.A2, Eigen::Matrix<double, 1, 1>(t.b2), P.pinv_epsilon, s.lambda);
+      stack.template Project<1>(level2);
+      level2_exact = level2.undamped;
+    }
     out->x_level[1] = stack.x;
-    const auto level3 = stack.template Solve<3>(t.A3, t.b3, P.pinv_epsilon, s.lambda);
-    if (levels_below_3) stack.template Project<3>(level3);
+    if (level2_exact) {
+      // Level 2's row K2 n^T J_v is n^T times Level 3's A3 = J_v, and a single row solved without
+      // damping leaves A2 P = 0 (whatever the levels above): n^T A3 P = 0, A3 P has rank 2 at most
+      // and its 3 x 3 G = (A3 P)(A3 P)^T is singular by construction. With T the 2 x 3 orthonormal
+      // basis of the plane normal to n, [T; n^T] A3 P = [T A3 P; 0], so (A3 P)^+ = (T A3 P)^+ T
+      // exactly, with the same nonzero singular values and so the same damping: Level 3 is solved
+      // as the two rows T A3, T b3 (a 2 x 2 inverse where the 3 x 3 case needed an eigen
+      // decomposition, and an undamped level keeps P a projector for the levels below).
+      const Eigen::Matrix<double, 2, 3> T = PlaneBasis(s.n);
+      const auto level3 = stack.template Solve<2>(T * J_v, T * t.b3, P.pinv_epsilon, s.lambda);
+      if (levels_below_3) stack.template Project<2>(level3);
+    } else {
+      const auto level3 = stack.template Solve<3>(t.A3, t.b3, P.pinv_epsilon, s.lambda);
+      if (levels_below_3) stack.template Project<3>(level3);
+    }
   }
   out->x_level[2] = stack.x;
   if (robust && P.hold_yaw) {  // fix (c)
