@@ -47,12 +47,6 @@ double InverseWeight(double s2, double eps, double lambda_max) {
   return s2 + lambda2 > 1e-300 ? 1.0 / (s2 + lambda2) : 0.0;
 }
 
-// The highest speed from which a joint can still stop within `distance` at deceleration `a`,
-// when it first moves one period at that speed.
-double BrakingSpeed(double distance, double a, double Ts) {
-  if (!(distance > 0.0)) return 0.0;
-  return -a * Ts + std::sqrt(a * a * Ts * Ts + 2.0 * a * distance);
-}
 
 
 // The inverse of a symmetric positive definite M x M matrix (M = 2, 3) in closed form, when each
@@ -192,11 +186,14 @@ void TaskPriorityController::SolveStack(const StackInputs& s, const ControllerIn
   const ControllerParams& P = params_;
   const bool robust = P.mode == Mode::kRobust;
   LevelTerms& t = *s.terms;
-  const auto& J_v = *s.J_v;
+  // the analytic Jacobian as a 6 x N matrix: every level's rows are fixed-size blocks of it (the
+  // terms' copies in LevelTerms are for tests and logs)
+  const Eigen::Map<const Eigen::Matrix<double, 6, N>> J(kin_.J.data(), 6, n_);
+  const auto J_v = J.template topRows<3>();
   // the yaw and null-space levels use the projector Level 3 leaves; Table 1 ends with Level 3
   const bool levels_below_3 = robust && (P.hold_yaw || P.damp_null_space);
   PriorityStack<N> stack(n_);
-  stack.template Level<2>(t.A1, t.b1, P.pinv_epsilon, s.lambda);  // LC20-LC21
+  stack.template Level<2>(J.template middleRows<2>(3), t.b1, P.pinv_epsilon, s.lambda);  // LC20-LC21
   out->x_level[0] = stack.x;
 
   // LC16-LC17: Level 2, Eq. (15)
@@ -204,7 +201,7 @@ void TaskPriorityController::SolveStack(const StackInputs& s, const ControllerIn
   if (s.reaching_law && !t.approach_active) {
     // fix (g), one period ahead: would levels 1 and 3 push phi_d above zero by the next period?
     PriorityStack<N> free = stack;
-    const auto level3 = free.template Solve<3>(t.A3, t.b3, P.pinv_epsilon, s.lambda);
+    const auto level3 = free.template Solve<3>(J_v, t.b3, P.pinv_epsilon, s.lambda);
     const double phi_dot = s.n_Jv_qdot + P.K2 * s.n.dot(J_v * free.x + s.bias.template head<3>());
     t.approach_active = t.phi_d + s.Ts * phi_dot > 0.0;
     if (!t.approach_active) {  // level 2 stays inactive: that is the solution of levels 1-3
@@ -215,7 +212,9 @@ void TaskPriorityController::SolveStack(const StackInputs& s, const ControllerIn
     }
   }
   const double pos_phi = t.approach_active ? 1.0 : 0.0;
-  t.A2 = P.K2 * pos_phi * s.n.transpose() * J_v;
+  const Eigen::Matrix<double, 1, N, Eigen::RowMajor, 1, PriorityStack<N>::kMax> A2 =
+      P.K2 * pos_phi * s.n.transpose() * J_v;
+  t.A2 = A2;
   if (s.reaching_law) {
     // phi_d_dot = -min(u2, phi_d / Ts): never more than u2, and no overshoot past phi_d = 0
     t.b2 = -pos_phi * (std::min(P.u2, t.phi_d / s.Ts) + s.n_Jv_qdot) - P.K2 * pos_phi * s.n.dot(s.bias.template head<3>());
@@ -227,7 +226,7 @@ void TaskPriorityController::SolveStack(const StackInputs& s, const ControllerIn
   if (!level3_done) {
     bool level2_exact = false;
     if (t.approach_active) {
-      const auto level2 = stack.template Solve<1>(t.A2, Eigen::Matrix<double, 1, 1>(t.b2), P.pinv_epsilon, s.lambda);
+      const auto level2 = stack.template Solve<1>(A2, Eigen::Matrix<double, 1, 1>(t.b2), P.pinv_epsilon, s.lambda);
       stack.template Project<1>(level2);
       level2_exact = level2.undamped;
     }
@@ -244,7 +243,7 @@ void TaskPriorityController::SolveStack(const StackInputs& s, const ControllerIn
       const auto level3 = stack.template Solve<2>(T * J_v, T * t.b3, P.pinv_epsilon, s.lambda);
       if (levels_below_3) stack.template Project<2>(level3);
     } else {
-      const auto level3 = stack.template Solve<3>(t.A3, t.b3, P.pinv_epsilon, s.lambda);
+      const auto level3 = stack.template Solve<3>(J_v, t.b3, P.pinv_epsilon, s.lambda);
       if (levels_below_3) stack.template Project<3>(level3);
     }
   }
@@ -252,7 +251,7 @@ void TaskPriorityController::SolveStack(const StackInputs& s, const ControllerIn
   if (robust && P.hold_yaw) {  // fix (c)
     t.A4 = kin_.J.row(5);
     t.b4 = P.Kp_yaw * Wrap(yaw_hold_ - kin_.p[5]) - P.Kd_yaw * kin_.p_dot[5] - s.bias[5];
-    stack.template Level<1>(t.A4, Eigen::Matrix<double, 1, 1>(t.b4), P.pinv_epsilon, s.lambda);
+    stack.template Level<1>(J.template row(5), Eigen::Matrix<double, 1, 1>(t.b4), P.pinv_epsilon, s.lambda);
   } else {
     t.A4.resize(1, n_);
     t.A4.setZero();
@@ -316,6 +315,7 @@ TaskPriorityController::TaskPriorityController(const kinematics::Chain& chain, c
   }
   q_c_ = JointVector::Zero(n_);
   q_dot_c_ = JointVector::Zero(n_);
+  inv_Ts_ = 1.0 / p.Ts;
 }
 
 Eigen::Vector2d TaskPriorityController::OrientationOfVector(const Eigen::Vector3d& n, double yaw) {
@@ -369,7 +369,7 @@ bool TaskPriorityController::Hold(HoldReason reason, ControllerOutput* out) {
   out->hold_reason = reason;
   JointVector x(n_);
   for (int i = 0; i < n_; ++i) {
-    x[i] = std::clamp(-q_dot_c_[i] / params_.Ts, -accel_limits_[i], accel_limits_[i]);
+    x[i] = std::clamp(-q_dot_c_[i] * inv_Ts_, -accel_limits_[i], accel_limits_[i]);
   }
   for (auto& level : out->x_level) level = x;
   ApplyLimitsAndIntegrate(x, out);
@@ -379,63 +379,79 @@ bool TaskPriorityController::Hold(HoldReason reason, ControllerOutput* out) {
   return false;
 }
 
-void TaskPriorityController::ApplyLimitsAndIntegrate(JointVector x, ControllerOutput* out) {
-  const double Ts = params_.Ts;
-  out->limited = false;
-  // each joint's band of accelerations this period: its acceleration limit, its velocity limit,
-  // and the speed from which it can still brake before its position limit
-  std::array<double, kinematics::kMaxJoints> x_lo{}, x_hi{};
-  bool zero_allowed = true;  // every band holds 0: the solution can be scaled down as a whole
-  for (int i = 0; i < n_; ++i) {
-    if (!std::isfinite(x[i])) x[i] = -q_dot_c_[i] / Ts;  // never integrate a NaN
-    if (!params_.enforce_limits) continue;
-    const auto k = static_cast<size_t>(i);
-    const double a = accel_limits_[i];
-    // farther than brake_distance_ from a limit the braking speed exceeds the velocity limit
-    // (BrakingSpeed(d) > v  <=>  d > v^2 / (2a) + v Ts): the square root only near a limit
-    const double v = velocity_limits_[i];
-    const double to_upper = upper_[i] - q_c_[i], to_lower = q_c_[i] - lower_[i];
-    const double v_hi = to_upper > brake_distance_[i] ? v : std::min(v, BrakingSpeed(to_upper, a, Ts));
-    const double v_lo = to_lower > brake_distance_[i] ? -v : std::max(-v, -BrakingSpeed(to_lower, a, Ts));
-    x_hi[k] = std::min(a, (v_hi - q_dot_c_[i]) / Ts);
-    x_lo[k] = std::max(-a, (v_lo - q_dot_c_[i]) / Ts);
-    if (x_lo[k] > x_hi[k]) {  // cannot reach the allowed band in one period: brake as hard as allowed
-      x_lo[k] = x_hi[k] = q_dot_c_[i] > v_hi ? -a : a;
-    }
-    zero_allowed = zero_allowed && x_lo[k] <= 0.0 && x_hi[k] >= 0.0;
+void TaskPriorityController::ApplyLimitsAndIntegrate(const JointVector& x, ControllerOutput* out) {
+  switch (n_) {
+    case 6: return LimitAndIntegrate<6>(x, out);
+    case 7: return LimitAndIntegrate<7>(x, out);
+    default: return LimitAndIntegrate<Eigen::Dynamic>(x, out);
   }
-  if (params_.enforce_limits && zero_allowed) {
+}
+
+// Joint by joint as whole-vector operations (selects instead of branches: the bands differ from
+// joint to joint and from period to period, and branches on them mispredict; measured with perf,
+// the branchy loop was the step's most expensive function on the bench's inputs).
+template <int N>
+void TaskPriorityController::LimitAndIntegrate(const JointVector& x_in, ControllerOutput* out) {
+  using Array = Eigen::Array<double, N, 1, 0, N == Eigen::Dynamic ? kMaxJoints : N, 1>;
+  using Map = Eigen::Map<const Array>;
+  const double Ts = params_.Ts, inv_Ts = inv_Ts_;
+  const Map q(q_c_.data(), n_), q_dot(q_dot_c_.data(), n_);
+  out->limited = false;
+  // never integrate a NaN: a joint without a finite acceleration brakes in one period
+  Array x = x_in.array().isFinite().select(x_in.array(), -q_dot * inv_Ts);
+  if (params_.enforce_limits) {
+    const Map a(accel_limits_.data(), n_), v(velocity_limits_.data(), n_), lower(lower_.data(), n_),
+        upper(upper_.data(), n_), brake_distance(brake_distance_.data(), n_);
+    // each joint's band of accelerations this period: its acceleration limit, its velocity limit,
+    // and the braking speed, the highest from which it can still stop within the distance d to its
+    // position limit at deceleration a when it first moves one period at that speed:
+    // sqrt(a^2 Ts^2 + 2 a d) - a Ts (0 at or past the limit). Farther than brake_distance_ from a
+    // limit the braking speed exceeds the velocity limit (braking(d) > v <=> d > v^2 / (2a) + v Ts).
+    const Array to_upper = upper - q, to_lower = q - lower;
+    const Array aTs = a * Ts;
+    auto braking = [&](const Array& d) { return (aTs * aTs + 2.0 * a * d.max(0.0)).sqrt() - aTs; };
+    const Array v_hi = (to_upper > brake_distance).select(v, braking(to_upper).min(v));
+    const Array v_lo = (to_lower > brake_distance).select(-v, (-braking(to_lower)).max(-v));
+    Array hi = ((v_hi - q_dot) * inv_Ts).min(a);
+    Array lo = ((v_lo - q_dot) * inv_Ts).max(-a);
+    // a joint that cannot reach its band in one period brakes as hard as allowed
+    const auto stuck = lo > hi;
+    const Array brake = (q_dot > v_hi).select(-a, a);
+    hi = stuck.select(brake, hi);
+    lo = stuck.select(brake, lo);
     // A solution outside some joint's band is scaled down as a whole, not clipped joint by joint:
     // clipping one joint changes the direction of the motion, and with it what the levels above
     // Level 3 guaranteed (measured: a 7R arm with 2.1 rad/s joints pressed to 1.18 mm of the
-    // door, under eps_d = 2 mm, when its wrist saturated on the door's concave line; scaled: 2.02 mm)
-    double scale = 1.0;
-    for (int i = 0; i < n_; ++i) {
-      const auto k = static_cast<size_t>(i);
-      if (x[i] > x_hi[k]) scale = std::min(scale, x_hi[k] / x[i]);
-      if (x[i] < x_lo[k]) scale = std::min(scale, x_lo[k] / x[i]);
+    // door, under eps_d = 2 mm, when its wrist saturated on the door's concave line; scaled: 2.02
+    // mm). That needs every band to hold 0; the scale is the largest that brings each joint in.
+    const bool zero_allowed = ((lo <= 0.0) && (hi >= 0.0)).all();
+    Array clamped = x.max(lo).min(hi);
+    if (zero_allowed) {
+      const double scale = (clamped == x).select(Array::Ones(n_), clamped / x).minCoeff();
+      if (scale < 1.0) {
+        x *= scale;
+        out->limited = true;
+        clamped = x.max(lo).min(hi);
+      }
     }
-    if (scale < 1.0) {
-      x *= scale;
+    // the band itself (a joint that must brake: clipped, as before)
+    if (((clamped - x).abs() > 1e-12).any()) out->limited = true;
+    x = clamped;
+  }
+  Eigen::Map<Array> q_c(q_c_.data(), n_), q_dot_c(q_dot_c_.data(), n_);
+  q_dot_c += x * Ts;    // LC25
+  q_c += q_dot_c * Ts;  // LC26
+  if (params_.enforce_limits) {
+    // last resort; the braking speed prevents it
+    const Map lower(lower_.data(), n_), upper(upper_.data(), n_);
+    const auto outside = (q_c > upper) || (q_c < lower);
+    if (outside.any()) {
+      q_dot_c = outside.select(Array::Zero(n_), q_dot_c);
+      q_c = q_c.max(lower).min(upper);
       out->limited = true;
     }
   }
-  for (int i = 0; i < n_; ++i) {
-    if (params_.enforce_limits) {  // the band itself (a joint that must brake: clipped, as before)
-      const auto k = static_cast<size_t>(i);
-      const double clamped = std::clamp(x[i], x_lo[k], x_hi[k]);
-      if (std::abs(clamped - x[i]) > 1e-12) out->limited = true;
-      x[i] = clamped;
-    }
-    q_dot_c_[i] += x[i] * Ts;             // LC25
-    q_c_[i] += q_dot_c_[i] * Ts;          // LC26
-    if (params_.enforce_limits && (q_c_[i] > upper_[i] || q_c_[i] < lower_[i])) {
-      q_c_[i] = std::clamp(q_c_[i], lower_[i], upper_[i]);  // last resort; BrakingSpeed prevents it
-      q_dot_c_[i] = 0.0;
-      out->limited = true;
-    }
-  }
-  out->q_ddot_c = x;
+  out->q_ddot_c = x.matrix();
   out->q_c = q_c_;
   out->q_dot_c = q_dot_c_;
 }
@@ -537,9 +553,8 @@ bool TaskPriorityController::Step(const ControllerInput& in, ControllerOutput* o
 
   const double lambda = robust ? P.pinv_damping : 0.0;
   const bool reaching_law = robust && P.approach_reaching_law;
-  const Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, kMaxJoints> J_v_fixed = J_v;
   // LC20-LC24 and the robust levels below them, with fixed-size matrices for 6 and 7 joints
-  StackInputs stack{&t, &J_v_fixed, bias, n_Jv_qdot, in.n, lambda, reaching_law, Ts};
+  StackInputs stack{&t, bias, n_Jv_qdot, in.n, lambda, reaching_law, Ts};
   JointVector x(n_);
   if (n_ == 6) {
     SolveStack<6>(stack, in, out, &x);

@@ -28,7 +28,8 @@ V3 Cross(const V3& a, const V3& b) { return {a.y * b.z - a.z * b.y, a.z * b.x - 
 
 // R * Rot(axis, q), with s, c = sin q, cos q: a rotation about a coordinate axis of R's own frame
 // only mixes two columns.
-void RotateAboutJointAxis(const Joint& joint, double q, double s, double c, Eigen::Matrix3d* R) {
+inline __attribute__((always_inline)) void RotateAboutJointAxis(const Joint& joint, double q, double s, double c,
+                                                                Eigen::Matrix3d* R) {
   if (joint.axis_index >= 0) {
     s *= joint.axis_sign;  // sin(sign q) = sign sin(q), cos(sign q) = cos(q)
     static constexpr int kNext[3] = {1, 2, 0}, kAfter[3] = {2, 0, 1};
@@ -103,7 +104,11 @@ void Chain::ComputeFrames(const JointVector& q, Frames* f) const {
   for (int i = 0; i < n; ++i) {
     const Joint& j = joints_[static_cast<size_t>(i)];
     const auto k = static_cast<size_t>(i);
-    p += R * j.X_PJ.translation();
+    if (j.translation_axis >= 0) {
+      p += R.col(j.translation_axis) * j.X_PJ.translation()[j.translation_axis];
+    } else {
+      p += R * j.X_PJ.translation();
+    }
     if (!j.origin_rotation_identity) R = R * j.X_PJ.linear();
     f->origin[k] = p;
     if (j.axis_index >= 0) {
@@ -252,10 +257,11 @@ Status Chain::EvaluateN(const JointVector& q, const JointVector& q_dot, Kinemati
   const Eigen::Matrix3d& R = f.R_BT;
   const double cb = std::sqrt(R(0, 0) * R(0, 0) + R(1, 0) * R(1, 0));
   s->p.head<3>() = f.p_BT;
+  const double inv_cb = 1.0 / cb;  // one division for the yaw's cosine and sine and E^-1
   if (cb > 1e-9) {
     s->p.tail<3>() << Atan2(R(2, 1), R(2, 2)), Atan2(-R(2, 0), cb), Atan2(R(1, 0), R(0, 0));
-    s->cos_yaw = R(0, 0) / cb;
-    s->sin_yaw = R(1, 0) / cb;
+    s->cos_yaw = R(0, 0) * inv_cb;
+    s->sin_yaw = R(1, 0) * inv_cb;
   } else {
     s->p.tail<3>() = RpyFromRotation(R);
     s->cos_yaw = std::cos(s->p[5]);
@@ -267,9 +273,10 @@ Status Chain::EvaluateN(const JointVector& q, const JointVector& q_dot, Kinemati
 
   // Eq. (2): the angular rows map through E^-1, since w = E(rpy) rpy_dot. E^-1 in closed form.
   Eigen::Matrix3d E_inv;
-  E_inv << cg / cb, sg / cb, 0.0,
-           -sg,     cg,      0.0,
-           cg * sb / cb, sg * sb / cb, 1.0;
+  const double cg_cb = cg * inv_cb, sg_cb = sg * inv_cb;
+  E_inv << cg_cb,      sg_cb,      0.0,
+           -sg,        cg,         0.0,
+           cg_cb * sb, sg_cb * sb, 1.0;
   s->J.resize(6, num_joints_);
   s->J.topRows<3>() = s->J_geometric.topRows<3>();
   s->J.bottomRows<3>().noalias() = E_inv * s->J_geometric.bottomRows<3>();

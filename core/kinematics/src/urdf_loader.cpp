@@ -144,6 +144,11 @@ class UrdfChainBuilder {
       j.name = uj.name;
       j.X_PJ = X_pending * X_origin;
       j.origin_rotation_identity = j.X_PJ.linear() == Eigen::Matrix3d::Identity();
+      {
+        const Eigen::Vector3d t = j.X_PJ.translation();
+        const int nonzero = (t.x() != 0.0) + (t.y() != 0.0) + (t.z() != 0.0);
+        if (nonzero <= 1) j.translation_axis = static_cast<int8_t>(t.y() != 0.0 ? 1 : (t.z() != 0.0 ? 2 : 0));
+      }
       X_pending = Eigen::Isometry3d::Identity();
       Eigen::Vector3d axis(uj.axis.x, uj.axis.y, uj.axis.z);
       if (!axis.allFinite() || axis.norm() < 1e-9) throw fail(field, "axis is zero or not finite");

@@ -191,11 +191,12 @@ class TaskPriorityController {
 
  private:
   bool Hold(HoldReason reason, ControllerOutput* out);
-  void ApplyLimitsAndIntegrate(JointVector x, ControllerOutput* out);
+  void ApplyLimitsAndIntegrate(const JointVector& x, ControllerOutput* out);
+  template <int N>
+  void LimitAndIntegrate(const JointVector& x, ControllerOutput* out);
   void FilterOrientation(const Eigen::Vector2d& o_ref_raw, LevelTerms* terms);
   struct StackInputs {
     LevelTerms* terms;
-    const Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, kMaxJoints>* J_v;
     kinematics::Vector6 bias;
     double n_Jv_qdot;
     Eigen::Vector3d n;
@@ -210,6 +211,7 @@ class TaskPriorityController {
   kinematics::Chain chain_;
   ControllerParams params_;
   int n_ = 0;
+  double inv_Ts_ = 100.0;  // 1 / Ts
   JointVector accel_limits_, lower_, upper_, velocity_limits_, mid_;
   JointVector brake_distance_;  // rad: nearer a position limit than this, the braking speed binds
   kinematics::KinematicState kin_;

@@ -55,6 +55,10 @@ struct Joint {
   // X_PJ's rotation is exactly the identity (rpy="0 0 0", most industrial URDFs): the kinematics
   // skips its product
   bool origin_rotation_identity = false;
+  // X_PJ's translation lies along this coordinate axis of P (0, 1, 2; or is zero: 0), as every
+  // joint origin of the KR6 URDF does: the kinematics adds one column of R times it instead of
+  // the product of R and the whole vector; -1 else
+  int8_t translation_axis = -1;
 };
 
 // Everything the controller needs from the kinematics in one pass (Eqs. (1)-(3)).
