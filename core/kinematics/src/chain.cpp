@@ -271,16 +271,30 @@ Status Chain::EvaluateN(const JointVector& q, const JointVector& q_dot, Kinemati
   if (cb < min_cos_pitch) return Status::kRepresentationSingular;
   const double sb = -R(2, 0), cg = s->cos_yaw, sg = s->sin_yaw;
 
-  // Eq. (2): the angular rows map through E^-1, since w = E(rpy) rpy_dot. E^-1 in closed form.
-  Eigen::Matrix3d E_inv;
+  // Eq. (2): the angular rows map through E^-1, since w = E(rpy) rpy_dot. E^-1 in closed form,
+  //   [ cg / cb     sg / cb     0 ]
+  //   [ -sg         cg          0 ]
+  //   [ cg sb / cb  sg sb / cb  1 ],
+  // applied row by row (its third row is sb times the first plus w_z), column by column of the
+  // geometric Jacobian, with p_dot = J q_dot summed in the same pass.
   const double cg_cb = cg * inv_cb, sg_cb = sg * inv_cb;
-  E_inv << cg_cb,      sg_cb,      0.0,
-           -sg,        cg,         0.0,
-           cg_cb * sb, sg_cb * sb, 1.0;
-  s->J.resize(6, num_joints_);
-  s->J.topRows<3>() = s->J_geometric.topRows<3>();
-  s->J.bottomRows<3>().noalias() = E_inv * s->J_geometric.bottomRows<3>();
-  s->p_dot.noalias() = s->J * q_dot;
+  auto e_inv = [&](double w0, double w1, double w2, double* out) {
+    const double roll = cg_cb * w0 + sg_cb * w1;
+    out[0] = roll;
+    out[1] = cg * w1 - sg * w0;
+    out[2] = sb * roll + w2;
+  };
+  const int n = N > 0 ? N : num_joints_;
+  s->J.resize(6, n);
+  const double* g = s->J_geometric.data();
+  double* a = s->J.data();
+  Eigen::Matrix<double, 6, 1> p_dot = Eigen::Matrix<double, 6, 1>::Zero();
+  for (int i = 0; i < n; ++i, g += 6, a += 6) {
+    a[0] = g[0], a[1] = g[1], a[2] = g[2];
+    e_inv(g[3], g[4], g[5], a + 3);
+    p_dot += Eigen::Map<const Eigen::Matrix<double, 6, 1>>(a) * q_dot[i];
+  }
+  s->p_dot = p_dot;
 
   // Eq. (3): rpy_ddot = E^-1 (w_dot - E_dot rpy_dot), so the bias is E^-1 (a_ang - E_dot rpy_dot).
   const Eigen::Vector3d rpy_dot = s->p_dot.tail<3>();
@@ -290,7 +304,8 @@ Status Chain::EvaluateN(const JointVector& q, const JointVector& q_dot, Kinemati
             cg * cb * dg - sg * sb * db, -sg * dg, 0.0,
            -cb * db,                      0.0,     0.0;
   s->J_dot_q_dot.head<3>() = bias_geometric.head<3>();
-  s->J_dot_q_dot.tail<3>() = E_inv * (bias_geometric.tail<3>() - E_dot * rpy_dot);
+  const Eigen::Vector3d w_dot = bias_geometric.tail<3>() - E_dot * rpy_dot;
+  e_inv(w_dot.x(), w_dot.y(), w_dot.z(), s->J_dot_q_dot.data() + 3);
   return Status::kOk;
 }
 
