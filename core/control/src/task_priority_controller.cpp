@@ -387,71 +387,78 @@ void TaskPriorityController::ApplyLimitsAndIntegrate(const JointVector& x, Contr
   }
 }
 
-// Joint by joint as whole-vector operations (selects instead of branches: the bands differ from
-// joint to joint and from period to period, and branches on them mispredict; measured with perf,
-// the branchy loop was the step's most expensive function on the bench's inputs).
+// N: the joint count when it is known at compile time (the loops unrolled), or Dynamic.
 template <int N>
 void TaskPriorityController::LimitAndIntegrate(const JointVector& x_in, ControllerOutput* out) {
-  using Array = Eigen::Array<double, N, 1, 0, N == Eigen::Dynamic ? kMaxJoints : N, 1>;
-  using Map = Eigen::Map<const Array>;
+  const int n = N == Eigen::Dynamic ? n_ : N;
   const double Ts = params_.Ts, inv_Ts = inv_Ts_;
-  const Map q(q_c_.data(), n_), q_dot(q_dot_c_.data(), n_);
+  const bool enforce = params_.enforce_limits;
   out->limited = false;
+  std::array<double, kinematics::kMaxJoints> x{}, x_lo{}, x_hi{};
   // never integrate a NaN: a joint without a finite acceleration brakes in one period
-  Array x = x_in.array().isFinite().select(x_in.array(), -q_dot * inv_Ts);
-  if (params_.enforce_limits) {
-    const Map a(accel_limits_.data(), n_), v(velocity_limits_.data(), n_), lower(lower_.data(), n_),
-        upper(upper_.data(), n_), brake_distance(brake_distance_.data(), n_);
-    // each joint's band of accelerations this period: its acceleration limit, its velocity limit,
-    // and the braking speed, the highest from which it can still stop within the distance d to its
-    // position limit at deceleration a when it first moves one period at that speed:
-    // sqrt(a^2 Ts^2 + 2 a d) - a Ts (0 at or past the limit). Farther than brake_distance_ from a
-    // limit the braking speed exceeds the velocity limit (braking(d) > v <=> d > v^2 / (2a) + v Ts).
-    const Array to_upper = upper - q, to_lower = q - lower;
-    const Array aTs = a * Ts;
-    auto braking = [&](const Array& d) { return (aTs * aTs + 2.0 * a * d.max(0.0)).sqrt() - aTs; };
-    const Array v_hi = (to_upper > brake_distance).select(v, braking(to_upper).min(v));
-    const Array v_lo = (to_lower > brake_distance).select(-v, (-braking(to_lower)).max(-v));
-    Array hi = ((v_hi - q_dot) * inv_Ts).min(a);
-    Array lo = ((v_lo - q_dot) * inv_Ts).max(-a);
-    // a joint that cannot reach its band in one period brakes as hard as allowed
-    const auto stuck = lo > hi;
-    const Array brake = (q_dot > v_hi).select(-a, a);
-    hi = stuck.select(brake, hi);
-    lo = stuck.select(brake, lo);
+  for (int i = 0; i < n; ++i) x[i] = std::isfinite(x_in[i]) ? x_in[i] : -q_dot_c_[i] * inv_Ts;
+  if (enforce) {
+    bool zero_allowed = true;  // every band holds 0: the solution can be scaled down as a whole
+    double scale = 1.0;        // the largest that brings every joint into its band
+    for (int i = 0; i < n; ++i) {
+      // each joint's band of accelerations this period: its acceleration limit, its velocity
+      // limit, and the braking speed, the highest from which it can still stop within the
+      // distance d to its position limit at deceleration a when it first moves one period at
+      // that speed: sqrt(a^2 Ts^2 + 2 a d) - a Ts (0 at or past the limit). Farther than
+      // brake_distance_ from a limit it exceeds the velocity limit (braking(d) > v <=> d > v^2 /
+      // (2a) + v Ts), so the square root is taken only near a limit.
+      const double a = accel_limits_[i], v = velocity_limits_[i], q_dot = q_dot_c_[i];
+      auto braking = [&](double d) {
+        const double aTs = a * Ts;
+        return d > 0.0 ? std::sqrt(aTs * aTs + 2.0 * a * d) - aTs : 0.0;
+      };
+      const double to_upper = upper_[i] - q_c_[i], to_lower = q_c_[i] - lower_[i];
+      const double v_hi = to_upper > brake_distance_[i] ? v : std::min(v, braking(to_upper));
+      const double v_lo = to_lower > brake_distance_[i] ? -v : std::max(-v, -braking(to_lower));
+      double hi = std::min(a, (v_hi - q_dot) * inv_Ts);
+      double lo = std::max(-a, (v_lo - q_dot) * inv_Ts);
+      if (lo > hi) lo = hi = q_dot > v_hi ? -a : a;  // cannot reach the band in one period: brake
+      zero_allowed &= lo <= 0.0 && hi >= 0.0;
+      const double clamped = std::min(std::max(x[i], lo), hi);
+      if (clamped != x[i]) scale = std::min(scale, clamped / x[i]);
+      x_lo[i] = lo;
+      x_hi[i] = hi;
+    }
     // A solution outside some joint's band is scaled down as a whole, not clipped joint by joint:
     // clipping one joint changes the direction of the motion, and with it what the levels above
     // Level 3 guaranteed (measured: a 7R arm with 2.1 rad/s joints pressed to 1.18 mm of the
     // door, under eps_d = 2 mm, when its wrist saturated on the door's concave line; scaled: 2.02
-    // mm). That needs every band to hold 0; the scale is the largest that brings each joint in.
-    const bool zero_allowed = ((lo <= 0.0) && (hi >= 0.0)).all();
-    Array clamped = x.max(lo).min(hi);
-    if (zero_allowed) {
-      const double scale = (clamped == x).select(Array::Ones(n_), clamped / x).minCoeff();
-      if (scale < 1.0) {
-        x *= scale;
-        out->limited = true;
-        clamped = x.max(lo).min(hi);
-      }
-    }
-    // the band itself (a joint that must brake: clipped, as before)
-    if (((clamped - x).abs() > 1e-12).any()) out->limited = true;
-    x = clamped;
-  }
-  Eigen::Map<Array> q_c(q_c_.data(), n_), q_dot_c(q_dot_c_.data(), n_);
-  q_dot_c += x * Ts;    // LC25
-  q_c += q_dot_c * Ts;  // LC26
-  if (params_.enforce_limits) {
-    // last resort; the braking speed prevents it
-    const Map lower(lower_.data(), n_), upper(upper_.data(), n_);
-    const auto outside = (q_c > upper) || (q_c < lower);
-    if (outside.any()) {
-      q_dot_c = outside.select(Array::Zero(n_), q_dot_c);
-      q_c = q_c.max(lower).min(upper);
+    // mm). That needs every band to hold 0.
+    if (zero_allowed && scale < 1.0) {
+      for (int i = 0; i < n; ++i) x[i] *= scale;
       out->limited = true;
     }
+    // the band itself (a joint that must brake: clipped, as before)
+    bool clipped = false;
+    for (int i = 0; i < n; ++i) {
+      const double clamped = std::min(std::max(x[i], x_lo[i]), x_hi[i]);
+      clipped |= std::abs(clamped - x[i]) > 1e-12;
+      x[i] = clamped;
+    }
+    out->limited |= clipped;
   }
-  out->q_ddot_c = x.matrix();
+  out->q_ddot_c.resize(n);
+  bool outside = false;
+  for (int i = 0; i < n; ++i) {
+    out->q_ddot_c[i] = x[i];
+    q_dot_c_[i] += x[i] * Ts;     // LC25
+    q_c_[i] += q_dot_c_[i] * Ts;  // LC26
+    outside |= q_c_[i] > upper_[i] || q_c_[i] < lower_[i];
+  }
+  if (enforce && outside) {  // last resort; the braking speed prevents it
+    for (int i = 0; i < n; ++i) {
+      if (q_c_[i] > upper_[i] || q_c_[i] < lower_[i]) {
+        q_c_[i] = std::clamp(q_c_[i], lower_[i], upper_[i]);
+        q_dot_c_[i] = 0.0;
+      }
+    }
+    out->limited = true;
+  }
   out->q_c = q_c_;
   out->q_dot_c = q_dot_c_;
 }
@@ -523,7 +530,8 @@ bool TaskPriorityController::Step(const ControllerInput& in, ControllerOutput* o
 
   // LC5: the approach constraint, Eqs. (12)-(13)
   const bool on_command = robust && P.approach_on_command;
-  const double n_Jv_qdot = in.n.dot(J_v * (on_command ? q_dot_c_ : in.q_dot));
+  // J_v q_dot of the measured velocity is the kinematics' p_dot
+  const double n_Jv_qdot = on_command ? in.n.dot(J_v * q_dot_c_) : in.n.dot(p_bar_dot);
   t.phi_d = P.eps_d - in.d + P.K2 * n_Jv_qdot;
   t.approach_active = t.phi_d > 0.0;
 
