@@ -58,16 +58,13 @@ inline T CosPoly(T r) {
 
 // atan(u) for |u| <= tan(pi/24) = 0.1317: the Taylor series to u^17; the first omitted term,
 // u^19/19, is below 1e-17 |u|
+// The polynomial in u^2 by Estrin's scheme (pairs, then pairs of pairs): a dependency chain of
+// three multiply-adds where Horner's rule has seven (Atan2 sits on the controller's critical path)
 inline double AtanPoly(double u) {
-  const double u2 = u * u;
-  double p = 1.0 / 17.0;
-  p = p * u2 - 1.0 / 15.0;
-  p = p * u2 + 1.0 / 13.0;
-  p = p * u2 - 1.0 / 11.0;
-  p = p * u2 + 1.0 / 9.0;
-  p = p * u2 - 1.0 / 7.0;
-  p = p * u2 + 1.0 / 5.0;
-  p = p * u2 - 1.0 / 3.0;
+  const double u2 = u * u, u4 = u2 * u2, u8 = u4 * u4;
+  const double q0 = -1.0 / 3.0 + u2 * (1.0 / 5.0), q1 = -1.0 / 7.0 + u2 * (1.0 / 9.0);
+  const double q2 = -1.0 / 11.0 + u2 * (1.0 / 13.0), q3 = -1.0 / 15.0 + u2 * (1.0 / 17.0);
+  const double p = (q0 + u4 * q1) + u8 * (q2 + u4 * q3);
   return u + u * u2 * p;
 }
 }  // namespace trig_detail
