@@ -288,13 +288,19 @@ Status Chain::EvaluateN(const JointVector& q, const JointVector& q_dot, Kinemati
   s->J.resize(6, n);
   const double* g = s->J_geometric.data();
   double* a = s->J.data();
-  Eigen::Matrix<double, 6, 1> p_dot = Eigen::Matrix<double, 6, 1>::Zero();
+  // p_dot summed from the values in registers: reading the column back from J (two 8-byte stores,
+  // then a 16-byte load) stalls on store forwarding (perf: the pass's most expensive instructions)
+  Eigen::Vector3d v = Eigen::Vector3d::Zero(), rpy = Eigen::Vector3d::Zero();
   for (int i = 0; i < n; ++i, g += 6, a += 6) {
+    const Eigen::Vector3d w(g[3], g[4], g[5]);
     a[0] = g[0], a[1] = g[1], a[2] = g[2];
-    e_inv(g[3], g[4], g[5], a + 3);
-    p_dot += Eigen::Map<const Eigen::Matrix<double, 6, 1>>(a) * q_dot[i];
+    const double roll = cg_cb * w.x() + sg_cb * w.y();
+    const Eigen::Vector3d column(roll, cg * w.y() - sg * w.x(), sb * roll + w.z());
+    a[3] = column.x(), a[4] = column.y(), a[5] = column.z();
+    v += Eigen::Map<const Eigen::Vector3d>(g) * q_dot[i];
+    rpy += column * q_dot[i];
   }
-  s->p_dot = p_dot;
+  s->p_dot << v, rpy;
 
   // Eq. (3): rpy_ddot = E^-1 (w_dot - E_dot rpy_dot), so the bias is E^-1 (a_ang - E_dot rpy_dot).
   const Eigen::Vector3d rpy_dot = s->p_dot.tail<3>();
