@@ -419,8 +419,11 @@ void TaskPriorityController::LimitAndIntegrate(const JointVector& x_in, Controll
       double lo = std::max(-a, (v_lo - q_dot) * inv_Ts);
       if (lo > hi) lo = hi = q_dot > v_hi ? -a : a;  // cannot reach the band in one period: brake
       zero_allowed &= lo <= 0.0 && hi >= 0.0;
+      // within the band clamped / x = 1; x = 0 gives 0 / 0, which std::min(scale, NaN) passes
+      // over; no branch on the band (the bench's random inputs leave 73 % of periods scaled, and
+      // such a branch mispredicted)
       const double clamped = std::min(std::max(x[i], lo), hi);
-      if (clamped != x[i]) scale = std::min(scale, clamped / x[i]);
+      scale = std::min(scale, clamped / x[i]);
       x_lo[i] = lo;
       x_hi[i] = hi;
     }
