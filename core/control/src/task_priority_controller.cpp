@@ -200,15 +200,17 @@ void TaskPriorityController::SolveStack(const StackInputs& s, const ControllerIn
   bool level3_done = false;
   if (s.reaching_law && !t.approach_active) {
     // fix (g), one period ahead: would levels 1 and 3 push phi_d above zero by the next period?
-    PriorityStack<N> free = stack;
-    const auto level3 = free.template Solve<3>(J_v, t.b3, P.pinv_epsilon, s.lambda);
-    const double phi_dot = s.n_Jv_qdot + P.K2 * s.n.dot(J_v * free.x + s.bias.template head<3>());
+    // (Solve changes only x, not P: the look-ahead keeps Level 1's x to go back to.)
+    const typename PriorityStack<N>::Vec x1 = stack.x;
+    const auto level3 = stack.template Solve<3>(J_v, t.b3, P.pinv_epsilon, s.lambda);
+    const double phi_dot = s.n_Jv_qdot + P.K2 * s.n.dot(J_v * stack.x + s.bias.template head<3>());
     t.approach_active = t.phi_d + s.Ts * phi_dot > 0.0;
     if (!t.approach_active) {  // level 2 stays inactive: that is the solution of levels 1-3
-      out->x_level[1] = stack.x;
-      stack = free;
+      out->x_level[1] = x1;
       if (levels_below_3) stack.template Project<3>(level3);
       level3_done = true;
+    } else {
+      stack.x = x1;
     }
   }
   const double pos_phi = t.approach_active ? 1.0 : 0.0;
