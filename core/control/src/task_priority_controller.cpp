@@ -114,6 +114,7 @@ struct PriorityStack {
   Mat P;
   bool identity = true;   // P = I: no level yet
   bool projector = true;  // P is an orthogonal projector: no level so far was damped
+  int rank = 0;           // while projector: the rows the levels have taken (n - the rank of P)
   explicit PriorityStack(int n) : x(Vec::Zero(n)), P(Mat::Identity(n, n)) {}
 
   // What a level leaves for the projector's update: P -= P (A P)^+ (A P).
@@ -159,6 +160,13 @@ struct PriorityStack {
     return u;
   }
 
+  // Whether projecting u leaves P = 0 (exactly, in exact arithmetic: an orthogonal projector of
+  // rank n - n): then no level below can change x. Six joints reach it at the yaw level.
+  template <int M>
+  bool Exhausts(const Update<M>& u, int n) const {
+    return projector && u.undamped && rank + M >= n;
+  }
+
   template <int M>
   void Project(const Update<M>& u) {
     if (projector) {
@@ -169,6 +177,7 @@ struct PriorityStack {
     }
     identity = false;
     projector = projector && u.undamped;
+    rank += M;
   }
 
   template <int M, typename DerivedA, typename DerivedB>
@@ -250,16 +259,25 @@ void TaskPriorityController::SolveStack(const StackInputs& s, const ControllerIn
     }
   }
   out->x_level[2] = stack.x;
+  bool null_space_empty = false;
   if (robust && P.hold_yaw) {  // fix (c)
     t.A4 = kin_.J.row(5);
     t.b4 = P.Kp_yaw * Wrap(yaw_hold_ - kin_.p[5]) - P.Kd_yaw * kin_.p_dot[5] - s.bias[5];
-    stack.template Level<1>(J.template row(5), Eigen::Matrix<double, 1, 1>(t.b4), P.pinv_epsilon, s.lambda);
+    const auto level4 = stack.template Solve<1>(J.template row(5), Eigen::Matrix<double, 1, 1>(t.b4), P.pinv_epsilon,
+                                                s.lambda);
+    if (P.damp_null_space) {
+      if (stack.Exhausts(level4, n_)) {
+        null_space_empty = true;  // the damping level below would add P (b - x) = 0
+      } else {
+        stack.template Project<1>(level4);
+      }
+    }
   } else {
     t.A4.resize(1, n_);
     t.A4.setZero();
     t.b4 = 0.0;
   }
-  if (robust && P.damp_null_space) {  // fix (d): the projector is its own pseudoinverse
+  if (robust && P.damp_null_space && !null_space_empty) {  // fix (d): the projector is its own pseudoinverse
     typename PriorityStack<N>::Vec b = -P.null_space_damping * in.q_dot;
     if (n_ > 6) b += P.null_space_centering * (mid_ - in.q);
     stack.x += stack.P * (b - stack.x);
