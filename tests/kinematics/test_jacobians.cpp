@@ -76,6 +76,17 @@ void CheckChain(const Chain& chain, int trials) {
     ++checked;
     CHECK((s.J - NumericAnalytic(chain, q)).cwiseAbs().maxCoeff() < kTolerance);
     CHECK((s.p_dot - s.J * q_dot).norm() < 1e-12);
+    // without the bias: the same pose, Jacobians and p_dot, bit for bit, and J_dot q_dot zero
+    {
+      KinematicState no_bias;
+      no_bias.J_dot_q_dot.setConstant(1.0);
+      REQUIRE(chain.Evaluate(q, q_dot, &no_bias, Chain::kMinCosPitch, Chain::Bias::kSkip) == Status::kOk);
+      CHECK(no_bias.p == s.p);
+      CHECK(no_bias.J == s.J);
+      CHECK(no_bias.J_geometric == s.J_geometric);
+      CHECK(no_bias.p_dot == s.p_dot);
+      CHECK(no_bias.J_dot_q_dot.isZero(0.0));
+    }
 
     // Eq. (3): J_dot q_dot = d/dt (J(q + t q_dot) q_dot) at t = 0
     KinematicState plus, minus;

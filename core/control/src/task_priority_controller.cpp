@@ -520,7 +520,11 @@ bool TaskPriorityController::Step(const ControllerInput& in, ControllerOutput* o
   if (now - in.reference_stamp_s > P.max_input_age) return Hold(HoldReason::kReferenceStale, out);
 
   // LC1-LC4: kinematics, Eqs. (1)-(3)
-  if (chain_.Evaluate(in.q, in.q_dot, &kin_) != kinematics::Status::kOk) return Hold(HoldReason::kKinematics, out);
+  const bool jdot = robust && P.include_jdot_qdot;  // Table 1 has no J_dot q_dot: not computed without it
+  const auto bias_terms = jdot ? kinematics::Chain::Bias::kCompute : kinematics::Chain::Bias::kSkip;
+  if (chain_.Evaluate(in.q, in.q_dot, &kin_, kinematics::Chain::kMinCosPitch, bias_terms) != kinematics::Status::kOk) {
+    return Hold(HoldReason::kKinematics, out);
+  }
   out->p = kin_.p;
   if (resume_pending_) {
     yaw_hold_ = kin_.p[5];
@@ -532,7 +536,6 @@ bool TaskPriorityController::Step(const ControllerInput& in, ControllerOutput* o
   const Eigen::Vector2d o_dot = kin_.p_dot.segment<2>(3);
   const Eigen::Vector3d p_bar = kin_.p.head<3>();
   const Eigen::Vector3d p_bar_dot = kin_.p_dot.head<3>();
-  const bool jdot = robust && P.include_jdot_qdot;
   const kinematics::Vector6 bias = jdot ? kin_.J_dot_q_dot : kinematics::Vector6::Zero();
 
   // LC2: the roll/pitch reference from n, at the current yaw

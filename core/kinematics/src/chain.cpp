@@ -229,24 +229,24 @@ void Chain::FillBias(const Frames& f, const Jacobian& J, const JointVector& q_do
 }
 
 Status Chain::Evaluate(const JointVector& q, const JointVector& q_dot, KinematicState* s,
-                       double min_cos_pitch) const {
+                       double min_cos_pitch, Bias bias) const {
   if (q.size() != num_joints_ || q_dot.size() != num_joints_) return Status::kWrongSize;
   if (!AllFinite(q) || !AllFinite(q_dot)) return Status::kNotFinite;
   switch (num_joints_) {
-    case 6: return EvaluateN<6>(q, q_dot, s, min_cos_pitch);
-    case 7: return EvaluateN<7>(q, q_dot, s, min_cos_pitch);
-    default: return EvaluateN<0>(q, q_dot, s, min_cos_pitch);
+    case 6: return EvaluateN<6>(q, q_dot, s, min_cos_pitch, bias);
+    case 7: return EvaluateN<7>(q, q_dot, s, min_cos_pitch, bias);
+    default: return EvaluateN<0>(q, q_dot, s, min_cos_pitch, bias);
   }
 }
 
 template <int N>
 Status Chain::EvaluateN(const JointVector& q, const JointVector& q_dot, KinematicState* s,
-                        double min_cos_pitch) const {
+                        double min_cos_pitch, Bias bias) const {
   Frames f;
   ComputeFrames<N>(q, &f);
   FillJacobian<N>(f, &s->J_geometric);
-  Vector6 bias_geometric;
-  FillBias<N>(f, s->J_geometric, q_dot, &bias_geometric);
+  Vector6 bias_geometric = Vector6::Zero();
+  if (bias == Bias::kCompute) FillBias<N>(f, s->J_geometric, q_dot, &bias_geometric);
   s->X_BT.setIdentity();
   s->X_BT.linear() = f.R_BT;
   s->X_BT.translation() = f.p_BT;
@@ -302,6 +302,10 @@ Status Chain::EvaluateN(const JointVector& q, const JointVector& q_dot, Kinemati
   }
   s->p_dot << v, rpy;
 
+  if (bias == Bias::kSkip) {
+    s->J_dot_q_dot.setZero();
+    return Status::kOk;
+  }
   // Eq. (3): rpy_ddot = E^-1 (w_dot - E_dot rpy_dot), so the bias is E^-1 (a_ang - E_dot rpy_dot).
   const Eigen::Vector3d rpy_dot = s->p_dot.tail<3>();
   const double db = rpy_dot.y(), dg = rpy_dot.z();

@@ -106,10 +106,16 @@ class Chain {
   // J_dot * q_dot of the geometric Jacobian: the spatial acceleration of T at q_ddot = 0.
   Status GeometricBias(const JointVector& q, const JointVector& q_dot, Vector6* bias) const;
 
+  // Whether Evaluate computes Eq. (3)'s bias J_dot q_dot (a quarter of the pass; Table 1 does
+  // not use it: the controller's paper_exact mode skips it).
+  enum class Bias : uint8_t { kCompute, kSkip };
+  // Evaluate's default bound on |cos(pitch)|
+  static constexpr double kMinCosPitch = 1e-6;
+
   // Eqs. (1)-(3) in one pass. Returns kRepresentationSingular (and fills the geometric parts)
-  // when |cos(pitch)| < min_cos_pitch.
+  // when |cos(pitch)| < min_cos_pitch. With Bias::kSkip, state->J_dot_q_dot is zero.
   Status Evaluate(const JointVector& q, const JointVector& q_dot, KinematicState* state,
-                  double min_cos_pitch = 1e-6) const;
+                  double min_cos_pitch = kMinCosPitch, Bias bias = Bias::kCompute) const;
 
   // The angle (rad, 0 to pi/2) between the tool frame's z axis and the last moving joint's axis
   // at q, either sign of the axis. The controller keeps the tool's z axis along the surface
@@ -138,7 +144,7 @@ class Chain {
   void FillBias(const Frames& frames, const Jacobian& J, const JointVector& q_dot, Vector6* bias) const;
   template <int N>
   Status EvaluateN(const JointVector& q, const JointVector& q_dot, KinematicState* state,
-                   double min_cos_pitch) const;
+                   double min_cos_pitch, Bias bias) const;
 
   std::array<Joint, kMaxJoints> joints_{};
   int num_joints_ = 0;
