@@ -47,8 +47,6 @@ double InverseWeight(double s2, double eps, double lambda_max) {
   return s2 + lambda2 > 1e-300 ? 1.0 / (s2 + lambda2) : 0.0;
 }
 
-
-
 // The inverse of a symmetric positive definite M x M matrix (M = 2, 3) in closed form, when each
 // of its eigenvalues is at least `min_eigenvalue`; false (and nothing written) when that cannot
 // be shown. The test is a lower bound on the smallest eigenvalue from the determinant and the
@@ -160,8 +158,9 @@ struct PriorityStack {
     return u;
   }
 
-  // Whether projecting u leaves P = 0 (exactly, in exact arithmetic: an orthogonal projector of
-  // rank n - n): then no level below can change x. Six joints reach it at the yaw level.
+  // Whether projecting u leaves P = 0 (in exact arithmetic): P, the orthogonal projector onto the
+  // directions no level has taken, would have rank n - rank - M <= 0, and no level below could
+  // change x. Six joints reach it at the yaw level when every level is undamped.
   template <int M>
   bool Exhausts(const Update<M>& u, int n) const {
     return projector && u.undamped && rank + M >= n;
@@ -407,7 +406,7 @@ void TaskPriorityController::ApplyLimitsAndIntegrate(const JointVector& x, Contr
   }
 }
 
-// N: the joint count when it is known at compile time (the loops unrolled), or Dynamic.
+// N: the joint count when it is known at compile time (the loops' bounds constant), or Dynamic.
 template <int N>
 void TaskPriorityController::LimitAndIntegrate(const JointVector& x_in, ControllerOutput* out) {
   const int n = N == Eigen::Dynamic ? n_ : N;
