@@ -110,9 +110,8 @@ struct PriorityStack {
   using Mat = Eigen::Matrix<double, N, N, 0, kMax, kMax>;
   Vec x;
   Mat P;
-  bool identity = true;   // P = I: no level yet
   bool projector = true;  // P is an orthogonal projector: no level so far was damped
-  int rank = 0;           // while projector: the rows the levels have taken (n - the rank of P)
+  int rank = 0;           // the rows the levels have taken (0: P = I); while projector, n - rank(P)
   explicit PriorityStack(int n) : x(Vec::Zero(n)), P(Mat::Identity(n, n)) {}
 
   // What a level leaves for the projector's update: P -= P (A P)^+ (A P).
@@ -131,7 +130,7 @@ struct PriorityStack {
     using Row = Eigen::Matrix<double, M, N, M == 1 ? Eigen::RowMajor : Eigen::ColMajor, M, kMax>;
     const Row A = A_in;
     Update<M> u;
-    if (identity) {
+    if (rank == 0) {  // P = I
       u.AN = A;
     } else {
       u.AN.noalias() = A * P;
@@ -174,7 +173,6 @@ struct PriorityStack {
       const Eigen::Matrix<double, N, M, 0, kMax, M> P_pinv = P * u.AN_pinv;
       P.noalias() -= P_pinv * u.AN;
     }
-    identity = false;
     projector = projector && u.undamped;
     rank += M;
   }
@@ -388,7 +386,7 @@ bool TaskPriorityController::Hold(HoldReason reason, ControllerOutput* out) {
   out->hold_reason = reason;
   JointVector x(n_);
   for (int i = 0; i < n_; ++i) {
-    x[i] = std::clamp(-q_dot_c_[i] * inv_Ts_, -accel_limits_[i], accel_limits_[i]);
+    x[i] = std::clamp(-q_dot_c_[i] / params_.Ts, -accel_limits_[i], accel_limits_[i]);
   }
   for (auto& level : out->x_level) level = x;
   ApplyLimitsAndIntegrate(x, out);

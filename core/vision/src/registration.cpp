@@ -135,11 +135,11 @@ void WorkpieceRegistration::ScanRows(const DepthView& v, const Eigen::Isometry3d
   const int stride = std::max(1, params_.pixel_stride);
   const double ifx = 1.0 / v.k.fx, ify = 1.0 / v.k.fy;
   auto valid = [](float z) { return z > 0.0f && std::isfinite(z); };
+  // the pixel's ray in the model frame, R ((x - cx) / fx, (y - cy) / fy, 1), is linear in x
+  const Eigen::Vector3d ray_dx = R.col(0) * ifx;
   for (int y = y0; y < y1; ++y) {
     const float* row = v.depth + static_cast<size_t>(y) * w;
-    // the pixel's ray in the model frame, R ((x - cx) / fx, (y - cy) / fy, 1), is linear in x
     const Eigen::Vector3d row_ray = R * Eigen::Vector3d(-v.k.cx * ifx, (y - v.k.cy) * ify, 1.0);
-    const Eigen::Vector3d ray_dx = R.col(0) * ifx;
     for (int x = 0; x < w; ++x) {
       const float z = row[x];
       if (!valid(z)) continue;

@@ -211,7 +211,7 @@ class TaskPriorityController {
   kinematics::Chain chain_;
   ControllerParams params_;
   int n_ = 0;
-  double inv_Ts_ = 100.0;  // 1 / Ts
+  double inv_Ts_ = 100.0;  // 1 / Ts, taken once: the limits layer multiplies instead of dividing
   JointVector accel_limits_, lower_, upper_, velocity_limits_, mid_;
   JointVector brake_distance_;  // rad: nearer a position limit than this, the braking speed binds
   kinematics::KinematicState kin_;
