@@ -29,6 +29,7 @@ namespace {
 // silent-controller case (CI: a fault at 1.8 s, before the controller went quiet at 6 s). The
 // two-cycle detection itself is tested without processes in tests/plugins/kuka_rsi.
 constexpr double kSilenceCycles = 10.0;
+constexpr double kFtSilence = 0.04;  // the Net F/T's silence window, s
 
 // The shipped RSI cell with absolute paths (and, for 12 ms, the 12 ms cycle), in `dir`
 std::string Cell(const std::filesystem::path& dir, double cycle) {
@@ -41,7 +42,7 @@ std::string Cell(const std::filesystem::path& dir, double cycle) {
   text.insert(text.find('\n', at) + 1, "silence_cycles = " + std::to_string(kSilenceCycles) + "\n");
   const auto ft = text.find("counts_per_force");
   REQUIRE(ft != std::string::npos);
-  text.insert(ft, "silence = 0.04\n");
+  text.insert(ft, "silence = " + std::to_string(kFtSilence) + "\n");
   const auto safety = text.find("[safety]\n");
   REQUIRE(safety != std::string::npos);
   text.insert(safety + 9, "watchdog_periods = 5\n");  // after the plugin's 40 ms: its fault is the first word
@@ -112,16 +113,25 @@ void Experiment1(double cycle) {
   // The telegrams' own gap counts too (their kernel arrival stamps): ctest, 2026-12-21, 4 ms: the
   // slowest answer 9.6 ms, the loop at most 10.6 ms late, yet "robot_state stale" at 37.8 s — the
   // simulator's sender (a process on the same two cores) had gone quiet, not the driver.
+  // The Net F/T's simulator is such a sender too: CI, 2026-12-21, 4 ms: "the Net F/T stopped
+  // streaming (no record for 40 ms)" at 85.1 s, "watchdog: wrench not finite", the RSI answers at
+  // most 33 ms late and its telegrams 16 ms apart; the simulator had sent every record (none lost),
+  // late. Its evidence is the plugin's longest silence between records (kernel stamps) past the
+  // cell's F/T silence (40 ms, Cell above).
   const double window_ms = std::min(kSilenceCycles * cycle, 5.0 * 0.010) * 1e3;
-  std::smatch slowest, gap;
-  const bool stalled_here = std::regex_search(run.host, slowest, std::regex(R"(slowest ([0-9.]+) ms)")) &&
+  const double ft_window_ms = kFtSilence * 1e3;
+  std::smatch slowest, gap, quiet;
+  const bool stalled_here = std::regex_search(run.host, slowest, std::regex(R"(RSI: .*slowest ([0-9.]+) ms)")) &&
                             std::stod(slowest[1].str()) > window_ms;
-  const bool stalled_sender = std::regex_search(run.host, gap, std::regex(R"(longest gap ([0-9.]+) ms)")) &&
+  const bool stalled_sender = std::regex_search(run.host, gap, std::regex(R"(RSI: .*longest gap ([0-9.]+) ms)")) &&
                               std::stod(gap[1].str()) > window_ms;
-  if (run.host_status == 3 && (stalled_here || stalled_sender)) {
-    MESSAGE("this PC stalled: the RSI thread's slowest answer " << slowest[1].str() << " ms, the longest gap between "
-            "telegrams " << (gap.size() > 1 ? gap[1].str() : "?") << " ms, the window " << window_ms
-            << " ms; the run is repeated once");
+  const bool stalled_sensor = std::regex_search(run.host, quiet, std::regex(R"(Net F/T: .*longest silence ([0-9.]+) ms)")) &&
+                              std::stod(quiet[1].str()) > ft_window_ms;
+  if (run.host_status == 3 && (stalled_here || stalled_sender || stalled_sensor)) {
+    MESSAGE("this PC stalled: the RSI thread's slowest answer " << (slowest.size() > 1 ? slowest[1].str() : "?")
+            << " ms, the longest gap between telegrams " << (gap.size() > 1 ? gap[1].str() : "?") << " ms (window "
+            << window_ms << " ms), the Net F/T's longest silence " << (quiet.size() > 1 ? quiet[1].str() : "?")
+            << " ms (window " << ft_window_ms << " ms); the run is repeated once");
     run = Run(dir, cell, scenario, 95.0, sim);
   }
   INFO("host:\n" << run.host << "\nsimulators:\n" << run.sim);

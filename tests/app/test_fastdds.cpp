@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -50,22 +51,34 @@ std::vector<JointState> ReadPeer(const std::filesystem::path& file) {
 }
 
 // What the peer decoded against the cell's log: the URDF's joint names, frame base_link, joint
-// values the cell logged — each within the span of the log's rows around it (the log holds every
-// 5th period of 2 ms; a joint state taken in a period between two rows during a brisk transient
-// can lie outside their span: at most 1 % are let be) — in a run of >= 100 consecutive ones.
+// values the cell logged — each within the span of four of the log's rows around it, widened by
+// what the joint can move between two rows (the log holds every 5th period of 2 ms, 10 ms apart:
+// a joint state taken between two rows where the joint turns lies beyond both, by at most an
+// eighth of the rows' second difference for a constant acceleration; a quarter is allowed, and
+// 1e-6 for the log's six decimals). Without the widening, 3 of ~700 states fell outside on a quiet
+// machine (5e-6 rad past the rows, at the joints' turning points) and 10 of 710 in a loaded CI
+// run, where the station's commands come in bursts and the joints turn more often; with it, none
+// of those runs' states. At most 1 % are let be (the last state the cell sends can be the
+// one after the log's last row: 1 of 719 in a run here); in a run of >= 100 consecutive ones.
 void CheckJointStates(const std::vector<JointState>& states, const std::vector<avt::test::CsvRow>& rows) {
   REQUIRE(rows.size() > 100);
   const char* const columns[] = {"q1", "q2", "q3", "q4", "q5", "q6"};
+  std::vector<std::array<double, 6>> q(rows.size());
+  for (size_t r = 0; r < rows.size(); ++r) {
+    for (size_t k = 0; k < 6; ++k) q[r][k] = rows[r].Number(columns[k]);
+  }
   const auto in_log = [&](const JointState& j) {
     for (size_t r = 0; r + 3 < rows.size(); ++r) {
       bool all = true;
       for (size_t k = 0; k < 6 && all; ++k) {
-        double lo = 1e9, hi = -1e9;
+        double lo = 1e9, hi = -1e9, turn = 0.0;
         for (size_t e = r; e <= r + 3; ++e) {
-          lo = std::min(lo, rows[e].Number(columns[k]));
-          hi = std::max(hi, rows[e].Number(columns[k]));
+          lo = std::min(lo, q[e][k]);
+          hi = std::max(hi, q[e][k]);
+          if (e > 0 && e + 1 < rows.size()) turn = std::max(turn, std::fabs(q[e + 1][k] - 2.0 * q[e][k] + q[e - 1][k]));
         }
-        all = j.q[k] >= lo - 1e-6 && j.q[k] <= hi + 1e-6;
+        const double margin = 1e-6 + 0.25 * turn;
+        all = j.q[k] >= lo - margin && j.q[k] <= hi + margin;
       }
       if (all) return true;
     }

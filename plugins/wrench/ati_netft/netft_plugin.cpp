@@ -85,11 +85,12 @@ class NetFt final : public avt::sdk::WrenchPlugin {
     char message[320];
     std::snprintf(message, sizeof message,
                   "Net F/T: %llu records, %llu lost in %llu gaps, %llu repeated or late, %llu malformed, %llu from "
-                  "another sender, %llu with a status, %llu requests",
+                  "another sender, %llu with a status, %llu requests, longest silence %.3f ms",
                   static_cast<unsigned long long>(s.records), static_cast<unsigned long long>(s.lost),
                   static_cast<unsigned long long>(s.gaps), static_cast<unsigned long long>(s.repeated),
                   static_cast<unsigned long long>(s.malformed), static_cast<unsigned long long>(s.foreign),
-                  static_cast<unsigned long long>(s.bad_status), static_cast<unsigned long long>(s.requests));
+                  static_cast<unsigned long long>(s.bad_status), static_cast<unsigned long long>(s.requests),
+                  s.max_silence_s * 1e3);
     host().Log(AVT_LOG_INFO, message);
   }
 

@@ -227,6 +227,8 @@ TEST_CASE("records waiting for a late receiving thread are not a stopped stream;
   Sleep(0.03);   // ... and the thread is 30 ms late to read it
   CHECK_FALSE(client.Silent(NetFtClient::WallNow()));
   client.ServeOne(0.1);
+  // the longest silence is the sensor's, on the kernel's stamps: 1 ms, not the thread's 30
+  CHECK(client.stats().max_silence_s < 0.02);
   send();
   client.ServeOne(0.1);
   CHECK_FALSE(client.Silent(NetFtClient::WallNow()));
@@ -235,4 +237,9 @@ TEST_CASE("records waiting for a late receiving thread are not a stopped stream;
   send();  // a thread stuck past the restart time: silence, whatever waits
   Sleep(0.25);
   CHECK(client.Silent(NetFtClient::WallNow()));
+  // read at last: the sensor was quiet the 30 ms before this record, not the 250 ms after it
+  client.ServeOne(0.1);
+  const double silence = client.stats().max_silence_s;
+  CHECK(silence >= 0.029);
+  CHECK(silence < 0.2);
 }

@@ -92,6 +92,7 @@ NetFtStats NetFtClient::stats() const {
   s.requests = requests_.load();
   s.biases = biases_.load();
   s.bad_status = bad_status_.load();
+  s.max_silence_s = max_silence_s_.load();
   return s;
 }
 
@@ -111,7 +112,8 @@ void NetFtClient::Begin() {
 
 void NetFtClient::ServeOne(double wait_s) {
   sockaddr_in from{};
-  const long n = socket_.Receive(reinterpret_cast<char*>(datagram_), sizeof datagram_, wait_s, &from);
+  double kernel_in = 0.0;  // when the record reached this machine (CLOCK_REALTIME)
+  const long n = socket_.Receive(reinterpret_cast<char*>(datagram_), sizeof datagram_, wait_s, &from, &kernel_in);
   const double now = WallNow();
   if (n == 0 || n == -1) {
     const bool stopped = !have_data_.load(std::memory_order_relaxed) || Silent(now);
@@ -144,6 +146,13 @@ void NetFtClient::ServeOne(double wait_s) {
       return;
     }
   }
+  // the silence before this record, on the kernel's stamps: a thread scheduled late does not
+  // lengthen it; a restart's silence (the sensor stopped, we asked again) counts
+  const double arrived = now - std::max(0.0, plugins::UdpSocket::RealtimeNow() - kernel_in);
+  if (last_kernel_arrival_s_ >= 0.0 && arrived - last_kernel_arrival_s_ > max_silence_s_.load(std::memory_order_relaxed)) {
+    max_silence_s_.store(arrived - last_kernel_arrival_s_, std::memory_order_relaxed);
+  }
+  last_kernel_arrival_s_ = arrived;
   have_sequence_ = true;
   last_sequence_ = r.rdt_sequence;
   requested_since_record_ = false;

@@ -49,6 +49,9 @@ struct NetFtSample {
 struct NetFtStats {
   uint64_t records = 0, lost = 0, gaps = 0, repeated = 0, malformed = 0, foreign = 0, requests = 0,
            biases = 0, bad_status = 0;
+  // the longest time between two records taken in (the kernel's arrival stamps): the sensor's (or,
+  // in a test, its simulator's, or this machine's network stack's) silence, not this thread's lateness
+  double max_silence_s = 0.0;
 };
 
 class NetFtClient {
@@ -94,11 +97,12 @@ class NetFtClient {
   void* clock_context_ = nullptr;
   std::thread thread_;
   std::atomic<bool> running_{false}, stop_requested_{false}, have_data_{false};
-  std::atomic<double> last_arrival_wall_s_{0.0};
+  std::atomic<double> last_arrival_wall_s_{0.0}, max_silence_s_{0.0};
   Latest<NetFtSample> sample_;
   // the receiving thread's own
   uint8_t datagram_[64];
   double last_request_ = 0.0;
+  double last_kernel_arrival_s_ = -1.0;  // the last record's arrival (kernel stamp, monotonic clock)
   bool requested_since_record_ = true, have_sequence_ = false;
   uint32_t last_sequence_ = 0;
   uint64_t base_ = 0;  // the sequence of the records before the current stream
