@@ -370,9 +370,13 @@ RegistrationResult WorkpieceRegistration::Register(const std::vector<DepthView>&
   pair_moved_at_.assign(pairs_.size(), 0.0f);
   for (int it = 0; it < p.max_iterations; ++it) {
     std::fill(acc.begin(), acc.end(), Accumulator{});
-    // coarse to fine: while the kernel is wide, a fifth of the points (in a fixed pattern) is enough
+    // coarse to fine: while the kernel is wide, a tenth of the points (in a fixed pattern) is
+    // enough. Registration bench (docs/BENCHMARKS.md): a fifth and a tenth end at the same errors
+    // in all eight cases (within 2 um), a tenth 10-30 % sooner in the wide ones; a twentieth
+    // loses one wide case (35 mm off).
+    constexpr size_t kCoarseEvery = 10;
     const bool coarse = scale > 2.0 * p.final_scale;
-    const size_t step = static_cast<size_t>(threads) * (coarse ? 5 : 1);
+    const size_t step = static_cast<size_t>(threads) * (coarse ? kCoarseEvery : 1);
     const double gate = 2.0 * scale;
     // the silhouette once the surface points have the estimate within millimetres: its test that
     // the neighbour lies behind the surface needs the surface's plane where it really is
