@@ -105,6 +105,7 @@ void NetFtClient::Run() {
 }
 
 void NetFtClient::Begin() {
+  last_kernel_arrival_s_ = -1.0;  // a session's silences: not the time since the last one's records
   Request(RdtCommand::kStartRealTime);
   last_request_ = WallNow();
   requested_since_record_ = true;
