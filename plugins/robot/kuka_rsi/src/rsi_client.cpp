@@ -166,7 +166,7 @@ bool RsiClient::ServeOne(double wait_s) {
   if (n == 0 || n == -1) return true;
   // the arrival on the monotonic clock, from the kernel's stamp: the time this thread took to
   // be scheduled counts against the answer
-  const double t_in = WallNow() - std::max(0.0, plugins::UdpSocket::RealtimeNow() - kernel_in);
+  const double t_in = plugins::UdpSocket::ArrivalOnMonotonic(kernel_in, WallNow());
   if (robot_known_ && from.sin_addr.s_addr != robot_.sin_addr.s_addr) {
     Count(foreign_);
     return true;

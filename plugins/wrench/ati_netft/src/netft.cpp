@@ -149,7 +149,7 @@ void NetFtClient::ServeOne(double wait_s) {
   }
   // the silence before this record, on the kernel's stamps: a thread scheduled late does not
   // lengthen it; a restart's silence (the sensor stopped, we asked again) counts
-  const double arrived = now - std::max(0.0, plugins::UdpSocket::RealtimeNow() - kernel_in);
+  const double arrived = plugins::UdpSocket::ArrivalOnMonotonic(kernel_in, now);
   if (last_kernel_arrival_s_ >= 0.0 && arrived - last_kernel_arrival_s_ > max_silence_s_.load(std::memory_order_relaxed)) {
     max_silence_s_.store(arrived - last_kernel_arrival_s_, std::memory_order_relaxed);
   }

@@ -12,6 +12,7 @@
 #include <time.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdint>
@@ -130,6 +131,12 @@ class UdpSocket {
     timespec t;
     clock_gettime(CLOCK_REALTIME, &t);
     return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+  }
+
+  // Receive's kernel_time_s on the caller's monotonic clock, given that clock's now: the
+  // datagram's age (never negative) taken off now
+  static double ArrivalOnMonotonic(double kernel_time_s, double monotonic_now_s) {
+    return monotonic_now_s - std::max(0.0, RealtimeNow() - kernel_time_s);
   }
 
   bool SendTo(const char* data, size_t size, const sockaddr_in& to) {
